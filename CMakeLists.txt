@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.25)
+project(tmtrack VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(TMTRACK_WERROR "Treat compiler warnings as errors" OFF)
+option(TMTRACK_BUILD_TESTS "Build the tests" ON)
+option(TMTRACK_BUILD_BENCH "Build the benchmarks" ON)
+
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs videoio video tracking calib3d)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+
+add_library(tmtrack_warnings INTERFACE)
+target_compile_options(tmtrack_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+                                                  $<$<BOOL:${TMTRACK_WERROR}>:-Werror>)
+# GCC 12 reports false -Wrestrict positives inside libstdc++'s std::string at -O3 (GCC bug 105329).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(tmtrack_warnings INTERFACE -Wno-restrict)
+endif()
+
+# The library: every source under src/, grouped by concern (core, io, match, predict, track, sim, eval, ...).
+file(GLOB_RECURSE TMTRACK_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
+add_library(tmtrack ${TMTRACK_SOURCES})
+add_library(tmtrack::tmtrack ALIAS tmtrack)
+target_include_directories(tmtrack PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+                                   PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(tmtrack PUBLIC ${OpenCV_LIBS} PRIVATE yaml-cpp $<BUILD_INTERFACE:tmtrack_warnings>)
+target_compile_options(tmtrack PRIVATE $<$<CONFIG:Release>:-O3>)
+
+add_subdirectory(apps/tmtrack)
+if(TMTRACK_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(TMTRACK_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+install(TARGETS tmtrack EXPORT tmtrackTargets ARCHIVE DESTINATION lib LIBRARY DESTINATION lib)
+install(DIRECTORY include/tmtrack DESTINATION include)
+install(EXPORT tmtrackTargets NAMESPACE tmtrack:: DESTINATION lib/cmake/tmtrack)

@@ -1,0 +1,36 @@
+// tmtrack: template-matching tracking and visual servoing from the command line.
+#include <exception>
+#include <iostream>
+
+#include <spdlog/spdlog.h>
+
+#include "commands.hpp"
+#include "tmtrack/core/error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"tmtrack — track one target through video by template matching, and servo on it"};
+  app.require_subcommand(1);
+  app.set_help_all_flag("--help-all", "Show the help of every subcommand");
+  bool verbose = false;
+  app.add_flag("-v,--verbose", verbose, "Log debug messages");
+  app.parse_complete_callback([&] { spdlog::set_level(verbose ? spdlog::level::debug : spdlog::level::info); });
+  spdlog::set_pattern("%^[%l]%$ %v");
+
+  tmtrack::cli::add_track_command(app);
+  tmtrack::cli::add_synth_command(app);
+  tmtrack::cli::add_trackers_command(app);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? tmtrack::cli::kOk : tmtrack::cli::kUsage;
+  } catch (const tmtrack::Error& e) {
+    std::cerr << "tmtrack: error: " << e.what() << "\n";
+    return tmtrack::cli::kFailure;
+  } catch (const std::exception& e) {
+    std::cerr << "tmtrack: error: " << e.what() << "\n";
+    return tmtrack::cli::kFailure;
+  }
+  return tmtrack::cli::kOk;
+}

@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages tmtrack needs to build, test and benchmark, when missing.
+# Idempotent: does nothing (and needs no network) when everything is present.
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config
+  libopencv-dev libopencv-contrib-dev   # images, video, peer trackers (OpenCV 4.6 + contrib)
+  libcli11-dev                          # command-line parsing
+  nlohmann-json3-dev                    # JSON summaries
+  libyaml-cpp-dev                       # configuration files
+  libspdlog-dev libfmt-dev              # logging in the CLI
+  libgtest-dev libgmock-dev             # tests
+  libbenchmark-dev                      # benchmarks
+)
+if [[ "${TMTRACK_EXTRA_PACKAGES:-}" != "" ]]; then
+  # shellcheck disable=SC2206
+  packages+=(${TMTRACK_EXTRA_PACKAGES})
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]} == 0)); then
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}" >&2
+sudo_cmd=()
+if [[ $(id -u) -ne 0 ]]; then
+  command -v sudo >/dev/null || { echo "install-deps: need root (or sudo) to install: ${missing[*]}" >&2; exit 1; }
+  sudo_cmd=(sudo)
+fi
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get update -qq
+"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

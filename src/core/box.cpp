@@ -1,0 +1,26 @@
+#include "tmtrack/core/box.hpp"
+
+#include <algorithm>
+
+namespace tmtrack {
+
+cv::Rect Box::to_rect() const {
+  const int w = std::max(1, static_cast<int>(std::lround(width)));
+  const int h = std::max(1, static_cast<int>(std::lround(height)));
+  return {static_cast<int>(std::lround(x)), static_cast<int>(std::lround(y)), w, h};
+}
+
+bool inside(const Box& box, cv::Size image_size) {
+  return box.valid() && box.x >= 0.0 && box.y >= 0.0 && box.x + box.width <= image_size.width &&
+         box.y + box.height <= image_size.height;
+}
+
+Box clip(const Box& box, cv::Size image_size) {
+  const double x0 = std::max(box.x, 0.0);
+  const double y0 = std::max(box.y, 0.0);
+  const double x1 = std::min(box.x + box.width, static_cast<double>(image_size.width));
+  const double y1 = std::min(box.y + box.height, static_cast<double>(image_size.height));
+  return {x0, y0, x1 - x0, y1 - y0};
+}
+
+}  // namespace tmtrack

@@ -1,0 +1,14 @@
+#include "core/image.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+namespace tmtrack {
+
+cv::Mat to_grey(const cv::Mat& frame) {
+  if (frame.channels() == 1) return frame;
+  cv::Mat grey;
+  cv::cvtColor(frame, grey, cv::COLOR_BGR2GRAY);
+  return grey;
+}
+
+}  // namespace tmtrack

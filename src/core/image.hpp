@@ -1,0 +1,11 @@
+#pragma once
+// Internal image helpers shared by the trackers and matchers.
+
+#include <opencv2/core/mat.hpp>
+
+namespace tmtrack {
+
+/// The frame as 8-bit grey: the frame itself when it is already one channel, else a BGR→grey conversion.
+cv::Mat to_grey(const cv::Mat& frame);
+
+}  // namespace tmtrack

@@ -1,0 +1,185 @@
+#include "tmtrack/track/opencv_trackers.hpp"
+
+#include <opencv2/tracking.hpp>
+#include <opencv2/tracking/tracking_legacy.hpp>
+#include <opencv2/video/tracking.hpp>
+
+namespace tmtrack {
+
+void KcfParams::validate() const {
+  require(detect_thresh > 0.0 && detect_thresh <= 1.0, "kcf.detect_thresh", detect_thresh, "in (0, 1]");
+  require(sigma > 0.0, "kcf.sigma", sigma, "> 0");
+  require(lambda > 0.0, "kcf.lambda", lambda, "> 0");
+  require(interp_factor >= 0.0 && interp_factor <= 1.0, "kcf.interp_factor", interp_factor, "in [0, 1]");
+  require(output_sigma_factor > 0.0, "kcf.output_sigma_factor", output_sigma_factor, "> 0");
+  require(max_patch_size > 0, "kcf.max_patch_size", max_patch_size, "> 0");
+}
+
+void CsrtParams::validate() const {
+  require(use_hog || use_color_names || use_gray, "csrt.use_hog|use_color_names|use_gray", 0, "at least one true");
+  require(template_size > 0, "csrt.template_size", template_size, "> 0");
+  require(filter_lr >= 0.0 && filter_lr <= 1.0, "csrt.filter_lr", filter_lr, "in [0, 1]");
+  require(number_of_scales >= 1, "csrt.number_of_scales", number_of_scales, ">= 1");
+  require(psr_threshold >= 0.0, "csrt.psr_threshold", psr_threshold, ">= 0");
+}
+
+void MilParams::validate() const {
+  require(sampler_init_in_radius > 0.0, "mil.sampler_init_in_radius", sampler_init_in_radius, "> 0");
+  require(sampler_init_max_neg_num >= 1, "mil.sampler_init_max_neg_num", sampler_init_max_neg_num, ">= 1");
+  require(sampler_search_win_size > 0.0, "mil.sampler_search_win_size", sampler_search_win_size, "> 0");
+  require(sampler_track_in_radius > 0.0, "mil.sampler_track_in_radius", sampler_track_in_radius, "> 0");
+  require(sampler_track_max_pos_num >= 1, "mil.sampler_track_max_pos_num", sampler_track_max_pos_num, ">= 1");
+  require(sampler_track_max_neg_num >= 1, "mil.sampler_track_max_neg_num", sampler_track_max_neg_num, ">= 1");
+  require(feature_set_num_features >= 1, "mil.feature_set_num_features", feature_set_num_features, ">= 1");
+}
+
+void MedianFlowParams::validate() const {
+  require(points_in_grid >= 2, "medianflow.points_in_grid", points_in_grid, ">= 2");
+  require(window_size >= 3, "medianflow.window_size", window_size, ">= 3");
+  require(max_level >= 0, "medianflow.max_level", max_level, ">= 0");
+  require(max_median_length_of_displacement_difference > 0.0,
+          "medianflow.max_median_length_of_displacement_difference", max_median_length_of_displacement_difference,
+          "> 0");
+}
+
+namespace {
+
+/// Adapts a tracker of OpenCV's current API (`cv::Tracker`, integer boxes).
+class OpenCvTracker final : public Tracker {
+ public:
+  OpenCvTracker(std::string_view name, std::vector<ParamEntry> params, std::function<cv::Ptr<cv::Tracker>()> make)
+      : name_(name), params_(std::move(params)), make_(std::move(make)) {}
+
+  std::string_view name() const override { return name_; }
+  std::vector<ParamEntry> params() const override { return params_; }
+
+ protected:
+  void do_init(const cv::Mat& frame, const Box& box) override {
+    tracker_ = make_();
+    tracker_->init(frame, box.to_rect() & cv::Rect(0, 0, frame.cols, frame.rows));
+  }
+  TrackResult do_update(const cv::Mat& frame) override {
+    TrackResult r;
+    cv::Rect rect;
+    if (tracker_->update(frame, rect) && rect.area() > 0) {
+      r.box = Box{static_cast<double>(rect.x), static_cast<double>(rect.y), static_cast<double>(rect.width),
+                  static_cast<double>(rect.height)};
+      r.status = Status::tracking;
+    }
+    return r;
+  }
+
+ private:
+  std::string_view name_;
+  std::vector<ParamEntry> params_;
+  std::function<cv::Ptr<cv::Tracker>()> make_;
+  cv::Ptr<cv::Tracker> tracker_;
+};
+
+/// Adapts a tracker of OpenCV's legacy API (`cv::legacy::Tracker`, sub-pixel boxes).
+class LegacyOpenCvTracker final : public Tracker {
+ public:
+  LegacyOpenCvTracker(std::string_view name, std::vector<ParamEntry> params,
+                      std::function<cv::Ptr<cv::legacy::Tracker>()> make)
+      : name_(name), params_(std::move(params)), make_(std::move(make)) {}
+
+  std::string_view name() const override { return name_; }
+  std::vector<ParamEntry> params() const override { return params_; }
+
+ protected:
+  void do_init(const cv::Mat& frame, const Box& box) override {
+    tracker_ = make_();
+    tracker_->init(frame, box.to_rect2d());
+  }
+  TrackResult do_update(const cv::Mat& frame) override {
+    TrackResult r;
+    cv::Rect2d rect;
+    if (tracker_->update(frame, rect) && rect.area() > 0.0) {
+      r.box = Box::from_rect(rect);
+      r.status = Status::tracking;
+    }
+    return r;
+  }
+
+ private:
+  std::string_view name_;
+  std::vector<ParamEntry> params_;
+  std::function<cv::Ptr<cv::legacy::Tracker>()> make_;
+  cv::Ptr<cv::legacy::Tracker> tracker_;
+};
+
+}  // namespace
+
+std::unique_ptr<Tracker> create_kcf_tracker(const KcfParams& p) {
+  p.validate();
+  return std::make_unique<OpenCvTracker>("kcf", param_entries(p), [p] {
+    cv::TrackerKCF::Params cv_params;
+    cv_params.detect_thresh = static_cast<float>(p.detect_thresh);
+    cv_params.sigma = static_cast<float>(p.sigma);
+    cv_params.lambda = static_cast<float>(p.lambda);
+    cv_params.interp_factor = static_cast<float>(p.interp_factor);
+    cv_params.output_sigma_factor = static_cast<float>(p.output_sigma_factor);
+    cv_params.resize = p.resize;
+    cv_params.max_patch_size = p.max_patch_size;
+    cv_params.desc_pca = p.use_color_names ? cv::TrackerKCF::CN : 0;
+    cv_params.desc_npca = cv::TrackerKCF::GRAY;
+    return cv::TrackerKCF::create(cv_params);
+  });
+}
+
+std::unique_ptr<Tracker> create_csrt_tracker(const CsrtParams& p) {
+  p.validate();
+  return std::make_unique<OpenCvTracker>("csrt", param_entries(p), [p] {
+    cv::TrackerCSRT::Params cv_params;
+    cv_params.use_hog = p.use_hog;
+    cv_params.use_color_names = p.use_color_names;
+    cv_params.use_gray = p.use_gray;
+    cv_params.use_segmentation = p.use_segmentation;
+    cv_params.template_size = static_cast<float>(p.template_size);
+    cv_params.filter_lr = static_cast<float>(p.filter_lr);
+    cv_params.number_of_scales = p.number_of_scales;
+    cv_params.psr_threshold = static_cast<float>(p.psr_threshold);
+    return cv::TrackerCSRT::create(cv_params);
+  });
+}
+
+std::unique_ptr<Tracker> create_mil_tracker(const MilParams& p) {
+  p.validate();
+  return std::make_unique<OpenCvTracker>("mil", param_entries(p), [p] {
+    cv::TrackerMIL::Params cv_params;
+    cv_params.samplerInitInRadius = static_cast<float>(p.sampler_init_in_radius);
+    cv_params.samplerInitMaxNegNum = p.sampler_init_max_neg_num;
+    cv_params.samplerSearchWinSize = static_cast<float>(p.sampler_search_win_size);
+    cv_params.samplerTrackInRadius = static_cast<float>(p.sampler_track_in_radius);
+    cv_params.samplerTrackMaxPosNum = p.sampler_track_max_pos_num;
+    cv_params.samplerTrackMaxNegNum = p.sampler_track_max_neg_num;
+    cv_params.featureSetNumFeatures = p.feature_set_num_features;
+    return cv::TrackerMIL::create(cv_params);
+  });
+}
+
+std::unique_ptr<Tracker> create_mosse_tracker(const MosseParams& p) {
+  p.validate();
+  return std::make_unique<LegacyOpenCvTracker>("mosse", param_entries(p),
+                                               [] { return cv::legacy::TrackerMOSSE::create(); });
+}
+
+std::unique_ptr<Tracker> create_medianflow_tracker(const MedianFlowParams& p) {
+  p.validate();
+  return std::make_unique<LegacyOpenCvTracker>("medianflow", param_entries(p), [p] {
+    cv::legacy::TrackerMedianFlow::Params cv_params;
+    cv_params.pointsInGrid = p.points_in_grid;
+    cv_params.winSize = cv::Size(p.window_size, p.window_size);
+    cv_params.maxLevel = p.max_level;
+    cv_params.maxMedianLengthOfDisplacementDifference = p.max_median_length_of_displacement_difference;
+    return cv::legacy::TrackerMedianFlow::create(cv_params);
+  });
+}
+
+std::unique_ptr<Tracker> create_tld_tracker(const TldParams& p) {
+  p.validate();
+  return std::make_unique<LegacyOpenCvTracker>("tld", param_entries(p),
+                                               [] { return cv::legacy::TrackerTLD::create(); });
+}
+
+}  // namespace tmtrack
