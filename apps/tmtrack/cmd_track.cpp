@@ -1,12 +1,210 @@
-// `tmtrack track SOURCE`: run one tracker over a sequence.
+// `tmtrack track SOURCE`: run one tracker over a sequence and write what it saw.
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "cli_util.hpp"
 #include "commands.hpp"
 #include "tmtrack/core/error.hpp"
+#include "tmtrack/eval/metrics.hpp"
+#include "tmtrack/io/annotated_video.hpp"
+#include "tmtrack/io/config.hpp"
+#include "tmtrack/io/files.hpp"
+#include "tmtrack/io/otb.hpp"
+#include "tmtrack/io/sequence.hpp"
+#include "tmtrack/track/run.hpp"
 
 namespace tmtrack::cli {
+namespace {
+
+/// The tracker used when neither --tracker nor the config file names one.
+constexpr const char* kDefaultTracker = "csrt";
+
+struct TrackOptions {
+  std::string source;
+  std::string tracker;
+  std::string box;
+  std::string config;
+  std::vector<std::string> sets;
+  std::string output;
+  std::string csv;
+  std::string json;
+  std::string video;
+  double video_fps = 25.0;
+  std::size_t max_frames = 0;
+  bool quiet = false;
+};
+
+std::string fmt_double(double v) { return std::isfinite(v) ? fmt::format("{:.3f}", v) : std::string("nan"); }
+
+std::string csv_header() {
+  return "frame,name,x,y,w,h,cx,cy,score,status,update_ms,decode_ms,predicted_x,predicted_y,measured_x,measured_y,"
+         "velocity_x,velocity_y,cost,dis,template_updated,error\n";
+}
+
+std::string csv_row(const FrameRecord& f) {
+  const TrackResult& r = f.result;
+  const Box b = r.box.value_or(Box{NAN, NAN, NAN, NAN});
+  const Point c = r.centre();
+  const double dis = is_finite(r.predicted) && is_finite(r.measured) ? distance(r.predicted, r.measured) : NAN;
+  std::string error = f.error;
+  for (char& ch : error) {
+    if (ch == ',' || ch == '\n' || ch == '"') ch = ' ';
+  }
+  return fmt::format("{},{},{},{},{},{},{},{},{},{},{:.4f},{:.4f},{},{},{},{},{},{},{},{},{},{}\n", f.index + 1, f.name,
+                     fmt_double(b.x), fmt_double(b.y), fmt_double(b.width), fmt_double(b.height), fmt_double(c.x),
+                     fmt_double(c.y), fmt_double(r.score), to_string(r.status), r.update_ms, f.decode_ms,
+                     fmt_double(r.predicted.x), fmt_double(r.predicted.y), fmt_double(r.measured.x),
+                     fmt_double(r.measured.y), fmt_double(r.velocity.x), fmt_double(r.velocity.y),
+                     fmt_double(r.cost), fmt_double(dis), r.template_updated ? 1 : 0, error);
+}
+
+std::string_view kind_name(SourceKind k) {
+  switch (k) {
+    case SourceKind::otb_folder: return "OTB folder";
+    case SourceKind::image_folder: return "image folder";
+    case SourceKind::video_file: return "video";
+    case SourceKind::camera: return "camera";
+  }
+  return "source";
+}
+
+void run_track(const TrackOptions& o) {
+  Config config = o.config.empty() ? Config{} : load_config(o.config);
+  for (const auto& s : o.sets) config.set(s);
+  const std::string tracker_name = !o.tracker.empty() ? o.tracker : config.tracker.value_or(kDefaultTracker);
+  auto tracker = create_tracker(tracker_name, config.section(tracker_name));
+
+  Sequence seq = open_sequence(o.source);
+  std::optional<Box> initial;
+  if (!o.box.empty()) {
+    initial = parse_box(o.box);
+  } else if (!seq.groundtruth.empty()) {
+    initial = seq.groundtruth.front();
+    if (!initial) throw Error("the first ground-truth box of '" + o.source + "' is empty; give --box x,y,w,h");
+  } else {
+    throw Error("no initial box for '" + o.source + "': give --box x,y,w,h (0-based pixels)");
+  }
+
+  for (const auto* path : {&o.output, &o.csv, &o.json, &o.video}) {
+    if (!path->empty()) check_writable(*path);
+  }
+  std::unique_ptr<StreamingFile> results_file, csv_file;
+  if (!o.output.empty()) results_file = std::make_unique<StreamingFile>(o.output);
+  if (!o.csv.empty()) {
+    csv_file = std::make_unique<StreamingFile>(o.csv);
+    csv_file->write(csv_header());
+  }
+  std::unique_ptr<AnnotatedVideo> video;
+  if (!o.video.empty()) video = std::make_unique<AnnotatedVideo>(o.video, o.video_fps);
+
+  install_interrupt_handler();
+  std::optional<std::size_t> total = seq.frames->frame_count();
+  if (total && o.max_frames > 0) total = std::min(*total, o.max_frames);
+  Progress progress(tracker_name, total);
+  RunOptions run_options;
+  run_options.max_frames = o.max_frames;
+  run_options.stop = &interrupt_flag();
+  run_options.on_frame = [&](const FrameRecord& record, const Frame& frame) {
+    if (!record.error.empty()) {
+      progress.finish();
+      spdlog::warn("frame {} ({}): {}; reported as no box", record.index + 1, record.name, record.error);
+    }
+    if (results_file) results_file->write(format_otb_box(record.result.box) + "\n");
+    if (csv_file) csv_file->write(csv_row(record));
+    if (video && !frame.image.empty()) {
+      const std::optional<Box> truth =
+          record.index < seq.groundtruth.size() ? seq.groundtruth[record.index] : std::nullopt;
+      video->write(frame.image, record.index, record.result, truth);
+    }
+    progress.update(record.index + 1);
+  };
+  const RunResult run = run_tracker(*tracker, *seq.frames, *initial, run_options);
+  progress.finish();
+  if (results_file) results_file->commit();
+  if (csv_file) csv_file->commit();
+
+  const TimingStats timing = update_timing(run);
+  std::map<std::string, std::size_t> status_counts{{"tracking", 0}, {"coasting", 0}, {"lost", 0}, {"reacquired", 0}};
+  for (const auto& f : run.frames) ++status_counts[std::string(to_string(f.result.status))];
+  std::vector<double> decode;
+  for (const auto& f : run.frames) decode.push_back(f.decode_ms);
+
+  nlohmann::ordered_json summary = {
+      {"tracker", tracker_name},
+      {"params", to_json(tracker->params())},
+      {"source", o.source},
+      {"sequence", seq.name},
+      {"frames", run.frames.size()},
+      {"frames_failed", run.failed_frames},
+      {"interrupted", run.interrupted},
+      {"init_box", {initial->x, initial->y, initial->width, initial->height}},
+      {"init_ms", run.frames.front().result.update_ms},
+      {"update_ms", to_json(timing)},
+      {"fps", timing.mean > 0 ? 1000.0 / timing.mean : 0.0},
+      {"decode_ms", to_json(timing_stats(decode))},
+      {"status_counts", status_counts},
+  };
+  std::optional<OnePassScores> scores;
+  if (!seq.groundtruth.empty()) {
+    BoxSequence truth = seq.groundtruth;
+    if (truth.size() > run.frames.size()) truth.resize(run.frames.size());
+    scores = score_one_pass(boxes_of(run), truth);
+    summary.update(to_json(*scores));
+  }
+  if (!o.json.empty()) write_file_atomic(o.json, summary.dump(2) + "\n");
+
+  if (!o.quiet) {
+    std::cout << fmt::format("{} on {} ({}, {} frames{})\n", tracker_name, seq.name, kind_name(seq.kind),
+                             run.frames.size(), run.interrupted ? ", interrupted" : "");
+    std::cout << fmt::format("  update     mean {:.2f} ms, median {:.2f} ms, p99 {:.2f} ms ({:.0f} fps)\n",
+                             timing.mean, timing.median, timing.p99, timing.mean > 0 ? 1000.0 / timing.mean : 0.0);
+    std::cout << fmt::format("  status     tracking {}, coasting {}, lost {}, reacquired {}{}\n",
+                             status_counts["tracking"], status_counts["coasting"], status_counts["lost"],
+                             status_counts["reacquired"],
+                             run.failed_frames ? fmt::format(" ({} unreadable/failed)", run.failed_frames) : "");
+    if (scores) {
+      std::cout << fmt::format("  accuracy   AUC {:.3f}, precision@20 {:.3f}, mean IoU {:.3f} ({} frames scored)\n",
+                               scores->auc, scores->precision20, scores->mean_iou, scores->frames_scored);
+    }
+    for (const auto& [label, path] : {std::pair{"results", &o.output}, std::pair{"csv", &o.csv},
+                                      std::pair{"json", &o.json}, std::pair{"video", &o.video}}) {
+      if (!path->empty()) std::cout << fmt::format("  {:<10} {}\n", label, *path);
+    }
+  }
+  if (run.interrupted) {
+    std::cerr << "tmtrack: interrupted after " << run.frames.size() << " frames; outputs hold every frame so far\n";
+    std::exit(kInterrupted);
+  }
+}
+
+}  // namespace
 
 void add_track_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("track", "Track one target through a sequence");
-  cmd->callback([] { throw Error("track: not built yet"); });
+  auto o = std::make_shared<TrackOptions>();
+  auto* cmd = app.add_subcommand("track", "Track one target through a sequence and write the results");
+  cmd->add_option("SOURCE", o->source,
+                  "OTB folder (img/ + groundtruth_rect.txt), image folder, video file or camera index")
+      ->required();
+  cmd->add_option("-t,--tracker", o->tracker,
+                  std::string("Tracker name (see `tmtrack trackers`); default: the config's `tracker:` or ") +
+                      kDefaultTracker);
+  cmd->add_option("-b,--box", o->box,
+                  "Initial box x,y,w,h in 0-based pixels (default: the first ground-truth box of an OTB folder)");
+  cmd->add_option("-c,--config", o->config, "YAML configuration file (sections per tracker, see docs/config.md)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--set", o->sets, "Override a parameter: section.field=value (repeatable), e.g. kcf.sigma=0.3");
+  cmd->add_option("-o,--output", o->output, "Results in OTB format: one x,y,w,h line per frame, 1-based");
+  cmd->add_option("--csv", o->csv, "Per-frame CSV with every field of the track result (0-based pixels)");
+  cmd->add_option("--json", o->json, "JSON summary: tracker, params, frames, timing, status counts, accuracy");
+  cmd->add_option("--video", o->video, "Annotated video (.avi or .mp4) with box, centre and status drawn");
+  cmd->add_option("--video-fps", o->video_fps, "Frame rate of the annotated video")->check(CLI::PositiveNumber);
+  cmd->add_option("-n,--max-frames", o->max_frames, "Stop after this many frames (0 = all)");
+  cmd->add_flag("-q,--quiet", o->quiet, "Do not print the summary");
+  cmd->callback([o] { run_track(*o); });
 }
 
 }  // namespace tmtrack::cli

@@ -1,0 +1,141 @@
+#include "cli_util.hpp"
+
+#include <unistd.h>
+
+#include <charconv>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "tmtrack/core/error.hpp"
+
+namespace tmtrack::cli {
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+
+extern "C" void on_signal(int) { g_interrupted.store(true); }
+
+std::vector<double> parse_numbers(const std::string& text, char sep) {
+  std::vector<double> values;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    std::size_t end = text.find(sep, start);
+    if (end == std::string::npos) end = text.size();
+    const std::string token = text.substr(start, end - start);
+    double v = 0.0;
+    auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
+    if (token.empty() || ec != std::errc{} || ptr != token.data() + token.size()) return {};
+    values.push_back(v);
+    start = end + 1;
+  }
+  return values;
+}
+
+}  // namespace
+
+Box parse_box(const std::string& text) {
+  const auto v = parse_numbers(text, ',');
+  if (v.size() != 4) throw Error("--box '" + text + "' must be four numbers x,y,w,h (0-based pixels)");
+  const Box box{v[0], v[1], v[2], v[3]};
+  if (!box.valid()) {
+    throw Error("--box '" + text + "' must have finite values and a positive width and height");
+  }
+  return box;
+}
+
+cv::Size parse_size(const std::string& text) {
+  const auto v = parse_numbers(text, 'x');
+  if (v.size() != 2 || v[0] != std::floor(v[0]) || v[1] != std::floor(v[1]) || v[0] < 1 || v[1] < 1 ||
+      v[0] > 16384 || v[1] > 16384) {
+    throw Error("size '" + text + "' must be WIDTHxHEIGHT in whole pixels, e.g. 640x480");
+  }
+  return {static_cast<int>(v[0]), static_cast<int>(v[1])};
+}
+
+const std::atomic<bool>& interrupt_flag() { return g_interrupted; }
+
+void install_interrupt_handler() {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+}
+
+Progress::Progress(std::string label, std::optional<std::size_t> total)
+    : label_(std::move(label)), total_(total), enabled_(isatty(STDERR_FILENO) != 0),
+      start_(std::chrono::steady_clock::now()), last_(start_) {}
+
+Progress::~Progress() { finish(); }
+
+void Progress::update(std::size_t done) {
+  if (!enabled_) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (drawn_ && now - last_ < std::chrono::milliseconds(100) && (!total_ || done < *total_)) return;
+  last_ = now;
+  drawn_ = true;
+  const double seconds = std::chrono::duration<double>(now - start_).count();
+  const double rate = seconds > 0 ? static_cast<double>(done) / seconds : 0.0;
+  if (total_ && *total_ > 0) {
+    constexpr int width = 30;
+    const double fraction = std::min(1.0, static_cast<double>(done) / static_cast<double>(*total_));
+    const int filled = static_cast<int>(fraction * width);
+    std::fprintf(stderr, "\r%s [%s%s] %zu/%zu frames %6.1f fps", label_.c_str(), std::string(filled, '#').c_str(),
+                 std::string(width - filled, '.').c_str(), done, *total_, rate);
+  } else {
+    std::fprintf(stderr, "\r%s %zu frames %6.1f fps", label_.c_str(), done, rate);
+  }
+  std::fflush(stderr);
+}
+
+void Progress::finish() {
+  if (enabled_ && drawn_) {
+    std::fprintf(stderr, "\n");
+    drawn_ = false;
+  }
+}
+
+nlohmann::ordered_json to_json(const std::vector<ParamEntry>& params) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  for (const auto& p : params) {
+    if (p.kind == "number") {
+      j[p.name] = std::stod(p.value);
+    } else if (p.kind == "bool") {
+      j[p.name] = p.value == "true";
+    } else {
+      j[p.name] = p.value;
+    }
+  }
+  return j;
+}
+
+nlohmann::ordered_json to_json(const TimingStats& s) {
+  return {{"count", s.count}, {"mean", s.mean}, {"median", s.median}, {"p99", s.p99}, {"max", s.max}};
+}
+
+nlohmann::ordered_json to_json(const OnePassScores& s) {
+  return {{"frames_scored", s.frames_scored},
+          {"auc", s.auc},
+          {"precision20", s.precision20},
+          {"normalized_precision", s.normalised_precision_auc},
+          {"mean_iou", s.mean_iou},
+          {"success_curve", s.success},
+          {"precision_curve", s.precision}};
+}
+
+void check_writable(const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path p(path);
+  std::error_code ec;
+  if (fs::is_directory(p, ec)) throw Error("cannot write '" + path + "': it is a folder; give a file name");
+  if (!p.parent_path().empty()) fs::create_directories(p.parent_path(), ec);
+  fs::path probe = p;
+  probe += ".partial";
+  {
+    std::ofstream out(probe, std::ios::app);
+    if (!out) throw Error("cannot write '" + path + "': the folder is missing or not writable; choose another path");
+  }
+  fs::remove(probe, ec);
+}
+
+}  // namespace tmtrack::cli

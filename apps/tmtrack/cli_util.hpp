@@ -1,0 +1,56 @@
+#pragma once
+// Helpers shared by the CLI's subcommands: parsing boxes, progress on a terminal, SIGINT, JSON conversions.
+
+#include <atomic>
+#include <chrono>
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "tmtrack/core/box.hpp"
+#include "tmtrack/core/params.hpp"
+#include "tmtrack/eval/metrics.hpp"
+#include "tmtrack/track/run.hpp"
+
+namespace tmtrack::cli {
+
+/// Parses "x,y,w,h" (0-based pixels). Throws `Error` naming the text when it is malformed.
+Box parse_box(const std::string& text);
+
+/// Parses "WxH" (e.g. 640x480). Throws `Error` when malformed.
+cv::Size parse_size(const std::string& text);
+
+/// The flag set by SIGINT / SIGTERM once `install_interrupt_handler` has run.
+const std::atomic<bool>& interrupt_flag();
+void install_interrupt_handler();
+
+/// A one-line progress bar on stderr, drawn only when stderr is a terminal.
+class Progress {
+ public:
+  Progress(std::string label, std::optional<std::size_t> total);
+  ~Progress();
+  void update(std::size_t done);
+  void finish();
+
+ private:
+  std::string label_;
+  std::optional<std::size_t> total_;
+  bool enabled_;
+  bool drawn_ = false;
+  std::chrono::steady_clock::time_point start_;
+  std::chrono::steady_clock::time_point last_;
+};
+
+/// Parameter entries as a JSON object with numbers, booleans and strings typed.
+nlohmann::ordered_json to_json(const std::vector<ParamEntry>& params);
+nlohmann::ordered_json to_json(const TimingStats& stats);
+/// The scores of a one-pass evaluation, including the curves.
+nlohmann::ordered_json to_json(const OnePassScores& scores);
+
+/// Checks now that `path` can be written (so a long run does not fail at its end). Throws `Error` if not.
+void check_writable(const std::string& path);
+
+}  // namespace tmtrack::cli

@@ -1,0 +1,227 @@
+#include "tmtrack/io/sequence.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <chrono>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "tmtrack/core/error.hpp"
+#include "tmtrack/io/files.hpp"
+
+namespace tmtrack {
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+bool is_image_file(const fs::path& p) {
+  static constexpr std::array<std::string_view, 9> extensions = {".jpg", ".jpeg", ".png", ".bmp", ".tif",
+                                                                 ".tiff", ".ppm", ".pgm", ".webp"};
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return std::find(extensions.begin(), extensions.end(), ext) != extensions.end();
+}
+
+/// "img2" < "img10": digit runs compare by value.
+bool natural_less(const std::string& a, const std::string& b) {
+  std::size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    if (std::isdigit(static_cast<unsigned char>(a[i])) && std::isdigit(static_cast<unsigned char>(b[j]))) {
+      std::size_t i2 = i, j2 = j;
+      while (i2 < a.size() && std::isdigit(static_cast<unsigned char>(a[i2]))) ++i2;
+      while (j2 < b.size() && std::isdigit(static_cast<unsigned char>(b[j2]))) ++j2;
+      std::string_view da(a.data() + i, i2 - i), db(b.data() + j, j2 - j);
+      while (da.size() > 1 && da.front() == '0') da.remove_prefix(1);
+      while (db.size() > 1 && db.front() == '0') db.remove_prefix(1);
+      if (da.size() != db.size()) return da.size() < db.size();
+      if (da != db) return da < db;
+      i = i2;
+      j = j2;
+    } else {
+      if (a[i] != b[j]) return a[i] < b[j];
+      ++i;
+      ++j;
+    }
+  }
+  return a.size() - i < b.size() - j;
+}
+
+class ImageListSource final : public FrameSource {
+ public:
+  explicit ImageListSource(std::vector<fs::path> files) : files_(std::move(files)) {}
+
+  std::optional<Frame> next() override {
+    if (next_ >= files_.size()) return std::nullopt;
+    Frame f;
+    f.index = next_;
+    f.name = files_[next_].filename().string();
+    const auto start = Clock::now();
+    try {
+      f.image = cv::imread(files_[next_].string(), cv::IMREAD_COLOR);
+    } catch (const cv::Exception& e) {
+      f.image.release();
+    }
+    f.decode_ms = ms_since(start);
+    if (f.image.empty()) f.error = "cannot read or decode '" + files_[next_].string() + "'";
+    ++next_;
+    return f;
+  }
+  std::optional<std::size_t> frame_count() const override { return files_.size(); }
+
+ private:
+  std::vector<fs::path> files_;
+  std::size_t next_ = 0;
+};
+
+class VideoSource final : public FrameSource {
+ public:
+  VideoSource(cv::VideoCapture capture, std::optional<std::size_t> count)
+      : capture_(std::move(capture)), count_(count) {}
+
+  std::optional<Frame> next() override {
+    Frame f;
+    f.index = next_;
+    f.name = "frame " + std::to_string(next_ + 1);
+    const auto start = Clock::now();
+    bool ok = false;
+    try {
+      ok = capture_.read(f.image);
+    } catch (const cv::Exception&) {
+      ok = false;
+    }
+    f.decode_ms = ms_since(start);
+    if (!ok || f.image.empty()) return std::nullopt;  // end of stream (or a truncated file: stop cleanly)
+    ++next_;
+    return f;
+  }
+  std::optional<std::size_t> frame_count() const override { return count_; }
+
+ private:
+  cv::VideoCapture capture_;
+  std::optional<std::size_t> count_;
+  std::size_t next_ = 0;
+};
+
+std::vector<fs::path> frames_from_list(const fs::path& img_dir, const fs::path& list_file) {
+  std::vector<fs::path> files;
+  const std::string text = read_text_file(list_file);
+  std::size_t start = 0;
+  while (start < text.size()) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(start, end - start);
+    while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
+    if (!line.empty()) files.push_back(img_dir / line);
+    start = end + 1;
+  }
+  return files;
+}
+
+std::vector<std::string> read_attributes(const fs::path& source_txt) {
+  std::vector<std::string> tags;
+  std::error_code ec;
+  if (!fs::exists(source_txt, ec)) return tags;
+  const std::string text = read_text_file(source_txt);
+  const std::size_t at = text.find("attributes:");
+  if (at == std::string::npos) return tags;
+  std::size_t end = text.find('\n', at);
+  if (end == std::string::npos) end = text.size();
+  std::string line = text.substr(at + 11, end - at - 11);
+  std::string tag;
+  for (char c : line + ",") {
+    if (c == ',' || c == ' ' || c == '\t') {
+      if (!tag.empty()) tags.push_back(tag);
+      tag.clear();
+    } else if (std::isupper(static_cast<unsigned char>(c)) || std::isdigit(static_cast<unsigned char>(c))) {
+      tag += c;
+    } else {
+      tag.clear();  // words such as "not verified" are not tags
+      return {};
+    }
+  }
+  return tags;
+}
+
+}  // namespace
+
+std::vector<fs::path> list_images(const fs::path& folder) {
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) throw Error("'" + folder.string() + "' is not a folder");
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(folder, ec)) {
+    if (entry.is_regular_file(ec) && is_image_file(entry.path())) files.push_back(entry.path());
+  }
+  if (ec) throw Error("cannot list '" + folder.string() + "': " + ec.message());
+  std::sort(files.begin(), files.end(),
+            [](const fs::path& a, const fs::path& b) { return natural_less(a.filename().string(), b.filename().string()); });
+  return files;
+}
+
+Sequence open_sequence(const std::string& source) {
+  Sequence seq;
+  const bool all_digits = !source.empty() && source.size() < 4 &&
+                          std::all_of(source.begin(), source.end(), [](unsigned char c) { return std::isdigit(c); });
+  std::error_code ec;
+  if (all_digits && !fs::exists(source, ec)) {
+    const int index = std::stoi(source);
+    cv::VideoCapture capture(index);
+    if (!capture.isOpened()) {
+      throw Error("cannot open camera " + source + "; check that it is connected and not used by another program");
+    }
+    seq.kind = SourceKind::camera;
+    seq.name = "camera " + source;
+    seq.frames = std::make_unique<VideoSource>(std::move(capture), std::nullopt);
+    return seq;
+  }
+
+  const fs::path path(source);
+  if (!fs::exists(path, ec)) throw Error("source '" + source + "' does not exist; give an OTB folder, an image folder, a video file or a camera index");
+  fs::path canonical = fs::weakly_canonical(path, ec);
+  seq.name = (canonical.has_filename() ? canonical : canonical.parent_path()).filename().string();
+
+  if (fs::is_directory(path, ec)) {
+    const fs::path img = path / "img";
+    const fs::path gt = path / "groundtruth_rect.txt";
+    std::vector<fs::path> files;
+    if (fs::is_directory(img, ec) && fs::exists(gt, ec)) {
+      seq.kind = SourceKind::otb_folder;
+      const fs::path list = path / "frames.txt";
+      files = fs::exists(list, ec) ? frames_from_list(img, list) : list_images(img);
+      seq.groundtruth = read_otb_boxes(gt);
+      seq.attributes = read_attributes(path / "SOURCE.txt");
+    } else {
+      seq.kind = SourceKind::image_folder;
+      files = list_images(fs::is_directory(img, ec) ? img : path);
+    }
+    if (files.empty()) {
+      throw Error("'" + source + "' holds no image frames (.jpg .png .bmp .tif ...); give a folder of frames");
+    }
+    seq.frames = std::make_unique<ImageListSource>(std::move(files));
+    return seq;
+  }
+
+  cv::VideoCapture capture;
+  try {
+    capture.open(source, cv::CAP_ANY);
+  } catch (const cv::Exception&) {
+  }
+  if (!capture.isOpened()) {
+    throw Error("cannot open '" + source + "' as a video; give a video file OpenCV can read, or a folder of frames");
+  }
+  const double count = capture.get(cv::CAP_PROP_FRAME_COUNT);
+  seq.kind = SourceKind::video_file;
+  seq.name = path.stem().string();
+  seq.frames = std::make_unique<VideoSource>(
+      std::move(capture), count > 0 ? std::optional<std::size_t>(static_cast<std::size_t>(count)) : std::nullopt);
+  return seq;
+}
+
+}  // namespace tmtrack
