@@ -1,0 +1,140 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "tmtrack/core/error.hpp"
+#include "tmtrack/io/config.hpp"
+#include "tmtrack/io/files.hpp"
+#include "tmtrack/io/otb.hpp"
+#include "tmtrack/io/sequence.hpp"
+
+namespace tmtrack {
+namespace {
+namespace fs = std::filesystem;
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("tmtrack_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(OtbBoxes, ParsesCommasTabsSpacesAndConvertsToZeroBased) {
+  const BoxSequence boxes = parse_otb_boxes("1,2,3,4\n5\t6\t7\t8\n9 10 11 12\r\nNaN,NaN,NaN,NaN\n\n", "gt");
+  ASSERT_EQ(boxes.size(), 4u);
+  EXPECT_EQ(*boxes[0], (Box{0, 1, 3, 4}));
+  EXPECT_EQ(*boxes[1], (Box{4, 5, 7, 8}));
+  EXPECT_EQ(*boxes[2], (Box{8, 9, 11, 12}));
+  EXPECT_FALSE(boxes[3].has_value());
+}
+
+TEST(OtbBoxes, MalformedLineIsNamed) {
+  EXPECT_NE(error_of([] { parse_otb_boxes("1,2,3,4\n1,2,x,4\n", "gt.txt"); }).find("gt.txt:2"), std::string::npos);
+  EXPECT_NE(error_of([] { parse_otb_boxes("1,2,3\n", "gt.txt"); }).find("gt.txt:1: expected 4 values"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { parse_otb_boxes("1,2,3,4\n\n1,2,3,4\n", "gt.txt"); }).find("gt.txt:2"), std::string::npos);
+}
+
+TEST(OtbBoxes, FormatRoundTripsAndWritesNan) {
+  EXPECT_EQ(format_otb_box(Box{0, 1, 3, 4}), "1,2,3,4");
+  EXPECT_EQ(format_otb_box(Box{0.5, 1.25, 3, 4}), "1.5,2.25,3,4");
+  EXPECT_EQ(format_otb_box(std::nullopt), "nan,nan,nan,nan");
+  const BoxSequence boxes = {Box{10, 20, 30, 40}, std::nullopt, Box{1.5, 2.5, 3.5, 4.5}};
+  const BoxSequence back = parse_otb_boxes(format_otb_boxes(boxes), "roundtrip");
+  ASSERT_EQ(back.size(), 3u);
+  EXPECT_EQ(*back[0], *boxes[0]);
+  EXPECT_FALSE(back[1].has_value());
+  EXPECT_EQ(*back[2], *boxes[2]);
+}
+
+TEST(Files, AtomicWriteLeavesNoPartialFile) {
+  const fs::path dir = fresh_dir("atomic");
+  write_file_atomic(dir / "sub" / "a.txt", "hello\n");
+  EXPECT_EQ(read_text_file(dir / "sub" / "a.txt"), "hello\n");
+  EXPECT_FALSE(fs::exists(dir / "sub" / "a.txt.partial"));
+  EXPECT_NE(error_of([&] { write_file_atomic(dir / "sub", "x"); }).find("cannot write"), std::string::npos);
+}
+
+TEST(Files, StreamingFileKeepsLinesUntilCommit) {
+  const fs::path dir = fresh_dir("stream");
+  {
+    StreamingFile f(dir / "r.txt");
+    f.write("1,2,3,4\n");
+    EXPECT_EQ(read_text_file(dir / "r.txt.partial"), "1,2,3,4\n");  // every line is on disk already
+    EXPECT_FALSE(fs::exists(dir / "r.txt"));
+  }
+  EXPECT_EQ(read_text_file(dir / "r.txt"), "1,2,3,4\n");
+}
+
+TEST(Config, ParsesSectionsAndTracker) {
+  const Config c = parse_config("tracker: kcf\nkcf:\n  sigma: 0.3\n  resize: false\n", "c.yaml");
+  EXPECT_EQ(c.tracker.value_or(""), "kcf");
+  EXPECT_EQ(c.section("kcf").at("sigma"), "0.3");
+  EXPECT_EQ(c.section("kcf").at("resize"), "false");
+  EXPECT_TRUE(c.section("csrt").empty());
+}
+
+TEST(Config, ErrorsNameFileAndLine) {
+  EXPECT_NE(error_of([] { parse_config("kcf:\n  sigma: [1, 2]\n", "c.yaml"); }).find("c.yaml:2"), std::string::npos);
+  EXPECT_NE(error_of([] { parse_config("kcf: 3\n", "c.yaml"); }).find("section 'kcf'"), std::string::npos);
+  EXPECT_NE(error_of([] { parse_config("kcf: {sigma: 1\n", "c.yaml"); }).find("not valid YAML"), std::string::npos);
+}
+
+TEST(Config, SetAssignments) {
+  Config c;
+  c.set("dtm.w1=0.6");
+  EXPECT_EQ(c.section("dtm").at("w1"), "0.6");
+  EXPECT_NE(error_of([&] { c.set("w1=0.6"); }).find("section.field=value"), std::string::npos);
+}
+
+TEST(Sequence, OtbFolderWithGroundTruthAndNaturalOrder) {
+  const fs::path dir = fresh_dir("otb");
+  fs::create_directories(dir / "img");
+  const cv::Mat img(20, 30, CV_8UC3, cv::Scalar(10, 20, 30));
+  for (const char* name : {"2.png", "10.png", "1.png"}) cv::imwrite((dir / "img" / name).string(), img);
+  std::ofstream(dir / "groundtruth_rect.txt") << "1,1,5,5\n2,2,5,5\n3,3,5,5\n";
+  Sequence seq = open_sequence(dir.string());
+  EXPECT_EQ(seq.kind, SourceKind::otb_folder);
+  ASSERT_EQ(seq.groundtruth.size(), 3u);
+  EXPECT_EQ(*seq.groundtruth[0], (Box{0, 0, 5, 5}));
+  EXPECT_EQ(seq.frames->frame_count().value_or(0), 3u);
+  std::vector<std::string> names;
+  while (auto f = seq.frames->next()) names.push_back(f->name);
+  EXPECT_EQ(names, (std::vector<std::string>{"1.png", "2.png", "10.png"}));
+}
+
+TEST(Sequence, UnreadableFrameIsReportedAndTheStreamGoesOn) {
+  const fs::path dir = fresh_dir("corrupt");
+  const cv::Mat img(20, 30, CV_8UC3, cv::Scalar(10, 20, 30));
+  cv::imwrite((dir / "0001.jpg").string(), img);
+  std::ofstream(dir / "0002.jpg") << "not a jpeg";
+  cv::imwrite((dir / "0003.jpg").string(), img);
+  Sequence seq = open_sequence(dir.string());
+  EXPECT_EQ(seq.kind, SourceKind::image_folder);
+  std::vector<bool> readable;
+  while (auto f = seq.frames->next()) readable.push_back(!f->image.empty());
+  EXPECT_EQ(readable, (std::vector<bool>{true, false, true}));
+}
+
+TEST(Sequence, MissingAndEmptySourcesAreErrors) {
+  EXPECT_NE(error_of([] { open_sequence("/nonexistent/path/xyz"); }).find("does not exist"), std::string::npos);
+  const fs::path dir = fresh_dir("empty");
+  EXPECT_NE(error_of([&] { open_sequence(dir.string()); }).find("holds no image frames"), std::string::npos);
+  std::ofstream(dir / "clip.avi") << "garbage";
+  EXPECT_NE(error_of([&] { open_sequence((dir / "clip.avi").string()); }).find("cannot open"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace tmtrack

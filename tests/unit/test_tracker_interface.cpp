@@ -1,0 +1,146 @@
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "tmtrack/core/error.hpp"
+#include "tmtrack/track/opencv_trackers.hpp"
+#include "tmtrack/track/run.hpp"
+#include "tmtrack/track/tm.hpp"
+#include "tmtrack/track/tracker.hpp"
+
+namespace tmtrack {
+namespace {
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+/// A textured frame with a bright textured square at `at` (top-left), size 24.
+cv::Mat scene(cv::Point at, cv::Size size = {160, 120}) {
+  cv::Mat frame(size, CV_8UC3);
+  cv::RNG rng(3);
+  rng.fill(frame, cv::RNG::UNIFORM, 0, 120);
+  cv::GaussianBlur(frame, frame, {0, 0}, 3.0);
+  cv::Mat target(24, 24, CV_8UC3);
+  cv::RNG rng2(11);
+  rng2.fill(target, cv::RNG::UNIFORM, 100, 255);
+  target.copyTo(frame(cv::Rect(at, cv::Size(24, 24))));
+  return frame;
+}
+
+TEST(Params, DefaultsOfEveryTrackerValidate) {
+  EXPECT_NO_THROW(TmParams{}.validate());
+  EXPECT_NO_THROW(KcfParams{}.validate());
+  EXPECT_NO_THROW(CsrtParams{}.validate());
+  EXPECT_NO_THROW(MilParams{}.validate());
+  EXPECT_NO_THROW(MedianFlowParams{}.validate());
+  for (const auto& t : available_trackers()) EXPECT_NO_THROW(tracker_params(t.name)) << t.name;
+}
+
+TEST(Params, InvalidValueMessageNamesFieldValueAndRule) {
+  KcfParams p;
+  p.sigma = -1.0;
+  EXPECT_EQ(error_of([&] { p.validate(); }), "kcf.sigma must be > 0, got -1");
+  EXPECT_EQ(error_of([] { create_tracker("kcf", {{"sigma", "-1"}}); }), "kcf.sigma must be > 0, got -1");
+}
+
+TEST(Params, OverridesParseAndUnknownNamesAreListed) {
+  const auto entries = tracker_params("tm", {{"method", "sqdiff_normed"}, {"lost_below", "0.25"}});
+  ASSERT_EQ(entries.size(), 2u);
+  EXPECT_EQ(entries[0].value, "sqdiff_normed");
+  EXPECT_EQ(entries[1].value, "0.25");
+  EXPECT_NE(error_of([] { tracker_params("tm", {{"metod", "x"}}); }).find("unknown parameter 'tm.metod'"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { tracker_params("tm", {{"method", "fast"}}); }).find("one of ccoeff_normed"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { tracker_params("kcf", {{"sigma", "abc"}}); }).find("a finite number"), std::string::npos);
+  EXPECT_NE(error_of([] { tracker_params("kcf", {{"sigma", "nan"}}); }).find("a finite number"), std::string::npos);
+}
+
+TEST(Factory, UnknownTrackerListsKnownOnes) {
+  const std::string e = error_of([] { create_tracker("nope"); });
+  EXPECT_NE(e.find("unknown tracker 'nope'"), std::string::npos);
+  EXPECT_NE(e.find("csrt"), std::string::npos);
+}
+
+TEST(Tracker, InitRejectsBadBoxes) {
+  const cv::Mat frame = scene({50, 40});
+  auto t = create_tracker("tm");
+  EXPECT_NE(error_of([&] { t->init(frame, {10, 10, 0, 5}); }).find("positive width"), std::string::npos);
+  EXPECT_NE(error_of([&] { t->init(frame, {10, 10, -4, 5}); }).find("positive width"), std::string::npos);
+  EXPECT_NE(error_of([&] { t->init(frame, {NAN, 10, 4, 5}); }).find("finite"), std::string::npos);
+  EXPECT_NE(error_of([&] { t->init(frame, {500, 10, 4, 5}); }).find("outside"), std::string::npos);
+  EXPECT_NE(error_of([&] { t->init(frame, {0, 0, 400, 50}); }).find("larger than"), std::string::npos);
+  EXPECT_NE(error_of([&] { t->init(cv::Mat(), {0, 0, 4, 4}); }).find("empty"), std::string::npos);
+  EXPECT_NE(error_of([&] { t->update(frame); }).find("not initialised"), std::string::npos);
+}
+
+TEST(Tracker, TmFindsATranslatedTargetExactly) {
+  auto t = create_tracker("tm");
+  t->init(scene({50, 40}), {50, 40, 24, 24});
+  const TrackResult r = t->update(scene({71, 55}));
+  ASSERT_TRUE(r.box.has_value());
+  EXPECT_EQ(*r.box, (Box{71, 55, 24, 24}));
+  EXPECT_EQ(r.status, Status::tracking);
+  EXPECT_GT(r.score, 0.99);
+  EXPECT_GE(r.update_ms, 0.0);
+}
+
+TEST(Tracker, EveryOpenCvTrackerFollowsASmallTranslation) {
+  for (const char* name : {"kcf", "csrt", "mosse", "mil", "medianflow", "tld"}) {
+    auto t = create_tracker(name);
+    t->init(scene({60, 45}), {60, 45, 24, 24});
+    TrackResult r;
+    for (int k = 1; k <= 4; ++k) r = t->update(scene({60 + 2 * k, 45 + k}));
+    ASSERT_TRUE(r.box.has_value()) << name;
+    EXPECT_LT(distance(r.box->centre(), Point{68 + 12, 49 + 12}), 6.0) << name;
+  }
+}
+
+TEST(Run, RecordsInitFrameAndEveryUpdate) {
+  class Frames final : public FrameSource {
+   public:
+    std::optional<Frame> next() override {
+      if (i_ == 4) return std::nullopt;
+      Frame f;
+      f.index = i_;
+      f.name = std::to_string(i_);
+      if (i_ != 2) f.image = scene({50 + 3 * static_cast<int>(i_), 40});
+      else f.error = "corrupt";
+      ++i_;
+      return f;
+    }
+    std::optional<std::size_t> frame_count() const override { return 4; }
+
+   private:
+    std::size_t i_ = 0;
+  } frames;
+  auto t = create_tracker("tm");
+  const RunResult run = run_tracker(*t, frames, {50, 40, 24, 24});
+  ASSERT_EQ(run.frames.size(), 4u);
+  EXPECT_EQ(*run.frames[0].result.box, (Box{50, 40, 24, 24}));
+  EXPECT_EQ(*run.frames[1].result.box, (Box{53, 40, 24, 24}));
+  EXPECT_FALSE(run.frames[2].result.box.has_value());
+  EXPECT_EQ(run.frames[2].error, "corrupt");
+  EXPECT_EQ(*run.frames[3].result.box, (Box{59, 40, 24, 24}));
+  EXPECT_EQ(run.failed_frames, 1u);
+  EXPECT_EQ(update_timing(run).count, 2u);
+}
+
+TEST(Run, TimingStatsNearestRank) {
+  std::vector<double> ms;
+  for (int i = 1; i <= 200; ++i) ms.push_back(i);
+  const TimingStats s = timing_stats(ms);
+  EXPECT_DOUBLE_EQ(s.mean, 100.5);
+  EXPECT_DOUBLE_EQ(s.median, 100.5);
+  EXPECT_DOUBLE_EQ(s.p99, 198.0);
+  EXPECT_DOUBLE_EQ(s.max, 200.0);
+}
+
+}  // namespace
+}  // namespace tmtrack
