@@ -3,12 +3,11 @@ include(GoogleTest)
 
 # Unit and synthetic tests: one executable; each TEST is registered with CTest on its own.
 file(GLOB_RECURSE TMTRACK_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/synthetic/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/dataset/*.cpp)
+     ${CMAKE_CURRENT_SOURCE_DIR}/synthetic/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/dataset/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(tmtrack_tests ${TMTRACK_TEST_SOURCES})
+add_dependencies(tmtrack_tests tmtrack_cli)  # tests/cli/ runs the real CLI
 target_link_libraries(tmtrack_tests PRIVATE tmtrack GTest::gtest_main tmtrack_warnings)
 target_compile_definitions(tmtrack_tests PRIVATE TMTRACK_DATASETS_DIR="${PROJECT_SOURCE_DIR}/../shared/datasets"
                                                  TMTRACK_CLI="$<TARGET_FILE:tmtrack_cli>")
 gtest_discover_tests(tmtrack_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
-
-# The CLI's behaviour on bad input: real processes, real exit codes.
-add_test(NAME cli_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh $<TARGET_FILE:tmtrack_cli>)

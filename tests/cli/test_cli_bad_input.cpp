@@ -1,0 +1,121 @@
+// The CLI on bad input: a one-line error naming the problem and the path or value, an exit code in 1..127, and
+// no crash. Each case runs the real binary.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "cli_runner.hpp"
+
+namespace tmtrack::test {
+namespace {
+namespace fs = std::filesystem;
+
+/// A small OTB folder: 6 frames 96×72 of a textured square moving right, ground truth 1-based.
+fs::path make_otb(const std::string& name, const std::string& groundtruth = "") {
+  const fs::path dir = fresh_dir(name);
+  fs::create_directories(dir / "img");
+  std::string gt;
+  for (int i = 0; i < 6; ++i) {
+    cv::Mat frame(72, 96, CV_8UC3);
+    cv::RNG rng(5);
+    rng.fill(frame, cv::RNG::UNIFORM, 0, 90);
+    cv::Mat target(16, 16, CV_8UC3);
+    cv::RNG(9).fill(target, cv::RNG::UNIFORM, 120, 255);
+    target.copyTo(frame(cv::Rect(20 + 2 * i, 30, 16, 16)));
+    char file[32];
+    std::snprintf(file, sizeof file, "%04d.jpg", i + 1);
+    cv::imwrite((dir / "img" / file).string(), frame);
+    gt += std::to_string(21 + 2 * i) + ",31,16,16\n";
+  }
+  std::ofstream(dir / "groundtruth_rect.txt") << (groundtruth.empty() ? gt : groundtruth);
+  return dir;
+}
+
+void expect_clean_failure(const CliResult& r, const std::string& needle) {
+  EXPECT_GE(r.exit_code, 1) << r.output;
+  EXPECT_LT(r.exit_code, 128) << r.output;
+  EXPECT_NE(r.output.find("error: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(needle), std::string::npos) << "expected '" << needle << "' in: " << r.output;
+}
+
+TEST(CliBadInput, GoodRunSucceeds) {
+  const fs::path dir = make_otb("good");
+  const CliResult r = run_cli("track " + dir.string() + " -t tm -o " + (dir / "r.txt").string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("precision@20 1.000"), std::string::npos) << r.output;
+}
+
+TEST(CliBadInput, MissingSource) {
+  expect_clean_failure(run_cli("track /no/such/folder"), "/no/such/folder");
+}
+
+TEST(CliBadInput, FolderWithoutFrames) {
+  const fs::path dir = fresh_dir("noframes");
+  expect_clean_failure(run_cli("track " + dir.string() + " --box 1,1,5,5"), "no image frames");
+}
+
+TEST(CliBadInput, UnreadableFrameMidSequenceIsSkippedWithAWarning) {
+  const fs::path dir = make_otb("corrupt");
+  std::ofstream(dir / "img" / "0003.jpg", std::ios::trunc) << "this is not a jpeg";
+  const CliResult r = run_cli("track " + dir.string() + " -t tm -o " + (dir / "r.txt").string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("frame 3 (0003.jpg)"), std::string::npos) << r.output;
+  std::ifstream in(dir / "r.txt");
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 6u);
+  EXPECT_EQ(lines[2], "nan,nan,nan,nan");
+  EXPECT_EQ(lines[3], "27,31,16,16");
+}
+
+TEST(CliBadInput, MalformedGroundTruthNamesTheLine) {
+  const fs::path dir = make_otb("badgt", "21,31,16,16\n23,31,16,16\n25;x;16;16\n");
+  expect_clean_failure(run_cli("track " + dir.string()), "groundtruth_rect.txt:3");
+}
+
+TEST(CliBadInput, EmptyNegativeOrOutsideBox) {
+  const fs::path dir = make_otb("badbox");
+  expect_clean_failure(run_cli("track " + dir.string() + " --box 10,10,0,5"), "positive width");
+  expect_clean_failure(run_cli("track " + dir.string() + " --box 10,10,-5,5"), "positive width");
+  expect_clean_failure(run_cli("track " + dir.string() + " --box 500,10,5,5"), "outside");
+  expect_clean_failure(run_cli("track " + dir.string() + " --box 1,2,3"), "x,y,w,h");
+}
+
+TEST(CliBadInput, TemplateLargerThanFrame) {
+  const fs::path dir = make_otb("bigbox");
+  expect_clean_failure(run_cli("track " + dir.string() + " --box 0,0,200,50"), "larger than the 96x72 frame");
+}
+
+TEST(CliBadInput, UnknownTracker) {
+  const fs::path dir = make_otb("unknown");
+  expect_clean_failure(run_cli("track " + dir.string() + " -t fancy"), "unknown tracker 'fancy'");
+}
+
+TEST(CliBadInput, InvalidParameterValue) {
+  const fs::path dir = make_otb("badparam");
+  expect_clean_failure(run_cli("track " + dir.string() + " -t kcf --set kcf.sigma=-2"), "kcf.sigma must be > 0");
+  expect_clean_failure(run_cli("track " + dir.string() + " -t kcf --set kcf.sigmaa=2"), "unknown parameter");
+  std::ofstream(dir / "bad.yaml") << "kcf:\n  sigma: abc\n";
+  expect_clean_failure(run_cli("track " + dir.string() + " -t kcf -c " + (dir / "bad.yaml").string()),
+                       "kcf.sigma must be a finite number");
+}
+
+TEST(CliBadInput, UnwritableOutput) {
+  const fs::path dir = make_otb("unwritable");
+  std::ofstream(dir / "afile") << "x";
+  expect_clean_failure(run_cli("track " + dir.string() + " -o " + (dir / "afile" / "r.txt").string()),
+                       "cannot write");
+  expect_clean_failure(run_cli("track " + dir.string() + " --json " + dir.string()), "it is a folder");
+}
+
+TEST(CliBadInput, UsageErrorsExitWithTwo) {
+  EXPECT_EQ(run_cli("track").exit_code, 2);
+  EXPECT_EQ(run_cli("frobnicate").exit_code, 2);
+  EXPECT_EQ(run_cli("track --help").exit_code, 0);
+}
+
+}  // namespace
+}  // namespace tmtrack::test
