@@ -83,7 +83,7 @@ BoxSequence read_otb_boxes(const std::filesystem::path& path) {
 std::string format_otb_box(const std::optional<Box>& box) {
   if (!box || !box->valid()) return "nan,nan,nan,nan";
   char buf[128];
-  std::snprintf(buf, sizeof buf, "%.2f,%.2f,%.2f,%.2f", box->x + 1.0, box->y + 1.0, box->width, box->height);
+  std::snprintf(buf, sizeof buf, "%.4f,%.4f,%.4f,%.4f", box->x + 1.0, box->y + 1.0, box->width, box->height);
   // Trim trailing zeros so whole-pixel boxes read like OTB's integer files ("12,34,20,30").
   std::string out;
   std::string_view s(buf);

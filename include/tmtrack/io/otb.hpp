@@ -25,7 +25,7 @@ BoxSequence parse_otb_boxes(std::string_view text, std::string_view origin);
 /// Reads an OTB box file. Throws `Error` when it cannot be read or a line is malformed.
 BoxSequence read_otb_boxes(const std::filesystem::path& path);
 
-/// One OTB line for `box` (1-based, commas, up to 2 decimals), or `nan,nan,nan,nan` when there is none.
+/// One OTB line for `box` (1-based, commas, up to 4 decimals), or `nan,nan,nan,nan` when there is none.
 std::string format_otb_box(const std::optional<Box>& box);
 
 /// The full text of an OTB box file (one `format_otb_box` line per frame).
