@@ -20,6 +20,7 @@ find_package(spdlog REQUIRED)
 
 add_library(tmtrack_warnings INTERFACE)
 target_compile_options(tmtrack_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+                                                  -Wno-missing-field-initializers
                                                   $<$<BOOL:${TMTRACK_WERROR}>:-Werror>)
 # GCC 12 reports false -Wrestrict positives inside libstdc++'s std::string at -O3 (GCC bug 105329).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
@@ -32,7 +33,7 @@ add_library(tmtrack ${TMTRACK_SOURCES})
 add_library(tmtrack::tmtrack ALIAS tmtrack)
 target_include_directories(tmtrack PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
                                    PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(tmtrack PUBLIC ${OpenCV_LIBS} PRIVATE yaml-cpp $<BUILD_INTERFACE:tmtrack_warnings>)
+target_link_libraries(tmtrack PUBLIC ${OpenCV_LIBS} PRIVATE yaml-cpp nlohmann_json::nlohmann_json $<BUILD_INTERFACE:tmtrack_warnings>)
 target_compile_options(tmtrack PRIVATE $<$<CONFIG:Release>:-O3>)
 
 add_subdirectory(apps/tmtrack)

@@ -15,6 +15,7 @@
 #include "tmtrack/io/files.hpp"
 #include "tmtrack/io/otb.hpp"
 #include "tmtrack/io/sequence.hpp"
+#include "tmtrack/io/track_csv.hpp"
 #include "tmtrack/track/run.hpp"
 
 namespace tmtrack::cli {
@@ -37,30 +38,6 @@ struct TrackOptions {
   std::size_t max_frames = 0;
   bool quiet = false;
 };
-
-std::string fmt_double(double v) { return std::isfinite(v) ? fmt::format("{:.3f}", v) : std::string("nan"); }
-
-std::string csv_header() {
-  return "frame,name,x,y,w,h,cx,cy,score,status,update_ms,decode_ms,predicted_x,predicted_y,measured_x,measured_y,"
-         "velocity_x,velocity_y,cost,dis,template_updated,error\n";
-}
-
-std::string csv_row(const FrameRecord& f) {
-  const TrackResult& r = f.result;
-  const Box b = r.box.value_or(Box{NAN, NAN, NAN, NAN});
-  const Point c = r.centre();
-  const double dis = is_finite(r.predicted) && is_finite(r.measured) ? distance(r.predicted, r.measured) : NAN;
-  std::string error = f.error;
-  for (char& ch : error) {
-    if (ch == ',' || ch == '\n' || ch == '"') ch = ' ';
-  }
-  return fmt::format("{},{},{},{},{},{},{},{},{},{},{:.4f},{:.4f},{},{},{},{},{},{},{},{},{},{}\n", f.index + 1, f.name,
-                     fmt_double(b.x), fmt_double(b.y), fmt_double(b.width), fmt_double(b.height), fmt_double(c.x),
-                     fmt_double(c.y), fmt_double(r.score), to_string(r.status), r.update_ms, f.decode_ms,
-                     fmt_double(r.predicted.x), fmt_double(r.predicted.y), fmt_double(r.measured.x),
-                     fmt_double(r.measured.y), fmt_double(r.velocity.x), fmt_double(r.velocity.y),
-                     fmt_double(r.cost), fmt_double(dis), r.template_updated ? 1 : 0, error);
-}
 
 std::string_view kind_name(SourceKind k) {
   switch (k) {
@@ -96,7 +73,7 @@ void run_track(const TrackOptions& o) {
   if (!o.output.empty()) results_file = std::make_unique<StreamingFile>(o.output);
   if (!o.csv.empty()) {
     csv_file = std::make_unique<StreamingFile>(o.csv);
-    csv_file->write(csv_header());
+    csv_file->write(track_csv_header());
   }
   std::unique_ptr<AnnotatedVideo> video;
   if (!o.video.empty()) video = std::make_unique<AnnotatedVideo>(o.video, o.video_fps);
@@ -114,7 +91,7 @@ void run_track(const TrackOptions& o) {
       spdlog::warn("frame {} ({}): {}; reported as no box", record.index + 1, record.name, record.error);
     }
     if (results_file) results_file->write(format_otb_box(record.result.box) + "\n");
-    if (csv_file) csv_file->write(csv_row(record));
+    if (csv_file) csv_file->write(track_csv_row(record));
     if (video && !frame.image.empty()) {
       const std::optional<Box> truth =
           record.index < seq.groundtruth.size() ? seq.groundtruth[record.index] : std::nullopt;

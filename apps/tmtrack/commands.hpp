@@ -18,5 +18,6 @@ enum ExitCode : int {
 void add_track_command(CLI::App& app);
 void add_synth_command(CLI::App& app);
 void add_trackers_command(CLI::App& app);
+void add_eval_command(CLI::App& app);
 
 }  // namespace tmtrack::cli

@@ -1,0 +1,104 @@
+#pragma once
+/// @file
+/// Running trackers over a dataset and scoring them from their result files alone (got-10k / pysot style).
+///
+/// Layout of an experiment folder:
+/// ```
+/// OUT/results/<tracker>/<sequence>.txt         OTB boxes, 1-based, one line per frame (first = initial box)
+/// OUT/results/<tracker>/<sequence>_time.txt    seconds per frame, one line per frame (first = init)
+/// OUT/results/<tracker>/<sequence>_frames.csv  the per-frame CSV of io/track_csv.hpp
+/// ```
+/// A (tracker, sequence) pair whose `.txt` and `_time.txt` exist is skipped, so an interrupted evaluation resumes.
+
+#include <atomic>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tmtrack/core/params.hpp"
+#include "tmtrack/eval/metrics.hpp"
+
+namespace tmtrack {
+
+/// An OTB-layout sequence of a dataset folder.
+struct DatasetSequence {
+  std::string name;
+  std::filesystem::path path;
+  std::vector<std::string> attributes;  ///< from SOURCE.txt, when listed
+};
+
+/// The OTB-layout folders directly under `dataset_dir` (or `dataset_dir` itself when it is one), sorted by name.
+/// Throws `Error` when the folder does not exist or holds no OTB sequence.
+std::vector<DatasetSequence> discover_sequences(const std::filesystem::path& dataset_dir);
+
+/// Progress of an experiment, reported after each (tracker, sequence) task.
+struct TaskEvent {
+  std::string tracker;
+  std::string sequence;
+  enum class Outcome { ran, skipped, failed } outcome = Outcome::ran;
+  std::string error;         ///< why it failed
+  std::size_t completed = 0; ///< tasks finished so far (including this one)
+  std::size_t total = 0;
+};
+
+struct ExperimentOptions {
+  std::filesystem::path out_dir;
+  std::vector<std::string> trackers;
+  /// Parameter overrides per tracker name (a config file's sections).
+  std::map<std::string, ParamMap, std::less<>> params;
+  /// Parallel tasks. Timings are measured per task; more jobs than cores distorts them.
+  unsigned jobs = 1;
+  /// Re-run pairs whose results already exist.
+  bool force = false;
+  const std::atomic<bool>* stop = nullptr;
+  std::function<void(const TaskEvent&)> on_task;  ///< called from worker threads, one call at a time
+};
+
+/// Runs every tracker on every sequence, writing the result files above. Tracker failures on a sequence are
+/// reported through `on_task` and do not stop the experiment. Returns the number of failed tasks.
+std::size_t run_experiment(const std::vector<DatasetSequence>& sequences, const ExperimentOptions& options);
+
+/// The scores of one tracker on one sequence, from its result files.
+struct SequenceResult {
+  std::string tracker;
+  std::string sequence;
+  OnePassScores scores;
+  std::size_t frames = 0;
+  double fps = 0.0;          ///< 1 / mean update time over frames 2..N
+  double mean_update_ms = 0.0;
+};
+
+/// Averages over a set of sequences (mean of per-sequence figures and curves, the OTB convention).
+struct AggregateResult {
+  std::string tracker;
+  std::size_t sequences = 0;
+  double auc = 0.0;
+  double precision20 = 0.0;
+  double normalised_precision = 0.0;
+  double mean_iou = 0.0;
+  double fps = 0.0;  ///< mean over sequences of per-sequence fps
+  std::array<double, kSuccessPoints> success{};
+  std::array<double, kPrecisionPoints> precision{};
+};
+
+struct EvaluationSummary {
+  std::vector<std::string> trackers;
+  std::vector<std::string> sequences;
+  std::vector<SequenceResult> per_sequence;                 ///< every (tracker, sequence) with results
+  std::vector<AggregateResult> overall;                     ///< one per tracker, in `trackers` order
+  std::map<std::string, std::vector<AggregateResult>> per_attribute;  ///< attribute → one per tracker
+  std::vector<std::string> missing;                         ///< "tracker/sequence" pairs without results
+};
+
+/// Scores the result files under `out_dir` against the sequences' ground truth.
+EvaluationSummary score_experiment(const std::filesystem::path& out_dir, const std::vector<DatasetSequence>& sequences,
+                                   const std::vector<std::string>& trackers);
+
+/// Path of a result file: `kind` is "" (boxes), "_time" or "_frames" (CSV).
+std::filesystem::path result_path(const std::filesystem::path& out_dir, const std::string& tracker,
+                                  const std::string& sequence, const std::string& kind = "");
+
+}  // namespace tmtrack

@@ -1,0 +1,54 @@
+#pragma once
+/// @file
+/// Line and bar charts written as PNG files by gnuplot (Debian's `gnuplot-nox`, pngcairo terminal). One small
+/// description of a chart serves every figure tmtrack draws: success/precision curves, per-sequence bars, speed vs
+/// accuracy, the paper-style tracking figures and the servoing time series.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace tmtrack {
+
+/// One curve or point set of a chart.
+struct Series {
+  std::string label;
+  std::vector<double> x;
+  std::vector<double> y;
+  enum class Style { lines, points, lines_points, steps } style = Style::lines;
+};
+
+/// A chart with numeric axes.
+struct LineChart {
+  std::string title;
+  std::string x_label;
+  std::string y_label;
+  std::optional<std::pair<double, double>> x_range;
+  std::optional<std::pair<double, double>> y_range;
+  bool log_x = false;
+  std::vector<Series> series;
+  int width_px = 900;
+  int height_px = 600;
+};
+
+/// A grouped bar chart: one group per category, one bar per series in each group.
+struct BarChart {
+  std::string title;
+  std::string y_label;
+  std::vector<std::string> categories;
+  std::vector<std::pair<std::string, std::vector<double>>> series;  ///< label, one value per category
+  std::optional<std::pair<double, double>> y_range;
+  int width_px = 1200;
+  int height_px = 600;
+};
+
+/// Writes `chart` to `png` (atomically). Throws `Error` when gnuplot is missing or fails, naming the file.
+void write_png(const LineChart& chart, const std::filesystem::path& png);
+void write_png(const BarChart& chart, const std::filesystem::path& png);
+
+/// True when the `gnuplot` program can be run.
+bool plotting_available();
+
+}  // namespace tmtrack

@@ -1,0 +1,56 @@
+#pragma once
+/// @file
+/// Reports of an evaluation: `summary.json`, a markdown table, PNG plots and a self-contained HTML page.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tmtrack/eval/experiment.hpp"
+#include "tmtrack/io/otb.hpp"
+
+namespace tmtrack {
+
+/// Where and when a report was made (printed in every report).
+struct RunContext {
+  std::string date;     ///< ISO date and time, UTC
+  std::string machine;  ///< CPU model and core count
+  std::string command;  ///< the command line that produced it
+};
+
+/// The current date and this machine's description.
+RunContext current_context(std::string command);
+
+/// The summary as JSON text: per tracker overall and per attribute, per sequence, with the protocol named.
+std::string summary_json(const EvaluationSummary& summary, const RunContext& context);
+
+/// A markdown table of overall figures (one row per tracker), then per-sequence AUC.
+std::string summary_markdown(const EvaluationSummary& summary, const RunContext& context);
+
+/// Writes success.png, precision.png, auc_per_sequence.png and speed_vs_accuracy.png into `dir`; returns the paths.
+std::vector<std::filesystem::path> write_summary_plots(const EvaluationSummary& summary,
+                                                       const std::filesystem::path& dir);
+
+/// The paper-style figures of one run (Cai et al. 2015, Figures 8, 10, 11, 12) from per-frame CSVs:
+/// centroid x and y over frames against the ground truth, prediction error per frame, real vs predicted path, and
+/// time per frame of `run_csv` beside `baseline_csv` (e.g. dtm vs tm). Returns the PNG paths written into `dir`.
+struct RunFigures {
+  std::string sequence;
+  std::string tracker;
+  std::string baseline;
+  std::vector<std::filesystem::path> pngs;
+  /// Prediction error statistics (Figure 10): max and mean absolute error in x, y and distance, in pixels.
+  double max_err_x = 0, mean_err_x = 0, max_err_y = 0, mean_err_y = 0, max_err_d = 0, mean_err_d = 0;
+  std::size_t predicted_frames = 0;
+  double mean_ms = 0, baseline_mean_ms = 0;
+};
+RunFigures write_run_figures(const std::filesystem::path& run_csv, const std::filesystem::path& baseline_csv,
+                             const BoxSequence& truth, const std::string& sequence, const std::string& tracker,
+                             const std::string& baseline, const std::filesystem::path& dir);
+
+/// A self-contained HTML page (PNG images embedded) with the tables, the summary plots and the run figures.
+std::string summary_html(const EvaluationSummary& summary, const RunContext& context,
+                         const std::vector<std::filesystem::path>& plots, const std::optional<RunFigures>& figures);
+
+}  // namespace tmtrack

@@ -1,0 +1,376 @@
+#include "tmtrack/eval/report.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "tmtrack/core/error.hpp"
+#include "tmtrack/eval/plot.hpp"
+#include "tmtrack/io/files.hpp"
+#include "tmtrack/io/track_csv.hpp"
+
+namespace tmtrack {
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+
+namespace {
+
+std::string fixed(double v, int digits = 3) {
+  if (!std::isfinite(v)) return "–";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+std::string base64(const std::string& data) {
+  static constexpr char table[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((data.size() + 2) / 3 * 4);
+  std::size_t i = 0;
+  for (; i + 2 < data.size(); i += 3) {
+    const unsigned v = (static_cast<unsigned char>(data[i]) << 16) | (static_cast<unsigned char>(data[i + 1]) << 8) |
+                       static_cast<unsigned char>(data[i + 2]);
+    out += {table[(v >> 18) & 63], table[(v >> 12) & 63], table[(v >> 6) & 63], table[v & 63]};
+  }
+  if (i + 1 == data.size()) {
+    const unsigned v = static_cast<unsigned char>(data[i]) << 16;
+    out += {table[(v >> 18) & 63], table[(v >> 12) & 63], '=', '='};
+  } else if (i + 2 == data.size()) {
+    const unsigned v = (static_cast<unsigned char>(data[i]) << 16) | (static_cast<unsigned char>(data[i + 1]) << 8);
+    out += {table[(v >> 18) & 63], table[(v >> 12) & 63], table[(v >> 6) & 63], '='};
+  }
+  return out;
+}
+
+std::string html_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '&': out += "&amp;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+json aggregate_json(const AggregateResult& a) {
+  return {{"sequences", a.sequences},         {"auc", a.auc},
+          {"precision20", a.precision20},     {"normalized_precision", a.normalised_precision},
+          {"mean_iou", a.mean_iou},           {"fps", a.fps},
+          {"success_curve", a.success},       {"precision_curve", a.precision}};
+}
+
+std::vector<double> range_of(std::size_t n, double step) {
+  std::vector<double> v(n);
+  for (std::size_t i = 0; i < n; ++i) v[i] = static_cast<double>(i) * step;
+  return v;
+}
+
+const SequenceResult* find_result(const EvaluationSummary& s, const std::string& tracker, const std::string& seq) {
+  for (const auto& r : s.per_sequence) {
+    if (r.tracker == tracker && r.sequence == seq) return &r;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+RunContext current_context(std::string command) {
+  RunContext c;
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  char buf[64];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
+  c.date = buf;
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  std::string line, model = "unknown CPU";
+  while (std::getline(cpuinfo, line)) {
+    if (line.rfind("model name", 0) == 0) {
+      model = line.substr(line.find(':') + 2);
+      break;
+    }
+  }
+  c.machine = model + ", " + std::to_string(std::thread::hardware_concurrency()) + " cores";
+  c.command = std::move(command);
+  return c;
+}
+
+std::string summary_json(const EvaluationSummary& s, const RunContext& context) {
+  json j;
+  j["protocol"] = "OTB one-pass (OPE): success = IoU > t for t in 0..1 step 0.05, AUC = mean; precision = centre "
+                  "error <= t px, reported at 20 px; normalized precision per TrackingNet; frames without a valid "
+                  "ground-truth box are not scored; a frame without a result box counts as IoU 0, error inf; "
+                  "overall figures are means over sequences";
+  j["date"] = context.date;
+  j["machine"] = context.machine;
+  j["command"] = context.command;
+  j["trackers"] = s.trackers;
+  j["sequences"] = s.sequences;
+  json overall = json::object();
+  for (const auto& a : s.overall) overall[a.tracker] = aggregate_json(a);
+  j["overall"] = overall;
+  json attributes = json::object();
+  for (const auto& [attribute, list] : s.per_attribute) {
+    json per = json::object();
+    for (const auto& a : list) per[a.tracker] = aggregate_json(a);
+    attributes[attribute] = per;
+  }
+  j["per_attribute"] = attributes;
+  json per_sequence = json::array();
+  for (const auto& r : s.per_sequence) {
+    per_sequence.push_back({{"tracker", r.tracker},
+                            {"sequence", r.sequence},
+                            {"frames", r.frames},
+                            {"auc", r.scores.auc},
+                            {"precision20", r.scores.precision20},
+                            {"normalized_precision", r.scores.normalised_precision_auc},
+                            {"mean_iou", r.scores.mean_iou},
+                            {"fps", r.fps},
+                            {"mean_update_ms", r.mean_update_ms}});
+  }
+  j["per_sequence"] = per_sequence;
+  j["missing"] = s.missing;
+  return j.dump(2) + "\n";
+}
+
+std::string summary_markdown(const EvaluationSummary& s, const RunContext& context) {
+  std::ostringstream md;
+  md << "Measured " << context.date << " on " << context.machine << " with `" << context.command << "`.\n"
+     << "OTB one-pass protocol; overall = mean over " << s.sequences.size() << " sequences.\n\n";
+  md << "| tracker | success AUC | precision@20 | norm. precision | mean IoU | fps (update) |\n"
+     << "|---|---:|---:|---:|---:|---:|\n";
+  std::vector<const AggregateResult*> order;
+  for (const auto& a : s.overall) order.push_back(&a);
+  std::sort(order.begin(), order.end(), [](const auto* a, const auto* b) { return a->auc > b->auc; });
+  for (const auto* a : order) {
+    md << "| " << a->tracker << " | " << fixed(a->auc) << " | " << fixed(a->precision20) << " | "
+       << fixed(a->normalised_precision) << " | " << fixed(a->mean_iou) << " | " << fixed(a->fps, 1) << " |\n";
+  }
+  md << "\nSuccess AUC per sequence:\n\n| sequence |";
+  for (const auto& t : s.trackers) md << " " << t << " |";
+  md << "\n|---|";
+  for (std::size_t i = 0; i < s.trackers.size(); ++i) md << "---:|";
+  md << "\n";
+  for (const auto& seq : s.sequences) {
+    md << "| " << seq << " |";
+    double best = -1;
+    for (const auto& t : s.trackers) {
+      if (const auto* r = find_result(s, t, seq)) best = std::max(best, r->scores.auc);
+    }
+    for (const auto& t : s.trackers) {
+      const auto* r = find_result(s, t, seq);
+      if (!r) {
+        md << " – |";
+      } else if (r->scores.auc == best) {
+        md << " **" << fixed(r->scores.auc) << "** |";
+      } else {
+        md << " " << fixed(r->scores.auc) << " |";
+      }
+    }
+    md << "\n";
+  }
+  if (!s.per_attribute.empty()) {
+    md << "\nSuccess AUC per attribute (number of sequences in brackets):\n\n| attribute |";
+    for (const auto& t : s.trackers) md << " " << t << " |";
+    md << "\n|---|";
+    for (std::size_t i = 0; i < s.trackers.size(); ++i) md << "---:|";
+    md << "\n";
+    for (const auto& [attribute, list] : s.per_attribute) {
+      md << "| " << attribute << " (" << (list.empty() ? 0 : list.front().sequences) << ") |";
+      for (const auto& a : list) md << " " << fixed(a.auc) << " |";
+      md << "\n";
+    }
+  }
+  if (!s.missing.empty()) {
+    md << "\nMissing results (failed or not run): ";
+    for (const auto& m : s.missing) md << m << " ";
+    md << "\n";
+  }
+  return md.str();
+}
+
+std::vector<fs::path> write_summary_plots(const EvaluationSummary& s, const fs::path& dir) {
+  std::vector<fs::path> written;
+  LineChart success{"Success plot (OPE)", "IoU threshold", "success rate", {{0, 1}}, {{0, 1}}};
+  LineChart precision{"Precision plot (OPE)", "centre error threshold (px)", "precision", {{0, 50}}, {{0, 1}}};
+  LineChart speed{"Speed vs accuracy", "fps (update only, log scale)", "success AUC", std::nullopt, {{0, 1}}, true};
+  for (const auto& a : s.overall) {
+    const std::vector<double> sy(a.success.begin(), a.success.end());
+    const std::vector<double> py(a.precision.begin(), a.precision.end());
+    success.series.push_back({a.tracker + " [" + fixed(a.auc) + "]", range_of(kSuccessPoints, 0.05), sy});
+    precision.series.push_back({a.tracker + " [" + fixed(a.precision20) + "]", range_of(kPrecisionPoints, 1.0), py});
+    speed.series.push_back({a.tracker, {std::max(a.fps, 1e-3)}, {a.auc}, Series::Style::points});
+  }
+  for (auto& se : speed.series) se.style = Series::Style::points;
+  BarChart bars{"Success AUC per sequence", "success AUC", s.sequences, {}, {{0, 1}}};
+  for (const auto& t : s.trackers) {
+    std::vector<double> values;
+    for (const auto& seq : s.sequences) {
+      const auto* r = find_result(s, t, seq);
+      values.push_back(r ? r->scores.auc : NAN);
+    }
+    bars.series.emplace_back(t, values);
+  }
+  write_png(success, dir / "success.png");
+  write_png(precision, dir / "precision.png");
+  write_png(bars, dir / "auc_per_sequence.png");
+  write_png(speed, dir / "speed_vs_accuracy.png");
+  for (const char* name : {"success.png", "precision.png", "auc_per_sequence.png", "speed_vs_accuracy.png"}) {
+    written.push_back(dir / name);
+  }
+  return written;
+}
+
+RunFigures write_run_figures(const fs::path& run_csv, const fs::path& baseline_csv, const BoxSequence& truth,
+                             const std::string& sequence, const std::string& tracker, const std::string& baseline,
+                             const fs::path& dir) {
+  RunFigures f{sequence, tracker, baseline};
+  const auto rows = read_track_csv(run_csv);
+  std::vector<double> frame, x, y, gx, gy, gframe, ex, ey, ed, eframe, px, py, ms, mframe;
+  for (const auto& r : rows) {
+    const double k = static_cast<double>(r.frame);
+    const Point c = r.box ? r.box->centre() : kNoPoint;
+    frame.push_back(k);
+    x.push_back(c.x);
+    y.push_back(c.y);
+    if (r.frame >= 1 && r.frame <= truth.size() && truth[r.frame - 1]) {
+      gframe.push_back(k);
+      gx.push_back(truth[r.frame - 1]->centre().x);
+      gy.push_back(truth[r.frame - 1]->centre().y);
+    }
+    if (is_finite(r.predicted) && is_finite(r.measured)) {
+      eframe.push_back(k);
+      ex.push_back(std::abs(r.predicted.x - r.measured.x));
+      ey.push_back(std::abs(r.predicted.y - r.measured.y));
+      ed.push_back(distance(r.predicted, r.measured));
+      px.push_back(r.predicted.x);
+      py.push_back(r.predicted.y);
+    }
+    if (r.frame > 1) {
+      mframe.push_back(k);
+      ms.push_back(r.update_ms);
+    }
+  }
+  auto stats = [](const std::vector<double>& v, double& max, double& mean) {
+    max = v.empty() ? 0 : *std::max_element(v.begin(), v.end());
+    mean = v.empty() ? 0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+  };
+  stats(ex, f.max_err_x, f.mean_err_x);
+  stats(ey, f.max_err_y, f.mean_err_y);
+  stats(ed, f.max_err_d, f.mean_err_d);
+  f.predicted_frames = ed.size();
+  double unused = 0;
+  stats(ms, unused, f.mean_ms);
+
+  const std::string tag = tracker + " on " + sequence;
+  LineChart cx{"Centroid x (Cai et al. Fig. 8a): " + tag, "frame", "x (px)"};
+  cx.series = {{tracker, frame, x}, {"ground truth", gframe, gx}};
+  LineChart cy{"Centroid y (Cai et al. Fig. 8b): " + tag, "frame", "y (px)"};
+  cy.series = {{tracker, frame, y}, {"ground truth", gframe, gy}};
+  LineChart err{"Prediction error per frame (Cai et al. Fig. 10): " + tag, "frame", "|predicted - matched| (px)"};
+  err.series = {{"x", eframe, ex}, {"y", eframe, ey}, {"distance", eframe, ed}};
+  LineChart path{"Real vs predicted path (Cai et al. Fig. 11): " + tag, "x (px)", "y (px)"};
+  path.series = {{"ground truth", gx, gy}, {"predicted", px, py, Series::Style::points}};
+  LineChart time{"Time per frame (Cai et al. Fig. 12): " + tracker + " vs " + baseline + " on " + sequence, "frame",
+                 "update time (ms)"};
+  time.series = {{tracker, mframe, ms}};
+  std::error_code ec;
+  if (fs::exists(baseline_csv, ec)) {
+    std::vector<double> bframe, bms;
+    for (const auto& r : read_track_csv(baseline_csv)) {
+      if (r.frame > 1) {
+        bframe.push_back(static_cast<double>(r.frame));
+        bms.push_back(r.update_ms);
+      }
+    }
+    stats(bms, unused, f.baseline_mean_ms);
+    time.series.push_back({baseline, bframe, bms});
+  }
+  const std::string stem = "run_" + tracker + "_" + sequence;
+  const std::vector<std::pair<const LineChart*, std::string>> charts = {
+      {&cx, "_centroid_x.png"}, {&cy, "_centroid_y.png"}, {&err, "_prediction_error.png"},
+      {&path, "_path.png"},     {&time, "_time.png"}};
+  for (const auto& [chart, suffix] : charts) {
+    const fs::path png = dir / (stem + suffix);
+    write_png(*chart, png);
+    f.pngs.push_back(png);
+  }
+  return f;
+}
+
+std::string summary_html(const EvaluationSummary& s, const RunContext& context, const std::vector<fs::path>& plots,
+                         const std::optional<RunFigures>& figures) {
+  auto image = [](const fs::path& png) {
+    std::error_code ec;
+    if (!fs::exists(png, ec)) return std::string("<p>(missing plot " + html_escape(png.filename().string()) + ")</p>");
+    return "<img alt=\"" + html_escape(png.filename().string()) + "\" src=\"data:image/png;base64," +
+           base64(read_text_file(png)) + "\">";
+  };
+  std::ostringstream h;
+  h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>tmtrack evaluation</title>\n"
+    << "<style>body{font-family:sans-serif;max-width:1250px;margin:2em auto;color:#222}"
+    << "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:4px 8px;text-align:right}"
+    << "th:first-child,td:first-child{text-align:left}img{max-width:100%;display:block;margin:1em 0}"
+    << ".best{font-weight:bold;background:#eef7ee}</style></head><body>\n"
+    << "<h1>tmtrack evaluation</h1>\n<p>Measured " << html_escape(context.date) << " on "
+    << html_escape(context.machine) << ".<br>Command: <code>" << html_escape(context.command) << "</code><br>"
+    << "Protocol: OTB one-pass; success AUC over IoU thresholds 0..1 step 0.05 (IoU strictly above), precision at 20 "
+    << "px; overall figures are means over " << s.sequences.size() << " sequences.</p>\n";
+  h << "<h2>Overall</h2>\n<table id=\"overall\"><tr><th>tracker</th><th>success AUC</th><th>precision@20</th>"
+    << "<th>norm. precision</th><th>mean IoU</th><th>fps</th></tr>\n";
+  double best_auc = 0;
+  for (const auto& a : s.overall) best_auc = std::max(best_auc, a.auc);
+  for (const auto& a : s.overall) {
+    h << "<tr" << (a.auc == best_auc ? " class=\"best\"" : "") << "><td>" << html_escape(a.tracker) << "</td><td>"
+      << fixed(a.auc) << "</td><td>" << fixed(a.precision20) << "</td><td>" << fixed(a.normalised_precision)
+      << "</td><td>" << fixed(a.mean_iou) << "</td><td>" << fixed(a.fps, 1) << "</td></tr>\n";
+  }
+  h << "</table>\n<h2>Plots</h2>\n";
+  for (const auto& p : plots) h << image(p) << "\n";
+  h << "<h2>Per sequence (success AUC)</h2>\n<table id=\"per-sequence\"><tr><th>sequence</th>";
+  for (const auto& t : s.trackers) h << "<th>" << html_escape(t) << "</th>";
+  h << "</tr>\n";
+  for (const auto& seq : s.sequences) {
+    h << "<tr><td>" << html_escape(seq) << "</td>";
+    for (const auto& t : s.trackers) {
+      const auto* r = find_result(s, t, seq);
+      h << "<td>" << (r ? fixed(r->scores.auc) : "–") << "</td>";
+    }
+    h << "</tr>\n";
+  }
+  h << "</table>\n";
+  if (!s.per_attribute.empty()) {
+    h << "<h2>Per attribute (success AUC)</h2>\n<table id=\"per-attribute\"><tr><th>attribute</th>";
+    for (const auto& t : s.trackers) h << "<th>" << html_escape(t) << "</th>";
+    h << "</tr>\n";
+    for (const auto& [attribute, list] : s.per_attribute) {
+      h << "<tr><td>" << html_escape(attribute) << " (" << (list.empty() ? 0 : list.front().sequences) << ")</td>";
+      for (const auto& a : list) h << "<td>" << fixed(a.auc) << "</td>";
+      h << "</tr>\n";
+    }
+    h << "</table>\n";
+  }
+  if (figures) {
+    h << "<h2>Paper-style figures: " << html_escape(figures->tracker) << " on " << html_escape(figures->sequence)
+      << "</h2>\n<p>Prediction error over " << figures->predicted_frames << " predicted frames: x max "
+      << fixed(figures->max_err_x, 2) << " px, mean " << fixed(figures->mean_err_x, 2) << " px; y max "
+      << fixed(figures->max_err_y, 2) << " px, mean " << fixed(figures->mean_err_y, 2) << " px; distance max "
+      << fixed(figures->max_err_d, 2) << " px, mean " << fixed(figures->mean_err_d, 2) << " px. Mean update time "
+      << fixed(figures->mean_ms, 2) << " ms (" << html_escape(figures->tracker) << ") vs "
+      << fixed(figures->baseline_mean_ms, 2) << " ms (" << html_escape(figures->baseline) << ").</p>\n";
+    for (const auto& p : figures->pngs) h << image(p) << "\n";
+  }
+  h << "</body></html>\n";
+  return h.str();
+}
+
+}  // namespace tmtrack
