@@ -1,2 +1,18 @@
 #!/usr/bin/env bash
-echo "demo: not built yet" >&2; exit 1
+# `make demo`: generate the bundled default data (the `satellite` synthetic scene), track it with tmtrack's best
+# tracker, and write results, CSV, JSON and an annotated video to one folder.
+set -euo pipefail
+tmtrack=${1:?usage: demo.sh TMTRACK_BINARY OUT_DIR}
+out=${2:?usage: demo.sh TMTRACK_BINARY OUT_DIR}
+tracker=${TMTRACK_DEMO_TRACKER:-csrt}
+
+mkdir -p "$out"
+scene="$out/satellite"
+if [[ ! -f "$scene/groundtruth_rect.txt" ]]; then
+  "$tmtrack" synth satellite "$scene" --frames 300 --seed 1
+fi
+echo
+"$tmtrack" track "$scene" --tracker "$tracker" \
+  --output "$out/$tracker.txt" --csv "$out/$tracker.csv" --json "$out/$tracker.json" --video "$out/$tracker.avi"
+echo
+echo "demo: results are in $out/ (open $out/$tracker.avi to watch the track)"
