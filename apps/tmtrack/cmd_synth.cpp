@@ -1,12 +1,104 @@
-// `tmtrack synth SCENE OUT_DIR`: write a synthetic scene with exact ground truth (placeholder until sim lands).
+// `tmtrack synth SCENE OUT_DIR`: write a synthetic scene with exact ground truth in OTB layout.
+#include <charconv>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
 #include "commands.hpp"
 #include "tmtrack/core/error.hpp"
+#include "tmtrack/sim/scenes.hpp"
 
 namespace tmtrack::cli {
+namespace {
+
+struct SynthArgs {
+  std::string scene;
+  std::string out_dir;
+  int frames = SceneOptions{}.frames;
+  std::uint64_t seed = SceneOptions{}.seed;
+  std::string size = "640x480";
+  std::string format = "jpg";
+  std::vector<std::string> set;
+};
+
+int parse_side(std::string_view text, std::string_view whole) {
+  int value = 0;
+  auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (text.empty() || ec != std::errc{} || end != text.data() + text.size()) {
+    throw Error("--size must look like 640x480 (WIDTHxHEIGHT, whole pixels), got '" + std::string(whole) + "'");
+  }
+  return value;
+}
+
+cv::Size parse_size(const std::string& text) {
+  const auto x = text.find('x');
+  if (x == std::string::npos) {
+    throw Error("--size must look like 640x480 (WIDTHxHEIGHT, whole pixels), got '" + text + "'");
+  }
+  const std::string_view all(text);
+  const cv::Size size(parse_side(all.substr(0, x), text), parse_side(all.substr(x + 1), text));
+  if (size.width < 64 || size.height < 64) {
+    throw Error("--size must be at least 64x64, got '" + text + "'");
+  }
+  return size;
+}
+
+ParamMap parse_overrides(const std::vector<std::string>& items) {
+  ParamMap map;
+  for (const auto& item : items) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos || eq == 0) throw Error("--set expects NAME=VALUE, got '" + item + "'");
+    map[item.substr(0, eq)] = item.substr(eq + 1);
+  }
+  return map;
+}
+
+}  // namespace
 
 void add_synth_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("synth", "Write a synthetic scene (satellite, occlusion, ground) in OTB layout");
-  cmd->callback([] { throw Error("synth: not built yet"); });
+  auto* cmd = app.add_subcommand(
+      "synth",
+      "Write a synthetic scene with exact ground truth in OTB layout: OUT_DIR/img/0001.jpg..., "
+      "groundtruth_rect.txt (1-based x,y,w,h), truth.csv and scene.json (see docs/scenes.md)");
+  auto args = std::make_shared<SynthArgs>();
+  cmd->add_option("SCENE", args->scene, "Scene to render: satellite, occlusion or ground")->required();
+  cmd->add_option("OUT_DIR", args->out_dir, "Output folder (created if missing; earlier frames are replaced)")
+      ->required();
+  cmd->add_option("--frames", args->frames, "Number of frames, >= 1")->capture_default_str();
+  cmd->add_option("--seed", args->seed, "Seed of every random choice (stars, clutter, textures, noise)")
+      ->capture_default_str();
+  cmd->add_option("--size", args->size, "Image size WIDTHxHEIGHT, each side >= 64")->capture_default_str();
+  cmd->add_option("--format", args->format, "Image format: jpg (quality 95, like OTB) or png (lossless)")
+      ->capture_default_str();
+  cmd->add_option("--set", args->set,
+                  "Override a scene parameter, NAME=VALUE (repeatable; names and defaults in docs/scenes.md)");
+  cmd->callback([args] {
+    const SceneKind kind = parse_scene_kind(args->scene);
+    SceneOptions options;
+    if (args->frames < 1) throw Error("--frames must be >= 1, got " + std::to_string(args->frames));
+    options.frames = args->frames;
+    options.seed = args->seed;
+    options.size = parse_size(args->size);
+    WriteOptions write;
+    if (args->format == "jpg" || args->format == "jpeg") {
+      write.format = ImageFormat::jpeg;
+    } else if (args->format == "png") {
+      write.format = ImageFormat::png;
+    } else {
+      throw Error("--format must be jpg or png, got '" + args->format + "'");
+    }
+    const auto scene = make_scene(kind, options, parse_overrides(args->set));
+    const WriteSummary s = write_scene(*scene, args->out_dir, write);
+    const std::string first = s.first_image.filename().string();
+    const std::string last = s.last_image.filename().string();
+    std::cout << "synth: wrote " << to_string(kind) << " (" << s.frames << (s.frames == 1 ? " frame, " : " frames, ")
+              << options.size.width << "x" << options.size.height << ", seed " << options.seed << ") to "
+              << s.out_dir.string() << ": img/" << first << (s.frames > 1 ? "..img/" + last : "")
+              << ", groundtruth_rect.txt, truth.csv, scene.json";
+    if (s.stale_images_removed > 0) std::cout << " (removed " << s.stale_images_removed << " stale frames)";
+    std::cout << "\n";
+  });
 }
 
 }  // namespace tmtrack::cli

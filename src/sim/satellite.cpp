@@ -1,0 +1,445 @@
+#include "tmtrack/sim/satellite.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include <opencv2/imgproc.hpp>
+
+#include "sim/polygon.hpp"
+#include "sim/random.hpp"
+#include "tmtrack/core/error.hpp"
+
+namespace tmtrack {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+double deg_to_rad(double deg) { return deg * kPi / 180.0; }
+
+bool in_range(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
+
+// Model details that are proportions of the body or fixed drawing constants (documented in docs/scenes.md).
+constexpr double kBevelPx = 1.5;             // darker rim of the body, model pixels
+constexpr double kBevelFactor = 0.85;        // brightness of the rim relative to the body
+constexpr double kRingInner = 0.20;          // docking ring / motor adapter, inner radius / body size
+constexpr double kRingOuter = 0.27;          // outer radius / body size
+constexpr double kRingFactor = 0.70;         // brightness of the ring relative to the body
+constexpr double kDishOffset = 0.30;         // antenna dish centre, (+x, +y) offset / body size (breaks symmetry)
+constexpr double kDishRadius = 0.09;         // dish radius / body size
+constexpr double kDishFactor = 1.40;         // dish brightness relative to the body
+constexpr double kGridLinePx = 1.2;          // width of the panel grid lines and frame, model pixels
+constexpr double kCellVariation = 0.06;      // relative radiance variation between panel cells
+constexpr std::uint64_t kPanelKey = 0x5A7E111735ULL;  // fixed: the model looks the same for every seed
+constexpr double kStarSigmaPx = 0.5;         // star PSF standard deviation, pixels
+constexpr double kStarMinFraction = 0.2;     // faintest star relative to star_max_radiance
+constexpr double kPlateNoiseCellPx = 12.0;   // occluder texture: value-noise cell, pixels
+constexpr double kPlateNoiseContrast = 0.30; // relative contrast of the occluder's mottling
+constexpr double kPlateStripePx = 16.0;      // occluder texture: stripe spacing along its length, pixels
+constexpr double kPlateStripeWidthPx = 2.0;  // stripe width, pixels
+constexpr double kPlateStripeFactor = 0.6;   // stripe brightness relative to the plate
+constexpr double kPlateFramePx = 3.0;        // bright frame along the plate's edges, pixels
+constexpr double kPlateFrameFactor = 1.6;    // frame brightness relative to the plate
+constexpr std::uint64_t kPlateKey = 0x0CC1DE4ULL;
+
+// The satellite model at scale 1: coverage and radiance at model point (mx, my).
+struct ModelSample {
+  bool hit = false;
+  double radiance = 0.0;
+};
+
+ModelSample sample_model(const SatelliteSceneParams& p, double mx, double my) {
+  const double hb = p.body_size_px / 2.0;
+  const double ax = std::abs(mx);
+  const double ay = std::abs(my);
+  if (ax <= hb && ay <= hb) {
+    const double b = p.body_size_px;
+    double r = p.body_radiance * (1.0 + p.body_shading * (mx - my) / b);
+    if (std::min(hb - ax, hb - ay) < kBevelPx) r *= kBevelFactor;
+    const double rr = mx * mx + my * my;
+    if (rr >= kRingInner * kRingInner * b * b && rr <= kRingOuter * kRingOuter * b * b) r *= kRingFactor;
+    const double ddx = mx - kDishOffset * b;
+    const double ddy = my - kDishOffset * b;
+    if (ddx * ddx + ddy * ddy <= kDishRadius * kDishRadius * b * b) r = p.body_radiance * kDishFactor;
+    return {true, std::min(r, 1.0)};
+  }
+  const double boom_end = hb + p.boom_length_px;
+  if (ax > hb && ax <= boom_end && ay <= p.boom_width_px / 2.0) return {true, p.boom_radiance};
+  const double panel_end = boom_end + p.panel_length_px;
+  if (ax > boom_end && ax <= panel_end && ay <= p.panel_width_px / 2.0) {
+    const double u = ax - boom_end;             // 0 … panel length, from the boom outward
+    const double v = my + p.panel_width_px / 2.0;  // 0 … panel width
+    const double cell = p.panel_cell_px;
+    const bool frame = u < kGridLinePx || p.panel_length_px - u < kGridLinePx || v < kGridLinePx ||
+                       p.panel_width_px - v < kGridLinePx;
+    const bool grid = std::abs(u - cell * std::round(u / cell)) < kGridLinePx / 2.0 ||
+                      std::abs(v - cell * std::round(v / cell)) < kGridLinePx / 2.0;
+    if (frame || grid) return {true, p.panel_grid_radiance};
+    const auto ci = static_cast<std::int64_t>(std::floor(u / cell)) * (mx < 0.0 ? -1 : 1);
+    const auto cj = static_cast<std::int64_t>(std::floor(v / cell));
+    const double jitter = 2.0 * sim::lattice_value(ci, cj, kPanelKey) - 1.0;
+    return {true, std::clamp(p.panel_radiance * (1.0 + kCellVariation * jitter), 0.0, 1.0)};
+  }
+  return {};
+}
+
+// Distance from the body centre to the farthest model point, model pixels.
+double model_radius(const SatelliteSceneParams& p) {
+  const double half_span = p.body_size_px / 2.0 + p.boom_length_px + p.panel_length_px;
+  const double half_height = std::max({p.body_size_px / 2.0, p.panel_width_px / 2.0, p.boom_width_px / 2.0});
+  return std::hypot(half_span, half_height);
+}
+
+// A normalised line kernel of length `length` along on-screen direction `angle` (counter-clockwise), symmetric
+// about its centre so that blurring keeps the centroid.
+cv::Mat line_kernel(double length, double angle) {
+  const int radius = static_cast<int>(std::ceil(length / 2.0)) + 1;
+  const int side = 2 * radius + 1;
+  cv::Mat k = cv::Mat::zeros(side, side, CV_32F);
+  const double dx = std::cos(angle);
+  const double dy = -std::sin(angle);
+  const int steps = std::max(2, static_cast<int>(std::ceil(length * 8.0))) | 1;  // odd: includes the centre
+  for (int i = 0; i < steps; ++i) {
+    const double t = length * (static_cast<double>(i) / (steps - 1) - 0.5);
+    const double x = radius + t * dx;
+    const double y = radius + t * dy;
+    const int x0 = static_cast<int>(std::floor(x));
+    const int y0 = static_cast<int>(std::floor(y));
+    const double fx = x - x0;
+    const double fy = y - y0;
+    k.at<float>(y0, x0) += static_cast<float>((1 - fx) * (1 - fy));
+    k.at<float>(y0, x0 + 1) += static_cast<float>(fx * (1 - fy));
+    k.at<float>(y0 + 1, x0) += static_cast<float>((1 - fx) * fy);
+    k.at<float>(y0 + 1, x0 + 1) += static_cast<float>(fx * fy);
+  }
+  k /= cv::sum(k)[0];
+  return k;
+}
+
+// Radiance of the occluder plate at plate coordinates (u along, w across), relative to its centre.
+double plate_radiance(const OccluderView& o, double u, double w) {
+  double r = o.radiance * (1.0 + kPlateNoiseContrast * sim::value_noise(u / kPlateNoiseCellPx,
+                                                                        w / kPlateNoiseCellPx, kPlateKey));
+  const double along = u + o.length_px / 2.0;
+  if (std::abs(along - kPlateStripePx * std::round(along / kPlateStripePx)) < kPlateStripeWidthPx / 2.0) {
+    r *= kPlateStripeFactor;
+  }
+  if (o.length_px / 2.0 - std::abs(u) < kPlateFramePx || o.width_px / 2.0 - std::abs(w) < kPlateFramePx) {
+    r = o.radiance * kPlateFrameFactor;
+  }
+  return std::clamp(r, 0.0, 1.0);
+}
+
+void validate_view(const SatelliteView& view) {
+  require(is_finite(view.centre), "satellite_view.centre.x", view.centre.x, "finite (both coordinates)");
+  require(std::isfinite(view.angle_rad), "satellite_view.angle_rad", view.angle_rad, "finite");
+  require(std::isfinite(view.scale) && view.scale > 0.0, "satellite_view.scale", view.scale, "> 0");
+  require(std::isfinite(view.illumination) && view.illumination > 0.0, "satellite_view.illumination",
+          view.illumination, "> 0");
+  require(in_range(view.blur_px, 0.0, 1000.0), "satellite_view.blur_px", view.blur_px, "in [0, 1000]");
+  require(std::isfinite(view.blur_angle_rad), "satellite_view.blur_angle_rad", view.blur_angle_rad, "finite");
+  if (view.occluder) {
+    const OccluderView& o = *view.occluder;
+    require(is_finite(o.centre), "occluder.centre.x", o.centre.x, "finite (both coordinates)");
+    require(std::isfinite(o.length_px) && o.length_px > 0.0, "occluder.length_px", o.length_px, "> 0");
+    require(std::isfinite(o.width_px) && o.width_px > 0.0, "occluder.width_px", o.width_px, "> 0");
+    require(std::isfinite(o.angle_rad), "occluder.angle_rad", o.angle_rad, "finite");
+    require(in_range(o.radiance, 0.0, 1.0), "occluder.radiance", o.radiance, "in [0, 1]");
+  }
+}
+
+}  // namespace
+
+void SatelliteSceneParams::validate() const {
+  require(in_range(body_size_px, 4.0, 1000.0), "satellite.body_size_px", body_size_px, "in [4, 1000]");
+  require(in_range(roi_px, 4.0, 1000.0), "satellite.roi_px", roi_px, "in [4, 1000]");
+  require(in_range(boom_length_px, 0.0, 1000.0), "satellite.boom_length_px", boom_length_px, "in [0, 1000]");
+  require(in_range(boom_width_px, 0.0, 1000.0), "satellite.boom_width_px", boom_width_px, "in [0, 1000]");
+  require(in_range(panel_length_px, 0.0, 2000.0) && panel_length_px > 0.0, "satellite.panel_length_px",
+          panel_length_px, "in (0, 2000]");
+  require(in_range(panel_width_px, 0.0, 1000.0) && panel_width_px > 0.0, "satellite.panel_width_px",
+          panel_width_px, "in (0, 1000]");
+  require(in_range(panel_cell_px, 1.0, 1000.0), "satellite.panel_cell_px", panel_cell_px, "in [1, 1000]");
+  require(in_range(body_radiance, 0.0, 1.0), "satellite.body_radiance", body_radiance, "in [0, 1]");
+  require(in_range(body_shading, 0.0, 1.0), "satellite.body_shading", body_shading, "in [0, 1]");
+  require(in_range(boom_radiance, 0.0, 1.0), "satellite.boom_radiance", boom_radiance, "in [0, 1]");
+  require(in_range(panel_radiance, 0.0, 1.0), "satellite.panel_radiance", panel_radiance, "in [0, 1]");
+  require(in_range(panel_grid_radiance, 0.0, 1.0), "satellite.panel_grid_radiance", panel_grid_radiance,
+          "in [0, 1]");
+  require(in_range(background_level, 0.0, 1.0), "satellite.background_level", background_level, "in [0, 1]");
+  require(star_count >= 0 && star_count <= 100000, "satellite.star_count", star_count, "in [0, 100000]");
+  require(in_range(star_max_radiance, 0.0, 1.0), "satellite.star_max_radiance", star_max_radiance, "in [0, 1]");
+  require(in_range(noise_sigma, 0.0, 100.0), "satellite.noise_sigma", noise_sigma, "in [0, 100]");
+  require(supersampling >= 1 && supersampling <= 8, "satellite.supersampling", supersampling, "in [1, 8]");
+  require(in_range(path_amplitude_x, 0.0, 1.0), "satellite.path_amplitude_x", path_amplitude_x, "in [0, 1]");
+  require(in_range(path_amplitude_y, 0.0, 1.0), "satellite.path_amplitude_y", path_amplitude_y, "in [0, 1]");
+  require(in_range(path_period_x_frames, 1.0, 1e6), "satellite.path_period_x_frames", path_period_x_frames,
+          "in [1, 1e6]");
+  require(in_range(path_period_y_frames, 1.0, 1e6), "satellite.path_period_y_frames", path_period_y_frames,
+          "in [1, 1e6]");
+  require(std::isfinite(path_phase_x_deg), "satellite.path_phase_x_deg", path_phase_x_deg, "finite");
+  require(std::isfinite(path_phase_y_deg), "satellite.path_phase_y_deg", path_phase_y_deg, "finite");
+  require(std::isfinite(rotation_start_deg), "satellite.rotation_start_deg", rotation_start_deg, "finite");
+  require(in_range(rotation_rate_deg_per_frame, -180.0, 180.0), "satellite.rotation_rate_deg_per_frame",
+          rotation_rate_deg_per_frame, "in [-180, 180]");
+  require(in_range(scale_start, 0.0, 100.0) && scale_start > 0.0, "satellite.scale_start", scale_start,
+          "in (0, 100]");
+  require(in_range(scale_end, 0.0, 100.0) && scale_end > 0.0, "satellite.scale_end", scale_end, "in (0, 100]");
+  require(in_range(illumination_start, 0.01, 4.0), "satellite.illumination_start", illumination_start,
+          "in [0.01, 4]");
+  require(in_range(illumination_end, 0.01, 4.0), "satellite.illumination_end", illumination_end, "in [0.01, 4]");
+  require(in_range(illumination_exponent, 0.1, 10.0), "satellite.illumination_exponent", illumination_exponent,
+          "in [0.1, 10]");
+  require(in_range(exposure_fraction, 0.0, 1.0), "satellite.exposure_fraction", exposure_fraction, "in [0, 1]");
+}
+
+Box satellite_roi(const SatelliteSceneParams& params, const SatelliteView& view) {
+  const double side = params.roi_px * view.scale;
+  return Box{0.0, 0.0, side, side}.centred_at(view.centre);
+}
+
+double satellite_visible_fraction(const SatelliteSceneParams& params, const SatelliteView& view, cv::Size size) {
+  const Box roi = satellite_roi(params, view);
+  const sim::Polygon image = sim::box_polygon(Box{0.0, 0.0, double(size.width), double(size.height)});
+  const sim::Polygon whole = sim::box_polygon(roi);
+  const sim::Polygon in_image = sim::clip_convex(whole, image);
+  const double visible_area = sim::area(in_image);
+  double hidden_area = 0.0;
+  if (view.occluder && !in_image.empty()) {
+    const OccluderView& o = *view.occluder;
+    hidden_area = sim::area(sim::clip_convex(in_image, sim::rotated_rectangle(o.centre, o.length_px, o.width_px,
+                                                                              o.angle_rad)));
+  }
+  // Same shoelace sum for numerator and denominator: exactly 1 when nothing is clipped, exactly 0 when the plate
+  // contains the ROI (clipping then returns the subject polygon unchanged).
+  return std::clamp((visible_area - hidden_area) / sim::area(whole), 0.0, 1.0);
+}
+
+SatelliteView satellite_view_at(const SatelliteSceneParams& p, int frame, int frame_count, cv::Size size) {
+  if (frame_count < 1 || frame < 1 || frame > frame_count) {
+    throw Error("satellite: frame " + std::to_string(frame) + " is outside [1, " + std::to_string(frame_count) +
+                "]");
+  }
+  const double t = frame - 1;  // frames since the first
+  const double u = frame_count > 1 ? t / (frame_count - 1) : 0.0;
+  const double ax = p.path_amplitude_x * size.width / 2.0;
+  const double ay = p.path_amplitude_y * size.height / 2.0;
+  const double wx = 2.0 * kPi / p.path_period_x_frames;
+  const double wy = 2.0 * kPi / p.path_period_y_frames;
+  const double phx = wx * t + deg_to_rad(p.path_phase_x_deg);
+  const double phy = wy * t + deg_to_rad(p.path_phase_y_deg);
+
+  SatelliteView view;
+  view.centre = {size.width / 2.0 + ax * std::sin(phx), size.height / 2.0 + ay * std::sin(phy)};
+  const double vx = ax * wx * std::cos(phx);  // pixels per frame
+  const double vy = ay * wy * std::cos(phy);
+  view.angle_rad = deg_to_rad(p.rotation_start_deg + p.rotation_rate_deg_per_frame * t);
+  view.scale = p.scale_start * std::pow(p.scale_end / p.scale_start, u);
+  view.illumination =
+      p.illumination_start + (p.illumination_end - p.illumination_start) * std::pow(u, p.illumination_exponent);
+  view.blur_px = p.exposure_fraction * std::hypot(vx, vy);
+  view.blur_angle_rad = std::atan2(-vy, vx);  // counter-clockwise on screen (image y points down)
+  return view;
+}
+
+SatelliteRenderer::SatelliteRenderer(const SatelliteSceneParams& params, cv::Size size, std::uint64_t seed)
+    : params_(params), size_(size), seed_(seed) {
+  params_.validate();
+  require(size.width >= 1, "satellite renderer size.width", size.width, ">= 1");
+  require(size.height >= 1, "satellite renderer size.height", size.height, ">= 1");
+  background_ = cv::Mat(size, CV_32F, cv::Scalar(params_.background_level));
+  cv::RNG rng = sim::make_rng(seed, sim::kStars);
+  for (int i = 0; i < params_.star_count; ++i) {
+    const double sx = rng.uniform(0.0, double(size.width));
+    const double sy = rng.uniform(0.0, double(size.height));
+    const double peak = params_.star_max_radiance * rng.uniform(kStarMinFraction, 1.0);
+    const int px = static_cast<int>(std::floor(sx));
+    const int py = static_cast<int>(std::floor(sy));
+    for (int y = std::max(0, py - 1); y <= std::min(size.height - 1, py + 1); ++y) {
+      for (int x = std::max(0, px - 1); x <= std::min(size.width - 1, px + 1); ++x) {
+        const double d2 = (x + 0.5 - sx) * (x + 0.5 - sx) + (y + 0.5 - sy) * (y + 0.5 - sy);
+        float& b = background_.at<float>(y, x);
+        b = std::min(1.0f, b + static_cast<float>(peak * std::exp(-d2 / (2.0 * kStarSigmaPx * kStarSigmaPx))));
+      }
+    }
+  }
+}
+
+cv::Mat SatelliteRenderer::render(const SatelliteView& view, cv::RNG& noise) const {
+  validate_view(view);
+  const SatelliteSceneParams& p = params_;
+  const int ss = p.supersampling;
+  const double inv_samples = 1.0 / (ss * ss);
+  cv::Mat radiance = background_.clone();  // CV_32F, full scale = 1
+
+  // --- The satellite: premultiplied radiance and coverage on a patch around it, blurred, then composited. ---
+  const bool blurred = view.blur_px >= 0.5;
+  const cv::Mat kernel = blurred ? line_kernel(view.blur_px, view.blur_angle_rad) : cv::Mat();
+  const int kernel_radius = blurred ? kernel.rows / 2 : 0;
+  const double reach = view.scale * model_radius(p) + 1.0;
+  const cv::Rect image_rect(0, 0, size_.width, size_.height);
+  const cv::Rect grown(-kernel_radius - 1, -kernel_radius - 1, size_.width + 2 * kernel_radius + 2,
+                       size_.height + 2 * kernel_radius + 2);
+  const int x0 = static_cast<int>(std::floor(view.centre.x - reach)) - kernel_radius;
+  const int y0 = static_cast<int>(std::floor(view.centre.y - reach)) - kernel_radius;
+  const int x1 = static_cast<int>(std::ceil(view.centre.x + reach)) + kernel_radius;
+  const int y1 = static_cast<int>(std::ceil(view.centre.y + reach)) + kernel_radius;
+  const cv::Rect patch = cv::Rect(x0, y0, x1 - x0, y1 - y0) & grown;
+  if (patch.area() > 0 && (patch & image_rect).area() > 0) {
+    cv::Mat premultiplied = cv::Mat::zeros(patch.size(), CV_32F);
+    cv::Mat coverage = cv::Mat::zeros(patch.size(), CV_32F);
+    const double c = std::cos(view.angle_rad);
+    const double s = std::sin(view.angle_rad);
+    const double inv_scale = 1.0 / view.scale;
+    for (int r = 0; r < patch.height; ++r) {
+      float* pre = premultiplied.ptr<float>(r);
+      float* cov = coverage.ptr<float>(r);
+      for (int q = 0; q < patch.width; ++q) {
+        double sum = 0.0;
+        int hits = 0;
+        for (int j = 0; j < ss; ++j) {
+          const double dy = patch.y + r + (j + 0.5) / ss - view.centre.y;
+          for (int i = 0; i < ss; ++i) {
+            const double dx = patch.x + q + (i + 0.5) / ss - view.centre.x;
+            // Inverse of image = centre + scale·R(angle)·model, R counter-clockwise on screen.
+            const double mx = (dx * c - dy * s) * inv_scale;
+            const double my = (dx * s + dy * c) * inv_scale;
+            const ModelSample m = sample_model(p, mx, my);
+            if (m.hit) {
+              sum += m.radiance;
+              ++hits;
+            }
+          }
+        }
+        pre[q] = static_cast<float>(sum * inv_samples);
+        cov[q] = static_cast<float>(hits * inv_samples);
+      }
+    }
+    if (blurred) {
+      cv::filter2D(premultiplied, premultiplied, CV_32F, kernel, cv::Point(-1, -1), 0.0, cv::BORDER_CONSTANT);
+      cv::filter2D(coverage, coverage, CV_32F, kernel, cv::Point(-1, -1), 0.0, cv::BORDER_CONSTANT);
+    }
+    const cv::Rect visible = patch & image_rect;
+    const cv::Rect local = visible - patch.tl();
+    cv::Mat target = radiance(visible);
+    const cv::Mat pre = premultiplied(local);
+    const cv::Mat cov = coverage(local);
+    const auto gain = static_cast<float>(view.illumination);
+    for (int r = 0; r < visible.height; ++r) {
+      float* out = target.ptr<float>(r);
+      const float* pr = pre.ptr<float>(r);
+      const float* alpha = cov.ptr<float>(r);
+      for (int q = 0; q < visible.width; ++q) out[q] = out[q] * (1.0f - alpha[q]) + gain * pr[q];
+    }
+  }
+
+  // --- The occluder plate, drawn sharp (anti-aliased) over everything. ---
+  if (view.occluder) {
+    const OccluderView& o = *view.occluder;
+    const sim::Polygon corners = sim::rotated_rectangle(o.centre, o.length_px, o.width_px, o.angle_rad);
+    double minx = corners[0].x, maxx = corners[0].x, miny = corners[0].y, maxy = corners[0].y;
+    for (const Point& pt : corners) {
+      minx = std::min(minx, pt.x);
+      maxx = std::max(maxx, pt.x);
+      miny = std::min(miny, pt.y);
+      maxy = std::max(maxy, pt.y);
+    }
+    const cv::Rect bounds(static_cast<int>(std::floor(minx)), static_cast<int>(std::floor(miny)),
+                          static_cast<int>(std::ceil(maxx)) - static_cast<int>(std::floor(minx)) + 1,
+                          static_cast<int>(std::ceil(maxy)) - static_cast<int>(std::floor(miny)) + 1);
+    const cv::Rect region = bounds & image_rect;
+    const double c = std::cos(o.angle_rad);
+    const double s = std::sin(o.angle_rad);
+    const double gain = view.illumination;
+    for (int y = region.y; y < region.y + region.height; ++y) {
+      float* out = radiance.ptr<float>(y);
+      for (int x = region.x; x < region.x + region.width; ++x) {
+        double sum = 0.0;
+        int hits = 0;
+        for (int j = 0; j < ss; ++j) {
+          const double dy = y + (j + 0.5) / ss - o.centre.y;
+          for (int i = 0; i < ss; ++i) {
+            const double dx = x + (i + 0.5) / ss - o.centre.x;
+            const double u = dx * c - dy * s;  // along the long side (cos a, −sin a)
+            const double w = dx * s + dy * c;  // across (sin a, cos a)
+            if (std::abs(u) <= o.length_px / 2.0 && std::abs(w) <= o.width_px / 2.0) {
+              sum += plate_radiance(o, u, w);
+              ++hits;
+            }
+          }
+        }
+        if (hits > 0) {
+          const double a = hits * inv_samples;
+          out[x] = static_cast<float>(out[x] * (1.0 - a) + gain * sum * inv_samples);
+        }
+      }
+    }
+  }
+
+  // --- Sensor: grey levels, additive Gaussian noise, 8 bits. ---
+  radiance *= 255.0;
+  if (p.noise_sigma > 0.0) {
+    cv::Mat n(size_, CV_32F);
+    noise.fill(n, cv::RNG::NORMAL, 0.0, p.noise_sigma);
+    radiance += n;
+  }
+  cv::Mat frame;
+  radiance.convertTo(frame, CV_8U);
+  return frame;
+}
+
+cv::Mat render_satellite(const SatelliteSceneParams& params, const SatelliteView& view, cv::Size size,
+                         std::uint64_t seed) {
+  cv::RNG noise = sim::make_rng(seed, sim::kSatelliteNoise);
+  return SatelliteRenderer(params, size, seed).render(view, noise);
+}
+
+void OcclusionSceneParams::validate() const {
+  satellite.validate();
+  require(occlusion_start_frame >= 2, "occlusion.occlusion_start_frame", occlusion_start_frame,
+          ">= 2 (the target must be visible in frame 1)");
+  require(occlusion_end_frame >= occlusion_start_frame, "occlusion.occlusion_end_frame", occlusion_end_frame,
+          ">= occlusion_start_frame (" + std::to_string(occlusion_start_frame) + ")");
+  require(in_range(occluder_speed_px_per_frame, 0.5, 100.0), "occlusion.occluder_speed_px_per_frame",
+          occluder_speed_px_per_frame, "in [0.5, 100]");
+  require(std::isfinite(occluder_direction_deg), "occlusion.occluder_direction_deg", occluder_direction_deg,
+          "finite");
+  require(in_range(occluder_width_factor, 1.0, 20.0), "occlusion.occluder_width_factor", occluder_width_factor,
+          "in [1, 20]");
+  require(in_range(margin_px, 0.0, 100.0), "occlusion.margin_px", margin_px, "in [0, 100]");
+  require(occluder_speed_px_per_frame > margin_px, "occlusion.occluder_speed_px_per_frame",
+          occluder_speed_px_per_frame,
+          "> margin_px (" + std::to_string(margin_px) + ") so that the occlusion is complete for exactly "
+          "occlusion_start_frame…occlusion_end_frame");
+  require(in_range(occluder_radiance, 0.0, 1.0), "occlusion.occluder_radiance", occluder_radiance, "in [0, 1]");
+}
+
+SatelliteView occlusion_view_at(const OcclusionSceneParams& params, int frame, int frame_count, cv::Size size) {
+  if (params.occlusion_end_frame >= frame_count) {
+    throw Error("occlusion: occlusion_end_frame (" + std::to_string(params.occlusion_end_frame) +
+                ") must be < the frame count (" + std::to_string(frame_count) +
+                ") so that the target reappears; write more frames or lower occlusion_start_frame/_end_frame");
+  }
+  SatelliteView view = satellite_view_at(params.satellite, frame, frame_count, size);
+  const double direction = deg_to_rad(params.occluder_direction_deg);
+  const double spread = std::abs(std::cos(direction)) + std::abs(std::sin(direction));
+  // The ROI's largest extent along (and across) the motion during the occlusion; the scale ramp is geometric,
+  // hence monotonic, so its extremes are at the window's ends.
+  const double scale_max =
+      std::max(satellite_view_at(params.satellite, params.occlusion_start_frame, frame_count, size).scale,
+               satellite_view_at(params.satellite, params.occlusion_end_frame, frame_count, size).scale);
+  const double extent = params.satellite.roi_px * scale_max * spread;
+  const double speed = params.occluder_speed_px_per_frame;
+  OccluderView o;
+  o.length_px = speed * (params.occlusion_end_frame - params.occlusion_start_frame) + extent + 2.0 * params.margin_px;
+  o.width_px = std::max(params.occluder_width_factor * extent, extent + 2.0 * params.margin_px);
+  o.angle_rad = direction;
+  o.radiance = params.occluder_radiance;
+  const double mid = (params.occlusion_start_frame + params.occlusion_end_frame) / 2.0;
+  const double offset = (frame - mid) * speed;
+  o.centre = {view.centre.x + offset * std::cos(direction), view.centre.y - offset * std::sin(direction)};
+  view.occluder = o;
+  return view;
+}
+
+}  // namespace tmtrack
