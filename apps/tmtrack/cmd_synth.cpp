@@ -66,7 +66,8 @@ void add_synth_command(CLI::App& app) {
   cmd->add_option("OUT_DIR", args->out_dir, "Output folder (created if missing; earlier frames are replaced)")
       ->required();
   cmd->add_option("--frames", args->frames, "Number of frames, >= 1")->capture_default_str();
-  cmd->add_option("--seed", args->seed, "Seed of every random choice (stars, clutter, textures, noise)")
+  cmd->add_option("--seed", args->seed, "Seed of every random choice (stars, clutter, textures, noise), >= 0")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--size", args->size, "Image size WIDTHxHEIGHT, each side >= 64")->capture_default_str();
   cmd->add_option("--format", args->format, "Image format: jpg (quality 95, like OTB) or png (lossless)")

@@ -243,7 +243,7 @@ SatelliteView satellite_view_at(const SatelliteSceneParams& p, int frame, int fr
 }
 
 SatelliteRenderer::SatelliteRenderer(const SatelliteSceneParams& params, cv::Size size, std::uint64_t seed)
-    : params_(params), size_(size), seed_(seed) {
+    : params_(params), size_(size) {
   params_.validate();
   require(size.width >= 1, "satellite renderer size.width", size.width, ">= 1");
   require(size.height >= 1, "satellite renderer size.height", size.height, ">= 1");
@@ -418,7 +418,8 @@ SatelliteView occlusion_view_at(const OcclusionSceneParams& params, int frame, i
   if (params.occlusion_end_frame >= frame_count) {
     throw Error("occlusion: occlusion_end_frame (" + std::to_string(params.occlusion_end_frame) +
                 ") must be < the frame count (" + std::to_string(frame_count) +
-                ") so that the target reappears; write more frames or lower occlusion_start_frame/_end_frame");
+                ") so that the target reappears; write more frames or set occlusion_start_frame and occlusion_end_frame "
+                "below the frame count");
   }
   SatelliteView view = satellite_view_at(params.satellite, frame, frame_count, size);
   const double direction = deg_to_rad(params.occluder_direction_deg);

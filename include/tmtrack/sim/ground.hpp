@@ -38,7 +38,7 @@ struct GroundSceneParams {
   /// Depth of the target (along y), metres, (0, 10]. Kept small by default (a crate seen face-on) so the box height
   /// follows the front face's scale law to within about 1 % over 2–10 m; a cube of depth 0.3 m deviates by up to 5 %.
   double object_depth_m = 0.12;
-  /// Forward distance (y of the footprint centre) at frame 1, metres, (object_depth_m/2 + 0.05, 1000]. Typical 2.
+  /// Forward distance (y of the footprint centre) at frame 1, metres, [object_depth_m/2 + 0.05, 1000]. Typical 2.
   double distance_start_m = 2.0;
   /// Forward distance at the turning point, metres, same range. Typical 10.
   double distance_far_m = 10.0;

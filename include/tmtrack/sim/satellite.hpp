@@ -184,7 +184,6 @@ class SatelliteRenderer {
  private:
   SatelliteSceneParams params_;
   cv::Size size_;
-  std::uint64_t seed_;
   cv::Mat background_;  // CV_32F radiance: background level plus stars
 };
 
