@@ -67,7 +67,8 @@ cv::Vec3d hsv_to_bgr(double hue_deg, double sat, double val) {
   const double h = std::fmod(hue_deg, 360.0) / 60.0;
   const double x = c * (1.0 - std::abs(std::fmod(h, 2.0) - 1.0));
   // Channel values (r, g, b) before adding m, by sextant of the hue circle.
-  const std::array<std::array<double, 3>, 6> sextants{{{c, x, 0}, {x, c, 0}, {0, c, x}, {0, x, c}, {x, 0, c}, {c, 0, x}}};
+  const std::array<std::array<double, 3>, 6> sextants{
+      {{c, x, 0}, {x, c, 0}, {0, c, x}, {0, x, c}, {x, 0, c}, {c, 0, x}}};
   const auto& rgb = sextants[static_cast<std::size_t>(std::clamp(static_cast<int>(h), 0, 5))];
   const double r = rgb[0], g = rgb[1], b = rgb[2];
   const double m = val - c;

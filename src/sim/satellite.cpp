@@ -418,8 +418,8 @@ SatelliteView occlusion_view_at(const OcclusionSceneParams& params, int frame, i
   if (params.occlusion_end_frame >= frame_count) {
     throw Error("occlusion: occlusion_end_frame (" + std::to_string(params.occlusion_end_frame) +
                 ") must be < the frame count (" + std::to_string(frame_count) +
-                ") so that the target reappears; write more frames or set occlusion_start_frame and occlusion_end_frame "
-                "below the frame count");
+                ") so that the target reappears; write more frames or set occlusion_start_frame and "
+                "occlusion_end_frame below the frame count");
   }
   SatelliteView view = satellite_view_at(params.satellite, frame, frame_count, size);
   const double direction = deg_to_rad(params.occluder_direction_deg);

@@ -269,7 +269,8 @@ TEST(OcclusionScene, TargetPixelsAreReallyHidden) {
   const cv::Size size{640, 480};
   const SatelliteRenderer renderer(p.satellite, size, 1);
   cv::RNG unused;
-  const auto roi_of = [&](const SatelliteView& v) { return satellite_roi(p.satellite, v).to_rect() & cv::Rect(cv::Point(0, 0), size);
+  const auto roi_of = [&](const SatelliteView& v) {
+    return satellite_roi(p.satellite, v).to_rect() & cv::Rect(cv::Point(0, 0), size);
   };
 
   // Fully hidden: turning or moving the satellite changes nothing inside the ROI.

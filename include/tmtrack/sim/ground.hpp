@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <memory>
 
-#include <opencv2/core/mat.hpp>
+#include <opencv2/core.hpp>  // cv::Mat, cv::RNG
 
 #include "tmtrack/camera/ground_plane.hpp"
 #include "tmtrack/core/box.hpp"

@@ -15,7 +15,7 @@
 #include <cstdint>
 #include <optional>
 
-#include <opencv2/core/mat.hpp>
+#include <opencv2/core.hpp>  // cv::Mat, cv::RNG
 
 #include "tmtrack/core/box.hpp"
 #include "tmtrack/core/params.hpp"
