@@ -11,4 +11,11 @@ cv::Mat to_grey(const cv::Mat& frame) {
   return grey;
 }
 
+cv::Mat to_bgr(const cv::Mat& frame) {
+  if (frame.channels() == 3) return frame;
+  cv::Mat bgr;
+  cv::cvtColor(frame, bgr, cv::COLOR_GRAY2BGR);
+  return bgr;
+}
+
 }  // namespace tmtrack

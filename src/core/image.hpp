@@ -8,4 +8,7 @@ namespace tmtrack {
 /// The frame as 8-bit grey: the frame itself when it is already one channel, else a BGR→grey conversion.
 cv::Mat to_grey(const cv::Mat& frame);
 
+/// The frame as 8-bit BGR: the frame itself when it has three channels, else a grey→BGR conversion.
+cv::Mat to_bgr(const cv::Mat& frame);
+
 }  // namespace tmtrack

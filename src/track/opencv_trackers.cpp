@@ -4,6 +4,8 @@
 #include <opencv2/tracking/tracking_legacy.hpp>
 #include <opencv2/video/tracking.hpp>
 
+#include "core/image.hpp"
+
 namespace tmtrack {
 
 void KcfParams::validate() const {
@@ -44,7 +46,8 @@ void MedianFlowParams::validate() const {
 
 namespace {
 
-/// Adapts a tracker of OpenCV's current API (`cv::Tracker`, integer boxes).
+/// Adapts a tracker of OpenCV's current API (`cv::Tracker`, integer boxes). Grey frames are passed as BGR: KCF's
+/// colour-names features fail on one channel.
 class OpenCvTracker final : public Tracker {
  public:
   OpenCvTracker(std::string_view name, std::vector<ParamEntry> params, std::function<cv::Ptr<cv::Tracker>()> make)
@@ -56,12 +59,12 @@ class OpenCvTracker final : public Tracker {
  protected:
   void do_init(const cv::Mat& frame, const Box& box) override {
     tracker_ = make_();
-    tracker_->init(frame, box.to_rect() & cv::Rect(0, 0, frame.cols, frame.rows));
+    tracker_->init(to_bgr(frame), box.to_rect() & cv::Rect(0, 0, frame.cols, frame.rows));
   }
   TrackResult do_update(const cv::Mat& frame) override {
     TrackResult r;
     cv::Rect rect;
-    if (tracker_->update(frame, rect) && rect.area() > 0) {
+    if (tracker_->update(to_bgr(frame), rect) && rect.area() > 0) {
       r.box = Box{static_cast<double>(rect.x), static_cast<double>(rect.y), static_cast<double>(rect.width),
                   static_cast<double>(rect.height)};
       r.status = Status::tracking;
@@ -89,12 +92,12 @@ class LegacyOpenCvTracker final : public Tracker {
  protected:
   void do_init(const cv::Mat& frame, const Box& box) override {
     tracker_ = make_();
-    tracker_->init(frame, box.to_rect2d());
+    tracker_->init(to_bgr(frame), box.to_rect2d());
   }
   TrackResult do_update(const cv::Mat& frame) override {
     TrackResult r;
     cv::Rect2d rect;
-    if (tracker_->update(frame, rect) && rect.area() > 0.0) {
+    if (tracker_->update(to_bgr(frame), rect) && rect.area() > 0.0) {
       r.box = Box::from_rect(rect);
       r.status = Status::tracking;
     }

@@ -102,6 +102,17 @@ TEST(Tracker, EveryOpenCvTrackerFollowsASmallTranslation) {
   }
 }
 
+TEST(Tracker, EveryTrackerAcceptsGreyFrames) {
+  cv::Mat first, second;
+  cv::cvtColor(scene({60, 45}), first, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(scene({62, 46}), second, cv::COLOR_BGR2GRAY);
+  for (const auto& info : available_trackers()) {
+    auto t = create_tracker(info.name);
+    t->init(first, {60, 45, 24, 24});
+    EXPECT_NO_THROW(t->update(second)) << info.name;
+  }
+}
+
 TEST(Run, RecordsInitFrameAndEveryUpdate) {
   class Frames final : public FrameSource {
    public:
