@@ -12,6 +12,7 @@ packages=(
   libspdlog-dev libfmt-dev              # logging in the CLI
   libgtest-dev libgmock-dev             # tests
   libbenchmark-dev                      # benchmarks
+  chromium                              # the HTML report test renders the page headless
   gnuplot-nox                           # plots (PNG via the pngcairo terminal)
 )
 if [[ "${TMTRACK_EXTRA_PACKAGES:-}" != "" ]]; then

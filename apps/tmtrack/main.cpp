@@ -10,6 +10,7 @@
 int main(int argc, char** argv) {
   CLI::App app{"tmtrack — track one target through video by template matching, and servo on it"};
   app.require_subcommand(1);
+  app.fallthrough();  // global options (-v) may follow the subcommand
   app.set_help_all_flag("--help-all", "Show the help of every subcommand");
   bool verbose = false;
   app.add_flag("-v,--verbose", verbose, "Log debug messages");

@@ -369,6 +369,11 @@ std::string summary_html(const EvaluationSummary& s, const RunContext& context, 
       << fixed(figures->baseline_mean_ms, 2) << " ms (" << html_escape(figures->baseline) << ").</p>\n";
     for (const auto& p : figures->pngs) h << image(p) << "\n";
   }
+  // A render check a headless browser (and the test suite) can read: how many plots decoded to a real image.
+  h << "<p id=\"render-check\">plots not checked</p>\n<script>window.addEventListener('load', function () {"
+    << "var imgs = document.images, ok = 0; for (var i = 0; i < imgs.length; i++) { if (imgs[i].complete && "
+    << "imgs[i].naturalWidth > 0) ok++; } document.getElementById('render-check').textContent = ok + ' of ' + "
+    << "imgs.length + ' plots rendered'; });</script>\n";
   h << "</body></html>\n";
   return h.str();
 }

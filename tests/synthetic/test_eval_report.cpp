@@ -1,0 +1,96 @@
+// `tmtrack eval` end to end on a small synthetic dataset: result files, scores from them, summary files, plots, and
+// an HTML report that headless Chromium renders with every plot.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "cli/cli_runner.hpp"
+#include "tmtrack/eval/experiment.hpp"
+#include "tmtrack/io/files.hpp"
+#include "tmtrack/sim/scenes.hpp"
+
+namespace tmtrack::test {
+namespace {
+namespace fs = std::filesystem;
+
+class EvalReport : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = fresh_dir("eval_report");
+    SceneOptions options;
+    options.frames = 30;
+    options.size = {240, 180};
+    options.seed = 4;
+    write_scene(*make_scene(SceneKind::satellite, options), root_ / "data" / "sat");
+    write_scene(*make_scene(SceneKind::ground, options), root_ / "data" / "ground");
+    first_ = run_cli("eval " + (root_ / "data").string() + " --trackers tm,mosse -o " + (root_ / "out").string());
+    second_ = run_cli("eval " + (root_ / "data").string() + " --trackers tm,mosse -o " + (root_ / "out").string() +
+                      " -v");
+  }
+  static fs::path root_;
+  static CliResult first_, second_;
+};
+fs::path EvalReport::root_;
+CliResult EvalReport::first_, EvalReport::second_;
+
+TEST_F(EvalReport, WritesResultFilesAndScoresThem) {
+  ASSERT_EQ(first_.exit_code, 0) << first_.output;
+  for (const char* tracker : {"tm", "mosse"}) {
+    for (const char* seq : {"sat", "ground"}) {
+      EXPECT_TRUE(fs::exists(result_path(root_ / "out", tracker, seq))) << tracker << "/" << seq;
+      EXPECT_TRUE(fs::exists(result_path(root_ / "out", tracker, seq, "_time")));
+      EXPECT_TRUE(fs::exists(result_path(root_ / "out", tracker, seq, "_frames")));
+    }
+  }
+  nlohmann::json summary;
+  std::ifstream(root_ / "out" / "summary.json") >> summary;
+  EXPECT_EQ(summary["sequences"].size(), 2u);
+  EXPECT_TRUE(summary["overall"].contains("tm"));
+  for (const char* key : {"auc", "precision20", "normalized_precision", "mean_iou", "fps"}) {
+    EXPECT_TRUE(summary["overall"]["tm"].contains(key)) << key;
+  }
+  // The overall AUC is the mean of the per-sequence AUCs, each scored from the result files.
+  const auto sequences = discover_sequences(root_ / "data");
+  const EvaluationSummary s = score_experiment(root_ / "out", sequences, {"tm"});
+  ASSERT_EQ(s.per_sequence.size(), 2u);
+  EXPECT_NEAR(summary["overall"]["tm"]["auc"].get<double>(),
+              (s.per_sequence[0].scores.auc + s.per_sequence[1].scores.auc) / 2.0, 1e-12);
+  EXPECT_NE(read_text_file(root_ / "out" / "summary.md").find("| tm |"), std::string::npos);
+}
+
+TEST_F(EvalReport, SecondRunSkipsPairsAlreadyDone) {
+  ASSERT_EQ(second_.exit_code, 0) << second_.output;
+  EXPECT_NE(second_.output.find("0 runs, 4 already present"), std::string::npos) << second_.output;
+}
+
+TEST_F(EvalReport, PlotsArePngImages) {
+  for (const char* name : {"success.png", "precision.png", "auc_per_sequence.png", "speed_vs_accuracy.png",
+                           "run_tm_ground_centroid_x.png", "run_tm_ground_time.png"}) {
+    const cv::Mat png = cv::imread((root_ / "out" / "plots" / name).string());
+    EXPECT_FALSE(png.empty()) << name;
+    EXPECT_GT(png.cols, 400) << name;
+  }
+}
+
+TEST_F(EvalReport, HeadlessChromiumRendersEveryPlot) {
+  const fs::path chromium = "/usr/bin/chromium";
+  ASSERT_TRUE(fs::exists(chromium)) << "Debian's chromium is needed: scripts/install-deps.sh installs it";
+  const fs::path profile = root_ / "chromium-profile";
+  const fs::path dom = root_ / "dom.html";
+  const std::string command = chromium.string() +
+                              " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run"
+                              " --disable-background-networking --disable-component-update --disable-sync"
+                              " --user-data-dir=" + profile.string() + " --virtual-time-budget=5000 --dump-dom file://" +
+                              (root_ / "out" / "report.html").string() + " > " + dom.string() + " 2>/dev/null";
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  const std::string html = read_text_file(dom);
+  // 4 summary plots + 5 run figures, all decoded by the browser.
+  EXPECT_NE(html.find("9 of 9 plots rendered"), std::string::npos) << html.substr(html.find("render-check"), 120);
+  EXPECT_NE(html.find("<table id=\"overall\">"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace tmtrack::test
