@@ -100,6 +100,8 @@ nlohmann::ordered_json to_json(const std::vector<ParamEntry>& params) {
   for (const auto& p : params) {
     if (p.kind == "number") {
       j[p.name] = std::stod(p.value);
+    } else if (p.kind == "integer") {
+      j[p.name] = std::stoll(p.value);
     } else if (p.kind == "bool") {
       j[p.name] = p.value == "true";
     } else {

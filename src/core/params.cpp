@@ -20,7 +20,7 @@ class EntryCollector final : public FieldVisitor {
     entries.push_back({std::string(name), format_double(value), "number"});
   }
   void field(std::string_view name, int& value) override {
-    entries.push_back({std::string(name), std::to_string(value), "number"});
+    entries.push_back({std::string(name), std::to_string(value), "integer"});
   }
   void field(std::string_view name, bool& value) override {
     entries.push_back({std::string(name), value ? "true" : "false", "bool"});

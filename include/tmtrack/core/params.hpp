@@ -47,7 +47,7 @@ class FieldVisitor {
 /// Parameter values by field name, as text (from a config file section or `--set` options).
 using ParamMap = std::map<std::string, std::string, std::less<>>;
 
-/// One parameter as text, for reports. `kind` is "number", "bool" or "string" (enums are strings).
+/// One parameter as text, for reports. `kind` is "number", "integer", "bool" or "string" (enums are strings).
 struct ParamEntry {
   std::string name;
   std::string value;
