@@ -29,3 +29,9 @@ bench: build
 
 clean:
 	rm -rf $(BUILD_DIR)
+
+.PHONY: eval
+EVAL_DIR ?= out/eval
+DATASETS ?= ../shared/datasets
+eval: build
+	@$(TMTRACK) eval $(DATASETS) --out $(EVAL_DIR) --jobs 1
