@@ -35,3 +35,23 @@ EVAL_DIR ?= out/eval
 DATASETS ?= ../shared/datasets
 eval: build
 	@$(TMTRACK) eval $(DATASETS) --out $(EVAL_DIR) --jobs 1
+
+# AddressSanitizer + UndefinedBehaviorSanitizer build running the whole test suite.
+.PHONY: test-sanitize
+SANITIZE_DIR ?= build-sanitize
+test-sanitize: deps
+	@cmake -S . -B $(SANITIZE_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTMTRACK_SANITIZE=ON \
+	  -DTMTRACK_BUILD_BENCH=OFF >/dev/null
+	@cmake --build $(SANITIZE_DIR) -j $(JOBS)
+	@ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --test-dir $(SANITIZE_DIR) --output-on-failure -j $(JOBS)
+
+# libFuzzer targets (clang), each run for FUZZ_SECONDS on its seed corpus; a finding fails the target.
+.PHONY: fuzz
+FUZZ_DIR ?= build-fuzz
+FUZZ_SECONDS ?= 60
+fuzz: deps
+	@CXX=clang++ cmake -S . -B $(FUZZ_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTMTRACK_SANITIZE=ON \
+	  -DTMTRACK_FUZZ=ON -DTMTRACK_BUILD_TESTS=OFF -DTMTRACK_BUILD_BENCH=OFF >/dev/null
+	@cmake --build $(FUZZ_DIR) -j $(JOBS) --target fuzz_otb fuzz_config fuzz_update
+	@bash scripts/fuzz.sh $(FUZZ_DIR) $(FUZZ_SECONDS)

@@ -210,7 +210,7 @@ Sequence open_sequence(const std::string& source) {
 
   cv::VideoCapture capture;
   try {
-    capture.open(source, cv::CAP_ANY);
+    capture.open(source, cv::CAP_FFMPEG);  // FFmpeg only: other back ends guess wildly at non-video files
   } catch (const cv::Exception&) {
   }
   if (!capture.isOpened()) {

@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "tmtrack/core/error.hpp"
 #include "tmtrack/io/config.hpp"
@@ -126,6 +127,38 @@ TEST(Sequence, UnreadableFrameIsReportedAndTheStreamGoesOn) {
   std::vector<bool> readable;
   while (auto f = seq.frames->next()) readable.push_back(!f->image.empty());
   EXPECT_EQ(readable, (std::vector<bool>{true, false, true}));
+}
+
+TEST(Sequence, VideoFileAndTruncatedVideo) {
+  const fs::path dir = fresh_dir("video");
+  const fs::path video = dir / "clip.avi";
+  {
+    cv::VideoWriter writer(video.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25, {160, 120});
+    ASSERT_TRUE(writer.isOpened());
+    cv::RNG rng(1);
+    for (int i = 0; i < 40; ++i) {
+      cv::Mat frame(120, 160, CV_8UC3);
+      rng.fill(frame, cv::RNG::UNIFORM, 0, 256);
+      writer.write(frame);
+    }
+  }
+  std::size_t frames = 0;
+  {
+    Sequence seq = open_sequence(video.string());
+    EXPECT_EQ(seq.kind, SourceKind::video_file);
+    while (auto f = seq.frames->next()) {
+      EXPECT_EQ(f->image.size(), cv::Size(160, 120));
+      ++frames;
+    }
+  }
+  EXPECT_EQ(frames, 40u);
+  // Cut the file in half: the frames before the cut are read, then the stream ends cleanly.
+  fs::resize_file(video, fs::file_size(video) / 2);
+  std::size_t truncated = 0;
+  Sequence seq = open_sequence(video.string());
+  while (auto f = seq.frames->next()) ++truncated;
+  EXPECT_GT(truncated, 0u);
+  EXPECT_LT(truncated, 40u);
 }
 
 TEST(Sequence, MissingAndEmptySourcesAreErrors) {

@@ -1,0 +1,4 @@
+tracker: kcf
+kcf:
+  sigma: 0.3
+  resize: false
