@@ -125,6 +125,15 @@ nlohmann::ordered_json to_json(const OnePassScores& s) {
           {"precision_curve", s.precision}};
 }
 
+double resident_mib() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::strtod(line.c_str() + 6, nullptr) / 1024.0;  // kB
+  }
+  return 0.0;
+}
+
 void check_writable(const std::string& path) {
   namespace fs = std::filesystem;
   const fs::path p(path);

@@ -50,6 +50,9 @@ nlohmann::ordered_json to_json(const TimingStats& stats);
 /// The scores of a one-pass evaluation, including the curves.
 nlohmann::ordered_json to_json(const OnePassScores& scores);
 
+/// Resident memory of this process in MiB (VmRSS from /proc/self/status; 0 where unavailable).
+double resident_mib();
+
 /// Checks now that `path` can be written (so a long run does not fail at its end). Throws `Error` if not.
 void check_writable(const std::string& path);
 

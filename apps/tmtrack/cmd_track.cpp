@@ -85,7 +85,15 @@ void run_track(const TrackOptions& o) {
   RunOptions run_options;
   run_options.max_frames = o.max_frames;
   run_options.stop = &interrupt_flag();
+  run_options.keep_frames = false;  // constant memory on streams of any length
+  RunStats stats;
+  OnePassAccumulator accuracy;
   run_options.on_frame = [&](const FrameRecord& record, const Frame& frame) {
+    stats.add(record);
+    if (!seq.groundtruth.empty()) {
+      accuracy.add(record.result.box,
+                   record.index < seq.groundtruth.size() ? seq.groundtruth[record.index] : std::nullopt);
+    }
     if (!record.error.empty()) {
       progress.finish();
       spdlog::warn("frame {} ({}): {}; reported as no box", record.index + 1, record.name, record.error);
@@ -99,44 +107,45 @@ void run_track(const TrackOptions& o) {
     }
     progress.update(record.index + 1);
   };
+  const double rss_start = resident_mib();
   const RunResult run = run_tracker(*tracker, *seq.frames, *initial, run_options);
+  const double rss_end = resident_mib();
   progress.finish();
   if (results_file) results_file->commit();
   if (csv_file) csv_file->commit();
 
-  const TimingStats timing = update_timing(run);
-  std::map<std::string, std::size_t> status_counts{{"tracking", 0}, {"coasting", 0}, {"lost", 0}, {"reacquired", 0}};
-  for (const auto& f : run.frames) ++status_counts[std::string(to_string(f.result.status))];
-  std::vector<double> decode;
-  for (const auto& f : run.frames) decode.push_back(f.decode_ms);
+  const TimingStats timing = stats.update_timing();
+  std::map<std::string, std::size_t> status_counts;
+  for (Status st : {Status::tracking, Status::coasting, Status::lost, Status::reacquired}) {
+    status_counts[std::string(to_string(st))] = stats.count(st);
+  }
 
   nlohmann::ordered_json summary = {
       {"tracker", tracker_name},
       {"params", to_json(tracker->params())},
       {"source", o.source},
       {"sequence", seq.name},
-      {"frames", run.frames.size()},
+      {"frames", stats.frames()},
       {"frames_failed", run.failed_frames},
       {"interrupted", run.interrupted},
       {"init_box", {initial->x, initial->y, initial->width, initial->height}},
-      {"init_ms", run.frames.front().result.update_ms},
+      {"init_ms", stats.init_ms()},
       {"update_ms", to_json(timing)},
       {"fps", timing.mean > 0 ? 1000.0 / timing.mean : 0.0},
-      {"decode_ms", to_json(timing_stats(decode))},
+      {"decode_ms", to_json(stats.decode_timing())},
       {"status_counts", status_counts},
+      {"resident_mib", {{"start", rss_start}, {"end", rss_end}}},
   };
   std::optional<OnePassScores> scores;
   if (!seq.groundtruth.empty()) {
-    BoxSequence truth = seq.groundtruth;
-    if (truth.size() > run.frames.size()) truth.resize(run.frames.size());
-    scores = score_one_pass(boxes_of(run), truth);
+    scores = accuracy.scores();
     summary.update(to_json(*scores));
   }
   if (!o.json.empty()) write_file_atomic(o.json, summary.dump(2) + "\n");
 
   if (!o.quiet) {
     std::cout << fmt::format("{} on {} ({}, {} frames{})\n", tracker_name, seq.name, kind_name(seq.kind),
-                             run.frames.size(), run.interrupted ? ", interrupted" : "");
+                             stats.frames(), run.interrupted ? ", interrupted" : "");
     std::cout << fmt::format("  update     mean {:.2f} ms, median {:.2f} ms, p99 {:.2f} ms ({:.0f} fps)\n",
                              timing.mean, timing.median, timing.p99, timing.mean > 0 ? 1000.0 / timing.mean : 0.0);
     std::cout << fmt::format("  status     tracking {}, coasting {}, lost {}, reacquired {}{}\n",
@@ -153,7 +162,7 @@ void run_track(const TrackOptions& o) {
     }
   }
   if (run.interrupted) {
-    std::cerr << "tmtrack: interrupted after " << run.frames.size() << " frames; outputs hold every frame so far\n";
+    std::cerr << "tmtrack: interrupted after " << stats.frames() << " frames; outputs hold every frame so far\n";
     std::exit(kInterrupted);
   }
 }

@@ -27,58 +27,44 @@ double normalised_centre_error(const Box& result, const Box& truth) {
 double success_threshold(std::size_t i) { return static_cast<double>(i) * 0.05; }
 double precision_threshold(std::size_t i) { return static_cast<double>(i); }
 
-FrameScores score_frames(const std::vector<std::optional<Box>>& results,
-                         const std::vector<std::optional<Box>>& truth) {
-  FrameScores s;
-  constexpr double inf = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < truth.size(); ++i) {
-    if (!truth[i] || !truth[i]->valid()) continue;
-    const std::optional<Box>& r = i < results.size() ? results[i] : std::nullopt;
-    if (r && r->valid()) {
-      s.iou.push_back(iou(*r, *truth[i]));
-      s.centre_error.push_back(centre_error(*r, *truth[i]));
-      s.normalised_error.push_back(normalised_centre_error(*r, *truth[i]));
-    } else {
-      s.iou.push_back(0.0);
-      s.centre_error.push_back(inf);
-      s.normalised_error.push_back(inf);
-    }
+void OnePassAccumulator::add(const std::optional<Box>& result, const std::optional<Box>& truth) {
+  if (!truth || !truth->valid()) return;
+  ++frames_;
+  if (!result || !result->valid()) return;  // IoU 0, error +inf: fails every threshold
+  const double overlap = iou(*result, *truth);
+  const double error = centre_error(*result, *truth);
+  const double normalised = normalised_centre_error(*result, *truth);
+  iou_sum_ += overlap;
+  for (std::size_t i = 0; i < kSuccessPoints; ++i) success_[i] += overlap > success_threshold(i) ? 1 : 0;
+  for (std::size_t i = 0; i < kPrecisionPoints; ++i) precision_[i] += error <= precision_threshold(i) ? 1 : 0;
+  for (std::size_t i = 0; i < kNormPrecisionPoints; ++i) {
+    normalised_[i] += normalised <= static_cast<double>(i) * 0.01 ? 1 : 0;
   }
-  return s;
 }
 
-OnePassScores summarise(const FrameScores& frames) {
+OnePassScores OnePassAccumulator::scores() const {
   OnePassScores s;
-  s.frames_scored = frames.iou.size();
-  if (s.frames_scored == 0) return s;
-  const auto n = static_cast<double>(s.frames_scored);
-  const auto fraction = [n](const std::vector<double>& values, auto pred) {
-    return static_cast<double>(std::count_if(values.begin(), values.end(), pred)) / n;
-  };
-  for (std::size_t i = 0; i < kSuccessPoints; ++i) {
-    const double t = success_threshold(i);
-    s.success[i] = fraction(frames.iou, [t](double v) { return v > t; });
-  }
-  for (std::size_t i = 0; i < kPrecisionPoints; ++i) {
-    const double t = precision_threshold(i);
-    s.precision[i] = fraction(frames.centre_error, [t](double v) { return v <= t; });
-  }
+  s.frames_scored = frames_;
+  if (frames_ == 0) return s;
+  const auto n = static_cast<double>(frames_);
+  for (std::size_t i = 0; i < kSuccessPoints; ++i) s.success[i] = static_cast<double>(success_[i]) / n;
+  for (std::size_t i = 0; i < kPrecisionPoints; ++i) s.precision[i] = static_cast<double>(precision_[i]) / n;
   for (std::size_t i = 0; i < kNormPrecisionPoints; ++i) {
-    const double t = static_cast<double>(i) * 0.01;
-    s.normalised_precision[i] = fraction(frames.normalised_error, [t](double v) { return v <= t; });
+    s.normalised_precision[i] = static_cast<double>(normalised_[i]) / n;
   }
   s.auc = std::accumulate(s.success.begin(), s.success.end(), 0.0) / static_cast<double>(kSuccessPoints);
   s.precision20 = s.precision[20];
-  s.normalised_precision_auc =
-      std::accumulate(s.normalised_precision.begin(), s.normalised_precision.end(), 0.0) /
-      static_cast<double>(kNormPrecisionPoints);
-  s.mean_iou = std::accumulate(frames.iou.begin(), frames.iou.end(), 0.0) / n;
+  s.normalised_precision_auc = std::accumulate(s.normalised_precision.begin(), s.normalised_precision.end(), 0.0) /
+                               static_cast<double>(kNormPrecisionPoints);
+  s.mean_iou = iou_sum_ / n;
   return s;
 }
 
 OnePassScores score_one_pass(const std::vector<std::optional<Box>>& results,
                              const std::vector<std::optional<Box>>& truth) {
-  return summarise(score_frames(results, truth));
+  OnePassAccumulator acc;
+  for (std::size_t i = 0; i < truth.size(); ++i) acc.add(i < results.size() ? results[i] : std::nullopt, truth[i]);
+  return acc.scores();
 }
 
 }  // namespace tmtrack

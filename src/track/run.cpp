@@ -28,10 +28,11 @@ RunResult run_tracker(Tracker& tracker, FrameSource& frames, const Box& initial_
   init.result.box = clip(initial_box, first->image.size());
   init.result.status = Status::tracking;
   init.result.score = 1.0;
-  run.frames.push_back(init);
-  if (options.on_frame) options.on_frame(run.frames.back(), *first);
+  run.frame_count = 1;
+  if (options.on_frame) options.on_frame(init, *first);
+  if (options.keep_frames) run.frames.push_back(std::move(init));
 
-  while (options.max_frames == 0 || run.frames.size() < options.max_frames) {
+  while (options.max_frames == 0 || run.frame_count < options.max_frames) {
     if (options.stop && options.stop->load()) {
       run.interrupted = true;
       break;
@@ -56,8 +57,9 @@ RunResult run_tracker(Tracker& tracker, FrameSource& frames, const Box& initial_
       }
     }
     if (!record.error.empty()) ++run.failed_frames;
-    run.frames.push_back(std::move(record));
-    if (options.on_frame) options.on_frame(run.frames.back(), *frame);
+    ++run.frame_count;
+    if (options.on_frame) options.on_frame(record, *frame);
+    if (options.keep_frames) run.frames.push_back(std::move(record));
   }
   return run;
 }
@@ -82,6 +84,21 @@ TimingStats timing_stats(std::vector<double> ms) {
   s.max = ms.back();
   return s;
 }
+
+void RunStats::add(const FrameRecord& record) {
+  if (frames_ == 0) {
+    init_ms_ = record.result.update_ms;
+  } else if (record.error.empty()) {
+    update_ms_.push_back(static_cast<float>(record.result.update_ms));
+  }
+  decode_ms_.push_back(static_cast<float>(record.decode_ms));
+  ++frames_;
+  if (!record.error.empty()) ++failed_;
+  ++status_counts_[static_cast<std::size_t>(record.result.status)];
+}
+
+TimingStats RunStats::update_timing() const { return timing_stats({update_ms_.begin(), update_ms_.end()}); }
+TimingStats RunStats::decode_timing() const { return timing_stats({decode_ms_.begin(), decode_ms_.end()}); }
 
 TimingStats update_timing(const RunResult& run) {
   std::vector<double> ms;

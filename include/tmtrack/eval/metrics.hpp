@@ -46,13 +46,6 @@ double success_threshold(std::size_t i);
 /// The centre-error threshold of precision-curve point `i` (i pixels).
 double precision_threshold(std::size_t i);
 
-/// Per-frame overlap and error of a result sequence against ground truth (scored frames only).
-struct FrameScores {
-  std::vector<double> iou;           ///< IoU per scored frame (0 when no box was reported)
-  std::vector<double> centre_error;  ///< pixels per scored frame (+∞ when no box was reported)
-  std::vector<double> normalised_error;
-};
-
 /// One-pass scores of a whole sequence.
 struct OnePassScores {
   std::size_t frames_scored = 0;
@@ -65,14 +58,26 @@ struct OnePassScores {
   double mean_iou = 0.0;
 };
 
-/// Scores frame by frame (see the protocol above).
-FrameScores score_frames(const std::vector<std::optional<Box>>& results, const std::vector<std::optional<Box>>& truth);
+/// Accumulates one-pass scores frame by frame in constant memory (counts per threshold), for streams of any
+/// length. `score_one_pass` is this over two whole sequences.
+class OnePassAccumulator {
+ public:
+  /// Adds one frame. Frames without a valid `truth` are not scored (see the protocol above).
+  void add(const std::optional<Box>& result, const std::optional<Box>& truth);
+  /// The scores of the frames added so far.
+  [[nodiscard]] OnePassScores scores() const;
+  [[nodiscard]] std::size_t frames_scored() const { return frames_; }
+
+ private:
+  std::size_t frames_ = 0;
+  std::array<std::size_t, kSuccessPoints> success_{};
+  std::array<std::size_t, kPrecisionPoints> precision_{};
+  std::array<std::size_t, kNormPrecisionPoints> normalised_{};
+  double iou_sum_ = 0.0;
+};
 
 /// OTB one-pass scores of `results` against `truth`. With no scored frame, every figure is 0 and frames_scored 0.
 OnePassScores score_one_pass(const std::vector<std::optional<Box>>& results,
                              const std::vector<std::optional<Box>>& truth);
-
-/// The same curves from already-computed per-frame scores (e.g. pooled over several sequences).
-OnePassScores summarise(const FrameScores& frames);
 
 }  // namespace tmtrack

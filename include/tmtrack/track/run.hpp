@@ -2,6 +2,7 @@
 /// @file
 /// Running one tracker over one sequence: the loop every command (track, eval, demo) and test shares.
 
+#include <array>
 #include <atomic>
 #include <cstddef>
 #include <functional>
@@ -33,10 +34,14 @@ struct RunOptions {
   const std::atomic<bool>* stop = nullptr;
   /// Called after every frame with its record and image (for streaming outputs, video, progress).
   std::function<void(const FrameRecord&, const Frame&)> on_frame;
+  /// Keep every `FrameRecord` in `RunResult::frames`. Turn off for unbounded streams (memory then stays
+  /// constant: consume the records in `on_frame`, e.g. with `RunStats`).
+  bool keep_frames = true;
 };
 
 struct RunResult {
-  std::vector<FrameRecord> frames;
+  std::vector<FrameRecord> frames;  ///< every frame, unless `RunOptions::keep_frames` is off
+  std::size_t frame_count = 0;      ///< frames processed, including the first
   bool interrupted = false;  ///< stopped by `RunOptions::stop` before the end of the sequence
   std::size_t failed_frames = 0;  ///< frames with an `error`
 };
@@ -63,5 +68,28 @@ TimingStats update_timing(const RunResult& run);
 
 /// Statistics of a list of times (p99 by the nearest-rank method).
 TimingStats timing_stats(std::vector<double> ms);
+
+/// Summary figures of a run, accumulated record by record (for streams whose records are not kept).
+/// Memory grows by 8 bytes per frame (two float times, for exact medians and percentiles).
+class RunStats {
+ public:
+  void add(const FrameRecord& record);
+  [[nodiscard]] std::size_t frames() const { return frames_; }
+  [[nodiscard]] std::size_t failed_frames() const { return failed_; }
+  [[nodiscard]] std::size_t count(Status status) const { return status_counts_[static_cast<std::size_t>(status)]; }
+  /// `init()` time of the first frame, ms.
+  [[nodiscard]] double init_ms() const { return init_ms_; }
+  /// Update times of frames 2..N that had no error.
+  [[nodiscard]] TimingStats update_timing() const;
+  [[nodiscard]] TimingStats decode_timing() const;
+
+ private:
+  std::size_t frames_ = 0;
+  std::size_t failed_ = 0;
+  std::array<std::size_t, 4> status_counts_{};
+  double init_ms_ = 0.0;
+  std::vector<float> update_ms_;
+  std::vector<float> decode_ms_;
+};
 
 }  // namespace tmtrack
