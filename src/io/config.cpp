@@ -12,6 +12,35 @@ std::string where(std::string_view origin, const YAML::Mark& mark) {
   return std::string(origin) + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
 }
 
+std::string scalar_key(const YAML::Node& key, std::string_view origin) {
+  if (!key.IsScalar()) throw Error(where(origin, key.Mark()) + ": keys must be plain names");
+  return key.as<std::string>();
+}
+
+void read_sections(const YAML::Node& root, std::string_view origin, Config& config) {
+  for (const auto& item : root) {
+    const std::string key = scalar_key(item.first, origin);
+    const YAML::Node& value = item.second;
+    if (key == "tracker") {
+      if (!value.IsScalar()) throw Error(where(origin, value.Mark()) + ": 'tracker' must be a tracker name");
+      config.tracker = value.as<std::string>();
+      continue;
+    }
+    if (value.IsNull()) continue;
+    if (!value.IsMap()) {
+      throw Error(where(origin, value.Mark()) + ": section '" + key + "' must be a mapping of field: value");
+    }
+    ParamMap& section = config.sections[key];
+    for (const auto& field : value) {
+      const std::string name = scalar_key(field.first, origin);
+      if (!field.second.IsScalar()) {
+        throw Error(where(origin, field.second.Mark()) + ": " + key + "." + name + " must be a single value");
+      }
+      section[name] = field.second.as<std::string>();
+    }
+  }
+}
+
 }  // namespace
 
 const ParamMap& Config::section(std::string_view name) const {
@@ -23,8 +52,7 @@ const ParamMap& Config::section(std::string_view name) const {
 void Config::set(std::string_view assignment) {
   const std::size_t eq = assignment.find('=');
   const std::size_t dot = assignment.substr(0, eq).find('.');
-  if (eq == std::string_view::npos || dot == std::string_view::npos || dot == 0 || dot + 1 >= eq ||
-      eq + 1 > assignment.size()) {
+  if (eq == std::string_view::npos || dot == std::string_view::npos || dot == 0 || dot + 1 >= eq) {
     throw Error("'" + std::string(assignment) + "' is not of the form section.field=value (e.g. dtm.w1=0.6)");
   }
   sections[std::string(assignment.substr(0, dot))][std::string(assignment.substr(dot + 1, eq - dot - 1))] =
@@ -41,26 +69,10 @@ Config parse_config(std::string_view text, std::string_view origin) {
   }
   if (root.IsNull()) return config;
   if (!root.IsMap()) throw Error(std::string(origin) + ": expected a mapping of sections (e.g. 'dtm:' with fields)");
-  for (const auto& item : root) {
-    const std::string key = item.first.as<std::string>();
-    const YAML::Node& value = item.second;
-    if (key == "tracker") {
-      if (!value.IsScalar()) throw Error(where(origin, value.Mark()) + ": 'tracker' must be a tracker name");
-      config.tracker = value.as<std::string>();
-      continue;
-    }
-    if (value.IsNull()) continue;
-    if (!value.IsMap()) {
-      throw Error(where(origin, value.Mark()) + ": section '" + key + "' must be a mapping of field: value");
-    }
-    ParamMap& section = config.sections[key];
-    for (const auto& field : value) {
-      if (!field.second.IsScalar()) {
-        throw Error(where(origin, field.second.Mark()) + ": " + key + "." + field.first.as<std::string>() +
-                    " must be a single value");
-      }
-      section[field.first.as<std::string>()] = field.second.as<std::string>();
-    }
+  try {
+    read_sections(root, origin, config);
+  } catch (const YAML::Exception& e) {
+    throw Error(where(origin, e.mark) + ": " + e.msg);
   }
   return config;
 }

@@ -93,6 +93,14 @@ TEST(Config, ErrorsNameFileAndLine) {
   EXPECT_NE(error_of([] { parse_config("kcf: {sigma: 1\n", "c.yaml"); }).find("not valid YAML"), std::string::npos);
 }
 
+TEST(Config, ComplexKeysAreErrorsNotCrashes) {
+  // Found by fuzz_config: a YAML complex key ("? ...") is a map, not a name.
+  EXPECT_NE(error_of([] { parse_config("tm:\n  method: x\n? lost_below: 0.2\n", "c.yaml"); }).find("plain names"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { parse_config("tm:\n  ? [a, b]\n  : 1\n", "c.yaml"); }).find("plain names"),
+            std::string::npos);
+}
+
 TEST(Config, SetAssignments) {
   Config c;
   c.set("dtm.w1=0.6");
