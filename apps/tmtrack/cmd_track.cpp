@@ -16,6 +16,7 @@
 #include "tmtrack/io/otb.hpp"
 #include "tmtrack/io/sequence.hpp"
 #include "tmtrack/io/track_csv.hpp"
+#include "tmtrack/sim/scene_source.hpp"
 #include "tmtrack/track/run.hpp"
 
 namespace tmtrack::cli {
@@ -55,7 +56,7 @@ void run_track(const TrackOptions& o) {
   const std::string tracker_name = !o.tracker.empty() ? o.tracker : config.tracker.value_or(kDefaultTracker);
   auto tracker = create_tracker(tracker_name, config.section(tracker_name));
 
-  Sequence seq = open_sequence(o.source);
+  Sequence seq = is_scene_spec(o.source) ? open_scene_spec(o.source) : open_sequence(o.source);
   std::optional<Box> initial;
   if (!o.box.empty()) {
     initial = parse_box(o.box);
@@ -173,7 +174,8 @@ void add_track_command(CLI::App& app) {
   auto o = std::make_shared<TrackOptions>();
   auto* cmd = app.add_subcommand("track", "Track one target through a sequence and write the results");
   cmd->add_option("SOURCE", o->source,
-                  "OTB folder (img/ + groundtruth_rect.txt), image folder, video file or camera index")
+                  "OTB folder (img/ + groundtruth_rect.txt), image folder, video file, camera index, or a synthetic "
+                  "scene rendered on the fly: synth:SCENE[?frames=N&seed=S&size=WxH]")
       ->required();
   cmd->add_option("-t,--tracker", o->tracker,
                   std::string("Tracker name (see `tmtrack trackers`); default: the config's `tracker:` or ") +

@@ -1,0 +1,25 @@
+#pragma once
+/// @file
+/// A synthetic scene as a sequence that renders each frame when it is read: no files, constant memory per frame,
+/// any length (`tmtrack track synth:satellite?frames=100000`).
+
+#include <memory>
+#include <string_view>
+
+#include "tmtrack/io/sequence.hpp"
+#include "tmtrack/sim/scenes.hpp"
+
+namespace tmtrack {
+
+/// A sequence whose frames are `scene`'s, rendered on demand, with its exact ground truth.
+Sequence scene_sequence(std::unique_ptr<Scene> scene);
+
+/// True when `source` names a synthetic scene: `synth:SCENE[?key=value&...]`.
+bool is_scene_spec(std::string_view source);
+
+/// Opens `synth:SCENE[?frames=N&seed=S&size=WxH&PARAM=VALUE...]`, e.g. `synth:occlusion?frames=400&seed=3`.
+/// Keys other than frames, seed and size set scene parameters (names as in docs/scenes.md). Throws `Error` for an
+/// unknown scene, key or value.
+Sequence open_scene_spec(std::string_view source);
+
+}  // namespace tmtrack
