@@ -22,8 +22,8 @@ std::span<const std::string_view> enum_names<CameraMotion>() {
 
 void DetectorParams::validate() const {
   const int motion = static_cast<int>(camera_motion);
-  require(motion >= 0 && motion < static_cast<int>(enum_names<CameraMotion>().size()), "detector.camera_motion",
-          motion, "a CameraMotion value");
+  require(motion >= 0 && motion < static_cast<int>(enum_names<CameraMotion>().size()), "detector.camera_motion", motion,
+          "a CameraMotion value");
   require(std::isfinite(motion_scale) && motion_scale > 0.0 && motion_scale <= 1.0, "detector.motion_scale",
           motion_scale, "in (0, 1]");
   require(ecc_iterations >= 1, "detector.ecc_iterations", ecc_iterations, ">= 1");
@@ -174,10 +174,10 @@ cv::Matx23d estimate_camera_motion(const cv::Mat& previous, const cv::Mat& curre
   cv::Mat ecc = (cv::Mat_<float>(2, 3) << 1, 0, static_cast<float>(-t.x), 0, 1, static_cast<float>(-t.y));
   const int model = params.camera_motion == CameraMotion::ecc_euclidean ? cv::MOTION_EUCLIDEAN : cv::MOTION_TRANSLATION;
   try {
-    cv::findTransformECC(curr_f, prev_f, ecc, model,
-                         cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, params.ecc_iterations,
-                                          params.ecc_epsilon),
-                         cv::noArray(), 5);
+    cv::findTransformECC(
+        curr_f, prev_f, ecc, model,
+        cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, params.ecc_iterations, params.ecc_epsilon),
+        cv::noArray(), 5);
   } catch (const cv::Exception&) {
     return warp;  // not converged: keep the phase-correlation estimate (documented)
   }

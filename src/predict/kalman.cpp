@@ -22,7 +22,7 @@ const cv::Matx44d kTransition(1, 0, 1, 0,  //
                               0, 0, 1, 0,  //
                               0, 0, 0, 1);
 const cv::Matx<double, 2, 4> kObservation(1, 0, 0, 0,  //
-                               0, 1, 0, 0);
+                                          0, 1, 0, 0);
 
 /// Q of the discrete white-noise-acceleration model for dt = 1: q² [1/4 1/2; 1/2 1] per axis.
 cv::Matx44d process_covariance(double q) {

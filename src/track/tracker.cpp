@@ -6,6 +6,7 @@
 
 #include "tmtrack/core/error.hpp"
 #include "tmtrack/track/opencv_trackers.hpp"
+#include "tmtrack/track/rtm.hpp"
 #include "tmtrack/track/tm.hpp"
 
 namespace tmtrack {
@@ -83,6 +84,7 @@ Entry entry(std::string_view name, std::string_view description) {
 const std::vector<Entry>& registry() {
   static const std::vector<Entry> entries = {
       entry<TmParams, create_tm_tracker>("tm", "standard template matching: first-frame template, full-frame NCC"),
+      entry<RtmParams, create_rtm_tracker>("rtm", "robust template matching (Mishra et al. 2013): Kalman, colour NCC, resizing, correction"),
       entry<KcfParams, create_kcf_tracker>("kcf", "OpenCV KCF (kernelized correlation filter)"),
       entry<CsrtParams, create_csrt_tracker>("csrt", "OpenCV CSRT (discriminative correlation filter, spatial reliability)"),
       entry<MosseParams, create_mosse_tracker>("mosse", "OpenCV MOSSE (minimum output sum of squared error filter)"),

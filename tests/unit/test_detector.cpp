@@ -39,8 +39,8 @@ struct MovingScene {
     return f;
   }
   Box object_box(int k) const {
-    return {std::round(object_start.x + object_step.x * k), std::round(object_start.y + object_step.y * k),
-            kObjectSide, kObjectSide};
+    return {std::round(object_start.x + object_step.x * k), std::round(object_start.y + object_step.y * k), kObjectSide,
+            kObjectSide};
   }
 };
 
@@ -119,8 +119,8 @@ TEST(Detector, FindsMovingObjectOnTranslatingBackground) {
       EXPECT_EQ(d.templ.size(), d.box.to_rect().size());
       const Box truth = scene.object_box(k);
       worst_centre_error = std::max(worst_centre_error, distance(d.box.centre(), truth.centre()));
-      worst_size_error = std::max({worst_size_error, std::abs(d.box.width - truth.width),
-                                   std::abs(d.box.height - truth.height)});
+      worst_size_error =
+          std::max({worst_size_error, std::abs(d.box.width - truth.width), std::abs(d.box.height - truth.height)});
     }
     EXPECT_EQ(frames_with_detection, 7);
     EXPECT_LT(worst_centre_error, 3.0) << channels << " channels";
@@ -152,8 +152,8 @@ TEST(Detector, WithoutCompensationCameraMotionLooksLikeMotionEverywhere) {
   scene.with_object = false;
   DetectorParams p;
   p.camera_motion = CameraMotion::none;
-  const cv::Mat mask = motion_mask(scene.frame(0), scene.frame(1), cv::Matx23d(1, 0, 0, 0, 1, 0),
-                                   cv::Rect(0, 0, 320, 240), p);
+  const cv::Mat mask =
+      motion_mask(scene.frame(0), scene.frame(1), cv::Matx23d(1, 0, 0, 0, 1, 0), cv::Rect(0, 0, 320, 240), p);
   EXPECT_GT(cv::countNonZero(mask), 320 * 240 / 10);  // more than 10 % of the frame
 }
 

@@ -109,11 +109,11 @@ TEST(ColourNcc, FlatChannelIsLeftOut) {
 
 TEST(FalsePeaks, CountsLocalMaximaAboveThresholdOutsideTruePeak) {
   cv::Mat r(9, 9, CV_32F, cv::Scalar(0.0));
-  r.at<float>(4, 4) = 0.9f;  // true peak
-  r.at<float>(4, 5) = 0.7f;  // its shoulder: not a local maximum
-  r.at<float>(1, 1) = 0.6f;  // false peak
-  r.at<float>(7, 2) = 0.55f; // false peak
-  r.at<float>(1, 7) = 0.3f;  // below the threshold
+  r.at<float>(4, 4) = 0.9f;   // true peak
+  r.at<float>(4, 5) = 0.7f;   // its shoulder: not a local maximum
+  r.at<float>(1, 1) = 0.6f;   // false peak
+  r.at<float>(7, 2) = 0.55f;  // false peak
+  r.at<float>(1, 7) = 0.3f;   // below the threshold
   EXPECT_EQ(count_false_peaks(r, 0.5, {4, 4}, 1), 2);
   EXPECT_EQ(count_false_peaks(r, 0.58, {4, 4}, 1), 1);
   EXPECT_EQ(count_false_peaks(r, 0.2, {4, 4}, 1), 3);
@@ -262,15 +262,15 @@ TEST(ResizedMatching, ColourModeAndInvalidTemplateRow) {
   test::paste(second, colour_object, far_rect);
   const cv::Mat templ = first(near_rect).clone();
   const Box wb = Box{0, 0, 2.0 * far_rect.width, 2.0 * far_rect.height}.centred_at(test::to_box(far_rect).centre());
-  const WindowMatch m = match_resized(second, wb.to_rect(), templ, near_rect.y + near_rect.height, scene.camera,
-                                      Correlation::colour);
+  const WindowMatch m =
+      match_resized(second, wb.to_rect(), templ, near_rect.y + near_rect.height, scene.camera, Correlation::colour);
   EXPECT_EQ(m.channels, 3);
   EXPECT_GT(m.score, 0.85);
   EXPECT_LT(distance(m.box.centre(), test::to_box(far_rect).centre()), 2.0);
   // A template whose bottom edge is above the horizon cannot be resized.
-  EXPECT_THROW(match_resized(second, wb.to_rect(), templ, scene.camera.horizon_row() - 5.0, scene.camera,
-                             Correlation::colour),
-               Error);
+  EXPECT_THROW(
+      match_resized(second, wb.to_rect(), templ, scene.camera.horizon_row() - 5.0, scene.camera, Correlation::colour),
+      Error);
 }
 
 }  // namespace

@@ -1,0 +1,95 @@
+#pragma once
+/// @file
+/// `rtm`: robust template matching, Mishra et al. 2013 ("Robust Template Matching Based Obstacle Tracking for
+/// Autonomous Rovers"). Per frame:
+///
+///  1. a constant-velocity Kalman filter predicts the object's centre (Section II; `predict/kalman.hpp`);
+///  2. the template is matched by zero-mean NCC (Eq. 1–3) in a window `window_scale` (paper: 2) times the object's
+///     size centred on the prediction (Section III) — on BGR frames with `colour` on, by three-channel colour
+///     correlation (III-C); with `resize` on, row-wise resized (III-A: the template rescaled to the size an object on
+///     the ground has at each candidate row, from the camera geometry; see docs/ground-plane.md);
+///  3. template correction (III-B, Eq. 8): when the score drops by more than Ω since the previous frame or falls
+///     below μ, a new template is captured by the moving-object detector run on the search window only
+///     (`detect/detector.hpp`); when the detector finds nothing suitable there, the template is re-cut at the matched
+///     box instead (only when the match itself is still acceptable, score ≥ `coast_below`);
+///  4. the Kalman update fuses prediction and measurement; the result carries the filtered box, the velocity
+///     (pixels/frame), the raw peak (`cost`) and the score.
+///
+/// Score: the peak mapped to [0, 1] on the scale of one NCC — grey: max(peak, 0); colour: the cube root of the
+/// product of the three clamped channel correlations (their geometric mean). Ω, μ and `coast_below` are in score
+/// units, so they mean the same in grey and colour.
+///
+/// Status: score ≥ `coast_below` (or a detector measurement) → `tracking` (`reacquired` after `lost`); otherwise the
+/// measurement is rejected and the box is the prediction (`coasting`); after more than `lost_after_frames`
+/// consecutive rejections → `lost` (no box; the filter's velocity is set to zero and the search continues around
+/// the last position).
+///
+/// Where this differs from the paper, and why: docs/rtm.md.
+
+#include <memory>
+
+#include "tmtrack/camera/ground_plane.hpp"
+#include "tmtrack/core/params.hpp"
+#include "tmtrack/detect/detector.hpp"
+#include "tmtrack/predict/kalman.hpp"
+#include "tmtrack/track/tracker.hpp"
+
+namespace tmtrack {
+
+struct RtmParams {
+  /// Three-channel colour correlation on BGR frames (Mishra et al. 2013, III-C). Grey frames always use grey NCC.
+  /// Default on.
+  bool colour = true;
+  /// Side of the search window as a multiple of the object's size, in [1, 10]. Paper: 2 (Section III).
+  double window_scale = 2.0;
+
+  /// Row-wise template resizing (III-A). Needs the camera geometry below to describe the video: a camera at a
+  /// known height and tilt over a flat ground on which the object stands. Default off, because on video that breaks
+  /// that assumption (most benchmark sequences) a wrong geometry rescales the template wrongly.
+  bool resize = false;
+  /// Rescale the template once every this many candidate rows, ≥ 1. Paper: 10.
+  int resize_every_rows = 10;
+  /// Camera height above the ground, metres, > 0. Typical for a small rover: 0.3–1.5.
+  double camera_height_m = 0.5;
+  /// Downward pitch of the optical axis, radians, in [0, π/2). Only the horizon row v_h = cy − focal_px·tan(tilt)
+  /// matters for resizing: to use a calibrated horizon row, set tilt 0 and cy = that row.
+  double camera_tilt_rad = 0.2;
+  /// Focal length, pixels, > 0. Typical: 500–1500 for 640×480 to 1280×960.
+  double focal_px = 500.0;
+  /// Principal point column, pixels (the image centre: 320 for 640-pixel-wide video).
+  double cx = 320.0;
+  /// Principal point row, pixels (the image centre: 240 for 480-row video).
+  double cy = 240.0;
+
+  /// Template correction (III-B, Eq. 8). Default on.
+  bool correction = true;
+  /// Ω of Eq. (8): capture a new template when the score drops by more than this between two frames, in (0, 1].
+  /// The paper gives no value; 0.2 catches a sudden change of appearance but not the slow decay under scaling.
+  double omega = 0.2;
+  /// μ of Eq. (8): capture a new template when the score falls below this, in [0, 1]. Paper: no value; default 0.5.
+  double mu = 0.5;
+
+  /// The measurement is rejected (status `coasting`) when the score is below this, in [0, 1]. Default 0.4: the best
+  /// chance match of a 30×30 template in a textured 60×60 window scores about 0.3 in grey and 0.2 in colour.
+  double coast_below = 0.4;
+  /// After more than this many consecutive rejected frames the track is `lost`, ≥ 0. Default 10.
+  int lost_after_frames = 10;
+
+  /// The Kalman filter (fields prefixed `kalman_`).
+  KalmanParams kalman;
+  /// The detector used for template correction (fields prefixed `detector_`; persistence is not used there).
+  DetectorParams detector;
+
+  /// The camera geometry as a `GroundCamera`.
+  [[nodiscard]] GroundCamera camera() const { return {camera_height_m, camera_tilt_rad, focal_px, cx, cy}; }
+
+  /// Lists the fields; nested `kalman` and `detector` fields are named `kalman_<field>` and `detector_<field>`.
+  void visit(FieldVisitor& v);
+  /// Throws `Error` naming the field (`rtm.<field>`), its value and the rule.
+  void validate() const;
+};
+
+/// Creates the `rtm` tracker (validates `params`; throws `Error`).
+std::unique_ptr<Tracker> create_rtm_tracker(const RtmParams& params = {});
+
+}  // namespace tmtrack

@@ -1,0 +1,235 @@
+#include "tmtrack/track/rtm.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include <opencv2/imgproc.hpp>
+
+#include "core/image.hpp"
+#include "tmtrack/match/ncc.hpp"
+
+namespace tmtrack {
+namespace {
+
+/// Forwards every field to `inner` with `prefix` prepended to its name (nested parameter structs, flat names).
+class PrefixedVisitor final : public FieldVisitor {
+ public:
+  PrefixedVisitor(FieldVisitor& inner, std::string_view prefix) : inner_(inner), prefix_(prefix) {}
+  void field(std::string_view name, double& value) override { inner_.field(key(name), value); }
+  void field(std::string_view name, int& value) override { inner_.field(key(name), value); }
+  void field(std::string_view name, bool& value) override { inner_.field(key(name), value); }
+  void field(std::string_view name, std::string& value) override { inner_.field(key(name), value); }
+  void choice(std::string_view name, int& index, std::span<const std::string_view> choices) override {
+    inner_.choice(key(name), index, choices);
+  }
+
+ private:
+  std::string key(std::string_view name) const { return prefix_ + std::string(name); }
+  FieldVisitor& inner_;
+  std::string prefix_;
+};
+
+}  // namespace
+
+void RtmParams::visit(FieldVisitor& v) {
+  v.field("colour", colour);
+  v.field("window_scale", window_scale);
+  v.field("resize", resize);
+  v.field("resize_every_rows", resize_every_rows);
+  v.field("camera_height_m", camera_height_m);
+  v.field("camera_tilt_rad", camera_tilt_rad);
+  v.field("focal_px", focal_px);
+  v.field("cx", cx);
+  v.field("cy", cy);
+  v.field("correction", correction);
+  v.field("omega", omega);
+  v.field("mu", mu);
+  v.field("coast_below", coast_below);
+  v.field("lost_after_frames", lost_after_frames);
+  PrefixedVisitor kalman_visitor(v, "kalman_");
+  kalman.visit(kalman_visitor);
+  PrefixedVisitor detector_visitor(v, "detector_");
+  detector.visit(detector_visitor);
+}
+
+void RtmParams::validate() const {
+  require(std::isfinite(window_scale) && window_scale >= 1.0 && window_scale <= 10.0, "rtm.window_scale", window_scale,
+          "in [1, 10]");
+  require(resize_every_rows >= 1, "rtm.resize_every_rows", resize_every_rows, ">= 1");
+  require(std::isfinite(camera_height_m) && camera_height_m > 0.0, "rtm.camera_height_m", camera_height_m, "> 0");
+  require(std::isfinite(camera_tilt_rad) && camera_tilt_rad >= 0.0 && camera_tilt_rad < std::numbers::pi / 2,
+          "rtm.camera_tilt_rad", camera_tilt_rad, "in [0, pi/2)");
+  require(std::isfinite(focal_px) && focal_px > 0.0, "rtm.focal_px", focal_px, "> 0");
+  require(std::isfinite(cx), "rtm.cx", cx, "finite");
+  require(std::isfinite(cy), "rtm.cy", cy, "finite");
+  require(std::isfinite(omega) && omega > 0.0 && omega <= 1.0, "rtm.omega", omega, "in (0, 1]");
+  require(std::isfinite(mu) && mu >= 0.0 && mu <= 1.0, "rtm.mu", mu, "in [0, 1]");
+  require(std::isfinite(coast_below) && coast_below >= 0.0 && coast_below <= 1.0, "rtm.coast_below", coast_below,
+          "in [0, 1]");
+  require(lost_after_frames >= 0, "rtm.lost_after_frames", lost_after_frames, ">= 0");
+  kalman.validate();
+  detector.validate();
+}
+
+namespace {
+
+/// A detection is taken as the object's new template when its size is within this factor of the expected size…
+constexpr double kCorrectionSizeFactor = 2.0;
+/// …and its centre lies within this fraction of the expected size from the expected centre.
+constexpr double kCorrectionCentreFraction = 0.5;
+/// Resizing needs the template's bottom edge at least this many rows below the horizon.
+constexpr double kMinRowsBelowHorizon = 1.0;
+
+class RtmTracker final : public Tracker {
+ public:
+  explicit RtmTracker(const RtmParams& params) : params_(params), kalman_(params.kalman), camera_(params.camera()) {}
+
+  std::string_view name() const override { return "rtm"; }
+  std::vector<ParamEntry> params() const override { return param_entries(params_); }
+
+ protected:
+  void do_init(const cv::Mat& frame, const Box& box) override {
+    mode_ = params_.colour && frame.channels() == 3 ? Correlation::colour : Correlation::grey;
+    const cv::Mat image = as_mode(frame);
+    capture_template(image, box);
+    kalman_.reset(box.centre());
+    previous_score_ = 1.0;
+    rejected_ = 0;
+    lost_ = false;
+    frame_index_ = 0;
+    frame.copyTo(previous_frame_);
+  }
+
+  TrackResult do_update(const cv::Mat& frame) override {
+    ++frame_index_;
+    TrackResult r;
+    const cv::Mat image = as_mode(frame);
+    const Point predicted = kalman_.predict();
+    r.predicted = predicted;
+
+    // Search window: window_scale × the object's size, centred on the prediction (Section III).
+    const cv::Rect window = search_window(predicted);
+    const WindowMatch m = resize_active_ ? match_resized(image, window, template_, template_bottom_, camera_, mode_,
+                                                         {params_.resize_every_rows, 4})
+                                         : match_in_window(image, window, template_, mode_);
+    r.cost = m.peak;
+    r.score = m.score;
+    const bool matched = m.box.valid() && m.score >= params_.coast_below;
+    if (m.box.valid()) r.measured = m.box.centre();
+    Box measurement = m.box;
+    bool accepted = matched;
+
+    // Template correction, Eq. (8): peak(i−1) − peak(i) > Ω or peak(i) < μ.
+    if (params_.correction && (previous_score_ - m.score > params_.omega || m.score < params_.mu)) {
+      const Box expected = matched ? m.box : object_box(predicted);
+      if (const auto detected = detect_object(frame, window, expected)) {
+        measurement = *detected;
+        capture_template(image, measurement);
+        accepted = true;
+        r.template_updated = true;
+      } else if (matched) {
+        capture_template(image, m.box);  // fallback: re-cut the template at the matched box
+        r.template_updated = true;
+      }
+    }
+    previous_score_ = m.score;
+
+    if (accepted) {
+      const Point filtered = kalman_.correct(measurement.centre());
+      size_ = {measurement.width, measurement.height};
+      r.box = object_box(filtered);
+      r.status = lost_ ? Status::reacquired : Status::tracking;
+      rejected_ = 0;
+      lost_ = false;
+    } else {
+      ++rejected_;
+      if (rejected_ > params_.lost_after_frames) {
+        if (!lost_) kalman_.set_velocity({0.0, 0.0});  // stop drifting; search around the last position
+        lost_ = true;
+        r.status = Status::lost;
+      } else {
+        r.box = object_box(predicted);
+        r.status = Status::coasting;
+      }
+    }
+    r.velocity = kalman_.velocity();
+    frame.copyTo(previous_frame_);
+    return r;
+  }
+
+ private:
+  /// The frame in the correlation's colour space: grey, or BGR (a grey frame is expanded when tracking in colour).
+  cv::Mat as_mode(const cv::Mat& frame) const {
+    if (mode_ == Correlation::grey) return to_grey(frame);
+    if (frame.channels() == 3) return frame;
+    cv::Mat bgr;
+    cv::cvtColor(frame, bgr, cv::COLOR_GRAY2BGR);
+    return bgr;
+  }
+
+  void capture_template(const cv::Mat& image, const Box& box) {
+    const cv::Rect rect = box.to_rect() & cv::Rect(0, 0, image.cols, image.rows);
+    image(rect).copyTo(template_);
+    template_bottom_ = rect.y + rect.height;
+    size_ = {static_cast<double>(rect.width), static_cast<double>(rect.height)};
+    resize_active_ = params_.resize && template_bottom_ > camera_.horizon_row() + kMinRowsBelowHorizon;
+  }
+
+  Box object_box(const Point& centre) const { return Box{0.0, 0.0, size_.x, size_.y}.centred_at(centre); }
+
+  cv::Rect search_window(const Point& centre) const {
+    const double w = params_.window_scale * size_.x;
+    const double h = params_.window_scale * size_.y;
+    return Box{centre.x - w / 2.0, centre.y - h / 2.0, w, h}.to_rect();
+  }
+
+  /// Section III-B: the detector, run on the search window only, gives the new template. A detection counts when
+  /// its size is within kCorrectionSizeFactor of `expected` and its centre within kCorrectionCentreFraction of the
+  /// expected size from `expected`'s centre; the nearest such detection wins.
+  std::optional<Box> detect_object(const cv::Mat& frame, const cv::Rect& window, const Box& expected) const {
+    const auto detections =
+        detect_in_region(previous_frame_, frame, window, params_.detector, kalman_.velocity(), frame_index_);
+    const Point c = expected.centre();
+    const double reach = kCorrectionCentreFraction * std::max(expected.width, expected.height);
+    std::optional<Box> best;
+    double best_distance = 0.0;
+    for (const Detection& d : detections) {
+      const double rw = d.box.width / expected.width;
+      const double rh = d.box.height / expected.height;
+      const double f = kCorrectionSizeFactor;
+      if (rw < 1.0 / f || rw > f || rh < 1.0 / f || rh > f) continue;
+      const double dist = distance(d.box.centre(), c);
+      if (dist > reach) continue;
+      if (!best || dist < best_distance) {
+        best = d.box;
+        best_distance = dist;
+      }
+    }
+    return best;
+  }
+
+  RtmParams params_;
+  KalmanFilter kalman_;
+  GroundCamera camera_;
+  Correlation mode_ = Correlation::grey;
+  cv::Mat template_;
+  double template_bottom_ = 0.0;
+  bool resize_active_ = false;
+  Point size_;
+  cv::Mat previous_frame_;
+  double previous_score_ = 1.0;
+  int rejected_ = 0;
+  bool lost_ = false;
+  int frame_index_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<Tracker> create_rtm_tracker(const RtmParams& params) {
+  params.validate();
+  return std::make_unique<RtmTracker>(params);
+}
+
+}  // namespace tmtrack

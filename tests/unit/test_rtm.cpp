@@ -1,0 +1,258 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "rtm_scenes.hpp"
+#include "tmtrack/core/error.hpp"
+#include "tmtrack/track/rtm.hpp"
+
+namespace tmtrack {
+namespace {
+
+TEST(RtmParams, DefaultsValidate) { EXPECT_NO_THROW(RtmParams{}.validate()); }
+
+TEST(RtmParams, InvalidFieldIsNamed) {
+  RtmParams p;
+  p.omega = 0.0;
+  try {
+    p.validate();
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("rtm.omega"), std::string::npos) << e.what();
+  }
+  RtmParams q;
+  q.kalman.process_noise = -1.0;
+  EXPECT_THROW(q.validate(), Error);
+}
+
+TEST(RtmParams, NestedFieldsAreFlatAndSettable) {
+  RtmParams p;
+  apply_params(p,
+               {{"kalman_process_noise", "0.25"},
+                {"detector_min_area", "40"},
+                {"resize", "true"},
+                {"detector_camera_motion", "none"},
+                {"focal_px", "800"}},
+               "rtm");
+  EXPECT_DOUBLE_EQ(p.kalman.process_noise, 0.25);
+  EXPECT_EQ(p.detector.min_area, 40);
+  EXPECT_EQ(p.detector.camera_motion, CameraMotion::none);
+  EXPECT_TRUE(p.resize);
+  EXPECT_DOUBLE_EQ(p.camera().focal_px, 800.0);
+  const auto entries = param_entries(p);
+  const auto has = [&](std::string_view name) {
+    return std::any_of(entries.begin(), entries.end(), [&](const ParamEntry& e) { return e.name == name; });
+  };
+  EXPECT_TRUE(has("omega"));
+  EXPECT_TRUE(has("mu"));
+  EXPECT_TRUE(has("resize_every_rows"));
+  EXPECT_TRUE(has("camera_height_m"));
+  EXPECT_TRUE(has("kalman_measurement_noise"));
+  EXPECT_TRUE(has("detector_persistence_frames"));
+  EXPECT_THROW(apply_params(p, {{"kalman_nonsense", "1"}}, "rtm"), Error);
+}
+
+TEST(RtmFactory, CreatesByName) {
+  const auto t = create_tracker("rtm", {{"colour", "false"}, {"window_scale", "3"}});
+  EXPECT_EQ(t->name(), "rtm");
+  EXPECT_THROW(create_tracker("rtm", {{"window_scale", "0.5"}}), Error);
+}
+
+/// A static textured background with a textured square that moves by `step` per frame; its texture switches to a
+/// second, unrelated one from frame `switch_at` on.
+struct FlatScene {
+  int channels = 3;
+  cv::Mat background;
+  cv::Mat first, second;
+  Point start{60.0, 50.0};
+  Point step{3.0, 2.0};
+  int side = 30;
+  int switch_at = 1 << 30;
+  bool visible_after_switch = true;
+
+  explicit FlatScene(int ch) : channels(ch) {
+    background = test::texture({320, 240}, ch, 1, 2.0, 40, 200);
+    first = test::texture({side, side}, ch, 2, 1.5, 0, 255);
+    second = test::texture({side, side}, ch, 3, 1.5, 0, 255);
+  }
+  Box box(int k) const {
+    return {start.x + step.x * k, start.y + step.y * k, static_cast<double>(side), static_cast<double>(side)};
+  }
+  cv::Mat frame(int k) const {
+    cv::Mat f = background.clone();
+    if (k >= switch_at && !visible_after_switch) return f;
+    (k >= switch_at ? second : first).copyTo(f(box(k).to_rect()));
+    return f;
+  }
+};
+
+TEST(Rtm, TracksTranslatingObjectInGreyAndColour) {
+  for (int channels : {1, 3}) {
+    const FlatScene scene(channels);
+    auto tracker = create_rtm_tracker();
+    tracker->init(scene.frame(0), scene.box(0));
+    double worst_error = 0.0;
+    int updates = 0;
+    TrackResult last;
+    for (int k = 1; k <= 30; ++k) {
+      last = tracker->update(scene.frame(k));
+      ASSERT_EQ(last.status, Status::tracking) << "frame " << k;
+      ASSERT_TRUE(last.box.has_value());
+      worst_error = std::max(worst_error, distance(last.centre(), scene.box(k).centre()));
+      updates += last.template_updated ? 1 : 0;
+      EXPECT_GT(last.score, 0.95) << "frame " << k;
+      EXPECT_GE(last.update_ms, 0.0);
+    }
+    EXPECT_LT(worst_error, 1.5) << channels << " channels";
+    EXPECT_EQ(updates, 0);
+    EXPECT_NEAR(last.velocity.x, scene.step.x, 0.3);
+    EXPECT_NEAR(last.velocity.y, scene.step.y, 0.3);
+    EXPECT_TRUE(is_finite(last.predicted));
+    EXPECT_LT(distance(last.measured, scene.box(30).centre()), 1.0);
+    EXPECT_NEAR(last.cost, channels == 3 ? std::pow(last.score, 3.0) : last.score, 1e-9);
+  }
+}
+
+TEST(Rtm, TemplateCorrectionFiresWhenAppearanceChangesAndTrackingContinues) {
+  FlatScene scene(3);
+  scene.switch_at = 15;
+  scene.step = {2.0, 1.0};
+  auto tracker = create_rtm_tracker();
+  tracker->init(scene.frame(0), scene.box(0));
+  std::vector<int> updated_frames;
+  double worst_error_after = 0.0;
+  TrackResult last;
+  for (int k = 1; k <= 40; ++k) {
+    last = tracker->update(scene.frame(k));
+    if (last.template_updated) updated_frames.push_back(k);
+    if (k >= scene.switch_at) {
+      ASSERT_TRUE(last.box.has_value()) << "frame " << k;
+      EXPECT_NE(last.status, Status::lost) << "frame " << k;
+      worst_error_after = std::max(worst_error_after, distance(last.centre(), scene.box(k).centre()));
+    }
+  }
+  ASSERT_FALSE(updated_frames.empty());
+  EXPECT_EQ(updated_frames.front(), scene.switch_at);  // fires exactly where the appearance changes…
+  EXPECT_LE(updated_frames.size(), 2u);                // …and settles
+  EXPECT_LT(worst_error_after, 3.0);
+  EXPECT_GT(last.score, 0.9);  // the new template matches the new appearance
+  EXPECT_EQ(last.status, Status::tracking);
+
+  // Control: without correction the old template no longer matches.
+  RtmParams off;
+  off.correction = false;
+  auto uncorrected = create_rtm_tracker(off);
+  uncorrected->init(scene.frame(0), scene.box(0));
+  double late_score = 0.0;
+  for (int k = 1; k <= 40; ++k) {
+    const TrackResult r = uncorrected->update(scene.frame(k));
+    if (k == 40) late_score = r.score;
+    EXPECT_FALSE(r.template_updated);
+  }
+  EXPECT_LT(late_score, 0.5);
+}
+
+TEST(Rtm, CoastsThenLosesWhenTheObjectVanishes) {
+  for (int channels : {1, 3}) {
+    FlatScene scene(channels);
+    scene.switch_at = 10;
+    scene.visible_after_switch = false;
+    RtmParams p;
+    p.correction = false;  // the detector would take the vanishing object's old place as a new template
+    p.lost_after_frames = 5;
+    auto tracker = create_rtm_tracker(p);
+    tracker->init(scene.frame(0), scene.box(0));
+    std::vector<Status> statuses;
+    for (int k = 1; k <= 20; ++k) {
+      const TrackResult r = tracker->update(scene.frame(k));
+      statuses.push_back(r.status);
+      if (r.status == Status::lost) {
+        EXPECT_FALSE(r.box.has_value());
+      }
+      if (r.status == Status::coasting) {
+        ASSERT_TRUE(r.box.has_value());
+        EXPECT_NEAR(r.centre().x, r.predicted.x, 1e-9);  // the box is the prediction
+      }
+    }
+    for (int k = 1; k < 10; ++k) EXPECT_EQ(statuses[k - 1], Status::tracking) << "frame " << k;
+    for (int k = 10; k <= 14; ++k) EXPECT_EQ(statuses[k - 1], Status::coasting) << "frame " << k;
+    for (int k = 15; k <= 20; ++k) EXPECT_EQ(statuses[k - 1], Status::lost) << "frame " << k;
+  }
+}
+
+/// An object receding along the ground from 2 m to 4.5 m in front of a rover camera (0.8 m high, tilted 0.2 rad):
+/// its image shrinks to less than half. Rendered with GroundCamera.
+struct RecedingScene {
+  GroundCamera camera{0.8, 0.2, 500.0, 320.0, 240.0};
+  cv::Mat background = test::texture({640, 480}, 1, 21, 2.0, 40, 200);
+  cv::Mat object = test::texture({64, 64}, 1, 22, 3.0, 0, 255);
+  static constexpr int kFrames = 40;
+
+  test::GroundObject at(int k) const { return {0.1 + 0.005 * k, 2.0 + 2.5 * k / kFrames, 0.3, 0.3}; }
+  cv::Rect rect(int k) const { return test::ground_object_rect(camera, at(k)); }
+  cv::Mat frame(int k) const {
+    cv::Mat f = background.clone();
+    test::paste(f, object, rect(k));
+    return f;
+  }
+};
+
+struct RunSummary {
+  double mean_late_peak = 0.0;
+  double mean_error = 0.0;
+  double worst_late_size_error = 0.0;  // relative
+};
+
+RunSummary run_receding(bool resize) {
+  const RecedingScene scene;
+  RtmParams p;
+  p.resize = resize;
+  p.correction = false;  // isolate the effect of resizing
+  const GroundCamera& c = scene.camera;
+  p.camera_height_m = c.height_m;
+  p.camera_tilt_rad = c.tilt_rad;
+  p.focal_px = c.focal_px;
+  p.cx = c.cx;
+  p.cy = c.cy;
+  auto tracker = create_rtm_tracker(p);
+  tracker->init(scene.frame(0), test::to_box(scene.rect(0)));
+  RunSummary s;
+  int late = 0;
+  for (int k = 1; k <= RecedingScene::kFrames; ++k) {
+    const TrackResult r = tracker->update(scene.frame(k));
+    const Box truth = test::to_box(scene.rect(k));
+    s.mean_error += r.box ? distance(r.centre(), truth.centre()) : truth.width;
+    if (k > RecedingScene::kFrames - 10) {
+      s.mean_late_peak += r.cost;
+      ++late;
+      if (r.box) s.worst_late_size_error = std::max(s.worst_late_size_error, std::abs(r.box->width / truth.width - 1));
+    }
+  }
+  s.mean_error /= RecedingScene::kFrames;
+  s.mean_late_peak /= late;
+  return s;
+}
+
+TEST(Rtm, ResizingKeepsPeakAndAccuracyOnRecedingObject) {
+  const RecedingScene scene;
+  ASSERT_LT(scene.rect(RecedingScene::kFrames).width, 0.5 * scene.rect(0).width);
+  const RunSummary with = run_receding(true);
+  const RunSummary without = run_receding(false);
+  RecordProperty("peak_with_resize", std::to_string(with.mean_late_peak));
+  RecordProperty("peak_without_resize", std::to_string(without.mean_late_peak));
+  RecordProperty("error_with_resize", std::to_string(with.mean_error));
+  RecordProperty("error_without_resize", std::to_string(without.mean_error));
+  EXPECT_GT(with.mean_late_peak, 0.9);
+  EXPECT_GT(with.mean_late_peak, without.mean_late_peak + 0.2);
+  EXPECT_LT(with.mean_error, 1.5);
+  EXPECT_LT(with.mean_error, without.mean_error);
+  EXPECT_LT(with.worst_late_size_error, 0.1);
+}
+
+}  // namespace
+}  // namespace tmtrack
