@@ -46,8 +46,12 @@ void RtmParams::visit(FieldVisitor& v) {
   v.field("correction", correction);
   v.field("omega", omega);
   v.field("mu", mu);
+  v.field("correction_min_overlap", correction_min_overlap);
   v.field("coast_below", coast_below);
   v.field("lost_after_frames", lost_after_frames);
+  v.field("recovery_window_scale", recovery_window_scale);
+  v.field("reacquire_whole_frame", reacquire_whole_frame);
+  v.field("reacquire_above", reacquire_above);
   PrefixedVisitor kalman_visitor(v, "kalman_");
   kalman.visit(kalman_visitor);
   PrefixedVisitor detector_visitor(v, "detector_");
@@ -66,21 +70,36 @@ void RtmParams::validate() const {
   require(std::isfinite(cy), "rtm.cy", cy, "finite");
   require(std::isfinite(omega) && omega > 0.0 && omega <= 1.0, "rtm.omega", omega, "in (0, 1]");
   require(std::isfinite(mu) && mu >= 0.0 && mu <= 1.0, "rtm.mu", mu, "in [0, 1]");
+  require(std::isfinite(correction_min_overlap) && correction_min_overlap > 0.0 && correction_min_overlap <= 1.0,
+          "rtm.correction_min_overlap", correction_min_overlap, "in (0, 1]");
   require(std::isfinite(coast_below) && coast_below >= 0.0 && coast_below <= 1.0, "rtm.coast_below", coast_below,
           "in [0, 1]");
   require(lost_after_frames >= 0, "rtm.lost_after_frames", lost_after_frames, ">= 0");
+  require(
+      std::isfinite(recovery_window_scale) &&
+          (recovery_window_scale == 0.0 || (recovery_window_scale >= window_scale && recovery_window_scale <= 20.0)),
+      "rtm.recovery_window_scale", recovery_window_scale, "0 (off) or in [window_scale, 20]");
+  require(std::isfinite(reacquire_above) && reacquire_above >= 0.0 && reacquire_above <= 1.0, "rtm.reacquire_above",
+          reacquire_above, "in [0, 1]");
   kalman.validate();
   detector.validate();
 }
 
 namespace {
 
-/// A detection is taken as the object's new template when its size is within this factor of the expected size…
-constexpr double kCorrectionSizeFactor = 2.0;
-/// …and its centre lies within this fraction of the expected size from the expected centre.
-constexpr double kCorrectionCentreFraction = 0.5;
+/// Intersection over union of two boxes (0 when either is empty).
+double iou(const Box& a, const Box& b) {
+  const double w = std::min(a.x + a.width, b.x + b.width) - std::max(a.x, b.x);
+  const double h = std::min(a.y + a.height, b.y + b.height) - std::max(a.y, b.y);
+  if (w <= 0.0 || h <= 0.0) return 0.0;
+  const double inter = w * h;
+  return inter / (a.area() + b.area() - inter);
+}
+
 /// Resizing needs the template's bottom edge at least this many rows below the horizon.
 constexpr double kMinRowsBelowHorizon = 1.0;
+/// Resized templates smaller than this (pixels, either side) are not matched.
+constexpr int kMinResizedSide = 4;
 
 class RtmTracker final : public Tracker {
  public:
@@ -109,35 +128,44 @@ class RtmTracker final : public Tracker {
     const Point predicted = kalman_.predict();
     r.predicted = predicted;
 
-    // Search window: window_scale × the object's size, centred on the prediction (Section III).
-    const cv::Rect window = search_window(predicted);
-    const WindowMatch m = resize_active_ ? match_resized(image, window, template_, template_bottom_, camera_, mode_,
-                                                         {params_.resize_every_rows, 4})
-                                         : match_in_window(image, window, template_, mode_);
+    // Search window: window_scale × the object's size, centred on the prediction (Section III). While lost: the
+    // whole frame, when reacquire_whole_frame is on.
+    const bool whole_frame = lost_ && params_.reacquire_whole_frame;
+    const cv::Rect window =
+        whole_frame ? cv::Rect(0, 0, image.cols, image.rows) : search_window(predicted, params_.window_scale);
+    WindowMatch m = match(image, window);
+    if (!whole_frame && m.score < params_.mu && params_.recovery_window_scale > 0.0) {
+      WindowMatch wide = match(image, search_window(predicted, params_.recovery_window_scale));
+      if (wide.score > m.score) m = std::move(wide);
+    }
     r.cost = m.peak;
     r.score = m.score;
-    const bool matched = m.box.valid() && m.score >= params_.coast_below;
+    // A lost track is reacquired only by a strong match (a whole-frame search finds chance matches).
+    const double accept_from = lost_ ? std::max(params_.reacquire_above, params_.coast_below) : params_.coast_below;
+    const bool matched = m.box.valid() && m.score >= accept_from;
     if (m.box.valid()) r.measured = m.box.centre();
     Box measurement = m.box;
     bool accepted = matched;
 
-    // Template correction, Eq. (8): peak(i−1) − peak(i) > Ω or peak(i) < μ.
-    if (params_.correction && (previous_score_ - m.score > params_.omega || m.score < params_.mu)) {
+    // Template correction, Eq. (8): peak(i−1) − peak(i) > Ω or peak(i) < μ. Not while lost: there is no
+    // trustworthy region to run the detector on.
+    if (params_.correction && !lost_ && (previous_score_ - m.score > params_.omega || m.score < params_.mu)) {
       const Box expected = matched ? m.box : object_box(predicted);
       if (const auto detected = detect_object(frame, window, expected)) {
         measurement = *detected;
         capture_template(image, measurement);
         accepted = true;
         r.template_updated = true;
-      } else if (matched) {
-        capture_template(image, m.box);  // fallback: re-cut the template at the matched box
+      } else if (matched && m.score >= params_.mu) {
+        capture_template(image, m.box);  // fallback: re-cut the template at the (still trusted) matched box
         r.template_updated = true;
       }
     }
     previous_score_ = m.score;
 
     if (accepted) {
-      const Point filtered = kalman_.correct(measurement.centre());
+      if (lost_) kalman_.reset(measurement.centre());  // a jump across the frame: start the filter afresh
+      const Point filtered = lost_ ? measurement.centre() : kalman_.correct(measurement.centre());
       size_ = {measurement.width, measurement.height};
       r.box = object_box(filtered);
       r.status = lost_ ? Status::reacquired : Status::tracking;
@@ -179,32 +207,32 @@ class RtmTracker final : public Tracker {
 
   Box object_box(const Point& centre) const { return Box{0.0, 0.0, size_.x, size_.y}.centred_at(centre); }
 
-  cv::Rect search_window(const Point& centre) const {
-    const double w = params_.window_scale * size_.x;
-    const double h = params_.window_scale * size_.y;
+  /// Zero-mean NCC (grey or colour), row-wise resized when resizing is active, over `window`.
+  WindowMatch match(const cv::Mat& image, const cv::Rect& window) const {
+    if (!resize_active_) return match_in_window(image, window, template_, mode_);
+    return match_resized(image, window, template_, template_bottom_, camera_, mode_,
+                         {params_.resize_every_rows, kMinResizedSide});
+  }
+
+  cv::Rect search_window(const Point& centre, double scale) const {
+    const double w = scale * size_.x;
+    const double h = scale * size_.y;
     return Box{centre.x - w / 2.0, centre.y - h / 2.0, w, h}.to_rect();
   }
 
   /// Section III-B: the detector, run on the search window only, gives the new template. A detection counts when
-  /// its size is within kCorrectionSizeFactor of `expected` and its centre within kCorrectionCentreFraction of the
-  /// expected size from `expected`'s centre; the nearest such detection wins.
+  /// its box overlaps `expected` (the matched box, or the predicted one) by an IoU of at least
+  /// `correction_min_overlap`; the one overlapping most wins.
   std::optional<Box> detect_object(const cv::Mat& frame, const cv::Rect& window, const Box& expected) const {
     const auto detections =
         detect_in_region(previous_frame_, frame, window, params_.detector, kalman_.velocity(), frame_index_);
-    const Point c = expected.centre();
-    const double reach = kCorrectionCentreFraction * std::max(expected.width, expected.height);
     std::optional<Box> best;
-    double best_distance = 0.0;
+    double best_overlap = 0.0;
     for (const Detection& d : detections) {
-      const double rw = d.box.width / expected.width;
-      const double rh = d.box.height / expected.height;
-      const double f = kCorrectionSizeFactor;
-      if (rw < 1.0 / f || rw > f || rh < 1.0 / f || rh > f) continue;
-      const double dist = distance(d.box.centre(), c);
-      if (dist > reach) continue;
-      if (!best || dist < best_distance) {
+      const double overlap = iou(d.box, expected);
+      if (overlap >= params_.correction_min_overlap && overlap > best_overlap) {
         best = d.box;
-        best_distance = dist;
+        best_overlap = overlap;
       }
     }
     return best;

@@ -11,7 +11,8 @@
 ///  3. template correction (III-B, Eq. 8): when the score drops by more than Ω since the previous frame or falls
 ///     below μ, a new template is captured by the moving-object detector run on the search window only
 ///     (`detect/detector.hpp`); when the detector finds nothing suitable there, the template is re-cut at the matched
-///     box instead (only when the match itself is still acceptable, score ≥ `coast_below`);
+///     box instead — only when the match itself is still trusted (score ≥ μ, i.e. the drop Ω fired), since a
+///     template cut at a poor match would lock the track onto the background;
 ///  4. the Kalman update fuses prediction and measurement; the result carries the filtered box, the velocity
 ///     (pixels/frame), the raw peak (`cost`) and the score.
 ///
@@ -19,10 +20,11 @@
 /// product of the three clamped channel correlations (their geometric mean). Ω, μ and `coast_below` are in score
 /// units, so they mean the same in grey and colour.
 ///
-/// Status: score ≥ `coast_below` (or a detector measurement) → `tracking` (`reacquired` after `lost`); otherwise the
-/// measurement is rejected and the box is the prediction (`coasting`); after more than `lost_after_frames`
-/// consecutive rejections → `lost` (no box; the filter's velocity is set to zero and the search continues around
-/// the last position).
+/// Status: score ≥ `coast_below` (or a detector measurement) → `tracking`; otherwise the measurement is rejected
+/// and the box is the prediction (`coasting`); after more than `lost_after_frames` consecutive rejections → `lost`
+/// (no box). While lost the template is searched over the whole frame (`reacquire_whole_frame`) and a score ≥
+/// `reacquire_above` gives `reacquired`. Two extensions beyond the paper, both documented in docs/rtm.md: the wider
+/// second search when the score is below μ (`recovery_window_scale`) and the whole-frame search while lost.
 ///
 /// Where this differs from the paper, and why: docs/rtm.md.
 
@@ -68,12 +70,28 @@ struct RtmParams {
   double omega = 0.2;
   /// μ of Eq. (8): capture a new template when the score falls below this, in [0, 1]. Paper: no value; default 0.5.
   double mu = 0.5;
+  /// A detection becomes the new template only when its box overlaps the expected box (the matched box, else the
+  /// predicted one) by at least this intersection-over-union, in (0, 1]. Not in the paper, which takes the
+  /// detector's template as it comes; frame differencing on a hand-held camera's video also finds background
+  /// edges. Default 0.5.
+  double correction_min_overlap = 0.5;
 
   /// The measurement is rejected (status `coasting`) when the score is below this, in [0, 1]. Default 0.4: the best
   /// chance match of a 30×30 template in a textured 60×60 window scores about 0.3 in grey and 0.2 in colour.
   double coast_below = 0.4;
   /// After more than this many consecutive rejected frames the track is `lost`, ≥ 0. Default 10.
   int lost_after_frames = 10;
+  /// Not in the paper. When the best score in the search window is below μ, the template is matched again in a
+  /// window this many times the object's size (same centre) and the better match is kept: it lets the paper's
+  /// small window survive a jump the constant-velocity prediction misses. 0 (off) or in [window_scale, 20].
+  /// Default 4.
+  double recovery_window_scale = 4.0;
+  /// Not in the paper. While lost, search the whole frame (as `tm` does); off: keep searching the window around the
+  /// last position. Default on.
+  bool reacquire_whole_frame = true;
+  /// A lost track is reacquired by a score of at least this, in [0, 1]. Default 0.7: the best chance match of a
+  /// 30×30 template over a textured 320×240 frame scores about 0.5–0.6 in grey.
+  double reacquire_above = 0.7;
 
   /// The Kalman filter (fields prefixed `kalman_`).
   KalmanParams kalman;
