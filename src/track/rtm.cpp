@@ -50,6 +50,7 @@ void RtmParams::visit(FieldVisitor& v) {
   v.field("coast_below", coast_below);
   v.field("lost_after_frames", lost_after_frames);
   v.field("recovery_window_scale", recovery_window_scale);
+  v.field("recovery_below", recovery_below);
   v.field("reacquire_whole_frame", reacquire_whole_frame);
   v.field("reacquire_above", reacquire_above);
   PrefixedVisitor kalman_visitor(v, "kalman_");
@@ -79,6 +80,8 @@ void RtmParams::validate() const {
       std::isfinite(recovery_window_scale) &&
           (recovery_window_scale == 0.0 || (recovery_window_scale >= window_scale && recovery_window_scale <= 20.0)),
       "rtm.recovery_window_scale", recovery_window_scale, "0 (off) or in [window_scale, 20]");
+  require(std::isfinite(recovery_below) && recovery_below >= 0.0 && recovery_below <= 1.0, "rtm.recovery_below",
+          recovery_below, "in [0, 1]");
   require(std::isfinite(reacquire_above) && reacquire_above >= 0.0 && reacquire_above <= 1.0, "rtm.reacquire_above",
           reacquire_above, "in [0, 1]");
   kalman.validate();
@@ -134,7 +137,7 @@ class RtmTracker final : public Tracker {
     const cv::Rect window =
         whole_frame ? cv::Rect(0, 0, image.cols, image.rows) : search_window(predicted, params_.window_scale);
     WindowMatch m = match(image, window);
-    if (!whole_frame && m.score < params_.mu && params_.recovery_window_scale > 0.0) {
+    if (!whole_frame && m.score < params_.recovery_below && params_.recovery_window_scale > 0.0) {
       WindowMatch wide = match(image, search_window(predicted, params_.recovery_window_scale));
       if (wide.score > m.score) m = std::move(wide);
     }

@@ -185,6 +185,71 @@ TEST(Rtm, CoastsThenLosesWhenTheObjectVanishes) {
   }
 }
 
+TEST(Rtm, WiderSecondSearchFollowsAJumpThePredictionMisses) {
+  // The object moves 2 px/frame, then jumps by 40 px (1.3× its size) at frame 10: outside the 2× window.
+  const FlatScene base(3);
+  const auto frame = [&](int k) {
+    cv::Mat f = base.background.clone();
+    base.first.copyTo(f(cv::Rect(60 + 2 * k + (k >= 10 ? 40 : 0), 80, base.side, base.side)));
+    return f;
+  };
+  const auto truth = [&](int k) { return Point{60.0 + 2 * k + (k >= 10 ? 40 : 0) + 15.0, 95.0}; };
+  for (const bool wide : {true, false}) {
+    RtmParams p;
+    p.correction = false;
+    p.recovery_window_scale = wide ? 4.0 : 0.0;
+    p.reacquire_whole_frame = false;
+    auto tracker = create_rtm_tracker(p);
+    tracker->init(frame(0), {60, 80, 30, 30});
+    double error_after_jump = 0.0, worst_measured_error = 0.0, final_error = 0.0;
+    for (int k = 1; k <= 25; ++k) {
+      const TrackResult r = tracker->update(frame(k));
+      const double error = r.box ? distance(r.centre(), truth(k)) : 1e9;
+      if (k >= 10) {
+        worst_measured_error = std::max(worst_measured_error, distance(r.measured, truth(k)));
+        error_after_jump = std::max(error_after_jump, error);
+      }
+      final_error = error;
+    }
+    if (wide) {
+      EXPECT_LT(worst_measured_error, 1.0);  // every measurement after the jump is on the object
+      EXPECT_LT(final_error, 1.0);           // and the filter has absorbed the jump
+    } else {
+      EXPECT_GT(error_after_jump, 20.0);  // the paper's fixed window cannot follow
+    }
+  }
+}
+
+TEST(Rtm, ReacquiresOverTheWholeFrameAfterLoss) {
+  // Visible in frames 0–9, hidden in 10–24, back at a far place (static) from frame 25 on.
+  const FlatScene base(3);
+  const cv::Rect back(230, 170, base.side, base.side);
+  const auto frame = [&](int k) {
+    cv::Mat f = base.background.clone();
+    if (k < 10) base.first.copyTo(f(cv::Rect(60 + 2 * k, 50 + k, base.side, base.side)));
+    if (k >= 25) base.first.copyTo(f(back));
+    return f;
+  };
+  RtmParams p;
+  p.correction = false;
+  p.lost_after_frames = 5;
+  auto tracker = create_rtm_tracker(p);
+  tracker->init(frame(0), {60, 50, 30, 30});
+  std::vector<Status> statuses;
+  TrackResult last;
+  for (int k = 1; k <= 30; ++k) {
+    last = tracker->update(frame(k));
+    statuses.push_back(last.status);
+  }
+  EXPECT_EQ(statuses[15 - 1], Status::lost);
+  EXPECT_EQ(statuses[24 - 1], Status::lost);
+  EXPECT_EQ(statuses[25 - 1], Status::reacquired);
+  EXPECT_EQ(statuses[26 - 1], Status::tracking);
+  ASSERT_TRUE(last.box.has_value());
+  EXPECT_LT(distance(last.centre(), test::to_box(back).centre()), 1.0);
+  EXPECT_LT(std::hypot(last.velocity.x, last.velocity.y), 0.5);  // the filter restarted at rest
+}
+
 /// An object receding along the ground from 2 m to 4.5 m in front of a rover camera (0.8 m high, tilted 0.2 rad):
 /// its image shrinks to less than half. Rendered with GroundCamera.
 struct RecedingScene {

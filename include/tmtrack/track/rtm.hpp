@@ -66,26 +66,31 @@ struct RtmParams {
   /// Template correction (III-B, Eq. 8). Default on.
   bool correction = true;
   /// Ω of Eq. (8): capture a new template when the score drops by more than this between two frames, in (0, 1].
-  /// The paper gives no value; 0.2 catches a sudden change of appearance but not the slow decay under scaling.
-  double omega = 0.2;
-  /// μ of Eq. (8): capture a new template when the score falls below this, in [0, 1]. Paper: no value; default 0.5.
-  double mu = 0.5;
+  /// The paper gives no value. Default 0.3: a sudden change of appearance drops the score by far more, while the
+  /// frame-to-frame jitter of the score on real video is 0.1–0.2 and the decay under scaling is slower still.
+  double omega = 0.3;
+  /// μ of Eq. (8): capture a new template when the score falls below this, in [0, 1]. The paper gives no value.
+  /// Default 0.35: on real video scores of 0.4–0.6 are common for a correctly tracked object, and each correction
+  /// risks a worse template (see docs/rtm.md for the sweep behind Ω, μ and the overlap below).
+  double mu = 0.35;
   /// A detection becomes the new template only when its box overlaps the expected box (the matched box, else the
   /// predicted one) by at least this intersection-over-union, in (0, 1]. Not in the paper, which takes the
   /// detector's template as it comes; frame differencing on a hand-held camera's video also finds background
-  /// edges. Default 0.5.
-  double correction_min_overlap = 0.5;
+  /// edges. Default 0.7.
+  double correction_min_overlap = 0.7;
 
   /// The measurement is rejected (status `coasting`) when the score is below this, in [0, 1]. Default 0.4: the best
   /// chance match of a 30×30 template in a textured 60×60 window scores about 0.3 in grey and 0.2 in colour.
   double coast_below = 0.4;
   /// After more than this many consecutive rejected frames the track is `lost`, ≥ 0. Default 10.
   int lost_after_frames = 10;
-  /// Not in the paper. When the best score in the search window is below μ, the template is matched again in a
-  /// window this many times the object's size (same centre) and the better match is kept: it lets the paper's
-  /// small window survive a jump the constant-velocity prediction misses. 0 (off) or in [window_scale, 20].
+  /// Not in the paper. When the best score in the search window is below `recovery_below`, the template is matched
+  /// again in a window this many times the object's size (same centre) and the better match is kept: it lets the
+  /// paper's small window survive a jump the constant-velocity prediction misses. 0 (off) or in [window_scale, 20].
   /// Default 4.
   double recovery_window_scale = 4.0;
+  /// The wider search runs when the score in the search window is below this, in [0, 1]. Default 0.7.
+  double recovery_below = 0.7;
   /// Not in the paper. While lost, search the whole frame (as `tm` does); off: keep searching the window around the
   /// last position. Default on.
   bool reacquire_whole_frame = true;
