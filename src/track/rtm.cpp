@@ -150,11 +150,11 @@ class RtmTracker final : public Tracker {
     Box measurement = m.box;
     bool accepted = matched;
 
-    // Template correction, Eq. (8): peak(i−1) − peak(i) > Ω or peak(i) < μ. Not while lost: there is no
-    // trustworthy region to run the detector on.
+    // Template correction, Eq. (8): peak(i−1) − peak(i) > Ω or peak(i) < μ; the detector runs on the window the
+    // match came from. Not while lost: there is no trustworthy region to run the detector on.
     if (params_.correction && !lost_ && (previous_score_ - m.score > params_.omega || m.score < params_.mu)) {
       const Box expected = matched ? m.box : object_box(predicted);
-      if (const auto detected = detect_object(frame, window, expected)) {
+      if (const auto detected = detect_object(frame, m.window, expected)) {
         measurement = *detected;
         capture_template(image, measurement);
         accepted = true;

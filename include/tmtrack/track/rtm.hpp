@@ -24,7 +24,8 @@
 /// and the box is the prediction (`coasting`); after more than `lost_after_frames` consecutive rejections → `lost`
 /// (no box). While lost the template is searched over the whole frame (`reacquire_whole_frame`) and a score ≥
 /// `reacquire_above` gives `reacquired`. Two extensions beyond the paper, both documented in docs/rtm.md: the wider
-/// second search when the score is below μ (`recovery_window_scale`) and the whole-frame search while lost.
+/// second search when the score is below `recovery_below` (`recovery_window_scale`) and the whole-frame search
+/// while lost. A detection replaces the template only when it overlaps the expected box (`correction_min_overlap`).
 ///
 /// Where this differs from the paper, and why: docs/rtm.md.
 
