@@ -44,7 +44,8 @@ test-sanitize: deps
 	  -DTMTRACK_BUILD_BENCH=OFF >/dev/null
 	@cmake --build $(SANITIZE_DIR) -j $(JOBS)
 	@ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp \
-	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --test-dir $(SANITIZE_DIR) --output-on-failure -j $(JOBS)
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --test-dir $(SANITIZE_DIR) --output-on-failure -j $(JOBS) \
+	  -E HundredThousand  # the 100 000-frame soak runs in `make test`; under ASan it would take an hour
 
 # libFuzzer targets (clang), each run for FUZZ_SECONDS on its seed corpus; a finding fails the target.
 .PHONY: fuzz

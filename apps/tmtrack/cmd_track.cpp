@@ -9,6 +9,7 @@
 #include "cli_util.hpp"
 #include "commands.hpp"
 #include "tmtrack/core/error.hpp"
+#include "tmtrack/detect/detector.hpp"
 #include "tmtrack/eval/metrics.hpp"
 #include "tmtrack/io/annotated_video.hpp"
 #include "tmtrack/io/config.hpp"
@@ -57,15 +58,19 @@ void run_track(const TrackOptions& o) {
   auto tracker = create_tracker(tracker_name, config.section(tracker_name));
 
   Sequence seq = is_scene_spec(o.source) ? open_scene_spec(o.source) : open_sequence(o.source);
+  // Where the track starts: --box, else the first ground-truth box, else the first moving object the detector finds.
   std::optional<Box> initial;
   if (!o.box.empty()) {
     initial = parse_box(o.box);
   } else if (!seq.groundtruth.empty()) {
     initial = seq.groundtruth.front();
     if (!initial) throw Error("the first ground-truth box of '" + o.source + "' is empty; give --box x,y,w,h");
-  } else {
-    throw Error("no initial box for '" + o.source + "': give --box x,y,w,h (0-based pixels)");
   }
+  DetectorParams detector_params;
+  apply_params(detector_params, config.section("detector"), "detector");
+  detector_params.validate();
+  const bool from_detector = !initial.has_value();
+  if (from_detector) spdlog::info("no --box and no ground truth: starting on the first moving object detected");
 
   for (const auto* path : {&o.output, &o.csv, &o.json, &o.video}) {
     if (!path->empty()) check_writable(*path);
@@ -109,8 +114,10 @@ void run_track(const TrackOptions& o) {
     progress.update(record.index + 1);
   };
   const double rss_start = resident_mib();
-  const RunResult run = run_tracker(*tracker, *seq.frames, *initial, run_options);
+  const RunResult run = from_detector ? run_tracker(*tracker, *seq.frames, detector_initialiser(detector_params), run_options)
+                                      : run_tracker(*tracker, *seq.frames, *initial, run_options);
   const double rss_end = resident_mib();
+  if (!run.initialised) spdlog::warn("no track started: no frame gave an initial box (no moving object detected)");
   progress.finish();
   if (results_file) results_file->commit();
   if (csv_file) csv_file->commit();
@@ -129,7 +136,7 @@ void run_track(const TrackOptions& o) {
       {"frames", stats.frames()},
       {"frames_failed", run.failed_frames},
       {"interrupted", run.interrupted},
-      {"init_box", {initial->x, initial->y, initial->width, initial->height}},
+      {"init", from_detector ? "detector" : (o.box.empty() ? "groundtruth" : "box")},
       {"init_ms", stats.init_ms()},
       {"update_ms", to_json(timing)},
       {"fps", timing.mean > 0 ? 1000.0 / timing.mean : 0.0},

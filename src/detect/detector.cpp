@@ -1,5 +1,7 @@
 #include "tmtrack/detect/detector.hpp"
 
+#include <map>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -315,6 +317,41 @@ std::vector<Detection> MovingObjectDetector::process(const cv::Mat& frame) {
   previous_ = frame.clone();
   std::sort(out.begin(), out.end(), [](const Detection& a, const Detection& b) { return a.id < b.id; });
   return out;
+}
+
+Initialiser detector_initialiser(const DetectorParams& params) {
+  struct State {
+    MovingObjectDetector detector;
+    std::map<int, Box> last;  ///< each candidate's box in the previous frame
+  };
+  auto state = std::make_shared<State>(State{MovingObjectDetector(params), {}});
+  return [state](const Frame& frame) -> std::optional<Box> {
+    if (frame.image.empty()) return std::nullopt;
+    std::vector<Detection> found;
+    try {
+      found = state->detector.process(frame.image);
+    } catch (const Error&) {  // the stream changed size: start detecting afresh from this frame
+      state->detector.reset();
+      state->last.clear();
+      found = state->detector.process(frame.image);
+    }
+    // Start on the largest object whose box has settled: within 20 % of its previous frame's box in width and
+    // height (a box that is still growing is only part of the object, e.g. its first moving edge).
+    const Detection* best = nullptr;
+    std::map<int, Box> now;
+    for (const auto& d : found) {
+      now[d.id] = d.box;
+      const auto it = state->last.find(d.id);
+      if (it == state->last.end()) continue;
+      const Box& before = it->second;
+      const bool settled = std::abs(d.box.width - before.width) <= 0.2 * d.box.width &&
+                           std::abs(d.box.height - before.height) <= 0.2 * d.box.height;
+      if (settled && (!best || d.box.area() > best->box.area())) best = &d;
+    }
+    state->last = std::move(now);
+    if (!best) return std::nullopt;
+    return best->box;
+  };
 }
 
 }  // namespace tmtrack

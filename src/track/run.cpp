@@ -11,27 +11,16 @@
 
 namespace tmtrack {
 
-RunResult run_tracker(Tracker& tracker, FrameSource& frames, const Box& initial_box, const RunOptions& options) {
+RunResult run_tracker(Tracker& tracker, FrameSource& frames, const Initialiser& initialiser,
+                      const RunOptions& options) {
   RunResult run;
-  std::optional<Frame> first = frames.next();
-  if (!first) throw Error("the sequence has no frames");
-  if (first->image.empty()) throw Error("cannot start: the first frame is unreadable (" + first->error + ")");
-
-  FrameRecord init;
-  init.index = first->index;
-  init.name = first->name;
-  init.decode_ms = first->decode_ms;
-  const auto start = std::chrono::steady_clock::now();
-  tracker.init(first->image, initial_box);
-  init.result.update_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  init.result.box = clip(initial_box, first->image.size());
-  init.result.status = Status::tracking;
-  init.result.score = 1.0;
-  run.frame_count = 1;
-  if (options.on_frame) options.on_frame(init, *first);
-  if (options.keep_frames) run.frames.push_back(std::move(init));
-
+  bool initialised = false;
+  auto publish = [&](FrameRecord&& record, const Frame& frame) {
+    if (!record.error.empty()) ++run.failed_frames;
+    ++run.frame_count;
+    if (options.on_frame) options.on_frame(record, frame);
+    if (options.keep_frames) run.frames.push_back(std::move(record));
+  };
   while (options.max_frames == 0 || run.frame_count < options.max_frames) {
     if (options.stop && options.stop->load()) {
       run.interrupted = true;
@@ -43,7 +32,21 @@ RunResult run_tracker(Tracker& tracker, FrameSource& frames, const Box& initial_
     record.index = frame->index;
     record.name = frame->name;
     record.decode_ms = frame->decode_ms;
-    if (frame->image.empty()) {
+    if (!initialised) {
+      const std::optional<Box> box = initialiser(*frame);  // may throw: no track can start
+      if (box) {
+        const auto start = std::chrono::steady_clock::now();
+        tracker.init(frame->image, *box);
+        record.result.update_ms =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        record.result.box = clip(*box, frame->image.size());
+        record.result.status = Status::tracking;
+        record.result.score = 1.0;
+        initialised = true;
+      } else if (frame->image.empty()) {
+        record.error = frame->error;
+      }
+    } else if (frame->image.empty()) {
       record.error = frame->error;
     } else {
       try {
@@ -56,12 +59,21 @@ RunResult run_tracker(Tracker& tracker, FrameSource& frames, const Box& initial_
         record.error = e.what();
       }
     }
-    if (!record.error.empty()) ++run.failed_frames;
-    ++run.frame_count;
-    if (options.on_frame) options.on_frame(record, *frame);
-    if (options.keep_frames) run.frames.push_back(std::move(record));
+    publish(std::move(record), *frame);
   }
+  if (run.frame_count == 0 && !run.interrupted) throw Error("the sequence has no frames");
+  run.initialised = initialised;
   return run;
+}
+
+RunResult run_tracker(Tracker& tracker, FrameSource& frames, const Box& initial_box, const RunOptions& options) {
+  return run_tracker(
+      tracker, frames,
+      [&](const Frame& first) -> std::optional<Box> {
+        if (first.image.empty()) throw Error("cannot start: the first frame is unreadable (" + first.error + ")");
+        return initial_box;
+      },
+      options);
 }
 
 std::vector<std::optional<Box>> boxes_of(const RunResult& run) {
@@ -86,8 +98,11 @@ TimingStats timing_stats(std::vector<double> ms) {
 }
 
 void RunStats::add(const FrameRecord& record) {
-  if (frames_ == 0) {
-    init_ms_ = record.result.update_ms;
+  if (!started_) {
+    if (record.result.box) {  // the frame the track starts on: its time is init()'s
+      started_ = true;
+      init_ms_ = record.result.update_ms;
+    }
   } else if (record.error.empty()) {
     update_ms_.push_back(static_cast<float>(record.result.update_ms));
   }

@@ -26,6 +26,7 @@
 
 #include "tmtrack/core/box.hpp"
 #include "tmtrack/core/params.hpp"
+#include "tmtrack/track/run.hpp"
 
 namespace tmtrack {
 
@@ -167,5 +168,10 @@ class MovingObjectDetector {
   int frames_ = 0;
   int next_id_ = 0;
 };
+
+/// An initialiser for `run_tracker` (track/run.hpp): feeds each readable frame to a `MovingObjectDetector` and
+/// starts the track, on that frame, at the largest object detected in it (Mishra et al. 2013, Section II: the
+/// detector captures the template the tracker then follows). Frames before the first detection get no box.
+Initialiser detector_initialiser(const DetectorParams& params = {});
 
 }  // namespace tmtrack

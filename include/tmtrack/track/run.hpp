@@ -43,8 +43,19 @@ struct RunResult {
   std::vector<FrameRecord> frames;  ///< every frame, unless `RunOptions::keep_frames` is off
   std::size_t frame_count = 0;      ///< frames processed, including the first
   bool interrupted = false;  ///< stopped by `RunOptions::stop` before the end of the sequence
+  bool initialised = false;  ///< the initialiser gave a box (false: no frame had a target to start on)
   std::size_t failed_frames = 0;  ///< frames with an `error`
 };
+
+/// Decides where a track starts: called on each frame until it returns a box, on which the tracker is
+/// initialised (e.g. the first frame with a fixed box, or the first frame where a detector finds an object).
+/// Frames before that are recorded without a box. Throws `Error` when no track can start.
+using Initialiser = std::function<std::optional<Box>(const Frame&)>;
+
+/// Runs `tracker` over `frames`, starting where `initialiser` says, updating on every following frame.
+/// Unreadable frames and tracker failures after the start are recorded (`FrameRecord::error`) and the run goes on.
+RunResult run_tracker(Tracker& tracker, FrameSource& frames, const Initialiser& initialiser,
+                      const RunOptions& options = {});
 
 /// Initialises `tracker` on the first frame at `initial_box` and updates it on every following frame.
 /// Throws `Error` when the first frame cannot be read or `init` rejects the box; later unreadable frames and
@@ -77,15 +88,16 @@ class RunStats {
   [[nodiscard]] std::size_t frames() const { return frames_; }
   [[nodiscard]] std::size_t failed_frames() const { return failed_; }
   [[nodiscard]] std::size_t count(Status status) const { return status_counts_[static_cast<std::size_t>(status)]; }
-  /// `init()` time of the first frame, ms.
+  /// `init()` time of the frame the track started on, ms.
   [[nodiscard]] double init_ms() const { return init_ms_; }
-  /// Update times of frames 2..N that had no error.
+  /// Update times of the frames after the start that had no error.
   [[nodiscard]] TimingStats update_timing() const;
   [[nodiscard]] TimingStats decode_timing() const;
 
  private:
   std::size_t frames_ = 0;
   std::size_t failed_ = 0;
+  bool started_ = false;
   std::array<std::size_t, 4> status_counts_{};
   double init_ms_ = 0.0;
   std::vector<float> update_ms_;

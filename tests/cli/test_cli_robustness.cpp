@@ -1,0 +1,137 @@
+// The CLI under faults and long runs: SIGINT mid-run, starting from the detector, a one-frame sequence, NaN and
+// infinity in numeric inputs, a 100 000-frame stream with bounded memory and identical output on every run.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_runner.hpp"
+#include "tmtrack/io/files.hpp"
+#include "tmtrack/io/otb.hpp"
+#include "tmtrack/sim/scenes.hpp"
+
+namespace tmtrack::test {
+namespace {
+namespace fs = std::filesystem;
+
+std::vector<std::string> lines_of(const fs::path& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+nlohmann::json json_of(const fs::path& path) {
+  nlohmann::json j;
+  std::ifstream(path) >> j;
+  return j;
+}
+
+TEST(CliRobustness, SigintKeepsEveryProcessedFrameAndSaysSo) {
+  const fs::path dir = fresh_dir("sigint");
+  // csrt on 1000 rendered frames takes far longer than the half second before the signal.
+  const std::string track = std::string(TMTRACK_CLI) + " track 'synth:satellite?frames=1000' -t csrt -q -o " +
+                            (dir / "r.txt").string() + " --csv " + (dir / "f.csv").string() + " --json " +
+                            (dir / "s.json").string();
+  std::ofstream(dir / "run.sh") << "set -m\n" << track << " &\npid=$!\nsleep 1.5\nkill -INT $pid\nwait $pid\necho exit=$?\n";
+  FILE* pipe = popen(("sh " + (dir / "run.sh").string() + " 2>&1").c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string output;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, pipe)) output += buf;
+  pclose(pipe);
+  EXPECT_NE(output.find("exit=3"), std::string::npos) << output;
+  EXPECT_NE(output.find("interrupted after"), std::string::npos) << output;
+
+  const auto results = lines_of(dir / "r.txt");
+  const auto csv = lines_of(dir / "f.csv");
+  const nlohmann::json summary = json_of(dir / "s.json");
+  EXPECT_TRUE(summary["interrupted"].get<bool>());
+  const std::size_t frames = summary["frames"].get<std::size_t>();
+  EXPECT_GT(frames, 0u);
+  EXPECT_LT(frames, 1000u);
+  EXPECT_EQ(results.size(), frames);   // one complete line per processed frame
+  EXPECT_EQ(csv.size(), frames + 1);   // + header
+  EXPECT_NO_THROW(parse_otb_boxes(read_text_file(dir / "r.txt"), "interrupted results"));
+  EXPECT_FALSE(fs::exists(dir / "r.txt.partial"));
+}
+
+TEST(CliRobustness, TrackStartsFromTheDetectorWithoutBoxOrGroundTruth) {
+  const fs::path dir = fresh_dir("detector_start");
+  SceneOptions options;
+  options.frames = 120;
+  write_scene(*make_scene(SceneKind::ground, options), dir / "seq");
+  const BoxSequence truth = read_otb_boxes(dir / "seq" / "groundtruth_rect.txt");
+  fs::remove(dir / "seq" / "groundtruth_rect.txt");  // now a plain image folder
+
+  const CliResult detect = run_cli("detect " + (dir / "seq").string() + " -o " + (dir / "d.csv").string());
+  ASSERT_EQ(detect.exit_code, 0) << detect.output;
+  EXPECT_GE(lines_of(dir / "d.csv").size(), 5u);  // header + the frames where the crate is seen moving
+
+  // The scene's camera is rtm's default ground-plane geometry, so template resizing can be on.
+  const CliResult r = run_cli("track " + (dir / "seq").string() + " -t rtm --set rtm.resize=true -n 60 -q -o " +
+                              (dir / "r.txt").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const BoxSequence boxes = read_otb_boxes(dir / "r.txt");
+  ASSERT_EQ(boxes.size(), 60u);
+  std::size_t first = 0;
+  while (first < boxes.size() && !boxes[first]) ++first;
+  ASSERT_LT(first, 30u) << "the detector found nothing in 30 frames";
+  // From the start on, the track follows the object.
+  std::size_t near = 0, counted = 0;
+  for (std::size_t i = first; i < boxes.size(); ++i, ++counted) {
+    if (boxes[i] && distance(boxes[i]->centre(), truth[i]->centre()) < 10.0) ++near;
+  }
+  EXPECT_GE(static_cast<double>(near) / static_cast<double>(counted), 0.9);
+}
+
+TEST(CliRobustness, OneFrameSequence) {
+  const fs::path dir = fresh_dir("one_frame");
+  const CliResult r = run_cli("track 'synth:satellite?frames=1' -t tm -o " + (dir / "r.txt").string() + " --json " +
+                              (dir / "s.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(lines_of(dir / "r.txt").size(), 1u);
+  EXPECT_EQ(json_of(dir / "s.json")["frames"], 1);
+}
+
+TEST(CliRobustness, NanAndInfinityInNumericInputsAreErrors) {
+  for (const std::string& args : {std::string("track synth:satellite --box nan,1,10,10"),
+                                  std::string("track synth:satellite --box 1,1,inf,10"),
+                                  std::string("track synth:satellite -t tm --set tm.lost_below=nan"),
+                                  std::string("track synth:satellite -t tm --set tm.lost_below=inf"),
+                                  std::string("track 'synth:satellite?frames=nan'")}) {
+    const CliResult r = run_cli(args);
+    EXPECT_GE(r.exit_code, 1) << args << ": " << r.output;
+    EXPECT_LT(r.exit_code, 128) << args << ": " << r.output;
+    EXPECT_NE(r.output.find("error:"), std::string::npos) << args << ": " << r.output;
+  }
+  // Infinity in a ground-truth file makes that frame "no box", it is not a crash.
+  const BoxSequence boxes = parse_otb_boxes("1,2,3,4\ninf,2,3,4\n1,2,nan,4\n", "gt");
+  ASSERT_EQ(boxes.size(), 3u);
+  EXPECT_TRUE(boxes[0].has_value());
+  EXPECT_FALSE(boxes[1].has_value());
+  EXPECT_FALSE(boxes[2].has_value());
+}
+
+TEST(CliRobustness, HundredThousandFrameStreamHasBoundedMemoryAndIsReproducible) {
+  const fs::path dir = fresh_dir("soak");
+  const std::string source = "'synth:satellite?frames=100000&size=96x72'";
+  auto run = [&](const std::string& tag) {
+    const CliResult r = run_cli("track " + source + " -t tm -q -o " + (dir / (tag + ".txt")).string() + " --json " +
+                                (dir / (tag + ".json")).string());
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return json_of(dir / (tag + ".json"));
+  };
+  const nlohmann::json a = run("a");
+  const nlohmann::json b = run("b");
+  EXPECT_EQ(a["frames"], 100000);
+  const double start = a["resident_mib"]["start"], end = a["resident_mib"]["end"];
+  std::cout << "[ soak     ] resident memory " << start << " MiB at start, " << end << " MiB after 100000 frames\n";
+  EXPECT_LT(end - start, 16.0);  // 8 bytes of timing per frame (0.8 MB) plus ground truth; no frames kept
+  EXPECT_EQ(read_text_file(dir / "a.txt"), read_text_file(dir / "b.txt"));  // identical output on every run
+  EXPECT_EQ(a["auc"], b["auc"]);
+}
+
+}  // namespace
+}  // namespace tmtrack::test
