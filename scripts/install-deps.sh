@@ -5,6 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config
+  clang libclang-rt-14-dev              # libFuzzer targets (make fuzz) and the sanitizer runtimes
   libopencv-dev libopencv-contrib-dev   # images, video, peer trackers (OpenCV 4.6 + contrib)
   libcli11-dev                          # command-line parsing
   nlohmann-json3-dev                    # JSON summaries
