@@ -67,7 +67,8 @@ cv::Mat gradient_magnitude(const cv::Mat& grey, const cv::Rect& region, Gradient
   return out;
 }
 
-RingChannelProfile ring_channel_profile(const RingLayout& layout, const cv::Mat& channel) {
+RingChannelProfile ring_channel_profile(const RingLayout& layout, const cv::Mat& channel,
+                                        RingNormalisation normalisation) {
   check_square(layout, channel, "ring_channel_profile");
   const int rings = layout.ring_count();
   const double centre = (layout.size() - 1) / 2.0;
@@ -88,7 +89,10 @@ RingChannelProfile ring_channel_profile(const RingLayout& layout, const cv::Mat&
   }
   const double n = layout.disc_pixel_count();
   const double mean = total / n;
-  const double contrast = std::max(std::sqrt(std::max(total_sq / n - mean * mean, 0.0)), kRingMinContrast);
+  const double spread = normalisation == RingNormalisation::standardised
+                            ? std::sqrt(std::max(total_sq / n - mean * mean, 0.0))
+                            : mean;
+  const double contrast = std::max(spread, kRingMinContrast);
   RingChannelProfile profile;
   profile.mean.resize(static_cast<std::size_t>(rings));
   profile.dipole.resize(static_cast<std::size_t>(rings));
@@ -109,8 +113,8 @@ RingProfile ring_profile(const RingLayout& layout, const cv::Mat& grey, cv::Poin
                 " square at (" + std::to_string(top_left.x) + "," + std::to_string(top_left.y) +
                 ") is not inside the image");
   }
-  return {ring_channel_profile(layout, grey(square)),
-          ring_channel_profile(layout, gradient_magnitude(grey, square, op))};
+  return {ring_channel_profile(layout, grey(square), RingNormalisation::standardised),
+          ring_channel_profile(layout, gradient_magnitude(grey, square, op), RingNormalisation::relative)};
 }
 
 std::vector<double> ring_weights(const RingLayout& layout) {

@@ -7,15 +7,16 @@
 /// Its pixel-wise sibling, Eq. (6), is not rotation-invariant: a rotation permutes the pixels of a ring. What is
 /// invariant is any statistic of a ring that ignores where on the ring a value sits. Per ring i and per channel
 /// (grey value for M_o, Eq. (3); gradient modulus of Eq. (4)–(5) for M_g, Eq. (7)) tmtrack compares
-///   - the ring mean after removing the disc mean, divided by the disc's standard deviation s:
-///         μ̂_i = (mean_{j∈i} v_j − mean_disc) / s,
-///   - the magnitude of the ring's first angular Fourier coefficient, divided by N_i·s:
-///         â_i = |Σ_{j∈i} v_j·e^{iφ_j}| / (N_i·s),   φ_j the polar angle of pixel j about the centre.
-///     A rotation by θ multiplies Σ v_j e^{iφ_j} by e^{iθ}, so its magnitude is unchanged; it tells a ring whose
-///     bright side is concentrated ("a dipole") from one whose values are spread evenly, which the mean cannot.
-/// and sums absolute differences over rings with weights w_i = √N_i / Σ_k √N_k:
+///   - the ring mean relative to the disc: μ̂_i = (mean_{j∈i} v_j − m) / s,
+///   - the magnitude of the ring's first angular Fourier coefficient: â_i = |Σ_{j∈i} v_j·e^{iφ_j}| / (N_i·s),
+///     φ_j the polar angle of pixel j about the centre. A rotation by θ multiplies Σ v_j e^{iφ_j} by e^{iθ}, so its
+///     magnitude is unchanged; it tells a ring whose bright side is concentrated (a "dipole") from one whose values
+///     are spread evenly, which the mean cannot,
+/// with m the disc mean and s the channel's scale: the disc standard deviation for grey values, the disc mean for
+/// the gradient modulus (which an offset does not change, so dividing by its magnitude — NSAD's idea — is enough).
+/// Absolute differences are summed over rings with weights w_i = √N_i / Σ_k √N_k:
 ///     M_c = Σ_i w_i · ( |μ̂_i(A) − μ̂_i(B)| + |â_i(A) − â_i(B)| ),   M_h = W1·M_o + W2·M_g   (Eq. (8)).
-/// Where NSAD (Eq. (1)) divides a difference by the brightness max(A, B), this divides by each patch's own contrast,
+/// Where NSAD (Eq. (1)) divides a difference by the brightness max(A, B), this divides by each patch's own scale,
 /// which makes the criterion invariant to a gain g > 0 as well as an offset o (B = g·A + o). M_h is a dimensionless
 /// cost ≥ 0: 0 for B = g·A + o, typically 0.02–0.15 for the same target seen rotated or noisy, 0.2–0.5 for clutter.
 ///
@@ -69,9 +70,15 @@ struct RingCriterionParams {
   void validate() const;
 };
 
-/// The smallest contrast (standard deviation, in the channel's units) a patch is normalised by; flatter patches
-/// are treated as having this contrast, so a flat patch has all-zero standardised statistics (no division by 0).
+/// The smallest scale s a channel is normalised by (grey levels); flatter patches are treated as having this scale,
+/// so a flat patch has all-zero statistics instead of dividing by zero.
 inline constexpr double kRingMinContrast = 1e-3;
+
+/// How a channel's ring statistics are made gain-invariant.
+enum class RingNormalisation {
+  standardised,  ///< (· − disc mean) / disc standard deviation: offset and gain (grey values)
+  relative,      ///< (· − disc mean) / disc mean: gain (non-negative quantities an offset leaves alone: gradients)
+};
 
 /// The gradient modulus of Eq. (4)–(5) for the pixels of `region` of `grey` (CV_8UC1 or CV_32FC1). Neighbours
 /// outside `region` are read from `grey` where they exist; outside the image the edge pixel is repeated.
@@ -82,8 +89,8 @@ cv::Mat gradient_magnitude(const cv::Mat& grey, const cv::Rect& region,
 
 /// Order-free statistics of one channel of a patch, per ring (see the file comment).
 struct RingChannelProfile {
-  std::vector<double> mean;    ///< μ̂_i = (ring mean − disc mean) / disc standard deviation
-  std::vector<double> dipole;  ///< â_i = |Σ_{j∈i} v_j e^{iφ_j}| / (N_i · disc standard deviation)
+  std::vector<double> mean;    ///< μ̂_i = (ring mean − disc mean) / s
+  std::vector<double> dipole;  ///< â_i = |Σ_{j∈i} v_j e^{iφ_j}| / (N_i · s)
 };
 
 /// The rotation-invariant description of an N×N patch: both channels' ring profiles.
@@ -93,10 +100,11 @@ struct RingProfile {
 };
 
 /// The profile of one N×N channel (CV_8UC1 or CV_32FC1) in the ring layout's geometry.
-RingChannelProfile ring_channel_profile(const RingLayout& layout, const cv::Mat& channel);
+RingChannelProfile ring_channel_profile(const RingLayout& layout, const cv::Mat& channel,
+                                        RingNormalisation normalisation);
 
-/// The profile of the N×N square of `grey` at `top_left`; the gradient comes from `gradient_magnitude`, so
-/// neighbours outside the square are used where they exist.
+/// The profile of the N×N square of `grey` at `top_left`: grey values standardised, the gradient (from
+/// `gradient_magnitude`, so neighbours outside the square are used where they exist) relative.
 RingProfile ring_profile(const RingLayout& layout, const cv::Mat& grey, cv::Point top_left,
                          GradientOperator op = GradientOperator::sobel);
 

@@ -1,0 +1,785 @@
+#include "tmtrack/match/ring_matcher.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "match/gradient.hpp"
+#include "match/simd.hpp"
+#include "tmtrack/core/error.hpp"
+#include "tmtrack/match/similarity.hpp"
+
+namespace tmtrack {
+
+template <>
+std::span<const std::string_view> enum_names<SearchStrategy>() {
+  static constexpr std::array<std::string_view, 2> names = {"exhaustive", "coarse_to_fine"};
+  return names;
+}
+
+void SearchOptions::validate() const {
+  require(coarse_step >= 0, "coarse_step", coarse_step, ">= 0 (0 = automatic)");
+  require(coarse_candidates >= 1, "coarse_candidates", coarse_candidates, ">= 1");
+}
+
+int automatic_coarse_step(int size) { return std::max(2, static_cast<int>(std::lround(size / 8.0))); }
+
+namespace {
+
+using simd::F32V;
+using simd::I32V;
+using simd::Lanes;
+
+/// The most positions one stage-1 call handles.
+constexpr int kMaxLanes = 16;
+constexpr float kInf = std::numeric_limits<float>::infinity();
+/// After how many rings the early termination starts testing the partial cost (the innermost rings are tiny).
+constexpr int kFirstExitRing = 3;
+
+void check_image(const cv::Mat& grey, const char* what) {
+  if (grey.empty() || grey.channels() != 1 || (grey.depth() != CV_8U && grey.depth() != CV_32F)) {
+    throw Error(std::string(what) + ": expected a non-empty single-channel CV_8U or CV_32F image");
+  }
+}
+
+/// One row of the disc as prefix-sum indices relative to a position: the run is [first, end) of row offset `row`.
+struct DiscRun {
+  std::int32_t row = 0;
+  std::int32_t first = 0;
+  std::int32_t end = 0;
+};
+
+/// What the kernels read. Buffers are laid out so that position (x, y) of the region starts at y·stride + x.
+struct KernelInput {
+  std::array<const std::uint16_t*, 2> value{};  // grey, gradient levels
+  std::array<const std::uint16_t*, 2> sum{};    // per-row prefix sums of the values, modulo 2^16
+  const std::uint32_t* sum_sq = nullptr;        // per-row prefix sums of the squared grey values
+  std::ptrdiff_t stride = 0;                    // of `value`
+  std::ptrdiff_t prefix_stride = 0;             // of `sum`, `sum_sq`
+  int group_rows = 1;                           // disc rows whose run sums together stay below 2^16
+  const std::int32_t* offsets = nullptr;        // disc pixels in ring order, dy·stride + dx
+  const std::int32_t* ring_begin = nullptr;     // ring k = offsets[ring_begin[k], ring_begin[k+1])
+  int rings = 0;
+  const float* inv_count = nullptr;               // 1 / N_k
+  std::array<const float*, 2> weight{};           // W_c · w_k
+  std::array<const float*, 2> template_mean{};    // μ̂_k of the template
+  std::array<const float*, 2> template_dipole{};  // â_k of the template
+  const DiscRun* disc = nullptr;
+  int disc_rows = 0;
+  int disc_pixels = 0;
+  // The dipole kernel's tables: rings padded with zero weights to whole 8-lane vectors.
+  const std::int32_t* dipole_offsets = nullptr;
+  const std::int32_t* dipole_begin = nullptr;  // ring k = [dipole_begin[k], dipole_begin[k+1])
+  const float* dipole_cosine = nullptr;
+  const float* dipole_sine = nullptr;
+  float* gathered = nullptr;  // scratch, one float per padded pixel
+};
+
+/// Per-lane results of stage 1.
+struct LaneStats {
+  alignas(64) std::array<float, kMaxLanes> cost{};
+  alignas(64) std::array<std::array<float, kMaxLanes>, 2> inv_contrast{};
+};
+
+/// Grey channel (standardised) for L/2 positions: disc mean m and 1 / max(σ, kRingMinContrast) from the disc sums
+/// s and sums of squares q. The variance (n·q − s²) / n² is exact in double (both terms stay below 2^53 for 8-bit
+/// data and discs up to 10^5 pixels); the square root is `simd::inverse_sqrt` (float precision).
+template <class T>
+[[gnu::always_inline]] inline void standardised_moments(const typename T::U32& s, const typename T::U32& q,
+                                                        double n, typename T::F32& mean, typename T::F32& inv) {
+  using F64 = typename T::F64;
+  using F32 = typename T::F32;
+  using F32Half = typename T::F32Half;
+  typename T::U32Half s_lo, s_hi, q_lo, q_hi;
+  simd::split(s, s_lo, s_hi);
+  simd::split(q, q_lo, q_hi);
+  const F64 s0 = __builtin_convertvector(s_lo, F64), s1 = __builtin_convertvector(s_hi, F64);
+  const F64 q0 = __builtin_convertvector(q_lo, F64), q1 = __builtin_convertvector(q_hi, F64);
+  const double inv_n2 = 1.0 / (n * n);
+  F64 v0 = (q0 * n - s0 * s0) * inv_n2;
+  F64 v1 = (q1 * n - s1 * s1) * inv_n2;
+  v0 = v0 < 0.0 ? F64{} : v0;
+  v1 = v1 < 0.0 ? F64{} : v1;
+  simd::join(__builtin_convertvector(s0 * (1.0 / n), F32Half), __builtin_convertvector(s1 * (1.0 / n), F32Half), mean);
+  F32 var;
+  simd::join(__builtin_convertvector(v0, F32Half), __builtin_convertvector(v1, F32Half), var);
+  constexpr auto floor = static_cast<float>(kRingMinContrast * kRingMinContrast);
+  simd::inverse_sqrt<F32, typename T::U32>(var < floor ? F32{} + 1.0f : var, inv);
+  inv = var < floor ? F32{} + static_cast<float>(1.0 / kRingMinContrast) : inv;
+}
+
+/// Gradient channel (relative) for L/2 positions: disc mean m and 1 / max(m, kRingMinContrast) from the disc sums.
+template <class T>
+[[gnu::always_inline]] inline void relative_moments(const typename T::U32& s, double n, typename T::F32& mean,
+                                                    typename T::F32& inv) {
+  using F64 = typename T::F64;
+  using F32Half = typename T::F32Half;
+  typename T::U32Half s_lo, s_hi;
+  simd::split(s, s_lo, s_hi);
+  F64 m0 = __builtin_convertvector(s_lo, F64) * (1.0 / n), m1 = __builtin_convertvector(s_hi, F64) * (1.0 / n);
+  simd::join(__builtin_convertvector(m0, F32Half), __builtin_convertvector(m1, F32Half), mean);
+  m0 = m0 < kRingMinContrast ? F64{} + kRingMinContrast : m0;
+  m1 = m1 < kRingMinContrast ? F64{} + kRingMinContrast : m1;
+  simd::join(__builtin_convertvector(1.0 / m0, F32Half), __builtin_convertvector(1.0 / m1, F32Half), inv);
+}
+
+/// Disc mean and 1 / scale of channel c for the L positions starting at prefix offset `at`. Disc sums come from the
+/// 16-bit prefix sums: a run's sum is exact modulo 2^16 because it is below 2^16, and `group_rows` runs are added
+/// in 16 bits before widening. Squares (grey only) come from the 32-bit prefix sums.
+template <class T>
+[[gnu::always_inline]] inline void channel_moments(const KernelInput& in, std::size_t c, std::ptrdiff_t at,
+                                                   std::array<typename T::F32, 2>& mean,
+                                                   std::array<typename T::F32, 2>& inv) {
+  using U16 = typename T::U16;
+  using U32 = typename T::U32;
+  const auto n = static_cast<double>(in.disc_pixels);
+  const std::uint16_t* p = in.sum[c] + at;
+  U32 s0 = {}, s1 = {};
+  for (int r0 = 0; r0 < in.disc_rows; r0 += in.group_rows) {
+    const int r1 = std::min(r0 + in.group_rows, in.disc_rows);
+    U16 acc = {};
+    for (int r = r0; r < r1; ++r) {
+      const DiscRun run = in.disc[r];
+      U16 a, b;
+      simd::load(a, p + run.row + run.end);
+      simd::load(b, p + run.row + run.first);
+      acc += a - b;
+    }
+    typename T::U16Half lo, hi;
+    simd::split(acc, lo, hi);
+    s0 += __builtin_convertvector(lo, U32);
+    s1 += __builtin_convertvector(hi, U32);
+  }
+  if (c != 0) {
+    relative_moments<T>(s0, n, mean[0], inv[0]);
+    relative_moments<T>(s1, n, mean[1], inv[1]);
+    return;
+  }
+  const std::uint32_t* pq = in.sum_sq + at;
+  U32 q0 = {}, q1 = {};
+  for (int r = 0; r < in.disc_rows; ++r) {
+    const DiscRun run = in.disc[r];
+    U32 a, b;
+    simd::load(a, pq + run.row + run.end);
+    simd::load(b, pq + run.row + run.first);
+    q0 += a - b;
+    simd::load(a, pq + run.row + run.end + T::lanes / 2);
+    simd::load(b, pq + run.row + run.first + T::lanes / 2);
+    q1 += a - b;
+  }
+  standardised_moments<T>(s0, q0, n, mean[0], inv[0]);
+  standardised_moments<T>(s1, q1, n, mean[1], inv[1]);
+}
+
+/// Adds w·|(f/N − m)·inv − t| of one ring to L/2 lanes.
+template <class F>
+[[gnu::always_inline]] inline void ring_term(const F& f, float inv_count, const F& mean, const F& inv, float target,
+                                             float weight, F& partial) {
+  F d = (f * inv_count - mean) * inv - target;
+  d = d < 0.0f ? -d : d;
+  partial += weight * d;
+}
+
+/// Stage 1 for the L positions x0 .. x0+L−1 of row y: per channel (grey first, W1 is the larger weight), the disc
+/// statistics, then the rings from the centre out, accumulating the mean part of the cost,
+/// Σ_c W_c Σ_k w_k |μ̂_k − μ̂_k(template)|. Returns false as soon as no lane can end below `bound` (early
+/// termination: every later term is ≥ 0), which usually happens before the gradient is even looked at. `init` is 0
+/// for lanes to evaluate and +∞ for lanes to ignore. `Wide` accumulates ring sums in 32 bits (rings > 257 pixels).
+template <class T, bool Wide>
+[[gnu::always_inline]] inline bool stage1_body(const KernelInput& in, int y, int x0, float bound, const float* init,
+                                               LaneStats& out) {
+  using F32 = typename T::F32;
+  using U32 = typename T::U32;
+  constexpr int half = T::lanes / 2;
+  F32 partial0, partial1;
+  simd::load(partial0, init);
+  simd::load(partial1, init + half);
+  for (std::size_t c = 0; c < 2; ++c) {
+    std::array<F32, 2> mean, inv;
+    channel_moments<T>(in, c, y * in.prefix_stride + x0, mean, inv);
+    std::memcpy(out.inv_contrast[c].data(), &inv[0], sizeof(F32));
+    std::memcpy(out.inv_contrast[c].data() + half, &inv[1], sizeof(F32));
+    const std::uint16_t* base = in.value[c] + y * in.stride + x0;
+    const float* target = in.template_mean[c];
+    const float* weight = in.weight[c];
+    for (int k = 0; k < in.rings; ++k) {
+      F32 f0, f1;
+      if constexpr (Wide) {
+        U32 a0 = {}, a1 = {};
+        for (int j = in.ring_begin[k]; j < in.ring_begin[k + 1]; ++j) {
+          typename T::U16Half h;
+          simd::load(h, base + in.offsets[j]);
+          a0 += __builtin_convertvector(h, U32);
+          simd::load(h, base + in.offsets[j] + half);
+          a1 += __builtin_convertvector(h, U32);
+        }
+        f0 = __builtin_convertvector(a0, F32);
+        f1 = __builtin_convertvector(a1, F32);
+      } else {
+        // Two accumulators: the adds do not wait for each other, so loads issue back to back.
+        typename T::U16 a = {}, b = {};
+        int j = in.ring_begin[k];
+        const int end = in.ring_begin[k + 1];
+        for (; j + 2 <= end; j += 2) {
+          typename T::U16 v, w;
+          simd::load(v, base + in.offsets[j]);
+          simd::load(w, base + in.offsets[j + 1]);
+          a += v;
+          b += w;
+        }
+        if (j < end) {
+          typename T::U16 v;
+          simd::load(v, base + in.offsets[j]);
+          a += v;
+        }
+        a += b;
+        typename T::U16Half lo, hi;
+        simd::split(a, lo, hi);
+        f0 = __builtin_convertvector(lo, F32);
+        f1 = __builtin_convertvector(hi, F32);
+      }
+      ring_term(f0, in.inv_count[k], mean[0], inv[0], target[k], weight[k], partial0);
+      ring_term(f1, in.inv_count[k], mean[1], inv[1], target[k], weight[k], partial1);
+      if (k + 1 >= kFirstExitRing && !simd::any((partial0 < bound) | (partial1 < bound))) return false;
+    }
+  }
+  std::memcpy(out.cost.data(), &partial0, sizeof partial0);
+  std::memcpy(out.cost.data() + half, &partial1, sizeof partial1);
+  return true;
+}
+
+using Stage1 = bool (*)(const KernelInput&, int, int, float, const float*, LaneStats&);
+
+TMTRACK_SIMD_CLONES bool stage1_narrow16(const KernelInput& in, int y, int x0, float bound, const float* init,
+                                         LaneStats& out) {
+  return stage1_body<Lanes<16>, false>(in, y, x0, bound, init, out);
+}
+
+TMTRACK_SIMD_CLONES bool stage1_wide16(const KernelInput& in, int y, int x0, float bound, const float* init,
+                                       LaneStats& out) {
+  return stage1_body<Lanes<16>, true>(in, y, x0, bound, init, out);
+}
+
+/// The stage-1 kernel for the ring size, and how many positions it handles per call.
+void pick_stage1(bool wide, Stage1& kernel, int& lanes) {
+  kernel = wide ? stage1_wide16 : stage1_narrow16;
+  lanes = 16;
+}
+
+/// Stage 2 for one position (region offset `at`): the dipole part Σ_c W_c Σ_k w_k |â_k − â_k(template)|, with
+/// â_k = |Σ_{j∈k} v_j e^{iφ_j}| · (1/N_k) · inv_c. The first harmonic of a centre-symmetric ring ignores the mean
+/// (Σ e^{iφ} = 0 over the ring), so raw values do. Stops as soon as the sum reaches `budget` (the position cannot
+/// win any more) and then returns a value ≥ `budget`.
+TMTRACK_SIMD_CLONES float dipole_cost(const KernelInput& in, std::ptrdiff_t at, float inv_grey, float inv_gradient,
+                                      float budget) {
+  const std::array<float, 2> inv = {inv_grey, inv_gradient};
+  float total = 0.0f;
+  for (std::size_t c = 0; c < 2; ++c) {
+    const std::uint16_t* base = in.value[c] + at;
+    for (int k = 0; k < in.rings; ++k) {
+      const int begin = in.dipole_begin[k], end = in.dipole_begin[k + 1];
+      for (int j = begin; j < end; ++j) in.gathered[j] = static_cast<float>(base[in.dipole_offsets[j]]);
+      F32V re = {}, im = {};
+      for (int j = begin; j < end; j += 8) {
+        F32V v, cs, sn;
+        simd::load(v, in.gathered + j);
+        simd::load(cs, in.dipole_cosine + j);
+        simd::load(sn, in.dipole_sine + j);
+        re += v * cs;
+        im += v * sn;
+      }
+      float sr = 0.0f, si = 0.0f;
+      for (int l = 0; l < 8; ++l) {
+        sr += re[l];
+        si += im[l];
+      }
+      const float a = std::sqrt(sr * sr + si * si) * in.inv_count[k] * inv[c];
+      total += in.weight[c][k] * std::abs(a - in.template_dipole[c][k]);
+      if (total >= budget) return total;
+    }
+  }
+  return total;
+}
+
+/// A candidate position (region coordinates) and its full cost.
+struct Candidate {
+  float cost = kInf;
+  int x = 0;
+  int y = 0;
+};
+
+/// A position whose stage-1 cost beat the bound, waiting for stage 2.
+struct Deferred {
+  float lower = kInf;  // stage-1 cost: a lower bound of the full cost
+  int x = 0;
+  int y = 0;
+  float inv_grey = 0.0f;
+  float inv_gradient = 0.0f;
+};
+
+/// The K best candidates, pairwise more than `radius` apart (Chebyshev distance): distinct minima, not one basin.
+/// A position can enter only with a cost below `bound()`, so a lower bound ≥ `bound()` safely excludes it.
+class CandidateList {
+ public:
+  CandidateList(int capacity, int radius) : capacity_(capacity), radius_(radius) {}
+
+  [[nodiscard]] float bound() const {
+    return static_cast<int>(items_.size()) < capacity_ ? kInf : items_.back().cost;
+  }
+  void offer(const Candidate& c) {
+    if (!(c.cost < bound())) return;
+    const auto near = [&](const Candidate& o) {
+      return std::max(std::abs(o.x - c.x), std::abs(o.y - c.y)) <= radius_;
+    };
+    for (const Candidate& o : items_) {
+      if (near(o) && o.cost <= c.cost) return;
+    }
+    std::erase_if(items_, near);
+    items_.insert(std::upper_bound(items_.begin(), items_.end(), c,
+                                   [](const Candidate& a, const Candidate& b) { return a.cost < b.cost; }),
+                  c);
+    if (static_cast<int>(items_.size()) > capacity_) items_.pop_back();
+  }
+  [[nodiscard]] const std::vector<Candidate>& items() const { return items_; }
+
+ private:
+  int capacity_;
+  int radius_;
+  std::vector<Candidate> items_;
+};
+
+/// Parabola vertex offset in [−0.5, 0.5] from the costs at −1, 0, +1 (0 when the three are not convex).
+double parabola_offset(double minus, double centre, double plus) {
+  const double curvature = minus - 2.0 * centre + plus;
+  if (!(curvature > 0.0)) return 0.0;
+  return std::clamp(0.5 * (minus - plus) / curvature, -0.5, 0.5);
+}
+
+}  // namespace
+
+cv::Mat patch_with_margin(const cv::Mat& grey, cv::Point top_left, int size) {
+  check_image(grey, "patch_with_margin");
+  const cv::Rect square(top_left, cv::Size(size, size));
+  if (size < 1 || (square & cv::Rect(0, 0, grey.cols, grey.rows)) != square) {
+    throw Error("patch_with_margin: the " + std::to_string(size) + "x" + std::to_string(size) + " square at (" +
+                std::to_string(top_left.x) + "," + std::to_string(top_left.y) + ") is not inside the " +
+                std::to_string(grey.cols) + "x" + std::to_string(grey.rows) + " image");
+  }
+  cv::Mat out(size + 2, size + 2, CV_32FC1);
+  for (int r = 0; r < size + 2; ++r) {
+    const int row = std::clamp(top_left.y - 1 + r, 0, grey.rows - 1);
+    float* o = out.ptr<float>(r);
+    for (int c = 0; c < size + 2; ++c) {
+      const int col = std::clamp(top_left.x - 1 + c, 0, grey.cols - 1);
+      o[c] = grey.depth() == CV_8U ? static_cast<float>(grey.at<std::uint8_t>(row, col)) : grey.at<float>(row, col);
+    }
+  }
+  return out;
+}
+
+struct RingMatcher::Impl {
+  Impl(int size, const RingCriterionParams& p);
+
+  RingLayout layout;
+  RingCriterionParams params;
+  Stage1 stage1 = nullptr;  // the stage-1 kernel for this CPU and ring size
+  int lanes_per_call = 16;
+  std::vector<std::int32_t> ring_begin;
+  std::vector<float> inv_count;
+  std::array<std::vector<float>, 2> weight;
+  std::vector<std::int32_t> dipole_begin;        // padded rings, see KernelInput
+  std::vector<std::int32_t> dipole_pixel;        // disc pixel (ring order) per padded slot, −1 for padding
+  std::vector<float> dipole_cosine, dipole_sine;
+
+  // The template.
+  bool has_template = false;
+  RingProfile profile;
+  std::array<std::vector<float>, 2> template_mean, template_dipole;  // per ring
+  std::array<std::vector<float>, 2> template_pixels;                 // per disc pixel (pixel-wise NSAD)
+  std::array<std::vector<float>, 2> template_ring_mean;              // raw ring means (pixel-wise NSAD)
+
+  // The region of the current search; position (x, y) of the region is frame position origin + (x, y).
+  std::ptrdiff_t stride = 0, prefix_stride = 0;
+  std::array<std::vector<std::uint16_t>, 2> value;
+  std::array<std::vector<std::uint16_t>, 2> sum;
+  std::vector<std::uint32_t> sum_sq;
+  int group_rows = 1;
+  std::vector<std::int32_t> offsets, dipole_offsets;
+  std::vector<DiscRun> disc;
+  std::vector<float> gathered;
+  std::vector<Deferred> deferred;
+
+  void set_template(const cv::Mat& patch);
+  void prepare(const cv::Mat& grey, const cv::Rect& valid);
+  [[nodiscard]] KernelInput kernel_input();
+  float evaluate(int x, int y, float bound);
+  float pixel_nsad(int x, int y, float bound);
+  void scan(const cv::Rect& rect, int step, int first_row, CandidateList& list, int& visited, int& evaluated);
+};
+
+RingMatcher::Impl::Impl(int size, const RingCriterionParams& p) : layout(size), params(p) {
+  params.validate();
+  const int rings = layout.ring_count();
+  const double centre = (size - 1) / 2.0;
+  const std::vector<double> w = ring_weights(layout);
+  ring_begin.push_back(0);
+  dipole_begin.push_back(0);
+  int max_ring = 0;
+  const auto pixels = layout.pixels();
+  for (int k = 0; k < rings; ++k) {
+    const int count = layout.ring_pixel_count(k);
+    max_ring = std::max(max_ring, count);
+    ring_begin.push_back(ring_begin.back() + count);
+    inv_count.push_back(static_cast<float>(1.0 / count));
+    weight[0].push_back(static_cast<float>(params.grey_weight * w[static_cast<std::size_t>(k)]));
+    weight[1].push_back(static_cast<float>(params.gradient_weight * w[static_cast<std::size_t>(k)]));
+    for (int j = ring_begin[static_cast<std::size_t>(k)]; j < ring_begin[static_cast<std::size_t>(k) + 1]; ++j) {
+      const cv::Point px = pixels[static_cast<std::size_t>(j)];
+      const double dx = px.x - centre, dy = px.y - centre;
+      const double d = std::hypot(dx, dy);
+      dipole_pixel.push_back(j);
+      dipole_cosine.push_back(d > 0.0 ? static_cast<float>(dx / d) : 0.0f);
+      dipole_sine.push_back(d > 0.0 ? static_cast<float>(dy / d) : 0.0f);
+    }
+    while (dipole_pixel.size() % 8 != 0) {
+      dipole_pixel.push_back(-1);
+      dipole_cosine.push_back(0.0f);
+      dipole_sine.push_back(0.0f);
+    }
+    dipole_begin.push_back(static_cast<std::int32_t>(dipole_pixel.size()));
+  }
+  pick_stage1(/*wide=*/max_ring * 255 > 65535, stage1, lanes_per_call);
+  gathered.resize(dipole_pixel.size());
+}
+
+void RingMatcher::Impl::set_template(const cv::Mat& patch) {
+  const int n = layout.size();
+  check_image(patch, "RingMatcher::set_template");
+  if (patch.cols != n + 2 || patch.rows != n + 2) {
+    throw Error("RingMatcher::set_template: expected a " + std::to_string(n + 2) + "x" + std::to_string(n + 2) +
+                " patch (the " + std::to_string(n) + "x" + std::to_string(n) +
+                " template with a one-pixel margin), got " + std::to_string(patch.cols) + "x" +
+                std::to_string(patch.rows));
+  }
+  cv::Mat grey;
+  patch(cv::Rect(1, 1, n, n)).convertTo(grey, CV_32F);
+  cv::Mat levels(n, n, CV_16UC1);
+  detail::gradient_levels(patch, cv::Rect(1, 1, n, n), params.gradient, levels.ptr<std::uint16_t>(0),
+                          static_cast<std::ptrdiff_t>(levels.step1()));
+  cv::Mat gradient;
+  levels.convertTo(gradient, CV_32F);
+  profile = {ring_channel_profile(layout, grey, RingNormalisation::standardised),
+             ring_channel_profile(layout, gradient, RingNormalisation::relative)};
+  const std::array<const RingChannelProfile*, 2> channels = {&profile.grey, &profile.gradient};
+  const std::array<const cv::Mat*, 2> images = {&grey, &gradient};
+  for (std::size_t c = 0; c < 2; ++c) {
+    template_mean[c].assign(channels[c]->mean.begin(), channels[c]->mean.end());
+    template_dipole[c].assign(channels[c]->dipole.begin(), channels[c]->dipole.end());
+    template_pixels[c].clear();
+    template_ring_mean[c].clear();
+    for (int k = 0; k < layout.ring_count(); ++k) {
+      double total = 0.0;
+      for (const cv::Point& p : layout.ring_pixels(k)) {
+        const float v = images[c]->at<float>(p.y, p.x);
+        template_pixels[c].push_back(v);
+        total += v;
+      }
+      template_ring_mean[c].push_back(static_cast<float>(total / layout.ring_pixel_count(k)));
+    }
+  }
+  has_template = true;
+}
+
+void RingMatcher::Impl::prepare(const cv::Mat& grey, const cv::Rect& valid) {
+  const int n = layout.size();
+  const int padded = (valid.width + kMaxLanes - 1) / kMaxLanes * kMaxLanes;
+  const int width = padded + kMaxLanes + n;  // room for a block of lanes starting at any position of the rectangle
+  const int height = valid.height + n - 1;
+  stride = width;
+  prefix_stride = width + 1;
+  const int frame_cols = std::min(width, grey.cols - valid.x);
+  const auto cells = static_cast<std::size_t>(stride) * height;
+  const auto prefix_cells = static_cast<std::size_t>(prefix_stride) * height;
+  for (std::size_t c = 0; c < 2; ++c) {
+    value[c].resize(cells + 2);  // +2: room for the 32-bit reads of the last 16-bit value
+    sum[c].resize(prefix_cells);
+  }
+  sum_sq.resize(prefix_cells);
+  for (int r = 0; r < height; ++r) {
+    std::uint16_t* dst = value[0].data() + r * stride;
+    if (grey.depth() == CV_8U) {
+      const std::uint8_t* src = grey.ptr<std::uint8_t>(valid.y + r) + valid.x;
+      for (int x = 0; x < frame_cols; ++x) dst[x] = src[x];
+    } else {
+      const float* src = grey.ptr<float>(valid.y + r) + valid.x;
+      for (int x = 0; x < frame_cols; ++x) {
+        dst[x] = static_cast<std::uint16_t>(std::clamp(std::lround(src[x]), 0L, 255L));
+      }
+    }
+    std::fill(dst + frame_cols, dst + width, std::uint16_t{0});  // beyond the frame (only padding lanes read it)
+    std::fill(value[1].data() + r * stride + frame_cols, value[1].data() + (r + 1) * stride, std::uint16_t{0});
+  }
+  detail::gradient_levels(grey, cv::Rect(valid.x, valid.y, frame_cols, height), params.gradient, value[1].data(),
+                          stride);
+  for (int r = 0; r < height; ++r) {
+    const std::uint16_t* grey_row = value[0].data() + r * stride;
+    const std::uint16_t* gradient_row = value[1].data() + r * stride;
+    std::uint16_t* grey_sum = sum[0].data() + r * prefix_stride;
+    std::uint16_t* gradient_sum = sum[1].data() + r * prefix_stride;
+    std::uint32_t* grey_sq = sum_sq.data() + r * prefix_stride;
+    // Modulo 2^16 on purpose: any run of fewer than 257 values has a sum below 2^16, which comes out exact.
+    std::uint16_t s0 = 0, s1 = 0;
+    std::uint32_t q = 0;
+    grey_sum[0] = gradient_sum[0] = 0;
+    grey_sq[0] = 0;
+    for (int x = 0; x < width; ++x) {  // three independent running sums in one pass
+      s0 = static_cast<std::uint16_t>(s0 + grey_row[x]);
+      s1 = static_cast<std::uint16_t>(s1 + gradient_row[x]);
+      q += static_cast<std::uint32_t>(grey_row[x]) * grey_row[x];
+      grey_sum[x + 1] = s0;
+      gradient_sum[x + 1] = s1;
+      grey_sq[x + 1] = q;
+    }
+  }
+  offsets.clear();
+  for (const cv::Point& p : layout.pixels()) offsets.push_back(static_cast<std::int32_t>(p.y * stride + p.x));
+  dipole_offsets.clear();
+  for (const std::int32_t j : dipole_pixel) dipole_offsets.push_back(j < 0 ? 0 : offsets[static_cast<std::size_t>(j)]);
+  group_rows = std::max(1, 65535 / (255 * n));
+  disc.clear();
+  for (const DiscRow& row : layout.disc_rows()) {
+    disc.push_back({static_cast<std::int32_t>(row.row * prefix_stride), row.first_col, row.last_col + 1});
+  }
+}
+
+KernelInput RingMatcher::Impl::kernel_input() {
+  KernelInput in;
+  for (std::size_t c = 0; c < 2; ++c) {
+    in.value[c] = value[c].data();
+    in.sum[c] = sum[c].data();
+    in.weight[c] = weight[c].data();
+    in.template_mean[c] = template_mean[c].data();
+    in.template_dipole[c] = template_dipole[c].data();
+  }
+  in.sum_sq = sum_sq.data();
+  in.stride = stride;
+  in.prefix_stride = prefix_stride;
+  in.group_rows = group_rows;
+  in.offsets = offsets.data();
+  in.ring_begin = ring_begin.data();
+  in.rings = layout.ring_count();
+  in.inv_count = inv_count.data();
+  in.disc = disc.data();
+  in.disc_rows = static_cast<int>(disc.size());
+  in.disc_pixels = layout.disc_pixel_count();
+  in.dipole_offsets = dipole_offsets.data();
+  in.dipole_begin = dipole_begin.data();
+  in.dipole_cosine = dipole_cosine.data();
+  in.dipole_sine = dipole_sine.data();
+  in.gathered = gathered.data();
+  return in;
+}
+
+float RingMatcher::Impl::evaluate(int x, int y, float bound) {
+  if (params.criterion == RingCriterion::ring_pixel_nsad) return pixel_nsad(x, y, bound);
+  // One position through the same kernels as the search (lane 0 only), so both give identical costs.
+  const KernelInput in = kernel_input();
+  alignas(64) std::array<float, kMaxLanes> init;
+  init.fill(kInf);
+  init[0] = 0.0f;
+  LaneStats stats;
+  stage1(in, y, x, kInf, init.data(), stats);
+  float cost = stats.cost[0];
+  if (params.ring_dipole) {
+    cost += dipole_cost(in, y * stride + x, stats.inv_contrast[0][0], stats.inv_contrast[1][0], kInf);
+  }
+  return cost;
+}
+
+float RingMatcher::Impl::pixel_nsad(int x, int y, float bound) {
+  // Eq. (6) on both channels, averaged over the disc pixels: (W1·Σ_grey + W2·Σ_gradient) / N_disc.
+  const float scale = 1.0f / static_cast<float>(layout.disc_pixel_count());
+  const std::array<float, 2> channel_weight = {static_cast<float>(params.grey_weight) * scale,
+                                               static_cast<float>(params.gradient_weight) * scale};
+  const auto denominator_floor = static_cast<float>(kNsadMinDenominator);
+  float cost = 0.0f;
+  for (int k = 0; k < layout.ring_count(); ++k) {
+    const auto begin = static_cast<std::size_t>(ring_begin[static_cast<std::size_t>(k)]);
+    const auto end = static_cast<std::size_t>(ring_begin[static_cast<std::size_t>(k) + 1]);
+    for (std::size_t c = 0; c < 2; ++c) {
+      const std::uint16_t* base = value[c].data() + y * stride + x;
+      std::uint32_t ring = 0;
+      for (std::size_t j = begin; j < end; ++j) ring += base[offsets[j]];
+      const float mb = static_cast<float>(ring) * inv_count[static_cast<std::size_t>(k)];
+      const float ma = template_ring_mean[c][static_cast<std::size_t>(k)];
+      float e = 0.0f;
+      for (std::size_t j = begin; j < end; ++j) {
+        const float a = template_pixels[c][j];
+        const auto b = static_cast<float>(base[offsets[j]]);
+        e += std::abs((a - ma) - (b - mb)) / std::max({a, b, denominator_floor});
+      }
+      cost += channel_weight[c] * e;
+    }
+    if (cost >= bound) return cost;  // early termination: the remaining rings only add
+  }
+  return cost;
+}
+
+void RingMatcher::Impl::scan(const cv::Rect& rect, int step, int first_row, CandidateList& list, int& visited,
+                             int& evaluated) {
+  if (params.criterion == RingCriterion::ring_pixel_nsad) {
+    for (int y = rect.y; y < rect.y + rect.height; y += step) {
+      for (int x = rect.x; x < rect.x + rect.width; x += step) {
+        ++visited;
+        ++evaluated;
+        list.offer({evaluate(x, y, list.bound()), x, y});
+      }
+    }
+    return;
+  }
+  const KernelInput in = kernel_input();
+  LaneStats stats;
+  alignas(64) std::array<float, kMaxLanes> init{};
+  // Rows nearest to `first_row` first: when the best position is near it (a good prediction), the bound tightens
+  // at once and the early termination discards more of the other rows.
+  std::vector<int> rows;
+  for (int y = rect.y; y < rect.y + rect.height; y += step) rows.push_back(y);
+  std::stable_sort(rows.begin(), rows.end(),
+                   [&](int a, int b) { return std::abs(a - first_row) < std::abs(b - first_row); });
+  const auto full_cost = [&](const Deferred& d) {
+    ++evaluated;
+    const float budget = list.bound() - d.lower;
+    const float dipole =
+        params.ring_dipole ? dipole_cost(in, d.y * stride + d.x, d.inv_grey, d.inv_gradient, budget) : 0.0f;
+    list.offer({d.lower + dipole, d.x, d.y});
+  };
+  deferred.clear();
+  for (const int y : rows) {
+    for (int x0 = rect.x; x0 < rect.x + rect.width; x0 += lanes_per_call) {
+      int lanes = 0;
+      for (int l = 0; l < lanes_per_call; ++l) {
+        const int x = x0 + l;
+        const bool use = x < rect.x + rect.width && (x - rect.x) % step == 0;
+        init[static_cast<std::size_t>(l)] = use ? 0.0f : kInf;
+        lanes += use ? 1 : 0;
+      }
+      if (lanes == 0) continue;
+      visited += lanes;
+      const float bound = list.bound();
+      if (!stage1(in, y, x0, bound, init.data(), stats)) continue;
+      // The lane with the smallest lower bound gets its full cost now (tightening the bound for what follows);
+      // the other survivors wait, and most of them fall below the final bound without a stage 2.
+      int first = -1;
+      for (int l = 0; l < lanes_per_call; ++l) {
+        const auto i = static_cast<std::size_t>(l);
+        if (!(stats.cost[i] < bound)) continue;
+        if (first < 0 || stats.cost[i] < stats.cost[static_cast<std::size_t>(first)]) first = l;
+        deferred.push_back({stats.cost[i], x0 + l, y, stats.inv_contrast[0][i], stats.inv_contrast[1][i]});
+      }
+      if (first >= 0 && deferred.size() > 0) {
+        auto it = std::find_if(deferred.end() - std::min<std::ptrdiff_t>(lanes_per_call, static_cast<std::ptrdiff_t>(deferred.size())),
+                               deferred.end(), [&](const Deferred& d) { return d.x == x0 + first && d.y == y; });
+        const Deferred now = *it;
+        deferred.erase(it);
+        full_cost(now);
+      }
+    }
+  }
+  // Stage 2 for the waiting positions, most promising first, until their lower bound reaches the bound.
+  std::sort(deferred.begin(), deferred.end(), [](const Deferred& a, const Deferred& b) { return a.lower < b.lower; });
+  for (const Deferred& d : deferred) {
+    if (!(d.lower < list.bound())) break;
+    full_cost(d);
+  }
+}
+
+RingMatcher::RingMatcher(int size, const RingCriterionParams& params) : impl_(std::make_unique<Impl>(size, params)) {}
+RingMatcher::~RingMatcher() = default;
+RingMatcher::RingMatcher(RingMatcher&&) noexcept = default;
+RingMatcher& RingMatcher::operator=(RingMatcher&&) noexcept = default;
+
+const RingLayout& RingMatcher::layout() const { return impl_->layout; }
+const RingCriterionParams& RingMatcher::params() const { return impl_->params; }
+void RingMatcher::set_template(const cv::Mat& patch) { impl_->set_template(patch); }
+bool RingMatcher::has_template() const { return impl_->has_template; }
+const RingProfile& RingMatcher::template_profile() const {
+  if (!impl_->has_template) throw Error("RingMatcher::template_profile: no template set");
+  return impl_->profile;
+}
+
+double RingMatcher::cost_at(const cv::Mat& grey, cv::Point top_left) {
+  if (!impl_->has_template) throw Error("RingMatcher::cost_at: no template set");
+  check_image(grey, "RingMatcher::cost_at");
+  const int n = impl_->layout.size();
+  if (top_left.x < 0 || top_left.y < 0 || top_left.x + n > grey.cols || top_left.y + n > grey.rows) {
+    throw Error("RingMatcher::cost_at: the square at (" + std::to_string(top_left.x) + "," +
+                std::to_string(top_left.y) + ") does not fit the " + std::to_string(grey.cols) + "x" +
+                std::to_string(grey.rows) + " image");
+  }
+  impl_->prepare(grey, cv::Rect(top_left, cv::Size(1, 1)));
+  return impl_->evaluate(0, 0, kInf);
+}
+
+MatchResult RingMatcher::search(const cv::Mat& grey, const cv::Rect& positions, const SearchOptions& options,
+                                std::optional<cv::Point> hint) {
+  Impl& m = *impl_;
+  if (!m.has_template) throw Error("RingMatcher::search: no template set");
+  check_image(grey, "RingMatcher::search");
+  options.validate();
+  MatchResult result;
+  const int n = m.layout.size();
+  const cv::Rect valid = positions & cv::Rect(0, 0, grey.cols - n + 1, grey.rows - n + 1);
+  if (valid.width <= 0 || valid.height <= 0) return result;
+  m.prepare(grey, valid);
+  const cv::Rect all(0, 0, valid.width, valid.height);
+
+  CandidateList best(1, 0);
+  int first_row = 0;
+  if (hint) {
+    const cv::Point h = *hint - valid.tl();
+    first_row = std::clamp(h.y, 0, valid.height - 1);
+    if (all.contains(h)) {
+      best.offer({m.evaluate(h.x, h.y, kInf), h.x, h.y});
+      ++result.positions;
+      ++result.evaluated;
+    }
+  }
+  if (options.strategy == SearchStrategy::exhaustive) {
+    m.scan(all, 1, first_row, best, result.positions, result.evaluated);
+  } else {
+    const int step = options.coarse_step > 0 ? options.coarse_step : automatic_coarse_step(n);
+    CandidateList coarse(options.coarse_candidates, step);
+    for (const Candidate& c : best.items()) coarse.offer(c);
+    m.scan(all, step, first_row, coarse, result.positions, result.evaluated);
+    for (const Candidate& c : coarse.items()) {  // best first, so the fine bound tightens early
+      best.offer(c);
+      const cv::Rect square = cv::Rect(c.x - step, c.y - step, 2 * step + 1, 2 * step + 1) & all;
+      m.scan(square, 1, c.y, best, result.positions, result.evaluated);
+    }
+  }
+  if (best.items().empty()) return result;
+  const Candidate winner = best.items().front();
+  result.found = true;
+  result.top_left = valid.tl() + cv::Point(winner.x, winner.y);
+  result.cost = winner.cost;
+  double dx = 0.0, dy = 0.0;
+  if (options.subpixel) {
+    const auto cost = [&](int x, int y) { return static_cast<double>(m.evaluate(x, y, kInf)); };
+    const double centre = winner.cost;
+    if (winner.x > 0 && winner.x + 1 < valid.width) {
+      dx = parabola_offset(cost(winner.x - 1, winner.y), centre, cost(winner.x + 1, winner.y));
+    }
+    if (winner.y > 0 && winner.y + 1 < valid.height) {
+      dy = parabola_offset(cost(winner.x, winner.y - 1), centre, cost(winner.x, winner.y + 1));
+    }
+  }
+  result.centre = {result.top_left.x + n / 2.0 + dx, result.top_left.y + n / 2.0 + dy};
+  return result;
+}
+
+}  // namespace tmtrack
