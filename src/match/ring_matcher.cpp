@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <initializer_list>
 #include <limits>
 #include <string>
 #include <vector>
@@ -418,8 +419,10 @@ struct RingMatcher::Impl {
   void prepare(const cv::Mat& grey, const cv::Rect& valid);
   [[nodiscard]] KernelInput kernel_input();
   float evaluate(int x, int y, float bound);
+  /// Full costs of positions (x0 + lane, y) for the given lanes (< kMaxLanes), written to `out` in order.
+  void costs_at(int x0, int y, std::initializer_list<int> lanes, float* out);
   float pixel_nsad(int x, int y, float bound);
-  void scan(const cv::Rect& rect, int step, int first_row, CandidateList& list, int& visited, int& evaluated);
+  void scan(const cv::Rect& rect, int step, cv::Point start, CandidateList& list, int& visited, int& evaluated);
 };
 
 RingMatcher::Impl::Impl(int size, const RingCriterionParams& p) : layout(size), params(p) {
@@ -587,18 +590,31 @@ KernelInput RingMatcher::Impl::kernel_input() {
 
 float RingMatcher::Impl::evaluate(int x, int y, float bound) {
   if (params.criterion == RingCriterion::ring_pixel_nsad) return pixel_nsad(x, y, bound);
-  // One position through the same kernels as the search (lane 0 only), so both give identical costs.
+  float cost = 0.0f;
+  costs_at(x, y, {0}, &cost);
+  return cost;
+}
+
+void RingMatcher::Impl::costs_at(int x0, int y, std::initializer_list<int> lanes, float* out) {
+  if (params.criterion == RingCriterion::ring_pixel_nsad) {
+    for (const int l : lanes) *out++ = pixel_nsad(x0 + l, y, kInf);
+    return;
+  }
+  // The positions x0 + lane of row y through the same kernels as the search, so both give identical costs.
   const KernelInput in = kernel_input();
   alignas(64) std::array<float, kMaxLanes> init;
   init.fill(kInf);
-  init[0] = 0.0f;
+  for (const int l : lanes) init[static_cast<std::size_t>(l)] = 0.0f;
   LaneStats stats;
-  stage1(in, y, x, kInf, init.data(), stats);
-  float cost = stats.cost[0];
-  if (params.ring_dipole) {
-    cost += dipole_cost(in, y * stride + x, stats.inv_contrast[0][0], stats.inv_contrast[1][0], kInf);
+  stage1(in, y, x0, kInf, init.data(), stats);
+  for (const int l : lanes) {
+    const auto i = static_cast<std::size_t>(l);
+    float cost = stats.cost[i];
+    if (params.ring_dipole) {
+      cost += dipole_cost(in, y * stride + x0 + l, stats.inv_contrast[0][i], stats.inv_contrast[1][i], kInf);
+    }
+    *out++ = cost;
   }
-  return cost;
 }
 
 float RingMatcher::Impl::pixel_nsad(int x, int y, float bound) {
@@ -630,7 +646,7 @@ float RingMatcher::Impl::pixel_nsad(int x, int y, float bound) {
   return cost;
 }
 
-void RingMatcher::Impl::scan(const cv::Rect& rect, int step, int first_row, CandidateList& list, int& visited,
+void RingMatcher::Impl::scan(const cv::Rect& rect, int step, cv::Point start, CandidateList& list, int& visited,
                              int& evaluated) {
   if (params.criterion == RingCriterion::ring_pixel_nsad) {
     for (int y = rect.y; y < rect.y + rect.height; y += step) {
@@ -645,12 +661,18 @@ void RingMatcher::Impl::scan(const cv::Rect& rect, int step, int first_row, Cand
   const KernelInput in = kernel_input();
   LaneStats stats;
   alignas(64) std::array<float, kMaxLanes> init{};
-  // Rows nearest to `first_row` first: when the best position is near it (a good prediction), the bound tightens
-  // at once and the early termination discards more of the other rows.
+  // Blocks nearest to `start` first (rows by distance, then blocks within a row): when the best position is near
+  // it (a good prediction), the bound tightens at once and the early termination discards more of the rest.
   std::vector<int> rows;
   for (int y = rect.y; y < rect.y + rect.height; y += step) rows.push_back(y);
   std::stable_sort(rows.begin(), rows.end(),
-                   [&](int a, int b) { return std::abs(a - first_row) < std::abs(b - first_row); });
+                   [&](int a, int b) { return std::abs(a - start.y) < std::abs(b - start.y); });
+  std::vector<int> blocks;
+  for (int x0 = rect.x; x0 < rect.x + rect.width; x0 += lanes_per_call) blocks.push_back(x0);
+  const auto block_distance = [&](int x0) {
+    return start.x < x0 ? x0 - start.x : (start.x >= x0 + lanes_per_call ? start.x - x0 - lanes_per_call + 1 : 0);
+  };
+  std::stable_sort(blocks.begin(), blocks.end(), [&](int a, int b) { return block_distance(a) < block_distance(b); });
   const auto full_cost = [&](const Deferred& d) {
     ++evaluated;
     const float budget = list.bound() - d.lower;
@@ -660,7 +682,7 @@ void RingMatcher::Impl::scan(const cv::Rect& rect, int step, int first_row, Cand
   };
   deferred.clear();
   for (const int y : rows) {
-    for (int x0 = rect.x; x0 < rect.x + rect.width; x0 += lanes_per_call) {
+    for (const int x0 : blocks) {
       int lanes = 0;
       for (int l = 0; l < lanes_per_call; ++l) {
         const int x = x0 + l;
@@ -738,28 +760,19 @@ MatchResult RingMatcher::search(const cv::Mat& grey, const cv::Rect& positions, 
   m.prepare(grey, valid);
   const cv::Rect all(0, 0, valid.width, valid.height);
 
+  // Without a hint the scan starts at the centre (a target is more often there than in a corner).
+  const cv::Point start = hint ? *hint - valid.tl() : cv::Point(valid.width / 2, valid.height / 2);
   CandidateList best(1, 0);
-  int first_row = 0;
-  if (hint) {
-    const cv::Point h = *hint - valid.tl();
-    first_row = std::clamp(h.y, 0, valid.height - 1);
-    if (all.contains(h)) {
-      best.offer({m.evaluate(h.x, h.y, kInf), h.x, h.y});
-      ++result.positions;
-      ++result.evaluated;
-    }
-  }
   if (options.strategy == SearchStrategy::exhaustive) {
-    m.scan(all, 1, first_row, best, result.positions, result.evaluated);
+    m.scan(all, 1, start, best, result.positions, result.evaluated);
   } else {
     const int step = options.coarse_step > 0 ? options.coarse_step : automatic_coarse_step(n);
     CandidateList coarse(options.coarse_candidates, step);
-    for (const Candidate& c : best.items()) coarse.offer(c);
-    m.scan(all, step, first_row, coarse, result.positions, result.evaluated);
+    m.scan(all, step, start, coarse, result.positions, result.evaluated);
     for (const Candidate& c : coarse.items()) {  // best first, so the fine bound tightens early
       best.offer(c);
       const cv::Rect square = cv::Rect(c.x - step, c.y - step, 2 * step + 1, 2 * step + 1) & all;
-      m.scan(square, 1, c.y, best, result.positions, result.evaluated);
+      m.scan(square, 1, {c.x, c.y}, best, result.positions, result.evaluated);
     }
   }
   if (best.items().empty()) return result;
@@ -769,14 +782,16 @@ MatchResult RingMatcher::search(const cv::Mat& grey, const cv::Rect& positions, 
   result.cost = winner.cost;
   double dx = 0.0, dy = 0.0;
   if (options.subpixel) {
-    const auto cost = [&](int x, int y) { return static_cast<double>(m.evaluate(x, y, kInf)); };
-    const double centre = winner.cost;
-    if (winner.x > 0 && winner.x + 1 < valid.width) {
-      dx = parabola_offset(cost(winner.x - 1, winner.y), centre, cost(winner.x + 1, winner.y));
+    const bool horizontal = winner.x > 0 && winner.x + 1 < valid.width;
+    const bool vertical = winner.y > 0 && winner.y + 1 < valid.height;
+    std::array<float, 4> around{};  // x−1, x+1, y−1, y+1
+    if (horizontal) m.costs_at(winner.x - 1, winner.y, {0, 2}, around.data());
+    if (vertical) {
+      m.costs_at(winner.x, winner.y - 1, {0}, around.data() + 2);
+      m.costs_at(winner.x, winner.y + 1, {0}, around.data() + 3);
     }
-    if (winner.y > 0 && winner.y + 1 < valid.height) {
-      dy = parabola_offset(cost(winner.x, winner.y - 1), centre, cost(winner.x, winner.y + 1));
-    }
+    if (horizontal) dx = parabola_offset(around[0], winner.cost, around[1]);
+    if (vertical) dy = parabola_offset(around[2], winner.cost, around[3]);
   }
   result.centre = {result.top_left.x + n / 2.0 + dx, result.top_left.y + n / 2.0 + dy};
   return result;
