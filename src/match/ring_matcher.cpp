@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <complex>
 #include <cstdint>
 #include <cstring>
 #include <initializer_list>
@@ -403,6 +404,10 @@ struct RingMatcher::Impl {
   std::array<std::vector<float>, 2> template_mean, template_dipole;  // per ring
   std::array<std::vector<float>, 2> template_pixels;                 // per disc pixel (pixel-wise NSAD)
   std::array<std::vector<float>, 2> template_ring_mean;              // raw ring means (pixel-wise NSAD)
+  std::array<std::vector<std::complex<double>>, 2> template_harmonic;  // normalised first harmonics
+
+  /// Each ring's Σ v_j e^{iφ_j} / (N_k · scale) of an (N+2)×(N+2) patch, both channels.
+  [[nodiscard]] std::array<std::vector<std::complex<double>>, 2> harmonics(const cv::Mat& patch) const;
 
   // The region of the current search; position (x, y) of the region is frame position origin + (x, y).
   std::ptrdiff_t stride = 0, prefix_stride = 0;
@@ -460,6 +465,41 @@ RingMatcher::Impl::Impl(int size, const RingCriterionParams& p) : layout(size), 
   gathered.resize(dipole_pixel.size());
 }
 
+std::array<std::vector<std::complex<double>>, 2> RingMatcher::Impl::harmonics(const cv::Mat& patch) const {
+  const int n = layout.size();
+  cv::Mat grey;
+  patch(cv::Rect(1, 1, n, n)).convertTo(grey, CV_64F);
+  cv::Mat levels(n, n, CV_16UC1);
+  detail::gradient_levels(patch, cv::Rect(1, 1, n, n), params.gradient, levels.ptr<std::uint16_t>(0),
+                          static_cast<std::ptrdiff_t>(levels.step1()));
+  cv::Mat gradient;
+  levels.convertTo(gradient, CV_64F);
+  const double centre = (n - 1) / 2.0;
+  std::array<std::vector<std::complex<double>>, 2> out;
+  const std::array<const cv::Mat*, 2> channels = {&grey, &gradient};
+  for (std::size_t c = 0; c < 2; ++c) {
+    const cv::Mat& m = *channels[c];
+    double total = 0.0, total_sq = 0.0;
+    for (const cv::Point& p : layout.pixels()) {
+      total += m.at<double>(p.y, p.x);
+      total_sq += m.at<double>(p.y, p.x) * m.at<double>(p.y, p.x);
+    }
+    const double count = layout.disc_pixel_count();
+    const double mean = total / count;
+    const double scale = std::max(c == 0 ? std::sqrt(std::max(total_sq / count - mean * mean, 0.0)) : mean,
+                                  kRingMinContrast);
+    for (int k = 0; k < layout.ring_count(); ++k) {
+      std::complex<double> harmonic;
+      for (const cv::Point& p : layout.ring_pixels(k)) {
+        const double dx = p.x - centre, dy = p.y - centre, d = std::hypot(dx, dy);
+        if (d > 0.0) harmonic += m.at<double>(p.y, p.x) * std::complex<double>(dx / d, dy / d);
+      }
+      out[c].push_back(harmonic / (layout.ring_pixel_count(k) * scale));
+    }
+  }
+  return out;
+}
+
 void RingMatcher::Impl::set_template(const cv::Mat& patch) {
   const int n = layout.size();
   check_image(patch, "RingMatcher::set_template");
@@ -495,6 +535,7 @@ void RingMatcher::Impl::set_template(const cv::Mat& patch) {
       template_ring_mean[c].push_back(static_cast<float>(total / layout.ring_pixel_count(k)));
     }
   }
+  template_harmonic = harmonics(patch);
   has_template = true;
 }
 
@@ -745,6 +786,25 @@ double RingMatcher::cost_at(const cv::Mat& grey, cv::Point top_left) {
   }
   impl_->prepare(grey, cv::Rect(top_left, cv::Size(1, 1)));
   return impl_->evaluate(0, 0, kInf);
+}
+
+double RingMatcher::rotation_at(const cv::Mat& grey, cv::Point top_left) {
+  Impl& m = *impl_;
+  if (!m.has_template) throw Error("RingMatcher::rotation_at: no template set");
+  const auto candidate = m.harmonics(patch_with_margin(grey, top_left, m.layout.size()));
+  const std::vector<double> w = ring_weights(m.layout);
+  const std::array<double, 2> channel_weight = {m.params.grey_weight, m.params.gradient_weight};
+  std::complex<double> acc;
+  double magnitude = 0.0;
+  for (std::size_t c = 0; c < 2; ++c) {
+    for (std::size_t k = 0; k < w.size(); ++k) {
+      const std::complex<double> term = channel_weight[c] * w[k] * candidate[c][k] * std::conj(m.template_harmonic[c][k]);
+      acc += term;
+      magnitude += std::abs(term);
+    }
+  }
+  if (!(std::abs(acc) > 1e-9 * std::max(magnitude, 1e-300))) return std::numeric_limits<double>::quiet_NaN();
+  return -std::arg(acc) * 180.0 / std::acos(-1.0);
 }
 
 MatchResult RingMatcher::search(const cv::Mat& grey, const cv::Rect& positions, const SearchOptions& options,

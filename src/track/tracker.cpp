@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "tmtrack/core/error.hpp"
+#include "tmtrack/track/dtm.hpp"
 #include "tmtrack/track/opencv_trackers.hpp"
 #include "tmtrack/track/tm.hpp"
 
@@ -82,6 +83,8 @@ Entry entry(std::string_view name, std::string_view description) {
 
 const std::vector<Entry>& registry() {
   static const std::vector<Entry> entries = {
+      entry<DtmParams, create_dtm_tracker>("dtm", "dynamic template matching (Cai et al. 2015): rotation-invariant ring "
+                                                  "criterion, least-squares predictor, template update, anti-occlusion"),
       entry<TmParams, create_tm_tracker>("tm", "standard template matching: first-frame template, full-frame NCC"),
       entry<KcfParams, create_kcf_tracker>("kcf", "OpenCV KCF (kernelized correlation filter)"),
       entry<CsrtParams, create_csrt_tracker>("csrt", "OpenCV CSRT (discriminative correlation filter, spatial reliability)"),

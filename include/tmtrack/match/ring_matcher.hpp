@@ -95,6 +95,13 @@ class RingMatcher {
   /// The criterion between the template and the N×N square of `grey` at `top_left` (which must fit the image).
   double cost_at(const cv::Mat& grey, cv::Point top_left);
 
+  /// The angle in degrees (counter-clockwise, the convention of cv::getRotationMatrix2D) by which the template
+  /// appears rotated in the N×N square of `grey` at `top_left`: a rotation by α multiplies each ring's first
+  /// harmonic Σ v_j e^{iφ_j} by e^{−iα} (φ measured with y pointing down), so α = −arg Σ_c W_c Σ_k w_k F_k·F̄_k(T)
+  /// with both harmonics normalised as in the criterion. NaN when the rings carry no phase (a flat patch).
+  /// Beyond the paper: `dtm` uses it to turn a matched patch back to the template's orientation before blending.
+  double rotation_at(const cv::Mat& grey, cv::Point top_left);
+
   /// The minimum of the criterion over the top-left positions in `positions` that keep the square inside `grey`.
   /// `hint`, when given and inside the positions, is evaluated first (e.g. the predicted position): a good first
   /// bound lets the early termination discard more. Throws `Error` without a template or for a bad image.

@@ -1,0 +1,179 @@
+#pragma once
+/// @file
+/// `dtm`: the dynamic template matching tracker of Cai et al. 2015 (Sections 2.1–2.4). Design notes and measured
+/// speed in docs/dtm.md; the matching criterion in docs/ring-criterion.md.
+///
+/// One frame:
+///  1. Predict the target centre with the least-squares integrated predictor (Section 2.3, Eq. (15)).
+///  2. Search the rotation-invariant ring criterion M_h (Section 2.1, Eq. (8)) over the candidate window R_c —
+///     `window_scale` times the template's width and height, centred on the prediction — or, after a loss, over
+///     the whole frame (Section 2.4.2). Sub-pixel refinement of the best position.
+///  3. Decide (Section 2.4), with d_M the best cost and DIS the distance between predicted and matched centres:
+///     - d_M > T_d: the match is rejected. Status `lost`, no box (the tracker vouches for none), the predictor is
+///       not fed, and the next frames search the whole frame until a match is accepted again;
+///     - after a loss, d_M below the re-acquisition threshold: status `reacquired`, the predictor restarts from
+///       the new position and the search returns to R_c;
+///     - DIS > D_t: "an occlusion or sudden change". Status `coasting`: the template is kept and the predicted
+///       position is reported (and fed to the predictor) instead of the match. After `max_coasting_frames` in a row
+///       the next frame searches the whole frame, as after a loss;
+///     - otherwise status `tracking` at the matched position; when S = 1/M_h < S_t as well, the template is
+///       blended with the matched patch, TM_t = W3·TM_{t−1} + (1 − W3)·P_t (Eq. (16)), `template_updated`.
+///  Thresholds left at 0 calibrate themselves from the last `calibration_frames` accepted frames (median m and
+///  scaled MAD σ of their costs, resp. distances), so no per-video tuning is needed:
+///     T_d = max(occlusion_ratio·m, m + 6σ, min_occlusion_cost),
+///     re-acquisition accepts d_M < min(T_d, max(reacquire_ratio·m, min_occlusion_cost)),
+///     1/S_t = max(update_ratio·m, m + 2σ),
+///     D_t = max(min_distance_fraction·N, m_DIS + 6σ_DIS).
+///  Until 5 frames are accepted, m is the cost of a one-pixel misregistration measured on the first frame.
+///
+/// TrackResult: `box` = the template's box centred on the reported centre (none when lost); `predicted`,
+/// `measured` (the match before any decision) and `cost` (M_h of the match) always; `score` = 1 / (1 + M_h / 0.1)
+/// = S / (S + 10): 1 for a perfect match, ½ at M_h = 0.1, typical tracking 0.6–0.8, clutter below 0.3.
+///
+/// Input frames: 8-bit grey or BGR (converted to grey). The template is the largest centred square of the initial
+/// box, at least 7×7 pixels; the box keeps its initial size (no scale adaptation, as in the paper).
+
+#include <memory>
+
+#include "tmtrack/core/params.hpp"
+#include "tmtrack/match/ring_criterion.hpp"
+#include "tmtrack/match/ring_matcher.hpp"
+#include "tmtrack/predict/least_squares.hpp"
+#include "tmtrack/track/tracker.hpp"
+
+namespace tmtrack {
+
+/// The cost at which `dtm`'s score is one half (score = 1 / (1 + M_h / kDtmScoreScale)).
+inline constexpr double kDtmScoreScale = 0.1;
+
+/// Parameters of `dtm`. Defaults come from the parts' own parameter structs where they exist.
+struct DtmParams {
+  // --- Matching criterion (Section 2.1) ---------------------------------------------------------------------------
+  /// Criterion form: ring_statistics (rotation-invariant) or ring_pixel_nsad (the paper's printed Eq. (6), slower).
+  RingCriterion criterion = RingCriterionParams{}.criterion;
+  /// W1 of Eq. (8), weight of the grey criterion M_o, ≥ 0. Typical 0.7.
+  double grey_weight = RingCriterionParams{}.grey_weight;
+  /// W2 of Eq. (8), weight of the gradient criterion M_g, ≥ 0 (W1 + W2 > 0). Typical 0.3.
+  double gradient_weight = RingCriterionParams{}.gradient_weight;
+  /// Compare the rings' first-harmonic magnitudes as well as their means. Typical true.
+  bool ring_dipole = RingCriterionParams{}.ring_dipole;
+  /// Gradient of Eq. (4): central_difference (as printed) or sobel (more isotropic). Typical sobel.
+  GradientOperator gradient = RingCriterionParams{}.gradient;
+
+  // --- Search (Sections 2.2, 2.3) ---------------------------------------------------------------------------------
+  /// Size of the candidate window R_c relative to the template's width and height, ≥ 1. The paper: 2.
+  double window_scale = 2.0;
+  /// Strategy inside R_c. Typical exhaustive (exact; with early termination it is the fast choice here).
+  SearchStrategy window_search = SearchStrategy::exhaustive;
+  /// Strategy over the whole frame after a loss. The paper: coarse_to_fine. Default exhaustive: coarse grids miss
+  /// the narrow cost basins of finely textured scenes, and the exact search is still faster than one
+  /// cv::matchTemplate over the frame (docs/dtm.md).
+  SearchStrategy reacquire_search = SearchStrategy::exhaustive;
+  /// Coarse step N of Section 2.2 in pixels, ≥ 0; 0 = automatic (max(2, round(size / 8))).
+  int coarse_step = SearchOptions{}.coarse_step;
+  /// Distinct coarse minima refined by the fine search, ≥ 1. Typical 5.
+  int coarse_candidates = SearchOptions{}.coarse_candidates;
+  /// Sub-pixel refinement of the match (parabola fits). Typical true.
+  bool subpixel = SearchOptions{}.subpixel;
+
+  // --- Least-squares integrated predictor (Section 2.3) -----------------------------------------------------------
+  /// Samples of the linear fit (Eq. (9)–(13)), ≥ 2. The paper: 3.
+  int linear_points = PredictorParams{}.linear_points;
+  /// Samples of the quadratic fit (Eq. (14)), ≥ 3. The paper: 5.
+  int quadratic_points = PredictorParams{}.quadratic_points;
+  /// W4 of Eq. (15), weight of the linear prediction, in [0, 1]. The paper: 0.8.
+  double linear_weight = PredictorParams{}.linear_weight;
+
+  // --- Template update (Section 2.4.1) ----------------------------------------------------------------------------
+  /// W3 of Eq. (16): weight of the previous template in the blend, in [0, 1] (1 = never change). Typical 0.85.
+  double blend_weight = 0.85;
+  /// Turn the matched patch to the template's orientation (from the rings' harmonic phases) before blending, so a
+  /// rotating target does not smear the template. Beyond the paper. Typical true.
+  bool align_update = true;
+
+  // --- Thresholds (Section 2.4); 0 = self-calibrating (see the file comment) --------------------------------------
+  /// D_t in pixels, ≥ 0. Typical 0 (automatic: about a quarter of the template size).
+  double distance_threshold = 0.0;
+  /// S_t (similarity, S = 1/M_h), ≥ 0: update the template when S < S_t. Typical 0 (automatic).
+  double similarity_threshold = 0.0;
+  /// T_d in cost units (M_h), ≥ 0: reject matches costlier than this. Typical 0 (automatic).
+  double occlusion_threshold = 0.0;
+  /// Accepted frames whose costs and distances calibrate the automatic thresholds, ≥ 5. Typical 30.
+  int calibration_frames = 30;
+  /// T_d = occlusion_ratio × the median recent cost (at least), > 1. Typical 3.
+  double occlusion_ratio = 3.0;
+  /// After a loss a match is accepted only below reacquire_ratio × the median recent cost (and below T_d): a whole
+  /// frame offers many more chances to clutter than R_c. ≥ 1. Typical 2.
+  double reacquire_ratio = 2.0;
+  /// The template is updated when the cost exceeds update_ratio × the median recent cost (S < S_t), ≥ 1.
+  /// Typical 1.5.
+  double update_ratio = 1.5;
+  /// Floor of the automatic T_d and of the re-acquisition threshold, cost units, ≥ 0. Typical 0.1.
+  double min_occlusion_cost = 0.1;
+  /// Floor of the automatic D_t as a fraction of the template size, ≥ 0. Typical 0.25.
+  double min_distance_fraction = 0.25;
+  /// Coasting frames in a row after which the next frame searches the whole frame, ≥ 1. Typical 5.
+  int max_coasting_frames = 5;
+
+  void visit(FieldVisitor& v) {
+    v.field("criterion", criterion);
+    v.field("grey_weight", grey_weight);
+    v.field("gradient_weight", gradient_weight);
+    v.field("ring_dipole", ring_dipole);
+    v.field("gradient", gradient);
+    v.field("window_scale", window_scale);
+    v.field("window_search", window_search);
+    v.field("reacquire_search", reacquire_search);
+    v.field("coarse_step", coarse_step);
+    v.field("coarse_candidates", coarse_candidates);
+    v.field("subpixel", subpixel);
+    v.field("linear_points", linear_points);
+    v.field("quadratic_points", quadratic_points);
+    v.field("linear_weight", linear_weight);
+    v.field("blend_weight", blend_weight);
+    v.field("align_update", align_update);
+    v.field("distance_threshold", distance_threshold);
+    v.field("similarity_threshold", similarity_threshold);
+    v.field("occlusion_threshold", occlusion_threshold);
+    v.field("calibration_frames", calibration_frames);
+    v.field("occlusion_ratio", occlusion_ratio);
+    v.field("reacquire_ratio", reacquire_ratio);
+    v.field("update_ratio", update_ratio);
+    v.field("min_occlusion_cost", min_occlusion_cost);
+    v.field("min_distance_fraction", min_distance_fraction);
+    v.field("max_coasting_frames", max_coasting_frames);
+  }
+  /// Throws `Error` naming the field (as "dtm.<field>"), its value and the rule it breaks.
+  void validate() const;
+
+  /// The criterion, search and predictor parts as their own parameter structs.
+  [[nodiscard]] RingCriterionParams criterion_params() const;
+  [[nodiscard]] PredictorParams predictor_params() const;
+};
+
+/// The thresholds `dtm` applies in a frame (after calibration), reported for logs and tests.
+struct DtmThresholds {
+  double occlusion = 0.0;   ///< T_d, cost units
+  double reacquire = 0.0;   ///< the re-acquisition threshold, cost units
+  double update = 0.0;      ///< 1/S_t: the template is updated above this cost
+  double distance = 0.0;    ///< D_t, pixels
+};
+
+/// `dtm` with its internal state exposed for tests and reports.
+class DtmTracker : public Tracker {
+ public:
+  /// The thresholds the next update will use.
+  [[nodiscard]] virtual DtmThresholds thresholds() const = 0;
+  /// The current template: an (N+2)×(N+2) CV_32F patch (the N×N square plus a one-pixel margin).
+  [[nodiscard]] virtual cv::Mat template_patch() const = 0;
+  /// DIS of the last update in pixels (NaN when there was no prediction or no match).
+  [[nodiscard]] virtual double last_distance() const = 0;
+};
+
+/// Creates the `dtm` tracker. Throws `Error` for invalid parameters.
+std::unique_ptr<DtmTracker> create_dtm(const DtmParams& params = {});
+
+/// Creates the `dtm` tracker as a plain `Tracker` (the factory's signature).
+std::unique_ptr<Tracker> create_dtm_tracker(const DtmParams& params = {});
+
+}  // namespace tmtrack

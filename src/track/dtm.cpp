@@ -1,0 +1,289 @@
+#include "tmtrack/track/dtm.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+#include "core/image.hpp"
+#include "tmtrack/core/error.hpp"
+
+namespace tmtrack {
+
+void DtmParams::validate() const {
+  criterion_params().validate();
+  require(window_scale >= 1.0, "dtm.window_scale", window_scale, ">= 1");
+  require(coarse_step >= 0, "dtm.coarse_step", coarse_step, ">= 0 (0 = automatic)");
+  require(coarse_candidates >= 1, "dtm.coarse_candidates", coarse_candidates, ">= 1");
+  predictor_params().validate();
+  require(blend_weight >= 0.0 && blend_weight <= 1.0, "dtm.blend_weight", blend_weight, "in [0, 1]");
+  require(distance_threshold >= 0.0, "dtm.distance_threshold", distance_threshold, ">= 0 (0 = automatic)");
+  require(similarity_threshold >= 0.0, "dtm.similarity_threshold", similarity_threshold, ">= 0 (0 = automatic)");
+  require(occlusion_threshold >= 0.0, "dtm.occlusion_threshold", occlusion_threshold, ">= 0 (0 = automatic)");
+  require(calibration_frames >= 5, "dtm.calibration_frames", calibration_frames, ">= 5");
+  require(occlusion_ratio > 1.0, "dtm.occlusion_ratio", occlusion_ratio, "> 1");
+  require(reacquire_ratio >= 1.0, "dtm.reacquire_ratio", reacquire_ratio, ">= 1");
+  require(update_ratio >= 1.0, "dtm.update_ratio", update_ratio, ">= 1");
+  require(min_occlusion_cost >= 0.0, "dtm.min_occlusion_cost", min_occlusion_cost, ">= 0");
+  require(min_distance_fraction >= 0.0, "dtm.min_distance_fraction", min_distance_fraction, ">= 0");
+  require(max_coasting_frames >= 1, "dtm.max_coasting_frames", max_coasting_frames, ">= 1");
+}
+
+RingCriterionParams DtmParams::criterion_params() const {
+  RingCriterionParams p;
+  p.criterion = criterion;
+  p.grey_weight = grey_weight;
+  p.gradient_weight = gradient_weight;
+  p.ring_dipole = ring_dipole;
+  p.gradient = gradient;
+  return p;
+}
+
+PredictorParams DtmParams::predictor_params() const { return {linear_points, quadratic_points, linear_weight}; }
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+/// Accepted frames needed before the calibration trusts its own statistics instead of the first-frame prior.
+constexpr std::size_t kMinCalibrationSamples = 5;
+/// The scaled MAD (1.4826·MAD) estimates a standard deviation for normally distributed samples.
+constexpr double kMadToSigma = 1.4826;
+/// Bounds of the first-frame prior of the typical cost (a one-pixel misregistration).
+constexpr double kMinPriorCost = 0.02;
+constexpr double kMaxPriorCost = 0.1;
+
+/// Median and scaled MAD of a sample.
+struct Robust {
+  double median = kNaN;
+  double sigma = kNaN;
+};
+
+Robust robust(const std::deque<double>& values) {
+  if (values.empty()) return {};
+  std::vector<double> v(values.begin(), values.end());
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  const double median = *mid;
+  for (double& x : v) x = std::abs(x - median);
+  std::nth_element(v.begin(), mid, v.end());
+  return {median, kMadToSigma * *mid};
+}
+
+class Dtm final : public DtmTracker {
+ public:
+  explicit Dtm(const DtmParams& params) : params_(params), predictor_(params.predictor_params()) {}
+
+  std::string_view name() const override { return "dtm"; }
+  std::vector<ParamEntry> params() const override { return param_entries(params_); }
+  DtmThresholds thresholds() const override { return current_thresholds(); }
+  cv::Mat template_patch() const override { return template_.clone(); }
+  double last_distance() const override { return last_distance_; }
+
+ protected:
+  void do_init(const cv::Mat& frame, const Box& box) override {
+    const cv::Mat grey = to_grey(frame);
+    const cv::Rect rect = box.to_rect() & cv::Rect(0, 0, grey.cols, grey.rows);
+    size_ = std::min(rect.width, rect.height);
+    if (size_ < kMinRingTemplateSize) {
+      throw Error("dtm: the initial box must be at least " + std::to_string(kMinRingTemplateSize) + "x" +
+                  std::to_string(kMinRingTemplateSize) + " pixels inside the frame, got " +
+                  std::to_string(rect.width) + "x" + std::to_string(rect.height));
+    }
+    const cv::Point square(rect.x + (rect.width - size_) / 2, rect.y + (rect.height - size_) / 2);
+    box_size_ = {box.width, box.height};
+    // The box centre relative to the square's centre (non-zero for boxes that are not square or not whole pixels).
+    offset_ = {box.centre().x - (square.x + size_ / 2.0), box.centre().y - (square.y + size_ / 2.0)};
+    matcher_.emplace(size_, params_.criterion_params());
+    template_ = patch_with_margin(grey, square, size_);
+    matcher_->set_template(template_);
+    predictor_.reset();
+    frame_index_ = 0;
+    predictor_.add(frame_index_, box.centre());
+    lost_ = false;
+    coasting_ = 0;
+    costs_.clear();
+    distances_.clear();
+    last_distance_ = kNaN;
+    // Prior of the typical cost: a one-pixel misregistration of the template in its own frame.
+    double sum = 0.0;
+    int count = 0;
+    for (const cv::Point d : {cv::Point(1, 0), cv::Point(-1, 0), cv::Point(0, 1), cv::Point(0, -1)}) {
+      const cv::Point p = square + d;
+      if (p.x >= 0 && p.y >= 0 && p.x + size_ <= grey.cols && p.y + size_ <= grey.rows) {
+        sum += matcher_->cost_at(grey, p);
+        ++count;
+      }
+    }
+    prior_cost_ = std::clamp(count > 0 ? sum / count : kMaxPriorCost, kMinPriorCost, kMaxPriorCost);
+  }
+
+  TrackResult do_update(const cv::Mat& frame) override {
+    ++frame_index_;
+    const cv::Mat grey = to_grey(frame);
+    TrackResult r;
+    r.predicted = predictor_.predict(frame_index_);
+    last_distance_ = kNaN;
+    const DtmThresholds t = current_thresholds();
+
+    // Search: R_c around the prediction, or the whole frame after a loss.
+    const Point square_centre = {r.predicted.x - offset_.x, r.predicted.y - offset_.y};
+    const cv::Point hint(static_cast<int>(std::lround(square_centre.x - size_ / 2.0)),
+                         static_cast<int>(std::lround(square_centre.y - size_ / 2.0)));
+    SearchOptions options;
+    options.coarse_step = params_.coarse_step;
+    options.coarse_candidates = params_.coarse_candidates;
+    options.subpixel = params_.subpixel;
+    cv::Rect positions;
+    if (lost_) {
+      options.strategy = params_.reacquire_search;
+      positions = cv::Rect(0, 0, grey.cols, grey.rows);
+    } else {
+      options.strategy = params_.window_search;
+      // R_c: window_scale × the box, centred on the prediction; the box may move by (scale − 1)·size / 2 each way.
+      const int reach_x = static_cast<int>(std::lround((params_.window_scale - 1.0) * box_size_.x / 2.0));
+      const int reach_y = static_cast<int>(std::lround((params_.window_scale - 1.0) * box_size_.y / 2.0));
+      positions = cv::Rect(hint.x - reach_x, hint.y - reach_y, 2 * reach_x + 1, 2 * reach_y + 1);
+    }
+    const MatchResult match = matcher_->search(grey, positions, options, hint);
+    if (!match.found) {  // the window left the frame
+      enter_lost();
+      return r;
+    }
+    r.measured = {match.centre.x + offset_.x, match.centre.y + offset_.y};
+    r.cost = match.cost;
+    r.score = 1.0 / (1.0 + match.cost / kDtmScoreScale);
+
+    // Anti-occlusion (Section 2.4.2).
+    const bool was_lost = lost_;
+    if (match.cost > (was_lost ? t.reacquire : t.occlusion)) {
+      enter_lost();
+      r.status = Status::lost;  // no box: the tracker vouches for none
+      return r;
+    }
+    if (was_lost) {
+      lost_ = false;
+      coasting_ = 0;
+      predictor_.reset();
+      predictor_.add(frame_index_, r.measured);
+      remember(costs_, match.cost);
+      r.status = Status::reacquired;
+      r.box = box_at(r.measured);
+      return r;
+    }
+
+    // Updating strategy (Section 2.4.1).
+    const double dis = distance(r.predicted, r.measured);
+    last_distance_ = dis;
+    if (dis > t.distance) {
+      r.status = Status::coasting;
+      r.box = box_at(r.predicted);
+      predictor_.add(frame_index_, r.predicted);
+      if (++coasting_ >= params_.max_coasting_frames) lost_ = true;  // search the whole frame next time
+      return r;
+    }
+    coasting_ = 0;
+    r.status = Status::tracking;
+    r.box = box_at(r.measured);
+    predictor_.add(frame_index_, r.measured);
+    remember(costs_, match.cost);
+    remember(distances_, dis);
+    if (match.cost > t.update && params_.blend_weight < 1.0) {
+      update_template(grey, match);
+      r.template_updated = true;
+    }
+    return r;
+  }
+
+ private:
+  void enter_lost() {
+    lost_ = true;
+    coasting_ = 0;
+  }
+
+  void remember(std::deque<double>& values, double v) const {
+    values.push_back(v);
+    while (values.size() > static_cast<std::size_t>(params_.calibration_frames)) values.pop_front();
+  }
+
+  DtmThresholds current_thresholds() const {
+    Robust cost = robust(costs_);
+    if (costs_.size() < kMinCalibrationSamples) {
+      cost.median = std::max(prior_cost_, costs_.empty() ? 0.0 : cost.median);
+      cost.sigma = 0.0;
+    }
+    const double m = cost.median;
+    DtmThresholds t;
+    t.occlusion = params_.occlusion_threshold > 0.0
+                      ? params_.occlusion_threshold
+                      : std::max({params_.occlusion_ratio * m, m + 6.0 * cost.sigma, params_.min_occlusion_cost});
+    t.reacquire = std::min(t.occlusion, std::max(params_.reacquire_ratio * m, params_.min_occlusion_cost));
+    t.update = params_.similarity_threshold > 0.0 ? 1.0 / params_.similarity_threshold
+                                                  : std::max(params_.update_ratio * m, m + 2.0 * cost.sigma);
+    if (params_.distance_threshold > 0.0) {
+      t.distance = params_.distance_threshold;
+    } else {
+      const Robust d = robust(distances_);
+      const double statistical = distances_.size() >= kMinCalibrationSamples ? d.median + 6.0 * d.sigma : 0.0;
+      t.distance = std::max(params_.min_distance_fraction * size_, statistical);
+    }
+    return t;
+  }
+
+  /// Eq. (16): TM_t = W3·TM_{t−1} + (1 − W3)·P_t, with P_t the matched patch (turned back to the template's
+  /// orientation when `align_update`), sampled at the sub-pixel match.
+  void update_template(const cv::Mat& grey, const MatchResult& match) {
+    double angle = 0.0;
+    if (params_.align_update) {
+      const double a = matcher_->rotation_at(grey, match.top_left);
+      if (std::isfinite(a)) angle = a;
+    }
+    // The frame turned by −α about the match (undoing the rotation the template shows there), its pixel-index
+    // centre (continuous centre − ½) mapped onto the centre of the (N+2)² patch.
+    const cv::Point2f centre(static_cast<float>(match.centre.x - 0.5), static_cast<float>(match.centre.y - 0.5));
+    cv::Mat warp = cv::getRotationMatrix2D(centre, -angle, 1.0);
+    const double out_centre = (size_ + 2 - 1) / 2.0;
+    warp.at<double>(0, 2) += out_centre - centre.x;
+    warp.at<double>(1, 2) += out_centre - centre.y;
+    cv::Mat patch;
+    cv::Mat grey_float;
+    grey.convertTo(grey_float, CV_32F);
+    cv::warpAffine(grey_float, patch, warp, cv::Size(size_ + 2, size_ + 2), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    const double w3 = params_.blend_weight;
+    cv::addWeighted(template_, w3, patch, 1.0 - w3, 0.0, template_);
+    matcher_->set_template(template_);
+  }
+
+  [[nodiscard]] Box box_at(const Point& centre) const {
+    return Box{0.0, 0.0, box_size_.x, box_size_.y}.centred_at(centre);
+  }
+
+  DtmParams params_;
+  std::optional<RingMatcher> matcher_;
+  LeastSquaresPredictor predictor_;
+  cv::Mat template_;  // (N+2)×(N+2) CV_32F
+  int size_ = 0;      // N
+  Point box_size_;
+  Point offset_;
+  int frame_index_ = 0;
+  bool lost_ = false;
+  int coasting_ = 0;
+  std::deque<double> costs_, distances_;
+  double prior_cost_ = kMaxPriorCost;
+  double last_distance_ = kNaN;
+};
+
+}  // namespace
+
+std::unique_ptr<DtmTracker> create_dtm(const DtmParams& params) {
+  params.validate();
+  return std::make_unique<Dtm>(params);
+}
+
+std::unique_ptr<Tracker> create_dtm_tracker(const DtmParams& params) { return create_dtm(params); }
+
+}  // namespace tmtrack
