@@ -30,11 +30,14 @@ nlohmann::json json_of(const fs::path& path) {
 
 TEST(CliRobustness, SigintKeepsEveryProcessedFrameAndSaysSo) {
   const fs::path dir = fresh_dir("sigint");
-  // csrt on 1000 rendered frames takes far longer than the half second before the signal.
+  // csrt on 1000 rendered frames takes far longer than the half second between its first frame and the signal.
   const std::string track = std::string(TMTRACK_CLI) + " track 'synth:satellite?frames=1000' -t csrt -q -o " +
                             (dir / "r.txt").string() + " --csv " + (dir / "f.csv").string() + " --json " +
                             (dir / "s.json").string();
-  std::ofstream(dir / "run.sh") << "set -m\n" << track << " &\npid=$!\nsleep 1.5\nkill -INT $pid\nwait $pid\necho exit=$?\n";
+  // Signal once the first result line is on disk (the handler is installed by then), however loaded the machine.
+  const std::string partial = (dir / "r.txt.partial").string();
+  std::ofstream(dir / "run.sh") << "set -m\n" << track << " &\npid=$!\nfor i in $(seq 600); do [ -s " << partial
+                                << " ] && break; sleep 0.1; done\nsleep 0.5\nkill -INT $pid\nwait $pid\necho exit=$?\n";
   FILE* pipe = popen(("sh " + (dir / "run.sh").string() + " 2>&1").c_str(), "r");
   ASSERT_NE(pipe, nullptr);
   std::string output;
