@@ -4,7 +4,7 @@
 set -euo pipefail
 tmtrack=${1:?usage: demo.sh TMTRACK_BINARY OUT_DIR}
 out=${2:?usage: demo.sh TMTRACK_BINARY OUT_DIR}
-tracker=${TMTRACK_DEMO_TRACKER:-csrt}
+tracker=${TMTRACK_DEMO_TRACKER:-dtm}
 
 mkdir -p "$out"
 scene="$out/satellite"

@@ -24,7 +24,7 @@ namespace tmtrack::cli {
 namespace {
 
 /// The tracker used when neither --tracker nor the config file names one.
-constexpr const char* kDefaultTracker = "csrt";
+constexpr const char* kDefaultTracker = "dtm";
 
 struct TrackOptions {
   std::string source;
