@@ -125,6 +125,17 @@ nlohmann::ordered_json to_json(const OnePassScores& s) {
           {"precision_curve", s.precision}};
 }
 
+namespace {
+std::string g_command_line = "tmtrack";
+}  // namespace
+
+const std::string& command_line() { return g_command_line; }
+
+void set_command_line(int argc, char** argv) {
+  g_command_line = "tmtrack";
+  for (int i = 1; i < argc; ++i) g_command_line += std::string(" ") + argv[i];
+}
+
 double resident_mib() {
   std::ifstream status("/proc/self/status");
   std::string line;

@@ -50,6 +50,10 @@ nlohmann::ordered_json to_json(const TimingStats& stats);
 /// The scores of a one-pass evaluation, including the curves.
 nlohmann::ordered_json to_json(const OnePassScores& scores);
 
+/// The command line this process was started with ("tmtrack eval ../shared/datasets --jobs 2"), for reports.
+const std::string& command_line();
+void set_command_line(int argc, char** argv);
+
 /// Resident memory of this process in MiB (VmRSS from /proc/self/status; 0 where unavailable).
 double resident_mib();
 

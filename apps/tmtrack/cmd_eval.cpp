@@ -142,9 +142,8 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--figures-tracker", o->figures_tracker, "Tracker of the run figures (default: the first)");
   cmd->add_option("--figures-baseline", o->figures_baseline, "Baseline of the time-per-frame figure")
       ->capture_default_str();
-  cmd->callback([o, &app] {
-    o->command = "tmtrack eval " + o->dataset;
-    for (const auto& arg : app.remaining(true)) o->command += " " + arg;
+  cmd->callback([o] {
+    o->command = command_line();
     run_eval(*o);
   });
 }

@@ -4,6 +4,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "cli_util.hpp"
 #include "commands.hpp"
 #include "tmtrack/core/error.hpp"
 
@@ -17,6 +18,7 @@ int main(int argc, char** argv) {
   app.parse_complete_callback([&] { spdlog::set_level(verbose ? spdlog::level::debug : spdlog::level::info); });
   spdlog::set_pattern("%^[%l]%$ %v");
 
+  tmtrack::cli::set_command_line(argc, argv);
   tmtrack::cli::add_track_command(app);
   tmtrack::cli::add_synth_command(app);
   tmtrack::cli::add_detect_command(app);
