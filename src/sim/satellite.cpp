@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
+#include <vector>
 
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "sim/polygon.hpp"
@@ -19,20 +22,53 @@ double deg_to_rad(double deg) { return deg * kPi / 180.0; }
 
 bool in_range(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
 
-// Model details that are proportions of the body or fixed drawing constants (documented in docs/scenes.md).
+double smoothstep(double lo, double hi, double x) {
+  if (!(hi > lo)) return x >= hi ? 1.0 : 0.0;
+  const double t = std::clamp((x - lo) / (hi - lo), 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
+}
+
+// Model details that are proportions or fixed drawing constants (documented in docs/scenes.md).
+// --- satellite ---
 constexpr double kBevelPx = 1.5;             // darker rim of the body, model pixels
 constexpr double kBevelFactor = 0.85;        // brightness of the rim relative to the body
-constexpr double kRingInner = 0.20;          // docking ring / motor adapter, inner radius / body size
-constexpr double kRingOuter = 0.27;          // outer radius / body size
-constexpr double kRingFactor = 0.70;         // brightness of the ring relative to the body
-constexpr double kDishOffset = 0.30;         // antenna dish centre, (+x, +y) offset / body size (breaks symmetry)
-constexpr double kDishRadius = 0.09;         // dish radius / body size
-constexpr double kDishFactor = 1.40;         // dish brightness relative to the body
+constexpr double kHousingDepthPx = 5.0;      // solar-array drive housing on the +x face: depth into the body
+constexpr double kHousingHalfPx = 7.0;       // half its height across the span
+constexpr double kHousingFactor = 0.82;      // its brightness relative to the body
+constexpr double kYokeRimPx = 1.0;           // darker rim along the yoke's tapered edges, model pixels
 constexpr double kGridLinePx = 1.2;          // width of the panel grid lines and frame, model pixels
 constexpr double kCellVariation = 0.06;      // relative radiance variation between panel cells
 constexpr std::uint64_t kPanelKey = 0x5A7E111735ULL;  // fixed: the model looks the same for every seed
+// --- debris: a broken panel fragment (proportions of debris_length_px) with a strut and a bracket ---
+constexpr double kDebrisWidth = 0.62;        // fragment width / length
+constexpr double kDebrisCut = 0.50;          // the broken corner: cut this fraction of the width off a corner
+constexpr double kDebrisStrutLength = 0.42;  // strut length / fragment length
+constexpr double kDebrisStrutWidthPx = 3.0;  // strut width, model pixels
+constexpr double kDebrisStrutAngle = 0.45;   // strut direction off the fragment's −x axis, radians
+constexpr double kDebrisBracket = 0.20;      // side of the square bracket at the strut's end / fragment length
+constexpr double kDebrisBracketFactor = 0.92;  // bracket brightness relative to body_radiance
+constexpr double kDebrisStartAngle = 0.6;    // angle of the debris at frame 1, radians
+constexpr std::uint64_t kDebrisPanelKey = 0xDEB215ULL;
+// --- stars ---
 constexpr double kStarSigmaPx = 0.5;         // star PSF standard deviation, pixels
 constexpr double kStarMinFraction = 0.2;     // faintest star relative to star_max_radiance
+// --- Earth ---
+constexpr double kLimbRadiance = 0.30;       // the bright atmosphere at the limb
+constexpr double kLimbHazePx = 18.0;         // inside the limb: haze fades into the surface over this depth
+constexpr double kGlowPx = 3.0;              // outside the limb: the airglow fades out over this height
+constexpr double kGlowReach = 10.0;          // glow drawn up to kGlowReach · kGlowPx above the limb
+constexpr int kCloudOctaves = 4;             // cloud wavelengths cloud_scale_px · 1, 1/2, 1/4, 1/8
+constexpr double kCloudPersistence = 0.6;    // weight ratio between successive cloud octaves
+constexpr double kCloudEdge = 0.10;          // soft cloud edge, in units of the cloud noise
+constexpr double kCloudCoreGain = 0.35;      // cloud radiance rises by up to this fraction toward thick cores
+constexpr double kLandScale = 2.5;           // land/ocean pattern wavelength / cloud_scale_px
+constexpr double kLandFactor = 2.0;          // land brightness relative to the ocean
+constexpr double kSurfaceContrast = 0.15;    // relative fine texture of the surface (at cloud_scale_px / 4)
+constexpr std::uint64_t kCloudKey = 0xC10D5ULL;
+constexpr std::uint64_t kLandKey = 0x1A2DULL;
+constexpr std::uint64_t kSurfaceKey = 0x5EAULL;
+constexpr int kCoverSamples = 4096;          // samples of the cloud noise used to turn cloud_cover into a threshold
+// --- occluder plate ---
 constexpr double kPlateNoiseCellPx = 12.0;   // occluder texture: value-noise cell, pixels
 constexpr double kPlateNoiseContrast = 0.30; // relative contrast of the occluder's mottling
 constexpr double kPlateStripePx = 16.0;      // occluder texture: stripe spacing along its length, pixels
@@ -42,52 +78,96 @@ constexpr double kPlateFramePx = 3.0;        // bright frame along the plate's e
 constexpr double kPlateFrameFactor = 1.6;    // frame brightness relative to the plate
 constexpr std::uint64_t kPlateKey = 0x0CC1DE4ULL;
 
-// The satellite model at scale 1: coverage and radiance at model point (mx, my).
+// A model's coverage and radiance at one model point.
 struct ModelSample {
   bool hit = false;
   double radiance = 0.0;
 };
 
-ModelSample sample_model(const SatelliteSceneParams& p, double mx, double my) {
+double segment_distance(double px, double py, double ax, double ay, double bx, double by) {
+  const double vx = bx - ax, vy = by - ay;
+  const double len2 = vx * vx + vy * vy;
+  const double t = len2 > 0.0 ? std::clamp(((px - ax) * vx + (py - ay) * vy) / len2, 0.0, 1.0) : 0.0;
+  return std::hypot(px - ax - t * vx, py - ay - t * vy);
+}
+
+// A gridded solar panel at (u along 0…length, v across 0…width); `side` and `key` vary the cells' jitter.
+double panel_radiance(const SatelliteSceneParams& p, double u, double v, double length, double width,
+                      std::int64_t side, std::uint64_t key) {
+  const double cell = p.panel_cell_px;
+  const bool frame = u < kGridLinePx || length - u < kGridLinePx || v < kGridLinePx || width - v < kGridLinePx;
+  const bool grid = std::abs(u - cell * std::round(u / cell)) < kGridLinePx / 2.0 ||
+                    std::abs(v - cell * std::round(v / cell)) < kGridLinePx / 2.0;
+  if (frame || grid) return p.panel_grid_radiance;
+  const auto ci = static_cast<std::int64_t>(std::floor(u / cell)) * side;
+  const auto cj = static_cast<std::int64_t>(std::floor(v / cell));
+  const double jitter = 2.0 * sim::lattice_value(ci, cj, key) - 1.0;
+  return std::clamp(p.panel_radiance * (1.0 + kCellVariation * jitter), 0.0, 1.0);
+}
+
+// The satellite at scale 1: body, the tracked +x wing (yoke, panel) and the other −x wing (boom, panel).
+ModelSample sample_satellite(const SatelliteSceneParams& p, double mx, double my) {
   const double hb = p.body_size_px / 2.0;
   const double ax = std::abs(mx);
   const double ay = std::abs(my);
   if (ax <= hb && ay <= hb) {
-    const double b = p.body_size_px;
-    double r = p.body_radiance * (1.0 + p.body_shading * (mx - my) / b);
+    double r = p.body_radiance * (1.0 + p.body_shading * (mx - my) / p.body_size_px);
     if (std::min(hb - ax, hb - ay) < kBevelPx) r *= kBevelFactor;
-    const double rr = mx * mx + my * my;
-    if (rr >= kRingInner * kRingInner * b * b && rr <= kRingOuter * kRingOuter * b * b) r *= kRingFactor;
-    const double ddx = mx - kDishOffset * b;
-    const double ddy = my - kDishOffset * b;
-    if (ddx * ddx + ddy * ddy <= kDishRadius * kDishRadius * b * b) r = p.body_radiance * kDishFactor;
-    return {true, std::min(r, 1.0)};
+    if (mx >= hb - kHousingDepthPx && ay <= kHousingHalfPx) r *= kHousingFactor;
+    return {true, std::clamp(r, 0.0, 1.0)};
   }
-  const double boom_end = hb + p.boom_length_px;
-  if (ax > hb && ax <= boom_end && ay <= p.boom_width_px / 2.0) return {true, p.boom_radiance};
-  const double panel_end = boom_end + p.panel_length_px;
-  if (ax > boom_end && ax <= panel_end && ay <= p.panel_width_px / 2.0) {
-    const double u = ax - boom_end;             // 0 … panel length, from the boom outward
-    const double v = my + p.panel_width_px / 2.0;  // 0 … panel width
-    const double cell = p.panel_cell_px;
-    const bool frame = u < kGridLinePx || p.panel_length_px - u < kGridLinePx || v < kGridLinePx ||
-                       p.panel_width_px - v < kGridLinePx;
-    const bool grid = std::abs(u - cell * std::round(u / cell)) < kGridLinePx / 2.0 ||
-                      std::abs(v - cell * std::round(v / cell)) < kGridLinePx / 2.0;
-    if (frame || grid) return {true, p.panel_grid_radiance};
-    const auto ci = static_cast<std::int64_t>(std::floor(u / cell)) * (mx < 0.0 ? -1 : 1);
-    const auto cj = static_cast<std::int64_t>(std::floor(v / cell));
-    const double jitter = 2.0 * sim::lattice_value(ci, cj, kPanelKey) - 1.0;
-    return {true, std::clamp(p.panel_radiance * (1.0 + kCellVariation * jitter), 0.0, 1.0)};
+  if (ax <= hb) return {};
+  const bool tracked = mx > 0.0;
+  const double u = ax - hb;  // distance from the body face along the span
+  const double root = tracked ? p.yoke_length_px : p.other_boom_length_px;
+  if (u <= root) {
+    if (!tracked) return ay <= p.other_boom_width_px / 2.0 ? ModelSample{true, p.boom_radiance} : ModelSample{};
+    // The yoke: a trapezoid widening from yoke_root_width_px at the body to yoke_width_px at the panel.
+    const double f = p.yoke_length_px > 0.0 ? u / p.yoke_length_px : 1.0;
+    const double half = (p.yoke_root_width_px + (p.yoke_width_px - p.yoke_root_width_px) * f) / 2.0;
+    if (ay > half) return {};
+    return {true, half - ay < kYokeRimPx ? p.yoke_radiance * kBevelFactor : p.yoke_radiance};
+  }
+  const double pu = u - root;  // 0 … panel length, from the root outward
+  if (pu <= p.panel_length_px && ay <= p.panel_width_px / 2.0) {
+    return {true, panel_radiance(p, pu, my + p.panel_width_px / 2.0, p.panel_length_px, p.panel_width_px,
+                                 tracked ? 1 : -1, kPanelKey)};
   }
   return {};
 }
 
 // Distance from the body centre to the farthest model point, model pixels.
-double model_radius(const SatelliteSceneParams& p) {
-  const double half_span = p.body_size_px / 2.0 + p.boom_length_px + p.panel_length_px;
-  const double half_height = std::max({p.body_size_px / 2.0, p.panel_width_px / 2.0, p.boom_width_px / 2.0});
+double satellite_radius(const SatelliteSceneParams& p) {
+  const double half_span =
+      p.body_size_px / 2.0 + std::max(p.yoke_length_px, p.other_boom_length_px) + p.panel_length_px;
+  const double half_height = std::max({p.body_size_px / 2.0, p.panel_width_px / 2.0, p.other_boom_width_px / 2.0,
+                                       p.yoke_root_width_px / 2.0, p.yoke_width_px / 2.0});
   return std::hypot(half_span, half_height);
+}
+
+// The debris at scale 1, origin at the fragment's centre: a panel fragment with one corner broken off, a strut
+// from its −x end and a bracket at the strut's end.
+ModelSample sample_debris(const SatelliteSceneParams& p, double mx, double my) {
+  const double len = p.debris_length_px;
+  const double hl = len / 2.0;
+  const double hw = kDebrisWidth * len / 2.0;
+  if (std::abs(mx) <= hl && std::abs(my) <= hw && mx + my <= hl + hw - kDebrisCut * 2.0 * hw) {
+    return {true, panel_radiance(p, mx + hl, my + hw, len, 2.0 * hw, 1, kDebrisPanelKey)};
+  }
+  const double sx = -hl, sy = -hw / 2.0;
+  const double ex = sx - kDebrisStrutLength * len * std::cos(kDebrisStrutAngle);
+  const double ey = sy - kDebrisStrutLength * len * std::sin(kDebrisStrutAngle);
+  const double half_bracket = kDebrisBracket * len / 2.0;
+  if (std::abs(mx - ex) <= half_bracket && std::abs(my - ey) <= half_bracket) {
+    return {true, std::clamp(p.body_radiance * kDebrisBracketFactor, 0.0, 1.0)};
+  }
+  if (segment_distance(mx, my, sx, sy, ex, ey) <= kDebrisStrutWidthPx / 2.0) return {true, p.boom_radiance};
+  return {};
+}
+
+double debris_radius(const SatelliteSceneParams& p) {
+  const double len = p.debris_length_px;
+  return std::hypot(len / 2.0, kDebrisWidth * len / 2.0) + kDebrisStrutLength * len + kDebrisBracket * len;
 }
 
 // A normalised line kernel of length `length` along on-screen direction `angle` (counter-clockwise), symmetric
@@ -116,6 +196,103 @@ cv::Mat line_kernel(double length, double angle) {
   return k;
 }
 
+// Rasterises a model placed by `image = centre + scale · R(angle) · model` with ss×ss samples per pixel (exact
+// coverage), optionally motion-blurs it, and composites it over `radiance` (CV_32F) with the gain `gain`.
+// `reach` bounds the model's distance from its origin, model pixels.
+template <class Sample>
+void composite_model(cv::Mat& radiance, const Sample& sample, double reach, const Point& centre, double angle,
+                     double scale, double gain, int ss, double blur_px, double blur_angle) {
+  const double inv_samples = 1.0 / (ss * ss);
+  const bool blurred = blur_px >= 0.5;
+  const cv::Mat kernel = blurred ? line_kernel(blur_px, blur_angle) : cv::Mat();
+  const int kernel_radius = blurred ? kernel.rows / 2 : 0;
+  const double extent = scale * reach + 1.0;
+  const cv::Rect image_rect(0, 0, radiance.cols, radiance.rows);
+  const cv::Rect grown(-kernel_radius - 1, -kernel_radius - 1, radiance.cols + 2 * kernel_radius + 2,
+                       radiance.rows + 2 * kernel_radius + 2);
+  const int x0 = static_cast<int>(std::floor(centre.x - extent)) - kernel_radius;
+  const int y0 = static_cast<int>(std::floor(centre.y - extent)) - kernel_radius;
+  const int x1 = static_cast<int>(std::ceil(centre.x + extent)) + kernel_radius;
+  const int y1 = static_cast<int>(std::ceil(centre.y + extent)) + kernel_radius;
+  const cv::Rect patch = cv::Rect(x0, y0, x1 - x0, y1 - y0) & grown;
+  if (patch.area() <= 0 || (patch & image_rect).area() <= 0) return;
+  cv::Mat premultiplied = cv::Mat::zeros(patch.size(), CV_32F);
+  cv::Mat coverage = cv::Mat::zeros(patch.size(), CV_32F);
+  const double c = std::cos(angle);
+  const double s = std::sin(angle);
+  const double inv_scale = 1.0 / scale;
+  for (int r = 0; r < patch.height; ++r) {
+    float* pre = premultiplied.ptr<float>(r);
+    float* cov = coverage.ptr<float>(r);
+    for (int q = 0; q < patch.width; ++q) {
+      double sum = 0.0;
+      int hits = 0;
+      for (int j = 0; j < ss; ++j) {
+        const double dy = patch.y + r + (j + 0.5) / ss - centre.y;
+        for (int i = 0; i < ss; ++i) {
+          const double dx = patch.x + q + (i + 0.5) / ss - centre.x;
+          // Inverse of image = centre + scale·R(angle)·model, R counter-clockwise on screen.
+          const double mx = (dx * c - dy * s) * inv_scale;
+          const double my = (dx * s + dy * c) * inv_scale;
+          const ModelSample m = sample(mx, my);
+          if (m.hit) {
+            sum += m.radiance;
+            ++hits;
+          }
+        }
+      }
+      pre[q] = static_cast<float>(sum * inv_samples);
+      cov[q] = static_cast<float>(hits * inv_samples);
+    }
+  }
+  if (blurred) {
+    cv::filter2D(premultiplied, premultiplied, CV_32F, kernel, cv::Point(-1, -1), 0.0, cv::BORDER_CONSTANT);
+    cv::filter2D(coverage, coverage, CV_32F, kernel, cv::Point(-1, -1), 0.0, cv::BORDER_CONSTANT);
+  }
+  const cv::Rect visible = patch & image_rect;
+  const cv::Rect local = visible - patch.tl();
+  cv::Mat target = radiance(visible);
+  const cv::Mat pre = premultiplied(local);
+  const cv::Mat cov = coverage(local);
+  const auto g = static_cast<float>(gain);
+  for (int r = 0; r < visible.height; ++r) {
+    float* out = target.ptr<float>(r);
+    const float* pr = pre.ptr<float>(r);
+    const float* alpha = cov.ptr<float>(r);
+    for (int q = 0; q < visible.width; ++q) out[q] = out[q] * (1.0f - alpha[q]) + g * pr[q];
+  }
+}
+
+// Fractal value noise in [−1, 1]: `octaves` octaves from `wavelength` down, each of half the wavelength and
+// `persistence` times the weight of the one before.
+double fbm(double x, double y, double wavelength, int octaves, double persistence, std::uint64_t key) {
+  double sum = 0.0, norm = 0.0, weight = 1.0;
+  for (int k = 0; k < octaves; ++k) {
+    sum += weight * sim::value_noise(x / wavelength, y / wavelength, key + static_cast<std::uint64_t>(k));
+    norm += weight;
+    weight *= persistence;
+    wavelength *= 0.5;
+  }
+  return sum / norm;
+}
+
+double cloud_noise(const SatelliteSceneParams& p, double x, double y, std::uint64_t key) {
+  return fbm(x, y, p.cloud_scale_px, kCloudOctaves, kCloudPersistence, key ^ kCloudKey);
+}
+
+// Radiance (before the illumination gain) of the Earth's surface with its clouds at Earth-fixed point (x, y),
+// pixels from the Earth's centre.
+double earth_surface(const SatelliteSceneParams& p, double x, double y, std::uint64_t key, double threshold) {
+  const double land = smoothstep(0.05, 0.25, fbm(x, y, kLandScale * p.cloud_scale_px, 2, 0.5, key ^ kLandKey));
+  const double fine = sim::value_noise(4.0 * x / p.cloud_scale_px, 4.0 * y / p.cloud_scale_px, key ^ kSurfaceKey);
+  const double surface = p.earth_radiance * (1.0 + (kLandFactor - 1.0) * land) * (1.0 + kSurfaceContrast * fine);
+  const double n = cloud_noise(p, x, y, key);
+  const double cover = smoothstep(threshold - kCloudEdge, threshold + kCloudEdge, n);
+  const double core = std::clamp((n - threshold) / (3.0 * kCloudEdge), 0.0, 1.0);
+  const double cloud = p.cloud_radiance * (1.0 - kCloudCoreGain + kCloudCoreGain * core);
+  return std::clamp(surface * (1.0 - cover) + cloud * cover, 0.0, 1.0);
+}
+
 // Radiance of the occluder plate at plate coordinates (u along, w across), relative to its centre.
 double plate_radiance(const OccluderView& o, double u, double w) {
   double r = o.radiance * (1.0 + kPlateNoiseContrast * sim::value_noise(u / kPlateNoiseCellPx,
@@ -131,13 +308,21 @@ double plate_radiance(const OccluderView& o, double u, double w) {
 }
 
 void validate_view(const SatelliteView& view) {
-  require(is_finite(view.centre), "satellite_view.centre.x", view.centre.x, "finite (both coordinates)");
+  require(is_finite(view.body_centre), "satellite_view.body_centre.x", view.body_centre.x,
+          "finite (both coordinates)");
   require(std::isfinite(view.angle_rad), "satellite_view.angle_rad", view.angle_rad, "finite");
   require(std::isfinite(view.scale) && view.scale > 0.0, "satellite_view.scale", view.scale, "> 0");
   require(std::isfinite(view.illumination) && view.illumination > 0.0, "satellite_view.illumination",
           view.illumination, "> 0");
   require(in_range(view.blur_px, 0.0, 1000.0), "satellite_view.blur_px", view.blur_px, "in [0, 1000]");
   require(std::isfinite(view.blur_angle_rad), "satellite_view.blur_angle_rad", view.blur_angle_rad, "finite");
+  require(std::isfinite(view.earth_drift_px), "satellite_view.earth_drift_px", view.earth_drift_px, "finite");
+  if (view.debris) {
+    const DebrisView& d = *view.debris;
+    require(is_finite(d.centre), "debris.centre.x", d.centre.x, "finite (both coordinates)");
+    require(std::isfinite(d.angle_rad), "debris.angle_rad", d.angle_rad, "finite");
+    require(std::isfinite(d.scale) && d.scale > 0.0, "debris.scale", d.scale, "> 0");
+  }
   if (view.occluder) {
     const OccluderView& o = *view.occluder;
     require(is_finite(o.centre), "occluder.centre.x", o.centre.x, "finite (both coordinates)");
@@ -152,9 +337,14 @@ void validate_view(const SatelliteView& view) {
 
 void SatelliteSceneParams::validate() const {
   require(in_range(body_size_px, 4.0, 1000.0), "satellite.body_size_px", body_size_px, "in [4, 1000]");
-  require(in_range(roi_px, 4.0, 1000.0), "satellite.roi_px", roi_px, "in [4, 1000]");
-  require(in_range(boom_length_px, 0.0, 1000.0), "satellite.boom_length_px", boom_length_px, "in [0, 1000]");
-  require(in_range(boom_width_px, 0.0, 1000.0), "satellite.boom_width_px", boom_width_px, "in [0, 1000]");
+  require(in_range(yoke_length_px, 0.0, 1000.0), "satellite.yoke_length_px", yoke_length_px, "in [0, 1000]");
+  require(in_range(yoke_root_width_px, 0.0, 1000.0), "satellite.yoke_root_width_px", yoke_root_width_px,
+          "in [0, 1000]");
+  require(in_range(yoke_width_px, 0.0, 1000.0), "satellite.yoke_width_px", yoke_width_px, "in [0, 1000]");
+  require(in_range(other_boom_length_px, 0.0, 1000.0), "satellite.other_boom_length_px", other_boom_length_px,
+          "in [0, 1000]");
+  require(in_range(other_boom_width_px, 0.0, 1000.0), "satellite.other_boom_width_px", other_boom_width_px,
+          "in [0, 1000]");
   require(in_range(panel_length_px, 0.0, 2000.0) && panel_length_px > 0.0, "satellite.panel_length_px",
           panel_length_px, "in (0, 2000]");
   require(in_range(panel_width_px, 0.0, 1000.0) && panel_width_px > 0.0, "satellite.panel_width_px",
@@ -162,13 +352,30 @@ void SatelliteSceneParams::validate() const {
   require(in_range(panel_cell_px, 1.0, 1000.0), "satellite.panel_cell_px", panel_cell_px, "in [1, 1000]");
   require(in_range(body_radiance, 0.0, 1.0), "satellite.body_radiance", body_radiance, "in [0, 1]");
   require(in_range(body_shading, 0.0, 1.0), "satellite.body_shading", body_shading, "in [0, 1]");
+  require(in_range(yoke_radiance, 0.0, 1.0), "satellite.yoke_radiance", yoke_radiance, "in [0, 1]");
   require(in_range(boom_radiance, 0.0, 1.0), "satellite.boom_radiance", boom_radiance, "in [0, 1]");
   require(in_range(panel_radiance, 0.0, 1.0), "satellite.panel_radiance", panel_radiance, "in [0, 1]");
   require(in_range(panel_grid_radiance, 0.0, 1.0), "satellite.panel_grid_radiance", panel_grid_radiance,
           "in [0, 1]");
+  require(in_range(roi_px, 4.0, 1000.0), "satellite.roi_px", roi_px, "in [4, 1000]");
+  require(in_range(roi_offset_x_px, -2000.0, 2000.0), "satellite.roi_offset_x_px", roi_offset_x_px,
+          "in [-2000, 2000]");
+  require(in_range(roi_offset_y_px, -2000.0, 2000.0), "satellite.roi_offset_y_px", roi_offset_y_px,
+          "in [-2000, 2000]");
   require(in_range(background_level, 0.0, 1.0), "satellite.background_level", background_level, "in [0, 1]");
   require(star_count >= 0 && star_count <= 100000, "satellite.star_count", star_count, "in [0, 100000]");
   require(in_range(star_max_radiance, 0.0, 1.0), "satellite.star_max_radiance", star_max_radiance, "in [0, 1]");
+  require(in_range(earth_radius, 0.2, 100.0), "satellite.earth_radius", earth_radius, "in [0.2, 100]");
+  require(std::isfinite(earth_direction_deg), "satellite.earth_direction_deg", earth_direction_deg, "finite");
+  require(in_range(earth_limb_offset, -2.0, 2.0), "satellite.earth_limb_offset", earth_limb_offset, "in [-2, 2]");
+  require(in_range(earth_radiance, 0.0, 1.0), "satellite.earth_radiance", earth_radiance, "in [0, 1]");
+  require(in_range(earth_illumination_exponent, 0.0, 1.0), "satellite.earth_illumination_exponent",
+          earth_illumination_exponent, "in [0, 1]");
+  require(in_range(cloud_radiance, 0.0, 1.0), "satellite.cloud_radiance", cloud_radiance, "in [0, 1]");
+  require(in_range(cloud_cover, 0.0, 1.0), "satellite.cloud_cover", cloud_cover, "in [0, 1]");
+  require(in_range(cloud_scale_px, 4.0, 10000.0), "satellite.cloud_scale_px", cloud_scale_px, "in [4, 10000]");
+  require(in_range(debris_length_px, 4.0, 1000.0), "satellite.debris_length_px", debris_length_px,
+          "in [4, 1000]");
   require(in_range(noise_sigma, 0.0, 100.0), "satellite.noise_sigma", noise_sigma, "in [0, 100]");
   require(supersampling >= 1 && supersampling <= 8, "satellite.supersampling", supersampling, "in [1, 8]");
   require(in_range(path_amplitude_x, 0.0, 1.0), "satellite.path_amplitude_x", path_amplitude_x, "in [0, 1]");
@@ -191,11 +398,28 @@ void SatelliteSceneParams::validate() const {
   require(in_range(illumination_exponent, 0.1, 10.0), "satellite.illumination_exponent", illumination_exponent,
           "in [0.1, 10]");
   require(in_range(exposure_fraction, 0.0, 1.0), "satellite.exposure_fraction", exposure_fraction, "in [0, 1]");
+  require(in_range(earth_drift_px_per_frame, -100.0, 100.0), "satellite.earth_drift_px_per_frame",
+          earth_drift_px_per_frame, "in [-100, 100]");
+  require(in_range(debris_start_x, 0.0, 1.0), "satellite.debris_start_x", debris_start_x, "in [0, 1]");
+  require(in_range(debris_start_y, 0.0, 1.0), "satellite.debris_start_y", debris_start_y, "in [0, 1]");
+  require(std::isfinite(debris_direction_deg), "satellite.debris_direction_deg", debris_direction_deg, "finite");
+  require(in_range(debris_speed_px_per_frame, 0.0, 100.0), "satellite.debris_speed_px_per_frame",
+          debris_speed_px_per_frame, "in [0, 100]");
+  require(in_range(debris_rate_deg_per_frame, -180.0, 180.0), "satellite.debris_rate_deg_per_frame",
+          debris_rate_deg_per_frame, "in [-180, 180]");
+}
+
+Point satellite_roi_centre(const SatelliteSceneParams& params, const SatelliteView& view) {
+  const double c = std::cos(view.angle_rad);
+  const double s = std::sin(view.angle_rad);
+  const double mx = params.roi_offset_x_px;
+  const double my = params.roi_offset_y_px;
+  return {view.body_centre.x + view.scale * (mx * c + my * s), view.body_centre.y + view.scale * (-mx * s + my * c)};
 }
 
 Box satellite_roi(const SatelliteSceneParams& params, const SatelliteView& view) {
   const double side = params.roi_px * view.scale;
-  return Box{0.0, 0.0, side, side}.centred_at(view.centre);
+  return Box{0.0, 0.0, side, side}.centred_at(satellite_roi_centre(params, view));
 }
 
 double satellite_visible_fraction(const SatelliteSceneParams& params, const SatelliteView& view, cv::Size size) {
@@ -230,7 +454,7 @@ SatelliteView satellite_view_at(const SatelliteSceneParams& p, int frame, int fr
   const double phy = wy * t + deg_to_rad(p.path_phase_y_deg);
 
   SatelliteView view;
-  view.centre = {size.width / 2.0 + ax * std::sin(phx), size.height / 2.0 + ay * std::sin(phy)};
+  view.body_centre = {size.width / 2.0 + ax * std::sin(phx), size.height / 2.0 + ay * std::sin(phy)};
   const double vx = ax * wx * std::cos(phx);  // pixels per frame
   const double vy = ay * wy * std::cos(phy);
   view.angle_rad = deg_to_rad(p.rotation_start_deg + p.rotation_rate_deg_per_frame * t);
@@ -239,6 +463,16 @@ SatelliteView satellite_view_at(const SatelliteSceneParams& p, int frame, int fr
       p.illumination_start + (p.illumination_end - p.illumination_start) * std::pow(u, p.illumination_exponent);
   view.blur_px = p.exposure_fraction * std::hypot(vx, vy);
   view.blur_angle_rad = std::atan2(-vy, vx);  // counter-clockwise on screen (image y points down)
+  view.earth_drift_px = p.earth_drift_px_per_frame * t;
+  if (p.debris) {
+    const double d = deg_to_rad(p.debris_direction_deg);
+    const double travelled = p.debris_speed_px_per_frame * t;
+    DebrisView debris;
+    debris.centre = {p.debris_start_x * size.width + travelled * std::cos(d),
+                     p.debris_start_y * size.height - travelled * std::sin(d)};
+    debris.angle_rad = kDebrisStartAngle + deg_to_rad(p.debris_rate_deg_per_frame * t);
+    view.debris = debris;
+  }
   return view;
 }
 
@@ -263,6 +497,30 @@ SatelliteRenderer::SatelliteRenderer(const SatelliteSceneParams& params, cv::Siz
       }
     }
   }
+
+  // The Earth: a disc of radius earth_radius · width whose limb crosses the line from the image centre toward its
+  // centre at earth_limb_offset · height/2.
+  texture_key_ = sim::mix(seed, sim::kTexture, kCloudKey);
+  earth_radius_px_ = params_.earth_radius * size.width;
+  const double a = deg_to_rad(params_.earth_direction_deg);
+  const double reach = params_.earth_limb_offset * size.height / 2.0 + earth_radius_px_;
+  earth_centre_ = {size.width / 2.0 + reach * std::cos(a), size.height / 2.0 - reach * std::sin(a)};
+  // cloud_cover → threshold: the (1 − cover) quantile of the cloud noise over a fixed spread of sample points.
+  std::vector<double> samples(kCoverSamples);
+  for (int i = 0; i < kCoverSamples; ++i) {
+    const double x = (i % 64) * 0.377 * params_.cloud_scale_px;
+    const double y = (i / 64) * 0.377 * params_.cloud_scale_px;
+    samples[static_cast<std::size_t>(i)] = cloud_noise(params_, x, y, texture_key_);
+  }
+  std::sort(samples.begin(), samples.end());
+  if (params_.cloud_cover <= 0.0) {
+    cloud_threshold_ = 2.0 + kCloudEdge;  // above the noise's range: no cloud
+  } else if (params_.cloud_cover >= 1.0) {
+    cloud_threshold_ = -2.0 - kCloudEdge;
+  } else {
+    const auto k = static_cast<std::size_t>(std::floor((1.0 - params_.cloud_cover) * (kCoverSamples - 1)));
+    cloud_threshold_ = samples[k];
+  }
 }
 
 cv::Mat SatelliteRenderer::render(const SatelliteView& view, cv::RNG& noise) const {
@@ -271,67 +529,56 @@ cv::Mat SatelliteRenderer::render(const SatelliteView& view, cv::RNG& noise) con
   const int ss = p.supersampling;
   const double inv_samples = 1.0 / (ss * ss);
   cv::Mat radiance = background_.clone();  // CV_32F, full scale = 1
-
-  // --- The satellite: premultiplied radiance and coverage on a patch around it, blurred, then composited. ---
-  const bool blurred = view.blur_px >= 0.5;
-  const cv::Mat kernel = blurred ? line_kernel(view.blur_px, view.blur_angle_rad) : cv::Mat();
-  const int kernel_radius = blurred ? kernel.rows / 2 : 0;
-  const double reach = view.scale * model_radius(p) + 1.0;
   const cv::Rect image_rect(0, 0, size_.width, size_.height);
-  const cv::Rect grown(-kernel_radius - 1, -kernel_radius - 1, size_.width + 2 * kernel_radius + 2,
-                       size_.height + 2 * kernel_radius + 2);
-  const int x0 = static_cast<int>(std::floor(view.centre.x - reach)) - kernel_radius;
-  const int y0 = static_cast<int>(std::floor(view.centre.y - reach)) - kernel_radius;
-  const int x1 = static_cast<int>(std::ceil(view.centre.x + reach)) + kernel_radius;
-  const int y1 = static_cast<int>(std::ceil(view.centre.y + reach)) + kernel_radius;
-  const cv::Rect patch = cv::Rect(x0, y0, x1 - x0, y1 - y0) & grown;
-  if (patch.area() > 0 && (patch & image_rect).area() > 0) {
-    cv::Mat premultiplied = cv::Mat::zeros(patch.size(), CV_32F);
-    cv::Mat coverage = cv::Mat::zeros(patch.size(), CV_32F);
-    const double c = std::cos(view.angle_rad);
-    const double s = std::sin(view.angle_rad);
-    const double inv_scale = 1.0 / view.scale;
-    for (int r = 0; r < patch.height; ++r) {
-      float* pre = premultiplied.ptr<float>(r);
-      float* cov = coverage.ptr<float>(r);
-      for (int q = 0; q < patch.width; ++q) {
-        double sum = 0.0;
-        int hits = 0;
-        for (int j = 0; j < ss; ++j) {
-          const double dy = patch.y + r + (j + 0.5) / ss - view.centre.y;
-          for (int i = 0; i < ss; ++i) {
-            const double dx = patch.x + q + (i + 0.5) / ss - view.centre.x;
-            // Inverse of image = centre + scale·R(angle)·model, R counter-clockwise on screen.
-            const double mx = (dx * c - dy * s) * inv_scale;
-            const double my = (dx * s + dy * c) * inv_scale;
-            const ModelSample m = sample_model(p, mx, my);
-            if (m.hit) {
-              sum += m.radiance;
-              ++hits;
-            }
+
+  // --- The Earth: surface and clouds turned by the drift about the Earth's centre, limb haze and airglow. ---
+  if (p.earth) {
+    const double R = earth_radius_px_;
+    const double phi = view.earth_drift_px / R;  // counter-clockwise on screen
+    const double c = std::cos(phi);
+    const double s = std::sin(phi);
+    const double gain = std::pow(view.illumination, p.earth_illumination_exponent);
+    const double outer = R + kGlowReach * kGlowPx;
+    const Point E = earth_centre_;
+    const std::uint64_t key = texture_key_;
+    const double threshold = cloud_threshold_;
+    cv::parallel_for_(cv::Range(0, size_.height), [&](const cv::Range& rows) {
+      for (int y = rows.start; y < rows.end; ++y) {
+        float* out = radiance.ptr<float>(y);
+        const double dy = y + 0.5 - E.y;
+        if (std::abs(dy) > outer) continue;
+        for (int x = 0; x < size_.width; ++x) {
+          const double dx = x + 0.5 - E.x;
+          const double d = std::hypot(dx, dy);
+          const double depth = R - d;  // > 0 inside the disc
+          if (depth < -kGlowReach * kGlowPx) continue;
+          if (depth < 0.0) {
+            out[x] += static_cast<float>(gain * kLimbRadiance * std::exp(depth / kGlowPx));
+            continue;
           }
+          // Earth-fixed coordinates: the image offset turned back by the drift (screen CCW: y is down).
+          const double ex = dx * c - dy * s;
+          const double ey = dx * s + dy * c;
+          const double surface = earth_surface(p, ex, ey, key, threshold);
+          const double haze = std::exp(-depth / kLimbHazePx);
+          out[x] = static_cast<float>(gain * (surface * (1.0 - haze) + kLimbRadiance * haze));
         }
-        pre[q] = static_cast<float>(sum * inv_samples);
-        cov[q] = static_cast<float>(hits * inv_samples);
       }
-    }
-    if (blurred) {
-      cv::filter2D(premultiplied, premultiplied, CV_32F, kernel, cv::Point(-1, -1), 0.0, cv::BORDER_CONSTANT);
-      cv::filter2D(coverage, coverage, CV_32F, kernel, cv::Point(-1, -1), 0.0, cv::BORDER_CONSTANT);
-    }
-    const cv::Rect visible = patch & image_rect;
-    const cv::Rect local = visible - patch.tl();
-    cv::Mat target = radiance(visible);
-    const cv::Mat pre = premultiplied(local);
-    const cv::Mat cov = coverage(local);
-    const auto gain = static_cast<float>(view.illumination);
-    for (int r = 0; r < visible.height; ++r) {
-      float* out = target.ptr<float>(r);
-      const float* pr = pre.ptr<float>(r);
-      const float* alpha = cov.ptr<float>(r);
-      for (int q = 0; q < visible.width; ++q) out[q] = out[q] * (1.0f - alpha[q]) + gain * pr[q];
-    }
+    });
   }
+
+  // --- The debris, behind the satellite, drawn sharp. ---
+  if (view.debris) {
+    const DebrisView& d = *view.debris;
+    composite_model(
+        radiance, [&p](double mx, double my) { return sample_debris(p, mx, my); }, debris_radius(p), d.centre,
+        d.angle_rad, d.scale, view.illumination, ss, 0.0, 0.0);
+  }
+
+  // --- The satellite: exact coverage, motion blur, composited. ---
+  composite_model(
+      radiance, [&p](double mx, double my) { return sample_satellite(p, mx, my); }, satellite_radius(p),
+      view.body_centre, view.angle_rad, view.scale, view.illumination, ss, view.blur_px, view.blur_angle_rad);
 
   // --- The occluder plate, drawn sharp (anti-aliased) over everything. ---
   if (view.occluder) {
@@ -436,9 +683,11 @@ SatelliteView occlusion_view_at(const OcclusionSceneParams& params, int frame, i
   o.width_px = std::max(params.occluder_width_factor * extent, extent + 2.0 * params.margin_px);
   o.angle_rad = direction;
   o.radiance = params.occluder_radiance;
+  // The plate moves relative to the target, i.e. the ROI centre (which orbits the body centre as it spins).
+  const Point target = satellite_roi_centre(params.satellite, view);
   const double mid = (params.occlusion_start_frame + params.occlusion_end_frame) / 2.0;
   const double offset = (frame - mid) * speed;
-  o.centre = {view.centre.x + offset * std::cos(direction), view.centre.y - offset * std::sin(direction)};
+  o.centre = {target.x + offset * std::cos(direction), target.y - offset * std::sin(direction)};
   view.occluder = o;
   return view;
 }

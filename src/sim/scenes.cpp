@@ -45,16 +45,31 @@ FrameTruth satellite_truth(const SatelliteSceneParams& p, const SatelliteView& v
   return t;
 }
 
-std::vector<ParamEntry> satellite_geometry(const SatelliteSceneParams& p, const SceneOptions& o) {
+std::vector<ParamEntry> satellite_geometry(const SatelliteSceneParams& p, const SceneOptions& o,
+                                           const SatelliteRenderer& renderer) {
   double travelled = 0.0;
+  double body_travelled = 0.0;
   for (int f = 2; f <= o.frames; ++f) {
-    travelled += distance(satellite_view_at(p, f - 1, o.frames, o.size).centre,
-                          satellite_view_at(p, f, o.frames, o.size).centre);
+    const SatelliteView a = satellite_view_at(p, f - 1, o.frames, o.size);
+    const SatelliteView b = satellite_view_at(p, f, o.frames, o.size);
+    travelled += distance(satellite_roi_centre(p, a), satellite_roi_centre(p, b));
+    body_travelled += distance(a.body_centre, b.body_centre);
   }
-  const double span = p.body_size_px + 2.0 * (p.boom_length_px + p.panel_length_px);
-  return {entry("roi_px_at_scale_1", p.roi_px), entry("model_span_px_at_scale_1", span),
-          entry("turns", std::abs(p.rotation_rate_deg_per_frame) * (o.frames - 1) / 360.0),
-          entry("mean_speed_px_per_frame", o.frames > 1 ? travelled / (o.frames - 1) : 0.0)};
+  const double span = p.body_size_px + p.yoke_length_px + p.other_boom_length_px + 2.0 * p.panel_length_px;
+  const double steps = o.frames > 1 ? o.frames - 1 : 1;
+  std::vector<ParamEntry> g = {
+      entry("roi_px_at_scale_1", p.roi_px),
+      entry("roi_orbit_radius_px_at_scale_1", std::hypot(p.roi_offset_x_px, p.roi_offset_y_px)),
+      entry("model_span_px_at_scale_1", span),
+      entry("turns", std::abs(p.rotation_rate_deg_per_frame) * (o.frames - 1) / 360.0),
+      entry("mean_speed_px_per_frame", travelled / steps),
+      entry("mean_body_speed_px_per_frame", body_travelled / steps)};
+  if (p.earth) {
+    g.push_back(entry("earth_centre_x", renderer.earth_centre().x));
+    g.push_back(entry("earth_centre_y", renderer.earth_centre().y));
+    g.push_back(entry("earth_radius_px", renderer.earth_radius_px()));
+  }
+  return g;
 }
 
 class SatelliteScene final : public Scene {
@@ -74,7 +89,9 @@ class SatelliteScene final : public Scene {
     return renderer_.render(view(frame), noise);
   }
   [[nodiscard]] std::vector<ParamEntry> params() const override { return param_entries(params_); }
-  [[nodiscard]] std::vector<ParamEntry> geometry() const override { return satellite_geometry(params_, options_); }
+  [[nodiscard]] std::vector<ParamEntry> geometry() const override {
+    return satellite_geometry(params_, options_, renderer_);
+  }
 
  private:
   [[nodiscard]] SatelliteView view(int frame) const {
@@ -105,7 +122,7 @@ class OcclusionScene final : public Scene {
   }
   [[nodiscard]] std::vector<ParamEntry> params() const override { return param_entries(params_); }
   [[nodiscard]] std::vector<ParamEntry> geometry() const override {
-    std::vector<ParamEntry> g = satellite_geometry(params_.satellite, options_);
+    std::vector<ParamEntry> g = satellite_geometry(params_.satellite, options_, renderer_);
     const SatelliteView v = view(params_.occlusion_start_frame);
     g.push_back(entry("occluder_length_px", v.occluder->length_px));
     g.push_back(entry("occluder_width_px", v.occluder->width_px));

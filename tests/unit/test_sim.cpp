@@ -37,14 +37,111 @@ SceneOptions small_options(std::uint64_t seed = 7) {
   return o;
 }
 
-/// The satellite with nothing but the satellite: no noise, no stars, black space.
+/// The satellite with nothing but the satellite: no noise, no stars, no Earth, no debris, black space.
 SatelliteSceneParams clean_satellite() {
   SatelliteSceneParams p;
   p.noise_sigma = 0.0;
   p.star_count = 0;
   p.background_level = 0.0;
+  p.earth = false;
+  p.debris = false;
   return p;
 }
+
+/// `p` with every part of the satellite black except those whose radiance is set afterwards.
+SatelliteSceneParams dark_parts(SatelliteSceneParams p) {
+  p.body_radiance = 0.0;
+  p.body_shading = 0.0;
+  p.yoke_radiance = 0.0;
+  p.boom_radiance = 0.0;
+  p.panel_radiance = 0.0;
+  p.panel_grid_radiance = 0.0;
+  return p;
+}
+
+/// Intensity centroid of an image in continuous 0-based coordinates (pixel centres at +0.5, core/box.hpp).
+Point centroid(const cv::Mat& image) {
+  const cv::Moments m = cv::moments(image);
+  return {m.m10 / m.m00 + 0.5, m.m01 / m.m00 + 0.5};
+}
+
+/// Where model point (mx, my) lands in the image for a satellite at `body` turned by `angle` at scale 1.
+Point model_to_image(const Point& body, double angle, double mx, double my) {
+  return {body.x + mx * std::cos(angle) + my * std::sin(angle), body.y - mx * std::sin(angle) + my * std::cos(angle)};
+}
+
+/// Normalised cross-correlation of two equal-size patches.
+double ncc(const cv::Mat& a, const cv::Mat& b) {
+  cv::Mat r;
+  cv::matchTemplate(a, b, r, cv::TM_CCOEFF_NORMED);
+  return r.at<float>(0, 0);
+}
+
+/// Ring statistics around a point (Cai et al. 2015, Section 2.1): on each ring r = 1..R (pixels at rounded distance
+/// r), the mean and the spread of the grey values and the mean gradient magnitude (central differences, Eq. (4)–(5)).
+/// Each of the three radial profiles is standardised (zero mean, unit variance over the rings), so the descriptor
+/// does not change with the illumination gain; it does not change with the in-plane angle by construction.
+class RingStatistics {
+ public:
+  explicit RingStatistics(int radius) : radius_(radius), rings_(static_cast<std::size_t>(radius) + 1) {
+    for (int dy = -radius; dy <= radius; ++dy) {
+      for (int dx = -radius; dx <= radius; ++dx) {
+        const auto r = static_cast<int>(std::lround(std::hypot(dx, dy)));
+        if (r >= 1 && r <= radius) rings_[static_cast<std::size_t>(r)].push_back({dx, dy});
+      }
+    }
+  }
+  /// Prepares a frame: grey values and gradient magnitudes as float images.
+  void set_frame(const cv::Mat& frame) {
+    frame.convertTo(grey_, CV_32F);
+    cv::Mat gx, gy;
+    const cv::Mat kx = (cv::Mat_<float>(1, 3) << -1, 0, 1);
+    const cv::Mat ky = (cv::Mat_<float>(3, 1) << -1, 0, 1);
+    cv::filter2D(grey_, gx, CV_32F, kx);
+    cv::filter2D(grey_, gy, CV_32F, ky);
+    cv::magnitude(gx, gy, gradient_);
+  }
+  [[nodiscard]] std::vector<double> at(int x, int y) const {
+    const auto n = static_cast<std::size_t>(radius_);
+    std::vector<double> d(3 * n);
+    for (std::size_t r = 1; r <= n; ++r) {
+      double sum = 0.0, sum2 = 0.0, grad = 0.0;
+      for (const cv::Point& o : rings_[r]) {
+        const double v = grey_.at<float>(y + o.y, x + o.x);
+        sum += v;
+        sum2 += v * v;
+        grad += gradient_.at<float>(y + o.y, x + o.x);
+      }
+      const double count = static_cast<double>(rings_[r].size());
+      const double mean = sum / count;
+      d[r - 1] = mean;
+      d[n + r - 1] = std::sqrt(std::max(0.0, sum2 / count - mean * mean));
+      d[2 * n + r - 1] = grad / count;
+    }
+    for (std::size_t b = 0; b < 3; ++b) {
+      double mean = 0.0, var = 0.0;
+      for (std::size_t i = 0; i < n; ++i) mean += d[b * n + i];
+      mean /= static_cast<double>(n);
+      for (std::size_t i = 0; i < n; ++i) var += (d[b * n + i] - mean) * (d[b * n + i] - mean);
+      const double sd = std::sqrt(var / static_cast<double>(n)) + 1e-9;
+      for (std::size_t i = 0; i < n; ++i) d[b * n + i] = (d[b * n + i] - mean) / sd;
+    }
+    return d;
+  }
+  /// Similarity in [−1, 1]: the mean of the three profiles' correlations.
+  static double similarity(const std::vector<double>& a, const std::vector<double>& b) {
+    double s = 0.0;
+    for (std::size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
+    return s / static_cast<double>(a.size());
+  }
+  [[nodiscard]] int radius() const { return radius_; }
+  [[nodiscard]] cv::Size size() const { return grey_.size(); }
+
+ private:
+  int radius_;
+  std::vector<std::vector<cv::Point>> rings_;
+  cv::Mat grey_, gradient_;
+};
 
 bool identical(const cv::Mat& a, const cv::Mat& b) {
   if (a.size() != b.size() || a.type() != b.type()) return false;
@@ -165,21 +262,36 @@ TEST(SimDeterminism, SameSeedSameBytesOtherSeedDiffers) {
 
 // --- Satellite ----------------------------------------------------------------------------------------------
 
-TEST(SatelliteScene, TruthCentreAndAngleMatchTheRenderedTarget) {
-  // Whole-image moments of a clean render: the centroid is the body centre, the principal axis the panel span.
+TEST(SatelliteScene, TruthCentreIsTheRenderedSpanRoot) {
+  // Three clean renders of the same frame, each with one part lit: the body (its centroid is the spin centre), the
+  // yoke (its centroid is known from the trapezoid's geometry) and the whole satellite (its principal axis is the
+  // span: the model is mirror-symmetric about it). The truth must sit where the model puts the ROI part.
   for (const double exposure : {0.0, 0.5}) {
     SatelliteSceneParams p = clean_satellite();
     p.exposure_fraction = exposure;
-    const auto scene = make_satellite_scene(p, SceneOptions{});
+    SatelliteSceneParams body_only = dark_parts(p);
+    body_only.body_radiance = 1.0;
+    SatelliteSceneParams yoke_only = dark_parts(p);
+    yoke_only.yoke_radiance = 1.0;
+    const auto whole = make_satellite_scene(p, SceneOptions{});
+    const auto body = make_satellite_scene(body_only, SceneOptions{});
+    const auto yoke = make_satellite_scene(yoke_only, SceneOptions{});
+    // Centroid of the yoke along the span: a trapezoid of widths a (at the body face) and b (at the panel) and
+    // length L has its centroid at L (a + 2b) / (3 (a + b)) from the narrow end.
+    const double a = p.yoke_root_width_px, b = p.yoke_width_px, L = p.yoke_length_px;
+    const double yoke_x = p.body_size_px / 2.0 + L * (a + 2.0 * b) / (3.0 * (a + b));
     for (const int f : {1, 37, 120, 233}) {
-      const FrameTruth t = scene->truth(f);
-      const cv::Moments m = cv::moments(scene->render(f));
-      ASSERT_GT(m.m00, 0.0);
-      // Moments index pixels from 0; pixel centres are at +0.5 in continuous coordinates (core/box.hpp).
-      const double cx = m.m10 / m.m00 + 0.5;
-      const double cy = m.m01 / m.m00 + 0.5;
-      EXPECT_NEAR(cx, t.centre().x, 0.75) << "frame " << f << " exposure " << exposure;
-      EXPECT_NEAR(cy, t.centre().y, 0.75) << "frame " << f << " exposure " << exposure;
+      const FrameTruth t = whole->truth(f);
+      const Point spin = centroid(body->render(f));
+      EXPECT_NEAR(distance(spin, satellite_view_at(p, f, 300, {640, 480}).body_centre), 0.0, 0.2) << "frame " << f;
+      const Point roi = model_to_image(spin, t.angle_rad, p.roi_offset_x_px, p.roi_offset_y_px);
+      EXPECT_LT(distance(t.centre(), roi), 0.5) << "frame " << f << " exposure " << exposure;
+      const Point yoke_seen = centroid(yoke->render(f));
+      EXPECT_LT(distance(yoke_seen, model_to_image(spin, t.angle_rad, yoke_x, 0.0)), 0.5) << "frame " << f;
+      EXPECT_LT(distance(yoke_seen, t.centre()), 1.5) << "frame " << f;  // the ROI is centred on the yoke
+      // The orbit: the truth centre is 27 px from the spin centre, on the yoke's side.
+      EXPECT_NEAR(distance(t.centre(), spin), 27.0, 0.5) << "frame " << f;
+      const cv::Moments m = cv::moments(whole->render(f));
       // Image-moment orientation is measured with y down; the truth angle is counter-clockwise on screen.
       const double axis = 0.5 * std::atan2(2.0 * m.mu11, m.mu20 - m.mu02);
       EXPECT_LT(axis_difference(axis, -t.angle_rad), 2.0 * kPi / 180.0) << "frame " << f;
@@ -187,8 +299,40 @@ TEST(SatelliteScene, TruthCentreAndAngleMatchTheRenderedTarget) {
   }
 }
 
+TEST(SatelliteScene, RoiPartIsAsymmetricAndNotCopiedByTheOtherRoot) {
+  // Clean renders with the ROI centre held at one pixel: the content turns with the satellite (nothing
+  // rotation-symmetric at the centre), and the other span root, turned to the same side, is no copy of it.
+  const SatelliteSceneParams p = clean_satellite();
+  const cv::Size size{320, 240};
+  const SatelliteRenderer renderer(p, size, 1);
+  cv::RNG unused;
+  const Point here{160.0, 120.0};
+  // The 48×48 patch centred on `here` when model point (offset, 0) is there and the satellite is at `deg`.
+  const auto patch = [&](double deg, double offset) {
+    SatelliteView v;
+    v.angle_rad = deg * kPi / 180.0;
+    const Point at_origin = model_to_image({0.0, 0.0}, v.angle_rad, offset, 0.0);
+    v.body_centre = {here.x - at_origin.x, here.y - at_origin.y};
+    return renderer.render(v, unused)(cv::Rect(136, 96, 48, 48)).clone();
+  };
+  const cv::Mat reference = patch(0.0, p.roi_offset_x_px);
+  EXPECT_GT(ncc(reference, patch(4.0, p.roi_offset_x_px)), 0.8);  // one frame of spin: still alike
+  for (const double deg : {45.0, 90.0, 180.0, 270.0}) {
+    EXPECT_LT(ncc(reference, patch(deg, p.roi_offset_x_px)), 0.3) << deg << "°";
+  }
+  // The other root (body face at −22, a 30 px boom, its panel at −52), turned by 180° so that it points the same
+  // way, at every offset from the body face to the boom's middle: alike (a body edge against a dark side; measured
+  // at most 0.81), never a copy.
+  double best_other = -1.0;
+  for (double offset = -20.0; offset >= -40.0; offset -= 1.0) {
+    best_other = std::max(best_other, ncc(reference, patch(180.0, offset)));
+  }
+  EXPECT_LT(best_other, 0.85);
+}
+
 TEST(SatelliteScene, DefaultsSpinSeveralTurnsMoveSeveralPixelsAndBrighten) {
   const auto scene = make_scene(SceneKind::satellite, SceneOptions{});  // 300 frames, 640×480
+  const SatelliteSceneParams p;
   const int n = scene->options().frames;
   double travelled = 0.0;
   for (int f = 2; f <= n; ++f) travelled += distance(scene->truth(f - 1).centre(), scene->truth(f).centre());
@@ -198,30 +342,185 @@ TEST(SatelliteScene, DefaultsSpinSeveralTurnsMoveSeveralPixelsAndBrighten) {
   const FrameTruth first = scene->truth(1);
   const FrameTruth last = scene->truth(n);
   EXPECT_GE((last.angle_rad - first.angle_rad) / (2.0 * kPi), 3.0);  // ≥ 3 full turns
-  EXPECT_LT(first.illumination, 0.5 * last.illumination);            // dark → bright
+  EXPECT_LE(first.illumination, 0.25);                               // a dark start …
+  EXPECT_DOUBLE_EQ(last.illumination, 1.0);                          // … ending bright
   EXPECT_DOUBLE_EQ(first.box.width, 48.0);
   EXPECT_DOUBLE_EQ(last.box.width, 48.0);
   for (int f = 1; f <= n; ++f) {
     const FrameTruth t = scene->truth(f);
+    const SatelliteView v = satellite_view_at(p, f, n, scene->options().size);
     EXPECT_TRUE(inside(t.box, scene->options().size)) << "frame " << f;
     EXPECT_DOUBLE_EQ(t.visible_fraction, 1.0);
     EXPECT_GT(t.blur_px, 0.0);
+    // The ROI centre orbits the spin centre at 27 px, turning with the satellite.
+    EXPECT_NEAR(distance(t.centre(), v.body_centre), 27.0, 1e-9) << "frame " << f;
+    const double direction = std::atan2(-(t.centre().y - v.body_centre.y), t.centre().x - v.body_centre.x);
+    EXPECT_NEAR(std::remainder(direction - t.angle_rad, 2.0 * kPi), 0.0, 1e-9) << "frame " << f;
   }
 }
 
-TEST(SatelliteScene, ScaleRampScalesBoxAndRenderedArea) {
+TEST(SatelliteScene, DarkPhaseIsDarkButTheTargetKeepsItsContrast) {
+  // Frame 1 of the default scene (illumination 0.25, over the Earth): nothing is brighter than grey level 90, yet
+  // the body and the panel inside the ROI differ by more than 6σ of the sensor noise.
+  const SatelliteSceneParams p;
+  const SceneOptions o;
+  const cv::Mat frame = make_satellite_scene(p, o)->render(1);
+  double lo = 0.0, hi = 0.0;
+  cv::minMaxLoc(frame, &lo, &hi);
+  EXPECT_LT(hi, 90.0);
+  const cv::Rect roi = make_satellite_scene(p, o)->truth(1).box.to_rect();
+  SatelliteSceneParams body_only = dark_parts(clean_satellite());
+  body_only.body_radiance = 1.0;
+  body_only.illumination_start = 1.0;
+  SatelliteSceneParams panel_only = dark_parts(clean_satellite());
+  panel_only.panel_radiance = 1.0;
+  panel_only.panel_grid_radiance = 1.0;
+  panel_only.illumination_start = 1.0;
+  // Pixels fully covered by one part (coverage ≥ 0.99 in its clean render).
+  const cv::Mat body_mask = make_satellite_scene(body_only, o)->render(1)(roi) >= 253;
+  const cv::Mat panel_mask = make_satellite_scene(panel_only, o)->render(1)(roi) >= 253;
+  ASSERT_GT(cv::countNonZero(body_mask), 300);
+  ASSERT_GT(cv::countNonZero(panel_mask), 200);
+  const double body_level = cv::mean(frame(roi), body_mask)[0];
+  const double panel_level = cv::mean(frame(roi), panel_mask)[0];
+  EXPECT_GT(body_level - panel_level, 6.0 * p.noise_sigma) << body_level << " vs " << panel_level;
+}
+
+TEST(SatelliteScene, FixedTemplateLosesTheSpinningTargetRingStatisticsDoNot) {
+  // The point of the scene (Cai et al. 2015, Section 4.3.2): a fixed, unrotated template matched by whole-frame
+  // NCC loses the spinning ROI to clutter, while the ROI's ring statistics from frame 1 still single it out.
+  // Twelve frames, one every 25, none within 40° of the template's orientation.
+  const auto scene = make_scene(SceneKind::satellite, SceneOptions{});  // seed 1, 640×480, 300 frames
+  const cv::Mat first = scene->render(1);
+  const FrameTruth t1 = scene->truth(1);
+  const cv::Mat templ = first(t1.box.to_rect()).clone();
+  RingStatistics rings(23);
+  rings.set_frame(first);
+  const auto cell = [](double v) { return static_cast<int>(std::floor(v)); };
+  const std::vector<double> reference = rings.at(cell(t1.centre().x), cell(t1.centre().y));
+  int ncc_lost = 0, rings_found = 0, frames = 0;
+  for (int f = 13; f <= 300; f += 25) {
+    const FrameTruth t = scene->truth(f);
+    const double turned = std::remainder(t.angle_rad - t1.angle_rad, 2.0 * kPi);
+    if (std::abs(turned) < 40.0 * kPi / 180.0) continue;
+    ++frames;
+    const cv::Mat frame = scene->render(f);
+    cv::Mat response;
+    cv::matchTemplate(frame, templ, response, cv::TM_CCOEFF_NORMED);
+    cv::Point best;
+    cv::minMaxLoc(response, nullptr, nullptr, nullptr, &best);
+    const Point found{best.x + templ.cols / 2.0, best.y + templ.rows / 2.0};
+    if (distance(found, t.centre()) > 20.0) ++ncc_lost;
+    // Ring statistics: the best score within 2 px of the truth against the best on a 4-px grid elsewhere
+    // (farther than 16 px).
+    rings.set_frame(frame);
+    const int tx = cell(t.centre().x), ty = cell(t.centre().y), r = rings.radius();
+    double at_truth = -1.0, elsewhere = -1.0;
+    for (int y = ty - 2; y <= ty + 2; ++y) {
+      for (int x = tx - 2; x <= tx + 2; ++x) {
+        at_truth = std::max(at_truth, RingStatistics::similarity(reference, rings.at(x, y)));
+      }
+    }
+    for (int y = r + 1; y < frame.rows - r - 1; y += 4) {
+      for (int x = r + 1; x < frame.cols - r - 1; x += 4) {
+        if (std::hypot(x - tx, y - ty) <= 16.0) continue;
+        elsewhere = std::max(elsewhere, RingStatistics::similarity(reference, rings.at(x, y)));
+      }
+    }
+    if (at_truth > elsewhere) ++rings_found;
+  }
+  ASSERT_GE(frames, 9);
+  EXPECT_GE(ncc_lost, frames - 1) << "of " << frames;
+  EXPECT_GE(rings_found, frames - 1) << "of " << frames;
+}
+
+TEST(SatelliteScene, EarthLimbCloudsAndDebrisLieBehindTheSatellite) {
+  SatelliteSceneParams p;
+  p.noise_sigma = 0.0;
+  p.star_count = 0;
+  const cv::Size size{640, 480};
+  const SatelliteRenderer with_earth(p, size, 2);
+  SatelliteSceneParams no_earth_p = p;
+  no_earth_p.earth = false;
+  const SatelliteRenderer no_earth(no_earth_p, size, 2);
+  cv::RNG unused;
+  SatelliteView away;  // the satellite far outside the image
+  away.body_centre = {-1000.0, -1000.0};
+  const cv::Mat earth = with_earth.render(away, unused);
+  const cv::Mat space = no_earth.render(away, unused);
+  // Depth of each pixel centre below the limb (negative above it).
+  const Point c = with_earth.earth_centre();
+  const double radius = with_earth.earth_radius_px();
+  EXPECT_NEAR(radius, 2.0 * 640.0, 1e-9);
+  cv::Mat depth(size, CV_64F);
+  for (int y = 0; y < size.height; ++y) {
+    for (int x = 0; x < size.width; ++x) depth.at<double>(y, x) = radius - std::hypot(x + 0.5 - c.x, y + 0.5 - c.y);
+  }
+  const cv::Mat deep = depth > 40.0, high = depth < -40.0;
+  // The Earth covers part of the frame (its limb crosses it) and hides the space behind it; far above the limb
+  // the frame is untouched.
+  const double covered = cv::countNonZero(depth > 0.0) / static_cast<double>(size.area());
+  EXPECT_GT(covered, 0.3);
+  EXPECT_LT(covered, 0.6);
+  cv::Mat changed = earth != space;
+  EXPECT_EQ(cv::countNonZero(changed & high), 0);
+  EXPECT_GT(cv::countNonZero(changed & deep), 0.99 * cv::countNonZero(deep));
+  // Ocean and cloud: both dark and bright surface, with structure at the target's scale.
+  double darkest = 0.0, brightest = 0.0;
+  cv::minMaxLoc(earth, &darkest, &brightest, nullptr, nullptr, deep);
+  EXPECT_LT(darkest, 0.10 * 255.0);
+  EXPECT_GT(brightest, 0.30 * 255.0);
+  // Drift: the clouds move, the limb stays.
+  SatelliteView drifted = away;
+  drifted.earth_drift_px = 60.0;
+  changed = with_earth.render(drifted, unused) != earth;
+  EXPECT_GT(cv::countNonZero(changed & deep), 0.5 * cv::countNonZero(deep));
+  EXPECT_EQ(cv::countNonZero(changed & (depth < 0.0)), 0);
+  // The Earth is lit like the satellite (earth_illumination_exponent 1): a quarter of the light, a quarter of the
+  // radiance.
+  SatelliteView dim = away;
+  dim.illumination = 0.25;
+  const double ratio = cv::mean(with_earth.render(dim, unused), deep)[0] / cv::mean(earth, deep)[0];
+  EXPECT_NEAR(ratio, 0.25, 0.01);
+
+  // The debris is drawn behind the satellite: half under the body, it changes nothing inside the body, but shows
+  // around it.
+  SatelliteView sat;
+  sat.body_centre = {320.0, 120.0};
+  sat.angle_rad = 0.3;
+  SatelliteView both = sat;
+  both.debris = DebrisView{{320.0, 145.0}, 1.0, 1.0};
+  const cv::Mat plain = no_earth.render(sat, unused);
+  const cv::Mat with_debris = no_earth.render(both, unused);
+  const cv::Mat body_inside = with_debris(cv::Rect(306, 106, 28, 28)) != plain(cv::Rect(306, 106, 28, 28));
+  EXPECT_EQ(cv::countNonZero(body_inside), 0);
+  EXPECT_GT(cv::countNonZero(with_debris != plain), 200);
+  // In the batch scene the debris drifts slowly and tumbles.
+  const SatelliteView v1 = satellite_view_at(p, 1, 300, size);
+  const SatelliteView v101 = satellite_view_at(p, 101, 300, size);
+  ASSERT_TRUE(v1.debris && v101.debris);
+  EXPECT_NEAR(distance(v1.debris->centre, v101.debris->centre), 100.0 * p.debris_speed_px_per_frame, 1e-9);
+  EXPECT_NEAR(v101.debris->angle_rad - v1.debris->angle_rad, 100.0 * p.debris_rate_deg_per_frame * kPi / 180.0,
+              1e-12);
+  EXPECT_NEAR(v101.earth_drift_px - v1.earth_drift_px, 100.0 * p.earth_drift_px_per_frame, 1e-9);
+}
+
+TEST(SatelliteScene, ScaleRampScalesBoxOrbitAndRenderedArea) {
   SatelliteSceneParams p = clean_satellite();
   p.scale_end = 2.0;
   p.illumination_start = 1.0;
   p.illumination_end = 1.0;
   p.exposure_fraction = 0.0;
   p.rotation_rate_deg_per_frame = 0.0;
+  p.rotation_start_deg = 17.0;  // grid lines off the pixel grid, so 3×3 samples measure their coverage fairly
   SceneOptions o;
   o.frames = 11;
   const auto scene = make_satellite_scene(p, o);
   EXPECT_DOUBLE_EQ(scene->truth(1).box.width, 48.0);
   EXPECT_NEAR(scene->truth(11).box.width, 96.0, 1e-9);
   EXPECT_NEAR(scene->truth(6).scale, std::sqrt(2.0), 1e-12);  // geometric ramp
+  // The ROI's offset from the spin centre scales too.
+  EXPECT_NEAR(distance(scene->truth(11).centre(), satellite_view_at(p, 11, 11, o.size).body_centre), 54.0, 1e-9);
   // Total rendered radiance grows with the area: 4× at twice the size.
   const double near_mass = cv::sum(scene->render(11))[0];
   const double far_mass = cv::sum(scene->render(1))[0];
@@ -264,8 +563,8 @@ TEST(OcclusionScene, HidesTheTargetForAtLeast25FramesThenReleasesIt) {
 }
 
 TEST(OcclusionScene, TargetPixelsAreReallyHidden) {
-  OcclusionSceneParams p;
-  p.satellite = clean_satellite();
+  OcclusionSceneParams p;  // default background (Earth, debris), no noise
+  p.satellite.noise_sigma = 0.0;
   const cv::Size size{640, 480};
   const SatelliteRenderer renderer(p.satellite, size, 1);
   cv::RNG unused;
@@ -281,6 +580,10 @@ TEST(OcclusionScene, TargetPixelsAreReallyHidden) {
   turned.scale = 0.8;
   const cv::Rect roi = roi_of(hidden);
   EXPECT_EQ(count_different(renderer.render(hidden, unused)(roi), renderer.render(turned, unused)(roi)), 0);
+  // … and so does taking the satellite away altogether.
+  SatelliteView gone = hidden;
+  gone.body_centre = {-1000.0, -1000.0};
+  EXPECT_EQ(count_different(renderer.render(hidden, unused)(roi), renderer.render(gone, unused)(roi)), 0);
   // Without the plate the same ROI shows the satellite.
   SatelliteView bare = hidden;
   bare.occluder.reset();

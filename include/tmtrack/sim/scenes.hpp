@@ -30,7 +30,8 @@ namespace tmtrack {
 
 /// The synthetic scenes.
 enum class SceneKind {
-  satellite,  ///< TSR-like satellite: Lissajous path, spin, illumination ramp, noise, motion blur
+  satellite,  ///< TSR-like satellite before the Earth: the ROI is a solar-panel span root that orbits the spin
+              ///< centre; Lissajous path, spin, illumination ramp, clouds, debris, noise, motion blur
   occlusion,  ///< the satellite scene plus a plate hiding the target completely for a while
   ground,     ///< rover camera over a ground plane, a crate moving toward and away from it
 };
