@@ -2,12 +2,14 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <numbers>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include "cli_util.hpp"
 #include "commands.hpp"
+#include "tmtrack/camera/angles.hpp"
 #include "tmtrack/core/error.hpp"
 #include "tmtrack/detect/detector.hpp"
 #include "tmtrack/eval/metrics.hpp"
@@ -36,6 +38,7 @@ struct TrackOptions {
   std::string csv;
   std::string json;
   std::string video;
+  std::string camera;
   double video_fps = 25.0;
   std::size_t max_frames = 0;
   bool quiet = false;
@@ -75,11 +78,15 @@ void run_track(const TrackOptions& o) {
   for (const auto* path : {&o.output, &o.csv, &o.json, &o.video}) {
     if (!path->empty()) check_writable(*path);
   }
+  // --camera: bearing angles of the box centre (Cai et al. 2015, Eq. (18)) as extra CSV columns.
+  std::optional<BearingCamera> camera;
+  if (!o.camera.empty()) camera = BearingCamera::load(o.camera);
+  constexpr std::string_view kAngleColumns[] = {"alpha_deg", "beta_deg"};
   std::unique_ptr<StreamingFile> results_file, csv_file;
   if (!o.output.empty()) results_file = std::make_unique<StreamingFile>(o.output);
   if (!o.csv.empty()) {
     csv_file = std::make_unique<StreamingFile>(o.csv);
-    csv_file->write(track_csv_header());
+    csv_file->write(camera ? track_csv_header(kAngleColumns) : track_csv_header());
   }
   std::unique_ptr<AnnotatedVideo> video;
   if (!o.video.empty()) video = std::make_unique<AnnotatedVideo>(o.video, o.video_fps);
@@ -105,7 +112,14 @@ void run_track(const TrackOptions& o) {
       spdlog::warn("frame {} ({}): {}; reported as no box", record.index + 1, record.name, record.error);
     }
     if (results_file) results_file->write(format_otb_box(record.result.box) + "\n");
-    if (csv_file) csv_file->write(track_csv_row(record));
+    if (csv_file && camera) {
+      constexpr double kDeg = 180.0 / std::numbers::pi;
+      const Bearing b = camera->bearing(record.result.centre());
+      const double angles[] = {b.alpha * kDeg, b.beta * kDeg};
+      csv_file->write(track_csv_row(record, angles));
+    } else if (csv_file) {
+      csv_file->write(track_csv_row(record));
+    }
     if (video && !frame.image.empty()) {
       const std::optional<Box> truth =
           record.index < seq.groundtruth.size() ? seq.groundtruth[record.index] : std::nullopt;
@@ -194,6 +208,10 @@ void add_track_command(CLI::App& app) {
   cmd->add_option("--set", o->sets, "Override a parameter: section.field=value (repeatable), e.g. kcf.sigma=0.3");
   cmd->add_option("-o,--output", o->output, "Results in OTB format: one x,y,w,h line per frame, 1-based");
   cmd->add_option("--csv", o->csv, "Per-frame CSV with every field of the track result (0-based pixels)");
+  cmd->add_option("--camera", o->camera,
+                  "Camera file (YAML/XML): sensor_width_mm, sensor_height_mm, focal_mm, width, height[, u0, v0] or an "
+                  "OpenCV calibration (camera_matrix, distortion_coefficients); adds alpha_deg,beta_deg to --csv")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--json", o->json, "JSON summary: tracker, params, frames, timing, status counts, accuracy");
   cmd->add_option("--video", o->video, "Annotated video (.avi or .mp4) with box, centre and status drawn");
   cmd->add_option("--video-fps", o->video_fps, "Frame rate of the annotated video")->check(CLI::PositiveNumber);

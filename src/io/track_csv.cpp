@@ -34,12 +34,15 @@ Status parse_status(const std::string& s) {
 
 }  // namespace
 
-std::string track_csv_header() {
-  return "frame,name,x,y,w,h,cx,cy,score,status,update_ms,decode_ms,predicted_x,predicted_y,measured_x,measured_y,"
-         "velocity_x,velocity_y,cost,dis,template_updated,error\n";
+std::string track_csv_header(std::span<const std::string_view> extra_columns) {
+  std::string header =
+      "frame,name,x,y,w,h,cx,cy,score,status,update_ms,decode_ms,predicted_x,predicted_y,measured_x,measured_y,"
+      "velocity_x,velocity_y,cost,dis,template_updated,error";
+  for (std::string_view column : extra_columns) header += "," + std::string(column);
+  return header + "\n";
 }
 
-std::string track_csv_row(const FrameRecord& f) {
+std::string track_csv_row(const FrameRecord& f, std::span<const double> extra_values) {
   const TrackResult& r = f.result;
   const Box b = r.box.value_or(Box{NAN, NAN, NAN, NAN});
   const Point c = r.centre();
@@ -57,8 +60,9 @@ std::string track_csv_row(const FrameRecord& f) {
   for (double v : {r.predicted.x, r.predicted.y, r.measured.x, r.measured.y, r.velocity.x, r.velocity.y}) {
     row += "," + num(v);
   }
-  row += "," + num(r.cost, "%.6g") + "," + num(dis) + "," + (r.template_updated ? "1" : "0") + "," + error + "\n";
-  return row;
+  row += "," + num(r.cost, "%.6g") + "," + num(dis) + "," + (r.template_updated ? "1" : "0") + "," + error;
+  for (double v : extra_values) row += "," + num(v, "%.6g");
+  return row + "\n";
 }
 
 std::vector<TrackCsvRow> read_track_csv(const std::filesystem::path& path) {

@@ -4,19 +4,23 @@
 /// with every field of `TrackResult`, 0-based pixels, NaN where a tracker has no value. Columns:
 /// `frame` (1-based), `name`, `x,y,w,h`, `cx,cy`, `score`, `status`, `update_ms`, `decode_ms`,
 /// `predicted_x,predicted_y`, `measured_x,measured_y`, `velocity_x,velocity_y`, `cost`,
-/// `dis` (distance predicted–measured, Cai et al. 2015 Section 2.4), `template_updated` (0/1), `error`.
+/// `dis` (distance predicted–measured, Cai et al. 2015 Section 2.4), `template_updated` (0/1), `error`, then any
+/// extra numeric columns the caller adds (e.g. `alpha_deg,beta_deg` from `tmtrack track --camera`).
 
+#include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "tmtrack/track/run.hpp"
 
 namespace tmtrack {
 
-/// The header line (with newline).
-std::string track_csv_header();
-/// One row (with newline) for `record`.
-std::string track_csv_row(const FrameRecord& record);
+/// The header line (with newline), with `extra_columns` appended after `error`.
+std::string track_csv_header(std::span<const std::string_view> extra_columns = {});
+/// One row (with newline) for `record`, with `extra_values` appended after `error` (NaN written as `nan`, 6
+/// significant digits); give as many values as the header has extra columns.
+std::string track_csv_row(const FrameRecord& record, std::span<const double> extra_values = {});
 
 /// One parsed row of a track CSV (the numeric columns used by reports).
 struct TrackCsvRow {
