@@ -20,5 +20,6 @@ void add_synth_command(CLI::App& app);
 void add_trackers_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
 void add_detect_command(CLI::App& app);
+void add_servo_command(CLI::App& app);
 
 }  // namespace tmtrack::cli

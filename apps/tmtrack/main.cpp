@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   tmtrack::cli::add_detect_command(app);
   tmtrack::cli::add_eval_command(app);
   tmtrack::cli::add_trackers_command(app);
+  tmtrack::cli::add_servo_command(app);
 
   try {
     app.parse(argc, argv);

@@ -27,8 +27,9 @@ namespace tmtrack {
 struct PdParams {
   /// Proportional gain Kp, N/rad, ≥ 0. Typical 50–500: 200 N/rad = 3.5 N per degree.
   double kp = 200.0;
-  /// Damping (derivative) gain Kd, N·s/rad, ≥ 0. Typical 2–5 × Kp·s.
-  double kd = 800.0;
+  /// Damping (derivative) gain Kd, N·s/rad, ≥ 0. Typical 3–10 × Kp·s. With the default Kp, a 20 kg robot and
+  /// the bearing α ≈ y/x, the lateral loop has damping ratio Kd/(2·√(Kp·m·x)) = 1.2 at 100 m and 2.7 at 20 m.
+  double kd = 1500.0;
   /// Dead zone α0, radians, ≥ 0: no force while |α| < α0. 0 disables it. Typical 0.005–0.02 (0.3°–1.1°); Cai et
   /// al. choose it from the position tolerance, the propellant budget and the camera's FOV.
   double dead_zone_rad = 0.01;

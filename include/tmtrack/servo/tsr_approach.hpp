@@ -1,0 +1,162 @@
+#pragma once
+/// @file
+/// The closed-loop approach of a Tethered Space Robot's Operational Robot to a tumbling non-cooperative satellite,
+/// Cai et al. 2015, Sections 3–4 (Figure 4): monocular camera → template tracking → bearing angles (Eq. (18)) →
+/// PD control with a dead zone (Eq. (19)) → relative dynamics. Full description and measured numbers: docs/servo.md.
+///
+/// Relative state: the target's position relative to the robot's camera, in the camera frame — range x along the
+/// tether direction (the optical axis), lateral y to the right (image u) and z downwards (image v).
+/// - Dynamics: free space (no orbital terms; Clohessy–Wiltshire terms are negligible over a 100 m, 1–3 minute
+///   approach at low orbit rates compared with the thruster forces). Per lateral axis a double integrator with the
+///   robot's mass, integrated exactly for a force held constant over a sample (zero-order hold):
+///     y_{k+1} = y_k + v_k·T + ½·(F_k/m)·T²,   v_{k+1} = v_k + (F_k/m)·T.
+///   F is the force of Eq. (19) acting on the relative offset; the robot's thrusters push the robot with −F (the
+///   target moves right in the image ⇒ the robot thrusts right).
+/// - Range: closes at a constant `approach_speed_m_s` (held by a separate range loop, e.g. the tether reel), from
+///   `start_range_m` to `end_range_m`.
+/// - Drift: an initial lateral velocity (`drift_*_m_s`), e.g. from an imperfect release; no other disturbance.
+/// - Image: the target centre is at the pinhole projection of (y/x, z/x) = (tan α, tan β) through the camera; the
+///   satellite's scale is f·body_size_m/(x·body_size_px) (∝ 1/range); it spins in the image plane at
+///   `spin_rate_deg_s` (the tumble).
+
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "tmtrack/camera/angles.hpp"
+#include "tmtrack/core/params.hpp"
+#include "tmtrack/core/track_result.hpp"
+#include "tmtrack/servo/pd_controller.hpp"
+#include "tmtrack/sim/satellite.hpp"
+
+namespace tmtrack {
+
+/// Parameters of the simulated approach. Lengths in metres, times in seconds, angles in degrees.
+struct TsrApproachParams {
+  // --- Camera (the paper's sensor and lens at a reduced resolution: same FOV, 22.4° × 16.9°) ---
+  /// Sensor width, mm, > 0. Paper: 6.35.
+  double sensor_width_mm = 6.35;
+  /// Sensor height, mm, > 0. Paper: 4.76.
+  double sensor_height_mm = 4.76;
+  /// Focal length, mm, > 0. Paper: 16.
+  double focal_mm = 16.0;
+  /// Image width, pixels, [32, 4096]. Paper 1280; 320 keeps the simulation fast (806 px focal length).
+  int image_width = 320;
+  /// Image height, pixels, [32, 4096]. Paper 960.
+  int image_height = 240;
+
+  // --- Target ---
+  /// Side of the satellite's body, metres, > 0. Typical 1–3. 1.6 m gives a 13 px body at 100 m, 64 px at 20 m.
+  double body_size_m = 1.6;
+  /// Tumble: in-plane spin rate of the target as seen by the camera, degrees per second, [−90, 90]. Typical 1–10.
+  double spin_rate_deg_s = 3.0;
+
+  // --- Approach ---
+  /// Range at the start, metres, > end_range_m. Paper: 100.
+  double start_range_m = 100.0;
+  /// Range at which the approach ends, metres, > 0. Paper: 20.
+  double end_range_m = 20.0;
+  /// Closing speed along the tether direction, m/s, > 0. Typical 0.2–2.
+  double approach_speed_m_s = 1.0;
+  /// Initial lateral offset of the target, to the right, metres, finite. 3 m at 100 m is α = 1.7°.
+  double initial_offset_y_m = 3.0;
+  /// Initial vertical offset of the target, downwards, metres, finite.
+  double initial_offset_z_m = -2.0;
+  /// Initial lateral drift (relative velocity), m/s, finite. Typical 0.02–0.2.
+  double drift_y_m_s = 0.08;
+  /// Initial vertical drift, m/s, finite.
+  double drift_z_m_s = -0.06;
+  /// Mass of the Operational Robot, kg, > 0. Typical 10–100.
+  double robot_mass_kg = 20.0;
+  /// Control and camera period T, seconds, > 0; must equal `pd.sample_time_s`. Typical 0.04–0.2.
+  double sample_time_s = 0.1;
+
+  // --- Control ---
+  /// Closed loop (true) or free drift with the tracker running (false).
+  bool controller = true;
+  /// The tracker (factory name). The paper's DTM is "dtm" when the build has it; otherwise use "csrt".
+  std::string tracker = "dtm";
+  /// Seed of the star field and the sensor noise, ≥ 0.
+  int seed = 1;
+  /// PD parameters of both axes (Eq. (19): Kpα = Kpβ, Kdα = Kdβ, α0 = β0). Not visited here: config section `pd`.
+  PdParams pd;
+
+  void visit(FieldVisitor& v) {
+    v.field("sensor_width_mm", sensor_width_mm);
+    v.field("sensor_height_mm", sensor_height_mm);
+    v.field("focal_mm", focal_mm);
+    v.field("image_width", image_width);
+    v.field("image_height", image_height);
+    v.field("body_size_m", body_size_m);
+    v.field("spin_rate_deg_s", spin_rate_deg_s);
+    v.field("start_range_m", start_range_m);
+    v.field("end_range_m", end_range_m);
+    v.field("approach_speed_m_s", approach_speed_m_s);
+    v.field("initial_offset_y_m", initial_offset_y_m);
+    v.field("initial_offset_z_m", initial_offset_z_m);
+    v.field("drift_y_m_s", drift_y_m_s);
+    v.field("drift_z_m_s", drift_z_m_s);
+    v.field("robot_mass_kg", robot_mass_kg);
+    v.field("sample_time_s", sample_time_s);
+    v.field("controller", controller);
+    v.field("tracker", tracker);
+    v.field("seed", seed);
+  }
+  /// Throws `Error` naming the field (prefixed "servo." or "pd."), its value and the rule.
+  void validate() const;
+  /// The camera these parameters describe.
+  [[nodiscard]] BearingCamera camera() const;
+};
+
+/// One control step.
+struct TsrStep {
+  std::size_t index = 0;           ///< 0-based step
+  double t_s = 0.0;                ///< time since the start, s
+  double range_m = 0.0;            ///< x: range along the tether direction
+  double y_m = 0.0;                ///< true lateral offset (right)
+  double z_m = 0.0;                ///< true vertical offset (down)
+  double vy_m_s = 0.0;             ///< true lateral relative velocity
+  double vz_m_s = 0.0;             ///< true vertical relative velocity
+  Bearing truth;                   ///< true bearing atan(y/x), atan(z/x), radians
+  Bearing measured;                ///< bearing of the tracked box centre (NaN when the tracker reports no box)
+  Point true_centre;               ///< where the target centre is in the image, pixels
+  Point measured_centre = kNoPoint;  ///< the tracked box centre, pixels
+  bool in_view = false;            ///< the true target centre is inside the image
+  Status status = Status::lost;    ///< the tracker's status (step 0: `tracking`, the initial box)
+  double score = 0.0;              ///< the tracker's confidence
+  double force_y_n = 0.0;          ///< Eq. (19) force on y (0 with the controller off)
+  double force_z_n = 0.0;          ///< Eq. (19) force on z
+};
+
+/// The outcome of an approach.
+struct TsrApproachResult {
+  std::vector<TsrStep> steps;
+  std::string tracker;                     ///< the tracker actually used
+  std::string tracker_note;                ///< non-empty when the requested tracker was not available
+  std::size_t frames = 0;
+  std::size_t frames_target_in_view = 0;
+  std::size_t frames_tracked = 0;          ///< steps with a box from the tracker
+  /// First step (0-based) at which the target centre was outside the image; equal to `frames` if never.
+  std::size_t first_frame_out_of_view = 0;
+  double final_range_m = 0.0;
+  double final_lateral_offset_m = 0.0;     ///< √(y² + z²) at the last step
+  double max_abs_alpha_deg = 0.0;          ///< of the true bearing, over all steps
+  double max_abs_beta_deg = 0.0;
+  /// Max |measured − true| bearing over steps with a box and the target in view, degrees.
+  double max_bearing_error_deg = 0.0;
+  std::size_t thruster_firings = 0;        ///< both axes (see PdController::firings)
+  std::size_t thruster_active_steps = 0;   ///< both axes
+  double impulse_n_s = 0.0;                ///< both axes, Σ|F|·T
+};
+
+/// Runs the approach: render → track → Eq. (18) → Eq. (19) → dynamics, once per sample until the range reaches
+/// `end_range_m`. `scene` sets the satellite's appearance (its motion fields are unused). `tracker_overrides` are
+/// passed to `create_tracker`. When `params.tracker` is unknown to the factory and is "dtm", "csrt" is used and
+/// `tracker_note` says so; any other unknown name throws. `on_step` (optional) sees each step as it completes.
+/// Throws `Error` for invalid parameters.
+TsrApproachResult run_tsr_approach(const TsrApproachParams& params, const SatelliteSceneParams& scene,
+                                   const ParamMap& tracker_overrides = {},
+                                   const std::function<void(const TsrStep&)>& on_step = {});
+
+}  // namespace tmtrack
