@@ -15,4 +15,8 @@ echo
 "$tmtrack" track "$scene" --tracker "$tracker" \
   --output "$out/$tracker.txt" --csv "$out/$tracker.csv" --json "$out/$tracker.json" --video "$out/$tracker.avi"
 echo
-echo "demo: results are in $out/ (open $out/$tracker.avi to watch the track)"
+# The TSR pipeline of Cai et al. 2015: approach 100 m -> 20 m, track, angles (Eq. 18), PD with dead zone (Eq. 19).
+"$tmtrack" servo --out "$out/servo"
+echo
+echo "demo: results are in $out/ (open $out/$tracker.avi to watch the track;" \
+  "$out/servo/angles.png and path.png for the servoing loop)"
