@@ -1,0 +1,131 @@
+#pragma once
+/// @file
+/// Rover behaviours on a tracked object (Mishra et al. 2013, Section IV), in pure ground-plane geometry: an object
+/// follower for a differential-drive rover and obstacle avoidance with velocity obstacles (Fiorini & Shiller 1998).
+/// The simulations here take the object's position and velocity on the ground directly (no rendering): they test
+/// the behaviours, not the tracker.
+///
+/// Ground frame: x right, y forward (as ground_plane.hpp), metres. Rover heading θ measured from +x,
+/// counter-clockwise; a bearing is the angle of the object from the rover's heading, positive to the left.
+
+#include <cstddef>
+#include <vector>
+
+#include "tmtrack/core/params.hpp"
+
+namespace tmtrack {
+
+/// A 2-D vector on the ground plane, metres or m/s.
+struct Vec2 {
+  double x = 0.0;
+  double y = 0.0;
+};
+
+/// Wheel speeds of a differential-drive rover, m/s.
+struct WheelSpeeds {
+  double left = 0.0;
+  double right = 0.0;
+};
+
+/// Object follower: forward speed from the range error plus the object's radial speed (the Kalman velocity
+/// projected on the line of sight), turn rate from the bearing.
+///     v = k_d·(d − d_follow) + v_radial,   ω = k_θ·bearing,   left/right = v ∓ ω·b/2 (then scaled to the limit).
+struct FollowerParams {
+  /// Following distance d_follow, m, > 0. Typical 1–3.
+  double following_distance_m = 2.0;
+  /// Half-width of the distance band the follower should stay in, m, > 0. Typical 0.3–1.
+  double distance_band_m = 0.5;
+  /// Range gain k_d, 1/s, > 0. Typical 0.5–2.
+  double distance_gain = 1.0;
+  /// Heading gain k_θ, 1/s, > 0. Typical 1–4.
+  double heading_gain = 2.5;
+  /// Distance between the wheels b, m, > 0. Typical 0.2–0.6.
+  double wheel_base_m = 0.3;
+  /// Largest wheel speed magnitude, m/s, > 0. Typical 0.5–2. Both wheels are scaled together so the turn radius
+  /// is kept when a wheel saturates.
+  double max_wheel_speed_m_s = 1.5;
+  /// No reversing: the forward speed is clamped at ≥ 0 (true) or may go negative (false).
+  bool forward_only = false;
+
+  void visit(FieldVisitor& v) {
+    v.field("following_distance_m", following_distance_m);
+    v.field("distance_band_m", distance_band_m);
+    v.field("distance_gain", distance_gain);
+    v.field("heading_gain", heading_gain);
+    v.field("wheel_base_m", wheel_base_m);
+    v.field("max_wheel_speed_m_s", max_wheel_speed_m_s);
+    v.field("forward_only", forward_only);
+  }
+  /// Throws `Error` naming the field (prefixed "follow."), its value and the rule.
+  void validate() const;
+};
+
+/// Wheel speeds toward an object at `bearing_rad` and `distance_m`, moving away at `radial_speed_m_s`.
+WheelSpeeds follow_command(const FollowerParams& params, double bearing_rad, double distance_m,
+                           double radial_speed_m_s);
+
+/// Velocity-obstacle avoidance (Fiorini & Shiller 1998): among sampled velocities |v| ≤ max_speed, the one closest
+/// to the preferred velocity whose relative velocity to the obstacle does not bring the two discs closer than
+/// `robot_radius_m + obstacle_radius + safety_margin_m` within `time_horizon_s`.
+struct AvoidParams {
+  /// Rover radius, m, > 0.
+  double robot_radius_m = 0.3;
+  /// Extra clearance, m, ≥ 0. Typical 0.1–0.3.
+  double safety_margin_m = 0.2;
+  /// Look-ahead time of the velocity obstacle, s, > 0. Typical 3–10.
+  double time_horizon_s = 6.0;
+  /// Largest speed, m/s, > 0.
+  double max_speed_m_s = 1.0;
+  /// Number of speed samples in (0, max_speed], ≥ 1. Typical 5–10.
+  int speed_samples = 8;
+  /// Number of heading samples over the full circle, ≥ 4. Typical 36–72.
+  int heading_samples = 72;
+
+  void visit(FieldVisitor& v) {
+    v.field("robot_radius_m", robot_radius_m);
+    v.field("safety_margin_m", safety_margin_m);
+    v.field("time_horizon_s", time_horizon_s);
+    v.field("max_speed_m_s", max_speed_m_s);
+    v.field("speed_samples", speed_samples);
+    v.field("heading_samples", heading_samples);
+  }
+  /// Throws `Error` naming the field (prefixed "avoid."), its value and the rule.
+  void validate() const;
+};
+
+/// True when velocity `v` of a rover at `robot` collides within `horizon_s` with a disc of radius `radius` at
+/// `obstacle` moving at `obstacle_velocity`: min over t in [0, horizon] of |(robot − obstacle) + (v − v_o)·t| < radius.
+bool in_velocity_obstacle(Vec2 v, Vec2 robot, Vec2 obstacle, Vec2 obstacle_velocity, double radius, double horizon_s);
+
+/// The admissible velocity closest to `preferred`: `preferred` itself when it is admissible, else the closest
+/// admissible sample (speeds × headings, plus zero). When no sample is admissible the rover stops (zero velocity).
+/// The combined radius is robot_radius_m + obstacle_radius_m + safety_margin_m.
+Vec2 avoid_velocity(const AvoidParams& params, Vec2 preferred, Vec2 robot, Vec2 obstacle, Vec2 obstacle_velocity,
+                    double obstacle_radius_m);
+
+/// Outcome of a simulated follow run.
+struct FollowResult {
+  std::size_t steps = 0;
+  std::size_t distance_band_violations = 0;  ///< steps with |d − d_follow| > band
+  double min_distance_m = 0.0;
+  double max_distance_m = 0.0;
+};
+
+/// Simulates the follower (unicycle kinematics from the wheel speeds, Euler steps of `dt_s`) behind an object that
+/// drives 4 m straight then along a circle of radius 4 m at `object_speed_m_s`, starting `following_distance_m`
+/// behind it. The radial speed fed to the follower is the object's true velocity projected on the line of sight.
+FollowResult simulate_follow(const FollowerParams& params, double object_speed_m_s, double duration_s, double dt_s);
+
+/// Outcome of a simulated avoid run.
+struct AvoidResult {
+  std::size_t steps = 0;
+  double min_clearance_m = 0.0;  ///< min over steps of |robot − obstacle| − robot_radius − obstacle_radius
+  bool reached_goal = false;     ///< within 0.2 m of the goal
+};
+
+/// Simulates a rover driving from (0, 0) to (0, 10) at max speed while an obstacle of radius 0.3 m crosses from
+/// (−5, 5) at (1, 0) m/s — on a collision course when driving straight. `avoid` selects VO avoidance or straight
+/// driving toward the goal.
+AvoidResult simulate_avoid(const AvoidParams& params, bool avoid, double duration_s, double dt_s);
+
+}  // namespace tmtrack
