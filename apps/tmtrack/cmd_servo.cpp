@@ -165,7 +165,7 @@ void add_servo_command(CLI::App& app) {
   cmd->add_option("--set", o->sets, "Override a parameter: section.field=value (repeatable), e.g. pd.kp=300");
   cmd->add_option("--controller", o->controller, "Close the loop (on, the default) or let the robot drift (off)")
       ->check(CLI::IsMember({"on", "off"}));
-  cmd->add_option("-t,--tracker", o->tracker, "Tracker name (default dtm; csrt when this build has no dtm)");
+  cmd->add_option("-t,--tracker", o->tracker, "Tracker name (default csrt; see docs/servo.md for dtm)");
   cmd->add_option("-o,--out", o->out, "Output folder: servo.csv, summary.json, angles.png, path.png, forces.png")
       ->capture_default_str();
   cmd->add_option("--json", o->json, "Also write the JSON summary here");

@@ -15,10 +15,6 @@ namespace {
 
 constexpr double kDeg = 180.0 / std::numbers::pi;
 
-bool known_tracker(std::string_view name) {
-  const auto all = available_trackers();
-  return std::any_of(all.begin(), all.end(), [&](const TrackerInfo& t) { return t.name == name; });
-}
 
 }  // namespace
 
@@ -69,11 +65,6 @@ TsrApproachResult run_tsr_approach(const TsrApproachParams& params, const Satell
   scene.validate();
   TsrApproachResult result;
   result.tracker = params.tracker;
-  if (!known_tracker(params.tracker)) {
-    if (params.tracker != "dtm") (void)create_tracker(params.tracker);  // throws, listing the known trackers
-    result.tracker = "csrt";
-    result.tracker_note = "tracker 'dtm' is not in this build; using 'csrt'";
-  }
   const std::unique_ptr<Tracker> tracker = create_tracker(result.tracker, tracker_overrides);
 
   const BearingCamera camera = params.camera();
@@ -104,10 +95,14 @@ TsrApproachResult run_tsr_approach(const TsrApproachParams& params, const Satell
     s.in_view = s.true_centre.x >= 0.0 && s.true_centre.x < size.width && s.true_centre.y >= 0.0 &&
                 s.true_centre.y < size.height;
 
+    // The line of sight points at the capture region (the tracked ROI: the root of a solar-panel span), so the
+    // satellite's body is placed such that its ROI centre falls on the true bearing.
     SatelliteView view;
-    view.centre = s.true_centre;
     view.angle_rad = params.spin_rate_deg_s * s.t_s / kDeg;
     view.scale = camera.fx() * params.body_size_m / (s.range_m * scene.body_size_px);
+    view.body_centre = s.true_centre;
+    const Point roi = satellite_roi_centre(scene, view);
+    view.body_centre = {2.0 * s.true_centre.x - roi.x, 2.0 * s.true_centre.y - roi.y};
     const cv::Mat image = renderer.render(view, noise);
 
     TrackResult tracked;

@@ -75,8 +75,9 @@ struct TsrApproachParams {
   // --- Control ---
   /// Closed loop (true) or free drift with the tracker running (false).
   bool controller = true;
-  /// The tracker (factory name). The paper's DTM is "dtm" when the build has it; otherwise use "csrt".
-  std::string tracker = "dtm";
+  /// The tracker (factory name). Default csrt: over the approach the target grows 5× and spins, and `dtm` (no
+  /// scale estimation, as in the paper, which leaves scale to future work) loses it near 85 m; see docs/servo.md.
+  std::string tracker = "csrt";
   /// Seed of the star field and the sensor noise, ≥ 0.
   int seed = 1;
   /// PD parameters of both axes (Eq. (19): Kpα = Kpβ, Kdα = Kdβ, α0 = β0). Not visited here: config section `pd`.
