@@ -27,6 +27,7 @@ std::span<const std::string_view> enum_names<SearchStrategy>() {
 void SearchOptions::validate() const {
   require(coarse_step >= 0, "coarse_step", coarse_step, ">= 0 (0 = automatic)");
   require(coarse_candidates >= 1, "coarse_candidates", coarse_candidates, ">= 1");
+  require(max_cost > 0.0, "max_cost", max_cost, "> 0");
 }
 
 int automatic_coarse_step(int size) { return std::max(2, static_cast<int>(std::lround(size / 8.0))); }
@@ -328,10 +329,11 @@ struct Deferred {
 /// A position can enter only with a cost below `bound()`, so a lower bound ≥ `bound()` safely excludes it.
 class CandidateList {
  public:
-  CandidateList(int capacity, int radius) : capacity_(capacity), radius_(radius) {}
+  CandidateList(int capacity, int radius, float ceiling = kInf)
+      : capacity_(capacity), radius_(radius), ceiling_(ceiling) {}
 
   [[nodiscard]] float bound() const {
-    return static_cast<int>(items_.size()) < capacity_ ? kInf : items_.back().cost;
+    return static_cast<int>(items_.size()) < capacity_ ? ceiling_ : std::min(ceiling_, items_.back().cost);
   }
   void offer(const Candidate& c) {
     if (!(c.cost < bound())) return;
@@ -352,6 +354,7 @@ class CandidateList {
  private:
   int capacity_;
   int radius_;
+  float ceiling_;  // only costs below it are wanted
   std::vector<Candidate> items_;
 };
 
@@ -822,12 +825,13 @@ MatchResult RingMatcher::search(const cv::Mat& grey, const cv::Rect& positions, 
 
   // Without a hint the scan starts at the centre (a target is more often there than in a corner).
   const cv::Point start = hint ? *hint - valid.tl() : cv::Point(valid.width / 2, valid.height / 2);
-  CandidateList best(1, 0);
+  const auto ceiling = static_cast<float>(options.max_cost);
+  CandidateList best(1, 0, ceiling);
   if (options.strategy == SearchStrategy::exhaustive) {
     m.scan(all, 1, start, best, result.positions, result.evaluated);
   } else {
     const int step = options.coarse_step > 0 ? options.coarse_step : automatic_coarse_step(n);
-    CandidateList coarse(options.coarse_candidates, step);
+    CandidateList coarse(options.coarse_candidates, step, ceiling);
     m.scan(all, step, start, coarse, result.positions, result.evaluated);
     for (const Candidate& c : coarse.items()) {  // best first, so the fine bound tightens early
       best.offer(c);

@@ -56,6 +56,8 @@ constexpr double kMadToSigma = 1.4826;
 /// Bounds of the first-frame prior of the typical cost (a one-pixel misregistration).
 constexpr double kMinPriorCost = 0.02;
 constexpr double kMaxPriorCost = 0.1;
+/// Template updates happen for costs in (1/S_t, 1/S_t + kUpdateBand·(T_d − 1/S_t)).
+constexpr double kUpdateBand = 0.25;
 
 /// Median and scaled MAD of a sample.
 struct Robust {
@@ -126,6 +128,7 @@ class Dtm final : public DtmTracker {
     ++frame_index_;
     const cv::Mat grey = to_grey(frame);
     TrackResult r;
+    r.score = 0.0;  // until a match is found: no confidence
     r.predicted = predictor_.predict(frame_index_);
     last_distance_ = kNaN;
     const DtmThresholds t = current_thresholds();
@@ -141,6 +144,7 @@ class Dtm final : public DtmTracker {
     cv::Rect positions;
     if (lost_) {
       options.strategy = params_.reacquire_search;
+      options.max_cost = t.reacquire;  // only an acceptable match is of interest: everything else is pruned early
       positions = cv::Rect(0, 0, grey.cols, grey.rows);
     } else {
       options.strategy = params_.window_search;
@@ -150,7 +154,7 @@ class Dtm final : public DtmTracker {
       positions = cv::Rect(hint.x - reach_x, hint.y - reach_y, 2 * reach_x + 1, 2 * reach_y + 1);
     }
     const MatchResult match = matcher_->search(grey, positions, options, hint);
-    if (!match.found) {  // the window left the frame
+    if (!match.found) {  // the window left the frame, or nothing in the frame is acceptable
       enter_lost();
       return r;
     }
@@ -170,16 +174,18 @@ class Dtm final : public DtmTracker {
       coasting_ = 0;
       predictor_.reset();
       predictor_.add(frame_index_, r.measured);
-      remember(costs_, match.cost);
+      calibrate(match.cost, kNaN, t);
       r.status = Status::reacquired;
       r.box = box_at(r.measured);
       return r;
     }
 
-    // Updating strategy (Section 2.4.1).
+    // Updating strategy (Section 2.4.1). A prediction from a single sample (the first frame after init or after a
+    // re-acquisition) carries no velocity, so its distance to the match says nothing about a sudden change.
     const double dis = distance(r.predicted, r.measured);
     last_distance_ = dis;
-    if (dis > t.distance) {
+    const bool prediction_has_velocity = predictor_.size() >= 2;
+    if (prediction_has_velocity && dis > t.distance) {
       r.status = Status::coasting;
       r.box = box_at(r.predicted);
       predictor_.add(frame_index_, r.predicted);
@@ -190,9 +196,12 @@ class Dtm final : public DtmTracker {
     r.status = Status::tracking;
     r.box = box_at(r.measured);
     predictor_.add(frame_index_, r.measured);
-    remember(costs_, match.cost);
-    remember(distances_, dis);
-    if (match.cost > t.update && params_.blend_weight < 1.0) {
+    calibrate(match.cost, dis, t);
+    // A match much worse than usual, or off the predicted track, is more likely the start of an occlusion than a
+    // change of appearance: blending it would copy the occluder into the template. So updates stop a quarter of
+    // the way from 1/S_t to T_d, and need DIS ≤ D_t / 2.
+    const bool modest = match.cost < t.update + kUpdateBand * (t.occlusion - t.update) && dis <= 0.5 * t.distance;
+    if (match.cost > t.update && modest && params_.blend_weight < 1.0) {
       update_template(grey, match);
       r.template_updated = true;
     }
@@ -203,6 +212,15 @@ class Dtm final : public DtmTracker {
   void enter_lost() {
     lost_ = true;
     coasting_ = 0;
+  }
+
+  /// Adds an accepted frame to the calibration window — only a typical one (cost not above 1/S_t) once the window
+  /// has its first samples: accepted but unusual frames (a partial occlusion, a blurred frame) must not drag the
+  /// thresholds up with them.
+  void calibrate(double cost, double dis, const DtmThresholds& t) {
+    if (costs_.size() >= kMinCalibrationSamples && cost > t.update) return;
+    remember(costs_, cost);
+    if (std::isfinite(dis)) remember(distances_, dis);
   }
 
   void remember(std::deque<double>& values, double v) const {

@@ -12,6 +12,7 @@
 ///   termination), and the dipole part is computed only for positions whose mean part beats the best so far.
 /// The result equals a brute-force evaluation of `cost_at` over the same positions (up to float rounding).
 
+#include <limits>
 #include <memory>
 #include <optional>
 #include <span>
@@ -44,6 +45,10 @@ struct SearchOptions {
   int coarse_candidates = 5;
   /// Refine the best position by a parabola through the costs at x−1, x, x+1 (and y−1, y, y+1). Beyond the paper.
   bool subpixel = true;
+  /// Only matches cheaper than this are wanted (> 0; +∞: the minimum, whatever it is). Positions that cannot beat
+  /// it are abandoned from the start, which makes a search that finds nothing (an occluded target) much faster;
+  /// the result is then `found = false`.
+  double max_cost = std::numeric_limits<double>::infinity();
 
   /// Throws `Error` naming the field when a value is out of range.
   void validate() const;
@@ -54,7 +59,8 @@ int automatic_coarse_step(int size);
 
 /// The outcome of a search.
 struct MatchResult {
-  /// False when no candidate position fits the image (then the other fields are meaningless).
+  /// False when no candidate position fits the image or none costs less than `SearchOptions::max_cost` (then the
+  /// other fields except the counts are meaningless).
   bool found = false;
   /// Best integer position: top-left corner of the N×N square.
   cv::Point top_left{0, 0};

@@ -15,11 +15,15 @@
 ///       the new position and the search returns to R_c;
 ///     - DIS > D_t: "an occlusion or sudden change". Status `coasting`: the template is kept and the predicted
 ///       position is reported (and fed to the predictor) instead of the match. After `max_coasting_frames` in a row
-///       the next frame searches the whole frame, as after a loss;
+///       the next frame searches the whole frame, as after a loss. Not tested while the predictor holds a single
+///       sample (first frame after init or after a re-acquisition): such a prediction has no velocity;
 ///     - otherwise status `tracking` at the matched position; when S = 1/M_h < S_t as well, the template is
-///       blended with the matched patch, TM_t = W3·TM_{t−1} + (1 − W3)·P_t (Eq. (16)), `template_updated`.
-///  Thresholds left at 0 calibrate themselves from the last `calibration_frames` accepted frames (median m and
-///  scaled MAD σ of their costs, resp. distances), so no per-video tuning is needed:
+///       blended with the matched patch, TM_t = W3·TM_{t−1} + (1 − W3)·P_t (Eq. (16)), `template_updated` — unless
+///       the cost is past a quarter of the way from 1/S_t to T_d or DIS > D_t / 2: such a match is more likely the
+///       start of an occlusion than a change of appearance (blending it would copy the occluder in).
+///  Thresholds left at 0 calibrate themselves from the last `calibration_frames` typical accepted frames (median
+///  m and scaled MAD σ of their costs, resp. distances; a frame is typical when its cost is not above 1/S_t, so a
+///  partial occlusion cannot drag the thresholds up), so no per-video tuning is needed:
 ///     T_d = max(occlusion_ratio·m, m + 6σ, min_occlusion_cost),
 ///     re-acquisition accepts d_M < min(T_d, max(reacquire_ratio·m, min_occlusion_cost)),
 ///     1/S_t = max(update_ratio·m, m + 2σ),
@@ -27,8 +31,11 @@
 ///  Until 5 frames are accepted, m is the cost of a one-pixel misregistration measured on the first frame.
 ///
 /// TrackResult: `box` = the template's box centred on the reported centre (none when lost); `predicted`,
-/// `measured` (the match before any decision) and `cost` (M_h of the match) always; `score` = 1 / (1 + M_h / 0.1)
-/// = S / (S + 10): 1 for a perfect match, ½ at M_h = 0.1, typical tracking 0.6–0.8, clutter below 0.3.
+/// `measured` (the match before any decision) and `cost` (M_h of the match) — except while re-acquiring, when the
+/// full-frame search only looks for a match below the re-acquisition threshold and a frame without one reports
+/// no measured position and no cost; `score` = 1 / (1 + M_h / 0.1)
+/// = S / (S + 10): 1 for a perfect match, ½ at M_h = 0.1, typical tracking 0.4–0.8, clutter below 0.3, and 0 when
+/// no match was found at all.
 ///
 /// Input frames: 8-bit grey or BGR (converted to grey). The template is the largest centred square of the initial
 /// box, at least 7×7 pixels; the box keeps its initial size (no scale adaptation, as in the paper).
@@ -103,8 +110,9 @@ struct DtmParams {
   /// T_d = occlusion_ratio × the median recent cost (at least), > 1. Typical 3.
   double occlusion_ratio = 3.0;
   /// After a loss a match is accepted only below reacquire_ratio × the median recent cost (and below T_d): a whole
-  /// frame offers many more chances to clutter than R_c. ≥ 1. Typical 2.
-  double reacquire_ratio = 2.0;
+  /// frame offers clutter many more chances than R_c (its minimum over a cluttered frame is often near 2× the
+  /// typical cost). ≥ 1. Typical 1.5.
+  double reacquire_ratio = 1.5;
   /// The template is updated when the cost exceeds update_ratio × the median recent cost (S < S_t), ≥ 1.
   /// Typical 1.5.
   double update_ratio = 1.5;

@@ -1,0 +1,407 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "../support/clutter.hpp"
+#include "tmtrack/core/error.hpp"
+#include "tmtrack/track/dtm.hpp"
+#include "tmtrack/track/tracker.hpp"
+
+namespace tmtrack {
+namespace {
+
+using testing::clutter;
+using testing::with_noise;
+
+// ---------------------------------------------------------------------------------------------------------------
+// A small synthetic sequence built here: a textured disc moving along a wave and turning 3° per frame over
+// clutter, passing behind a flat plate, and coming out on the other side.
+
+constexpr int kSize = 35;              // template side
+constexpr double kDiscRadius = 21.0;   // the disc covers the template's inscribed circle (17.5 px) and a bit
+constexpr double kDegreesPerFrame = 3.0;
+
+struct Frame {
+  cv::Mat image;
+  Point centre;       // true centre of the disc
+  double visible = 1.0;  // share of the template's inscribed disc not covered by the plate
+};
+
+class DiscSequence {
+ public:
+  /// `plate`: the rectangle of the occluding plate (empty for none). `jump_at`: from this frame on the disc is
+  /// displaced by `jump` (a sudden change).
+  explicit DiscSequence(cv::Rect plate = {}, int jump_at = -1, Point jump = {0, 0})
+      : background_(clutter({320, 240}, 77)), texture_(clutter({120, 120}, 5)), plate_(plate), jump_at_(jump_at),
+        jump_(jump) {
+    // A bolder texture than the background: the target is what the tracker should prefer.
+    texture_.convertTo(texture_, CV_8U, 1.4, -50.0);
+  }
+
+  [[nodiscard]] Point centre(int t) const {
+    Point c{50.0 + 3.0 * t, 120.0 + 30.0 * std::sin(t / 14.0)};
+    if (jump_at_ >= 0 && t >= jump_at_) c = {c.x + jump_.x, c.y + jump_.y};
+    return c;
+  }
+
+  [[nodiscard]] Frame frame(int t) const {
+    Frame f;
+    f.centre = centre(t);
+    f.image = background_.clone();
+    // Texture turned by 3°·t about its centre, placed with its centre at f.centre (pixel index = continuous − ½).
+    const cv::Point2f tex_centre(59.5f, 59.5f);
+    cv::Mat warp = cv::getRotationMatrix2D(tex_centre, kDegreesPerFrame * t, 1.0);
+    warp.at<double>(0, 2) += f.centre.x - 0.5 - tex_centre.x;
+    warp.at<double>(1, 2) += f.centre.y - 0.5 - tex_centre.y;
+    cv::Mat disc, mask(texture_.size(), CV_8U, cv::Scalar(0)), warped_mask;
+    cv::circle(mask, cv::Point(60, 60), static_cast<int>(kDiscRadius), cv::Scalar(255), -1, cv::LINE_8);
+    cv::warpAffine(texture_, disc, warp, f.image.size(), cv::INTER_LINEAR);
+    cv::warpAffine(mask, warped_mask, warp, f.image.size(), cv::INTER_NEAREST);
+    disc.copyTo(f.image, warped_mask);
+    if (plate_.area() > 0) {
+      cv::rectangle(f.image, plate_, cv::Scalar(30), cv::FILLED);  // a dark plate, like the `occlusion` scene's
+      f.visible = visible_fraction(f.centre);
+    }
+    f.image = with_noise(f.image, 2.0, t);
+    return f;
+  }
+
+  [[nodiscard]] Box initial_box() const {
+    const Point c = centre(0);
+    return Box{0, 0, kSize, kSize}.centred_at(c);
+  }
+
+ private:
+  /// Share of the template's inscribed circle (radius 17.5) outside the plate, by counting a fine grid.
+  [[nodiscard]] double visible_fraction(const Point& c) const {
+    int inside = 0, outside = 0;
+    for (double dy = -17.25; dy <= 17.25; dy += 0.5) {
+      for (double dx = -17.25; dx <= 17.25; dx += 0.5) {
+        if (dx * dx + dy * dy > 17.5 * 17.5) continue;
+        const double x = c.x + dx, y = c.y + dy;
+        const bool covered = x >= plate_.x && x < plate_.x + plate_.width && y >= plate_.y && y < plate_.y + plate_.height;
+        (covered ? inside : outside)++;
+      }
+    }
+    return static_cast<double>(outside) / (inside + outside);
+  }
+
+  cv::Mat background_, texture_;
+  cv::Rect plate_;
+  int jump_at_;
+  Point jump_;
+};
+
+/// The plate the disc passes behind: it covers the disc completely for frames 30–59 (x from 140 to 227).
+const cv::Rect kPlate(118, 72, 132, 100);
+
+double error(const TrackResult& r, const Point& truth) {
+  return r.box ? distance(r.box->centre(), truth) : std::numeric_limits<double>::infinity();
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+
+TEST(DtmParams, DefaultsValidateAndBadValuesAreNamed) {
+  EXPECT_NO_THROW(DtmParams{}.validate());
+  const auto expect_named = [](DtmParams p, const std::string& field) {
+    try {
+      p.validate();
+      FAIL() << "expected an error for " << field;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  DtmParams p;
+  p.window_scale = 0.5;
+  expect_named(p, "dtm.window_scale");
+  p = {};
+  p.blend_weight = 1.2;
+  expect_named(p, "dtm.blend_weight");
+  p = {};
+  p.occlusion_ratio = 1.0;
+  expect_named(p, "dtm.occlusion_ratio");
+  p = {};
+  p.calibration_frames = 2;
+  expect_named(p, "dtm.calibration_frames");
+  p = {};
+  p.linear_weight = -0.1;
+  expect_named(p, "linear_weight");
+  p = {};
+  p.gradient_weight = -1.0;
+  expect_named(p, "gradient_weight");
+}
+
+TEST(DtmParams, DefaultsFollowThePaperAndTheParts) {
+  const DtmParams p;
+  EXPECT_DOUBLE_EQ(p.window_scale, 2.0);   // R_c: twice the template (Section 2.3)
+  EXPECT_DOUBLE_EQ(p.linear_weight, 0.8);  // W4 (Eq. (15))
+  EXPECT_EQ(p.linear_points, 3);
+  EXPECT_EQ(p.quadratic_points, 5);
+  EXPECT_DOUBLE_EQ(p.grey_weight, RingCriterionParams{}.grey_weight);
+  EXPECT_EQ(p.criterion_params().gradient, GradientOperator::sobel);
+}
+
+TEST(DtmFactory, IsTheFirstTrackerAndTakesOverrides) {
+  ASSERT_FALSE(available_trackers().empty());
+  EXPECT_EQ(available_trackers().front().name, "dtm");
+  auto tracker = create_tracker("dtm", {{"blend_weight", "0.5"}, {"window_search", "coarse_to_fine"}});
+  EXPECT_EQ(tracker->name(), "dtm");
+  bool seen_blend = false, seen_search = false;
+  for (const ParamEntry& e : tracker->params()) {
+    if (e.name == "blend_weight") {
+      seen_blend = true;
+      EXPECT_EQ(e.value, "0.5");
+    }
+    if (e.name == "window_search") {
+      seen_search = true;
+      EXPECT_EQ(e.value, "coarse_to_fine");
+    }
+  }
+  EXPECT_TRUE(seen_blend);
+  EXPECT_TRUE(seen_search);
+  EXPECT_THROW(create_tracker("dtm", {{"no_such_field", "1"}}), Error);
+  EXPECT_THROW(create_tracker("dtm", {{"window_scale", "0"}}), Error);
+}
+
+TEST(Dtm, RejectsBoxesSmallerThanTheRingLayout) {
+  const cv::Mat image = clutter({100, 100}, 1);
+  auto tracker = create_dtm();
+  EXPECT_THROW(tracker->init(image, {10, 10, 6, 20}), Error);
+  EXPECT_NO_THROW(tracker->init(image, {10, 10, 7, 20}));
+}
+
+TEST(Dtm, AStillTargetIsTrackedExactlyWithScoreOne) {
+  const cv::Mat image = clutter({200, 160}, 3);
+  auto tracker = create_dtm();
+  const Box box{60.0, 50.0, 35.0, 35.0};
+  tracker->init(image, box);
+  for (int i = 0; i < 5; ++i) {
+    const TrackResult r = tracker->update(image);
+    ASSERT_TRUE(r.box);
+    EXPECT_EQ(r.status, Status::tracking);
+    // The integer match is exact; the parabola through asymmetric neighbour costs moves it by a few hundredths.
+    EXPECT_NEAR(r.box->centre().x, box.centre().x, 0.1);
+    EXPECT_NEAR(r.box->centre().y, box.centre().y, 0.1);
+    EXPECT_NEAR(r.cost, 0.0, 1e-5);
+    EXPECT_NEAR(r.score, 1.0, 1e-4);
+    EXPECT_NEAR(r.predicted.x, box.centre().x, 0.15);
+    EXPECT_FALSE(r.template_updated);
+    EXPECT_GE(r.update_ms, 0.0);
+  }
+}
+
+TEST(Dtm, BoxesThatAreNotSquareKeepTheirSizeAndCentre) {
+  // A 31×47 box: the template is the central 31×31 square; the box (its size and centre) follows the target.
+  const DiscSequence seq;
+  auto tracker = create_dtm();
+  const Point c0 = seq.centre(0);
+  tracker->init(seq.frame(0).image, Box{0, 0, 31, 47}.centred_at(c0));
+  for (int t = 1; t <= 20; ++t) {
+    const Frame f = seq.frame(t);
+    const TrackResult r = tracker->update(f.image);
+    ASSERT_TRUE(r.box) << "frame " << t;
+    EXPECT_DOUBLE_EQ(r.box->width, 31.0);
+    EXPECT_DOUBLE_EQ(r.box->height, 47.0);
+    EXPECT_LT(error(r, f.centre), 1.5) << "frame " << t;
+  }
+}
+
+TEST(Dtm, TracksThroughAnOcclusionAndReacquires) {
+  const DiscSequence seq(kPlate);
+  auto tracker = create_dtm();
+  tracker->init(seq.frame(0).image, seq.initial_box());
+  int hidden = 0, first_visible_after = -1, reacquired_at = -1, updates = 0;
+  bool seen_hidden = false;
+  double worst_before = 0.0, worst_after = 0.0;
+  for (int t = 1; t <= 82; ++t) {  // the disc leaves the 320-px frame after t = 84
+    const Frame f = seq.frame(t);
+    const TrackResult r = tracker->update(f.image);
+    EXPECT_TRUE(is_finite(r.predicted)) << "frame " << t;
+    EXPECT_GE(r.score, 0.0);
+    EXPECT_LE(r.score, 1.0);
+    if (r.status == Status::coasting) {
+      ASSERT_TRUE(r.box);
+      EXPECT_NEAR(r.box->centre().x, r.predicted.x, 1e-9);  // coasting reports the prediction
+    }
+    if (r.status == Status::lost) {
+      EXPECT_FALSE(r.box);  // lost vouches for no box
+    }
+    if (r.template_updated) {
+      ++updates;
+      EXPECT_GE(f.visible, 0.99) << "the template changed while the plate covered part of the target, frame " << t;
+    }
+    if (f.visible == 0.0) {
+      seen_hidden = true;
+      ++hidden;
+      EXPECT_TRUE(r.status == Status::lost || r.status == Status::coasting)
+          << "frame " << t << " is hidden but reported " << to_string(r.status);
+      continue;
+    }
+    if (!seen_hidden) {
+      if (f.visible == 1.0) {
+        worst_before = std::max(worst_before, error(r, f.centre));
+      }
+      continue;
+    }
+    if (f.visible == 1.0 && first_visible_after < 0) first_visible_after = t;
+    if (reacquired_at < 0 && r.box && error(r, f.centre) <= 3.0 &&
+        (r.status == Status::reacquired || r.status == Status::tracking)) {
+      reacquired_at = t;
+    }
+    if (first_visible_after >= 0 && t > first_visible_after + 3) worst_after = std::max(worst_after, error(r, f.centre));
+  }
+  EXPECT_GE(hidden, 25);
+  ASSERT_GE(first_visible_after, 0);
+  ASSERT_GE(reacquired_at, 0) << "never reacquired";
+  EXPECT_LE(reacquired_at, first_visible_after + 3) << "reacquired too late";
+  EXPECT_LT(worst_before, 2.0);
+  EXPECT_LT(worst_after, 2.0);
+  RecordProperty("updates", updates);
+}
+
+TEST(Dtm, ASuddenJumpCoastsOnThePredictionThenRelocks) {
+  // At frame 25 the disc jumps 14 px to the right (inside R_c, beyond D_t = 0.25·35 ≈ 8.8 px).
+  const DiscSequence seq({}, 25, {14.0, 0.0});
+  auto tracker = create_dtm();
+  tracker->init(seq.frame(0).image, seq.initial_box());
+  int relocked_at = -1;
+  for (int t = 1; t <= 40; ++t) {
+    const Frame f = seq.frame(t);
+    const TrackResult r = tracker->update(f.image);
+    if (t < 25) {
+      EXPECT_EQ(r.status, Status::tracking) << "frame " << t;
+      EXPECT_LT(error(r, f.centre), 2.0) << "frame " << t;
+    } else if (t == 25) {
+      EXPECT_EQ(r.status, Status::coasting);
+      EXPECT_NEAR(distance(r.measured, f.centre), 0.0, 2.0);  // the match is right …
+      ASSERT_TRUE(r.box);
+      EXPECT_GT(error(r, f.centre), 10.0);  // … but the reported box is the prediction
+      EXPECT_GT(dynamic_cast<DtmTracker&>(*tracker).last_distance(), 10.0);
+    } else if (relocked_at < 0 && r.box && error(r, f.centre) < 2.0 && r.status != Status::coasting) {
+      relocked_at = t;
+    }
+  }
+  ASSERT_GE(relocked_at, 0);
+  EXPECT_LE(relocked_at, 25 + DtmParams{}.max_coasting_frames + 1);
+}
+
+TEST(Dtm, ThresholdsCalibrateThemselvesAndExplicitOnesWin) {
+  const DiscSequence seq;
+  auto tracker = create_dtm();
+  tracker->init(seq.frame(0).image, seq.initial_box());
+  for (int t = 1; t <= 40; ++t) tracker->update(seq.frame(t).image);
+  const DtmThresholds t = tracker->thresholds();
+  const DtmParams defaults;
+  EXPECT_GE(t.occlusion, defaults.min_occlusion_cost);
+  EXPECT_LE(t.reacquire, t.occlusion);
+  EXPECT_GE(t.reacquire, defaults.min_occlusion_cost);
+  EXPECT_LT(t.update, t.occlusion);
+  EXPECT_GE(t.distance, defaults.min_distance_fraction * kSize);
+
+  DtmParams fixed;
+  fixed.occlusion_threshold = 0.3;
+  fixed.distance_threshold = 6.0;
+  fixed.similarity_threshold = 20.0;  // update when M_h > 1/20
+  auto explicit_tracker = create_dtm(fixed);
+  explicit_tracker->init(seq.frame(0).image, seq.initial_box());
+  explicit_tracker->update(seq.frame(1).image);
+  const DtmThresholds e = explicit_tracker->thresholds();
+  EXPECT_DOUBLE_EQ(e.occlusion, 0.3);
+  EXPECT_DOUBLE_EQ(e.distance, 6.0);
+  EXPECT_DOUBLE_EQ(e.update, 1.0 / 20.0);
+}
+
+TEST(Dtm, AnImpossibleOcclusionThresholdLosesEveryFrame) {
+  const DiscSequence seq;
+  DtmParams p;
+  p.occlusion_threshold = 1e-9;  // nothing but a perfect match is accepted
+  auto tracker = create_dtm(p);
+  tracker->init(seq.frame(0).image, seq.initial_box());
+  for (int t = 1; t <= 5; ++t) {
+    const TrackResult r = tracker->update(seq.frame(t).image);
+    EXPECT_EQ(r.status, Status::lost) << "frame " << t;
+    EXPECT_FALSE(r.box);
+  }
+}
+
+TEST(Dtm, TemplateUpdateBlendsTheAlignedMatch) {
+  // With W3 = 0.5 and an update every frame the template is mostly the last few matches: aligned, they are turned
+  // back to the first frame's orientation, so the template stays close to the first one pixel by pixel; without
+  // alignment it becomes a blur of turned copies.
+  const DiscSequence seq;
+  DtmParams p;
+  p.blend_weight = 0.5;
+  p.similarity_threshold = 1e9;  // update every tracking frame (M_h > 1e-9) …
+  p.occlusion_threshold = 1.0;   // … up to a quarter of T_d
+  auto tracker = create_dtm(p);
+  tracker->init(seq.frame(0).image, seq.initial_box());
+  const cv::Mat first = tracker->template_patch();
+  int updates = 0;
+  for (int t = 1; t <= 12; ++t) {
+    const TrackResult r = tracker->update(seq.frame(t).image);
+    updates += r.template_updated ? 1 : 0;
+    EXPECT_LT(error(r, seq.centre(t)), 2.0);
+  }
+  EXPECT_GE(updates, 10);
+  const cv::Mat now = tracker->template_patch();
+  ASSERT_EQ(now.size(), first.size());
+  // Aligned: close to the first template (36° of rotation undone), far closer than unaligned.
+  DtmParams unaligned = p;
+  unaligned.align_update = false;
+  auto plain = create_dtm(unaligned);
+  plain->init(seq.frame(0).image, seq.initial_box());
+  for (int t = 1; t <= 12; ++t) plain->update(seq.frame(t).image);
+  const cv::Rect core(8, 8, first.cols - 16, first.rows - 16);  // inside the disc
+  const double aligned_diff = cv::norm(now(core), first(core), cv::NORM_L1) / core.area();
+  const double plain_diff = cv::norm(plain->template_patch()(core), first(core), cv::NORM_L1) / core.area();
+  EXPECT_LT(aligned_diff, 0.5 * plain_diff);
+  EXPECT_LT(aligned_diff, 12.0);  // grey levels per pixel
+}
+
+TEST(Dtm, PixelWiseCriterionTracksATranslatingTarget) {
+  // The paper's Eq. (6) form, not rotation-invariant: fine while the target does not turn.
+  cv::Mat background = clutter({260, 200}, 13);
+  const cv::Mat target = clutter({60, 60}, 14);
+  DtmParams p;
+  p.criterion = RingCriterion::ring_pixel_nsad;
+  auto tracker = create_tracker("dtm", {{"criterion", "ring_pixel_nsad"}});
+  const auto frame_at = [&](int t) {
+    cv::Mat f = background.clone();
+    target(cv::Rect(10, 10, 40, 40)).copyTo(f(cv::Rect(40 + 2 * t, 60 + t, 40, 40)));
+    return f;
+  };
+  tracker->init(frame_at(0), {42, 62, 35, 35});
+  for (int t = 1; t <= 15; ++t) {
+    const TrackResult r = tracker->update(frame_at(t));
+    ASSERT_TRUE(r.box);
+    EXPECT_NEAR(r.box->x, 42 + 2 * t, 0.75) << "frame " << t;
+    EXPECT_NEAR(r.box->y, 62 + t, 0.75) << "frame " << t;
+  }
+}
+
+TEST(Dtm, GreyAndColourFramesGiveTheSameTrack) {
+  const DiscSequence seq;
+  auto grey = create_dtm();
+  auto colour = create_dtm();
+  cv::Mat bgr;
+  cv::cvtColor(seq.frame(0).image, bgr, cv::COLOR_GRAY2BGR);
+  grey->init(seq.frame(0).image, seq.initial_box());
+  colour->init(bgr, seq.initial_box());
+  for (int t = 1; t <= 5; ++t) {
+    const cv::Mat g = seq.frame(t).image;
+    cv::cvtColor(g, bgr, cv::COLOR_GRAY2BGR);
+    const TrackResult a = grey->update(g), b = colour->update(bgr);
+    ASSERT_TRUE(a.box && b.box);
+    EXPECT_NEAR(a.box->x, b.box->x, 1e-9);
+    EXPECT_NEAR(a.cost, b.cost, 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace tmtrack
