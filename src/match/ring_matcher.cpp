@@ -408,9 +408,16 @@ struct RingMatcher::Impl {
   std::array<std::vector<float>, 2> template_pixels;                 // per disc pixel (pixel-wise NSAD)
   std::array<std::vector<float>, 2> template_ring_mean;              // raw ring means (pixel-wise NSAD)
   std::array<std::vector<std::complex<double>>, 2> template_harmonic;  // normalised first harmonics
+  std::vector<std::complex<double>> unit;  // e^{iφ_j} per disc pixel, ring order (0 at the centre)
 
-  /// Each ring's Σ v_j e^{iφ_j} / (N_k · scale) of an (N+2)×(N+2) patch, both channels.
-  [[nodiscard]] std::array<std::vector<std::complex<double>>, 2> harmonics(const cv::Mat& patch) const;
+  /// One channel's per-ring statistics from its values in ring order.
+  struct ChannelStats {
+    std::vector<double> mean, dipole, ring_mean;
+    std::vector<std::complex<double>> harmonic;  // Σ v_j e^{iφ_j} / (N_k · scale)
+  };
+  /// Grey values and gradient levels of the disc pixels of an (N+2)×(N+2) patch, in ring order.
+  [[nodiscard]] std::array<std::vector<double>, 2> sample(const cv::Mat& patch) const;
+  [[nodiscard]] ChannelStats describe(const std::vector<double>& values, RingNormalisation normalisation) const;
 
   // The region of the current search; position (x, y) of the region is frame position origin + (x, y).
   std::ptrdiff_t stride = 0, prefix_stride = 0;
@@ -454,6 +461,7 @@ RingMatcher::Impl::Impl(int size, const RingCriterionParams& p) : layout(size), 
       const double dx = px.x - centre, dy = px.y - centre;
       const double d = std::hypot(dx, dy);
       dipole_pixel.push_back(j);
+      unit.emplace_back(d > 0.0 ? dx / d : 0.0, d > 0.0 ? dy / d : 0.0);
       dipole_cosine.push_back(d > 0.0 ? static_cast<float>(dx / d) : 0.0f);
       dipole_sine.push_back(d > 0.0 ? static_cast<float>(dy / d) : 0.0f);
     }
@@ -468,37 +476,50 @@ RingMatcher::Impl::Impl(int size, const RingCriterionParams& p) : layout(size), 
   gathered.resize(dipole_pixel.size());
 }
 
-std::array<std::vector<std::complex<double>>, 2> RingMatcher::Impl::harmonics(const cv::Mat& patch) const {
+std::array<std::vector<double>, 2> RingMatcher::Impl::sample(const cv::Mat& patch) const {
   const int n = layout.size();
   cv::Mat grey;
   patch(cv::Rect(1, 1, n, n)).convertTo(grey, CV_64F);
   cv::Mat levels(n, n, CV_16UC1);
   detail::gradient_levels(patch, cv::Rect(1, 1, n, n), params.gradient, levels.ptr<std::uint16_t>(0),
                           static_cast<std::ptrdiff_t>(levels.step1()));
-  cv::Mat gradient;
-  levels.convertTo(gradient, CV_64F);
-  const double centre = (n - 1) / 2.0;
-  std::array<std::vector<std::complex<double>>, 2> out;
-  const std::array<const cv::Mat*, 2> channels = {&grey, &gradient};
-  for (std::size_t c = 0; c < 2; ++c) {
-    const cv::Mat& m = *channels[c];
-    double total = 0.0, total_sq = 0.0;
-    for (const cv::Point& p : layout.pixels()) {
-      total += m.at<double>(p.y, p.x);
-      total_sq += m.at<double>(p.y, p.x) * m.at<double>(p.y, p.x);
+  std::array<std::vector<double>, 2> values;
+  for (const cv::Point& p : layout.pixels()) {
+    values[0].push_back(grey.at<double>(p.y, p.x));
+    values[1].push_back(levels.at<std::uint16_t>(p.y, p.x));
+  }
+  return values;
+}
+
+RingMatcher::Impl::ChannelStats RingMatcher::Impl::describe(const std::vector<double>& v,
+                                                            RingNormalisation normalisation) const {
+  // The same statistics as ring_channel_profile, from the precomputed unit vectors (no trigonometry here).
+  const int rings = layout.ring_count();
+  ChannelStats out;
+  double total = 0.0, total_sq = 0.0;
+  for (const double x : v) {
+    total += x;
+    total_sq += x * x;
+  }
+  const double count = layout.disc_pixel_count();
+  const double mean = total / count;
+  const double spread = normalisation == RingNormalisation::standardised
+                            ? std::sqrt(std::max(total_sq / count - mean * mean, 0.0))
+                            : mean;
+  const double scale = std::max(spread, kRingMinContrast);
+  for (int k = 0; k < rings; ++k) {
+    double sum_k = 0.0;
+    std::complex<double> harmonic;
+    for (int j = ring_begin[static_cast<std::size_t>(k)]; j < ring_begin[static_cast<std::size_t>(k) + 1]; ++j) {
+      const double x = v[static_cast<std::size_t>(j)];
+      sum_k += x;
+      harmonic += x * unit[static_cast<std::size_t>(j)];
     }
-    const double count = layout.disc_pixel_count();
-    const double mean = total / count;
-    const double scale = std::max(c == 0 ? std::sqrt(std::max(total_sq / count - mean * mean, 0.0)) : mean,
-                                  kRingMinContrast);
-    for (int k = 0; k < layout.ring_count(); ++k) {
-      std::complex<double> harmonic;
-      for (const cv::Point& p : layout.ring_pixels(k)) {
-        const double dx = p.x - centre, dy = p.y - centre, d = std::hypot(dx, dy);
-        if (d > 0.0) harmonic += m.at<double>(p.y, p.x) * std::complex<double>(dx / d, dy / d);
-      }
-      out[c].push_back(harmonic / (layout.ring_pixel_count(k) * scale));
-    }
+    const double nk = layout.ring_pixel_count(k);
+    out.ring_mean.push_back(sum_k / nk);
+    out.mean.push_back((sum_k / nk - mean) / scale);
+    out.harmonic.push_back(harmonic / (nk * scale));
+    out.dipole.push_back(std::abs(out.harmonic.back()));
   }
   return out;
 }
@@ -512,33 +533,19 @@ void RingMatcher::Impl::set_template(const cv::Mat& patch) {
                 " template with a one-pixel margin), got " + std::to_string(patch.cols) + "x" +
                 std::to_string(patch.rows));
   }
-  cv::Mat grey;
-  patch(cv::Rect(1, 1, n, n)).convertTo(grey, CV_32F);
-  cv::Mat levels(n, n, CV_16UC1);
-  detail::gradient_levels(patch, cv::Rect(1, 1, n, n), params.gradient, levels.ptr<std::uint16_t>(0),
-                          static_cast<std::ptrdiff_t>(levels.step1()));
-  cv::Mat gradient;
-  levels.convertTo(gradient, CV_32F);
-  profile = {ring_channel_profile(layout, grey, RingNormalisation::standardised),
-             ring_channel_profile(layout, gradient, RingNormalisation::relative)};
-  const std::array<const RingChannelProfile*, 2> channels = {&profile.grey, &profile.gradient};
-  const std::array<const cv::Mat*, 2> images = {&grey, &gradient};
+  const auto values = sample(patch);
+  const std::array<RingNormalisation, 2> norms = {RingNormalisation::standardised, RingNormalisation::relative};
+  const std::array<RingChannelProfile*, 2> channels = {&profile.grey, &profile.gradient};
   for (std::size_t c = 0; c < 2; ++c) {
-    template_mean[c].assign(channels[c]->mean.begin(), channels[c]->mean.end());
-    template_dipole[c].assign(channels[c]->dipole.begin(), channels[c]->dipole.end());
-    template_pixels[c].clear();
-    template_ring_mean[c].clear();
-    for (int k = 0; k < layout.ring_count(); ++k) {
-      double total = 0.0;
-      for (const cv::Point& p : layout.ring_pixels(k)) {
-        const float v = images[c]->at<float>(p.y, p.x);
-        template_pixels[c].push_back(v);
-        total += v;
-      }
-      template_ring_mean[c].push_back(static_cast<float>(total / layout.ring_pixel_count(k)));
-    }
+    const ChannelStats st = describe(values[c], norms[c]);
+    channels[c]->mean = st.mean;
+    channels[c]->dipole = st.dipole;
+    template_mean[c].assign(st.mean.begin(), st.mean.end());
+    template_dipole[c].assign(st.dipole.begin(), st.dipole.end());
+    template_ring_mean[c].assign(st.ring_mean.begin(), st.ring_mean.end());
+    template_pixels[c].assign(values[c].begin(), values[c].end());
+    template_harmonic[c] = st.harmonic;
   }
-  template_harmonic = harmonics(patch);
   has_template = true;
 }
 
@@ -549,7 +556,8 @@ void RingMatcher::Impl::prepare(const cv::Mat& grey, const cv::Rect& valid) {
   const int height = valid.height + n - 1;
   stride = width;
   prefix_stride = width + 1;
-  const int frame_cols = std::min(width, grey.cols - valid.x);
+  // Columns the valid positions read; the rest of each row is lane padding (zeros, read only by ignored lanes).
+  const int frame_cols = std::min(valid.width + n - 1, grey.cols - valid.x);
   const auto cells = static_cast<std::size_t>(stride) * height;
   const auto prefix_cells = static_cast<std::size_t>(prefix_stride) * height;
   for (std::size_t c = 0; c < 2; ++c) {
@@ -584,7 +592,7 @@ void RingMatcher::Impl::prepare(const cv::Mat& grey, const cv::Rect& valid) {
     std::uint32_t q = 0;
     grey_sum[0] = gradient_sum[0] = 0;
     grey_sq[0] = 0;
-    for (int x = 0; x < width; ++x) {  // three independent running sums in one pass
+    for (int x = 0; x < frame_cols; ++x) {  // three independent running sums in one pass
       s0 = static_cast<std::uint16_t>(s0 + grey_row[x]);
       s1 = static_cast<std::uint16_t>(s1 + gradient_row[x]);
       q += static_cast<std::uint32_t>(grey_row[x]) * grey_row[x];
@@ -592,6 +600,9 @@ void RingMatcher::Impl::prepare(const cv::Mat& grey, const cv::Rect& valid) {
       gradient_sum[x + 1] = s1;
       grey_sq[x + 1] = q;
     }
+    std::fill(grey_sum + frame_cols + 1, grey_sum + width + 1, s0);  // the zero padding adds nothing
+    std::fill(gradient_sum + frame_cols + 1, gradient_sum + width + 1, s1);
+    std::fill(grey_sq + frame_cols + 1, grey_sq + width + 1, q);
   }
   offsets.clear();
   for (const cv::Point& p : layout.pixels()) offsets.push_back(static_cast<std::int32_t>(p.y * stride + p.x));
@@ -794,7 +805,10 @@ double RingMatcher::cost_at(const cv::Mat& grey, cv::Point top_left) {
 double RingMatcher::rotation_at(const cv::Mat& grey, cv::Point top_left) {
   Impl& m = *impl_;
   if (!m.has_template) throw Error("RingMatcher::rotation_at: no template set");
-  const auto candidate = m.harmonics(patch_with_margin(grey, top_left, m.layout.size()));
+  const auto values = m.sample(patch_with_margin(grey, top_left, m.layout.size()));
+  const std::array<std::vector<std::complex<double>>, 2> candidate = {
+      m.describe(values[0], RingNormalisation::standardised).harmonic,
+      m.describe(values[1], RingNormalisation::relative).harmonic};
   const std::vector<double> w = ring_weights(m.layout);
   const std::array<double, 2> channel_weight = {m.params.grey_weight, m.params.gradient_weight};
   std::complex<double> acc;

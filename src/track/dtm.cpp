@@ -262,15 +262,21 @@ class Dtm final : public DtmTracker {
     }
     // The frame turned by −α about the match (undoing the rotation the template shows there), its pixel-index
     // centre (continuous centre − ½) mapped onto the centre of the (N+2)² patch.
-    const cv::Point2f centre(static_cast<float>(match.centre.x - 0.5), static_cast<float>(match.centre.y - 0.5));
+    // Only the neighbourhood the turned patch can reach is converted to float (half-diagonal plus a pixel).
+    const int reach = static_cast<int>(std::ceil((size_ + 2) * 0.7072)) + 2;
+    const cv::Rect roi = cv::Rect(static_cast<int>(std::floor(match.centre.x)) - reach,
+                                  static_cast<int>(std::floor(match.centre.y)) - reach, 2 * reach + 1, 2 * reach + 1) &
+                         cv::Rect(0, 0, grey.cols, grey.rows);
+    cv::Mat local;
+    grey(roi).convertTo(local, CV_32F);
+    const cv::Point2f centre(static_cast<float>(match.centre.x - 0.5 - roi.x),
+                             static_cast<float>(match.centre.y - 0.5 - roi.y));
     cv::Mat warp = cv::getRotationMatrix2D(centre, -angle, 1.0);
     const double out_centre = (size_ + 2 - 1) / 2.0;
     warp.at<double>(0, 2) += out_centre - centre.x;
     warp.at<double>(1, 2) += out_centre - centre.y;
-    cv::Mat patch;
-    cv::Mat grey_float;
-    grey.convertTo(grey_float, CV_32F);
-    cv::warpAffine(grey_float, patch, warp, cv::Size(size_ + 2, size_ + 2), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    cv::Mat patch;  // outside the ROI only where the ROI met the frame's edge: repeating it is the frame's rule
+    cv::warpAffine(local, patch, warp, cv::Size(size_ + 2, size_ + 2), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
     const double w3 = params_.blend_weight;
     cv::addWeighted(template_, w3, patch, 1.0 - w3, 0.0, template_);
     matcher_->set_template(template_);
