@@ -26,7 +26,6 @@ using tmtrack::Point;
 const cv::Size kFrame(1280, 960);
 constexpr int kPeriod = 48;           // frames per lap: the sequence repeats, so the tracker never needs re-init
 constexpr double kLapRadius = 40.0;   // px: ~5.2 px per frame
-constexpr double kReacquireCost = 0.15;  // a typical re-acquisition threshold (1.5 × a typical cost of 0.1)
 
 /// A textured disc circling over clutter and turning 7.5° per frame; frame k and frame k + kPeriod are equal.
 class LapSequence {
@@ -81,6 +80,19 @@ const LapSequence& sequence(int size) {
   return size == 35 ? s35 : s60;
 }
 
+/// The re-acquisition threshold dtm calibrates on this sequence (two laps of tracking): what a lost dtm would use.
+double reacquire_threshold(int size) {
+  static const auto calibrate = [](int n) {
+    const LapSequence& seq = sequence(n);
+    auto tracker = tmtrack::create_dtm();
+    tracker->init(seq.frame(0), seq.box(0));
+    for (int k = 1; k <= 2 * kPeriod; ++k) tracker->update(seq.frame(k));
+    return tracker->thresholds().reacquire;
+  };
+  static const double t35 = calibrate(35), t60 = calibrate(60);
+  return size == 35 ? t35 : t60;
+}
+
 /// dtm's whole per-frame update, frame after frame around the lap.
 void BM_DtmUpdateWindowed(benchmark::State& state) {
   const LapSequence& seq = sequence(static_cast<int>(state.range(0)));
@@ -133,8 +145,8 @@ BENCHMARK(BM_MatchTemplateWindow)->Arg(35)->Arg(60)->Unit(benchmark::kMicrosecon
 /// Where the target is when the full-frame search runs.
 enum Reappearance { near_prediction = 0, far_from_prediction = 1, still_hidden = 2 };
 
-/// dtm's re-acquisition search over the whole frame: exhaustive, bounded by the re-acquisition threshold, scanned
-/// from the hint (the tracker's last prediction).
+/// dtm's re-acquisition search over the whole frame: exhaustive, bounded by the re-acquisition threshold dtm
+/// calibrates on this sequence, scanned from the hint (the tracker's last prediction).
 void BM_DtmReacquireFullFrame(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const auto where = static_cast<Reappearance>(state.range(1));
@@ -146,7 +158,7 @@ void BM_DtmReacquireFullFrame(benchmark::State& state) {
   const cv::Point hint = where == far_from_prediction ? cv::Point(kFrame.width - 2 * n, kFrame.height - 2 * n)
                                                       : seq.top_left(k - 2);
   tmtrack::SearchOptions options;
-  options.max_cost = kReacquireCost;
+  options.max_cost = reacquire_threshold(n);
   int found = 0, runs = 0;
   for (auto _ : state) {
     const tmtrack::MatchResult r = matcher.search(frame, cv::Rect(0, 0, kFrame.width, kFrame.height), options, hint);
@@ -155,6 +167,7 @@ void BM_DtmReacquireFullFrame(benchmark::State& state) {
     benchmark::DoNotOptimize(r.centre);
   }
   state.counters["found"] = static_cast<double>(found) / runs;
+  state.counters["threshold"] = options.max_cost;
 }
 BENCHMARK(BM_DtmReacquireFullFrame)
     ->ArgsProduct({{35, 60}, {near_prediction, far_from_prediction, still_hidden}})
