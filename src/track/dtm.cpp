@@ -58,6 +58,10 @@ constexpr double kMinPriorCost = 0.02;
 constexpr double kMaxPriorCost = 0.1;
 /// Template updates happen for costs in (1/S_t, 1/S_t + kUpdateBand·(T_d − 1/S_t)).
 constexpr double kUpdateBand = 0.25;
+/// The misregistration (pixels along each axis) up to which the cost basin is measured: coarse steps up to 17.
+constexpr int kBasinReach = 8;
+/// Share of the room between a typical cost and the re-acquisition threshold a coarse grid may use up.
+constexpr double kBasinMargin = 0.6;
 
 /// Median and scaled MAD of a sample.
 struct Robust {
@@ -122,6 +126,7 @@ class Dtm final : public DtmTracker {
       }
     }
     prior_cost_ = std::clamp(count > 0 ? sum / count : kMaxPriorCost, kMinPriorCost, kMaxPriorCost);
+    measure_basin(grey, square);
   }
 
   TrackResult do_update(const cv::Mat& frame) override {
@@ -144,6 +149,10 @@ class Dtm final : public DtmTracker {
     cv::Rect positions;
     if (lost_) {
       options.strategy = params_.reacquire_search;
+      if (options.strategy == SearchStrategy::coarse_to_fine) {
+        options.coarse_step = t.coarse_step;
+        if (t.coarse_step <= 1) options.strategy = SearchStrategy::exhaustive;  // the basin is too narrow for a grid
+      }
       options.max_cost = t.reacquire;  // only an acceptable match is of interest: everything else is pruned early
       positions = cv::Rect(0, 0, grey.cols, grey.rows);
     } else {
@@ -209,6 +218,37 @@ class Dtm final : public DtmTracker {
   }
 
  private:
+  /// How the cost grows with misregistration around `top_left` in `grey`: basin_[d] = the largest cost at the four
+  /// diagonal offsets (±d, ±d), d = 1..kBasinReach. It sets the coarse step of the re-acquisition search.
+  void measure_basin(const cv::Mat& grey, cv::Point top_left) {
+    basin_.assign(kBasinReach + 1, std::numeric_limits<double>::infinity());
+    basin_[0] = 0.0;
+    for (int d = 1; d <= kBasinReach; ++d) {
+      double worst = 0.0;
+      for (const cv::Point dir : {cv::Point(1, 1), cv::Point(1, -1), cv::Point(-1, 1), cv::Point(-1, -1)}) {
+        const cv::Point p = top_left + d * dir;
+        if (p.x < 0 || p.y < 0 || p.x + size_ > grey.cols || p.y + size_ > grey.rows) return;  // keep ∞: unknown
+        worst = std::max(worst, matcher_->cost_at(grey, p));
+      }
+      basin_[static_cast<std::size_t>(d)] = worst;
+    }
+  }
+
+  /// The coarse step of the re-acquisition search: the widest grid whose worst offset from the target,
+  /// (⌊s/2⌋, ⌊s/2⌋), keeps a typical match below the re-acquisition threshold with a margin, i.e.
+  /// m + basin(⌊s/2⌋) ≤ m + kBasinMargin·(T_reacquire − m). 1 means exhaustive.
+  [[nodiscard]] int coarse_step(const DtmThresholds& t) const {
+    if (params_.coarse_step > 0) return params_.coarse_step;
+    const double typical = typical_cost();
+    const double allowance = kBasinMargin * (t.reacquire - typical);
+    int step = 1;
+    for (int s = 2; s <= 2 * kBasinReach + 1; ++s) {
+      if (basin_[static_cast<std::size_t>(s / 2)] <= allowance) step = s;
+      else break;
+    }
+    return step;
+  }
+
   void enter_lost() {
     lost_ = true;
     coasting_ = 0;
@@ -228,12 +268,19 @@ class Dtm final : public DtmTracker {
     while (values.size() > static_cast<std::size_t>(params_.calibration_frames)) values.pop_front();
   }
 
-  DtmThresholds current_thresholds() const {
+  /// Median and spread of the calibration costs (the first-frame prior until there are enough of them).
+  [[nodiscard]] Robust cost_statistics() const {
     Robust cost = robust(costs_);
     if (costs_.size() < kMinCalibrationSamples) {
       cost.median = std::max(prior_cost_, costs_.empty() ? 0.0 : cost.median);
       cost.sigma = 0.0;
     }
+    return cost;
+  }
+  [[nodiscard]] double typical_cost() const { return cost_statistics().median; }
+
+  DtmThresholds current_thresholds() const {
+    const Robust cost = cost_statistics();
     const double m = cost.median;
     DtmThresholds t;
     t.occlusion = params_.occlusion_threshold > 0.0
@@ -249,6 +296,7 @@ class Dtm final : public DtmTracker {
       const double statistical = distances_.size() >= kMinCalibrationSamples ? d.median + 6.0 * d.sigma : 0.0;
       t.distance = std::max(params_.min_distance_fraction * size_, statistical);
     }
+    t.coarse_step = basin_.empty() ? 1 : coarse_step(t);
     return t;
   }
 
@@ -280,6 +328,7 @@ class Dtm final : public DtmTracker {
     const double w3 = params_.blend_weight;
     cv::addWeighted(template_, w3, patch, 1.0 - w3, 0.0, template_);
     matcher_->set_template(template_);
+    measure_basin(grey, match.top_left);
   }
 
   [[nodiscard]] Box box_at(const Point& centre) const {
@@ -298,6 +347,7 @@ class Dtm final : public DtmTracker {
   int coasting_ = 0;
   std::deque<double> costs_, distances_;
   double prior_cost_ = kMaxPriorCost;
+  std::vector<double> basin_;  // see measure_basin
   double last_distance_ = kNaN;
 };
 

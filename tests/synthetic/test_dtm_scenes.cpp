@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <ostream>
 #include <string>
 
 #include "tmtrack/sim/scenes.hpp"
@@ -18,6 +19,11 @@ struct SceneCase {
   std::uint64_t seed;
   cv::Size size;
 };
+
+/// gtest prints a parameter it cannot format as a byte dump; give it words.
+void PrintTo(const SceneCase& c, std::ostream* os) {
+  *os << to_string(c.kind) << " seed " << c.seed << " " << c.size.width << "x" << c.size.height;
+}
 
 std::string case_name(const ::testing::TestParamInfo<SceneCase>& info) {
   return std::string(to_string(info.param.kind)) + "_seed" + std::to_string(info.param.seed) + "_" +

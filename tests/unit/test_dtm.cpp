@@ -317,6 +317,41 @@ TEST(Dtm, ThresholdsCalibrateThemselvesAndExplicitOnesWin) {
   EXPECT_DOUBLE_EQ(e.update, 1.0 / 20.0);
 }
 
+TEST(Dtm, CoarseStepOfTheReacquisitionFollowsTheCostBasin) {
+  // Sharp texture: a one-pixel misregistration already costs more than the re-acquisition threshold allows, so the
+  // calibrated grid is the exhaustive search. A looser threshold makes room for a coarser grid; an explicit step wins.
+  const DiscSequence sharp;
+  auto tracker = create_dtm();
+  tracker->init(sharp.frame(0).image, sharp.initial_box());
+  for (int t = 1; t <= 8; ++t) tracker->update(sharp.frame(t).image);
+  EXPECT_EQ(tracker->thresholds().coarse_step, 1);
+
+  cv::Mat smooth = clutter({320, 240}, 31);
+  cv::GaussianBlur(smooth, smooth, {0, 0}, 4.0);
+  DtmParams loose;
+  loose.occlusion_threshold = 0.3;  // T_d and the re-acquisition threshold 0.3 …
+  loose.min_occlusion_cost = 0.5;   // … (the floor would allow 0.5)
+  auto relaxed = create_dtm(loose);
+  const Box box{140, 100, 35, 35};
+  relaxed->init(smooth, box);
+  for (int t = 0; t < 8; ++t) relaxed->update(with_noise(smooth, 1.0, t));
+  const int step = relaxed->thresholds().coarse_step;
+  EXPECT_GE(step, 3);
+  // Blank frames (their best cost, ≈ 0.46, is above T_d: lost), then the scene again: the coarse grid plus the fine
+  // search finds the target at once.
+  const cv::Mat blank(smooth.size(), CV_8U, cv::Scalar(128));
+  for (int t = 0; t < 3; ++t) EXPECT_EQ(relaxed->update(with_noise(blank, 1.0, t)).status, Status::lost);
+  const TrackResult back = relaxed->update(smooth);
+  EXPECT_EQ(back.status, Status::reacquired);
+  EXPECT_LT(error(back, box.centre()), 1.0);
+
+  DtmParams fixed;
+  fixed.coarse_step = 4;
+  auto explicit_step = create_dtm(fixed);
+  explicit_step->init(smooth, box);
+  EXPECT_EQ(explicit_step->thresholds().coarse_step, 4);
+}
+
 TEST(Dtm, AnImpossibleOcclusionThresholdLosesEveryFrame) {
   const DiscSequence seq;
   DtmParams p;

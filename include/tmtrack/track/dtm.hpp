@@ -72,11 +72,13 @@ struct DtmParams {
   double window_scale = 2.0;
   /// Strategy inside R_c. Typical exhaustive (exact; with early termination it is the fast choice here).
   SearchStrategy window_search = SearchStrategy::exhaustive;
-  /// Strategy over the whole frame after a loss. The paper: coarse_to_fine. Default exhaustive: coarse grids miss
-  /// the narrow cost basins of finely textured scenes, and the exact search is still faster than one
-  /// cv::matchTemplate over the frame (docs/dtm.md).
-  SearchStrategy reacquire_search = SearchStrategy::exhaustive;
-  /// Coarse step N of Section 2.2 in pixels, ≥ 0; 0 = automatic (max(2, round(size / 8))).
+  /// Strategy over the whole frame after a loss. The paper (and the default): coarse_to_fine, with the step
+  /// calibrated below; exhaustive is exact but slower.
+  SearchStrategy reacquire_search = SearchStrategy::coarse_to_fine;
+  /// Coarse step N of Section 2.2 in pixels, ≥ 0. 0 = self-calibrating: the widest grid whose worst
+  /// misregistration (⌊N/2⌋ px along both axes) still keeps a typical match below the re-acquisition threshold,
+  /// measured around the target on the first frame and at template updates. It is 1 (an exhaustive search) on
+  /// finely textured targets, whose cost basin is narrow, and grows on smooth or blurred ones.
   int coarse_step = SearchOptions{}.coarse_step;
   /// Distinct coarse minima refined by the fine search, ≥ 1. Typical 5.
   int coarse_candidates = SearchOptions{}.coarse_candidates;
@@ -165,6 +167,7 @@ struct DtmThresholds {
   double reacquire = 0.0;   ///< the re-acquisition threshold, cost units
   double update = 0.0;      ///< 1/S_t: the template is updated above this cost
   double distance = 0.0;    ///< D_t, pixels
+  int coarse_step = 1;      ///< the coarse step of the re-acquisition search (1: exhaustive)
 };
 
 /// `dtm` with its internal state exposed for tests and reports.
