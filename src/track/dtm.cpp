@@ -56,6 +56,12 @@ constexpr double kMadToSigma = 1.4826;
 /// Bounds of the first-frame prior of the typical cost (a one-pixel misregistration).
 constexpr double kMinPriorCost = 0.02;
 constexpr double kMaxPriorCost = 0.1;
+/// Template updates happen for costs in (1/S_t, 1/S_t + kUpdateBand·(T_d − 1/S_t)).
+constexpr double kUpdateBand = 0.25;
+/// The misregistration (pixels along each axis) up to which the cost basin is measured: coarse steps up to 17.
+constexpr int kBasinReach = 8;
+/// Share of the room between a typical cost and the re-acquisition threshold a coarse grid may use up.
+constexpr double kBasinMargin = 0.6;
 
 /// Median and scaled MAD of a sample.
 struct Robust {
@@ -120,12 +126,14 @@ class Dtm final : public DtmTracker {
       }
     }
     prior_cost_ = std::clamp(count > 0 ? sum / count : kMaxPriorCost, kMinPriorCost, kMaxPriorCost);
+    measure_basin(grey, square);
   }
 
   TrackResult do_update(const cv::Mat& frame) override {
     ++frame_index_;
     const cv::Mat grey = to_grey(frame);
     TrackResult r;
+    r.score = 0.0;  // until a match is found: no confidence
     r.predicted = predictor_.predict(frame_index_);
     last_distance_ = kNaN;
     const DtmThresholds t = current_thresholds();
@@ -141,6 +149,11 @@ class Dtm final : public DtmTracker {
     cv::Rect positions;
     if (lost_) {
       options.strategy = params_.reacquire_search;
+      if (options.strategy == SearchStrategy::coarse_to_fine) {
+        options.coarse_step = t.coarse_step;
+        if (t.coarse_step <= 1) options.strategy = SearchStrategy::exhaustive;  // the basin is too narrow for a grid
+      }
+      options.max_cost = t.reacquire;  // only an acceptable match is of interest: everything else is pruned early
       positions = cv::Rect(0, 0, grey.cols, grey.rows);
     } else {
       options.strategy = params_.window_search;
@@ -150,7 +163,7 @@ class Dtm final : public DtmTracker {
       positions = cv::Rect(hint.x - reach_x, hint.y - reach_y, 2 * reach_x + 1, 2 * reach_y + 1);
     }
     const MatchResult match = matcher_->search(grey, positions, options, hint);
-    if (!match.found) {  // the window left the frame
+    if (!match.found) {  // the window left the frame, or nothing in the frame is acceptable
       enter_lost();
       return r;
     }
@@ -170,16 +183,18 @@ class Dtm final : public DtmTracker {
       coasting_ = 0;
       predictor_.reset();
       predictor_.add(frame_index_, r.measured);
-      remember(costs_, match.cost);
+      calibrate(match.cost, kNaN, t);
       r.status = Status::reacquired;
       r.box = box_at(r.measured);
       return r;
     }
 
-    // Updating strategy (Section 2.4.1).
+    // Updating strategy (Section 2.4.1). A prediction from a single sample (the first frame after init or after a
+    // re-acquisition) carries no velocity, so its distance to the match says nothing about a sudden change.
     const double dis = distance(r.predicted, r.measured);
     last_distance_ = dis;
-    if (dis > t.distance) {
+    const bool prediction_has_velocity = predictor_.size() >= 2;
+    if (prediction_has_velocity && dis > t.distance) {
       r.status = Status::coasting;
       r.box = box_at(r.predicted);
       predictor_.add(frame_index_, r.predicted);
@@ -190,9 +205,12 @@ class Dtm final : public DtmTracker {
     r.status = Status::tracking;
     r.box = box_at(r.measured);
     predictor_.add(frame_index_, r.measured);
-    remember(costs_, match.cost);
-    remember(distances_, dis);
-    if (match.cost > t.update && params_.blend_weight < 1.0) {
+    calibrate(match.cost, dis, t);
+    // A match much worse than usual, or off the predicted track, is more likely the start of an occlusion than a
+    // change of appearance: blending it would copy the occluder into the template. So updates stop a quarter of
+    // the way from 1/S_t to T_d, and need DIS ≤ D_t / 2.
+    const bool modest = match.cost < t.update + kUpdateBand * (t.occlusion - t.update) && dis <= 0.5 * t.distance;
+    if (match.cost > t.update && modest && params_.blend_weight < 1.0) {
       update_template(grey, match);
       r.template_updated = true;
     }
@@ -200,9 +218,49 @@ class Dtm final : public DtmTracker {
   }
 
  private:
+  /// How the cost grows with misregistration around `top_left` in `grey`: basin_[d] = the largest cost at the four
+  /// diagonal offsets (±d, ±d), d = 1..kBasinReach. It sets the coarse step of the re-acquisition search.
+  void measure_basin(const cv::Mat& grey, cv::Point top_left) {
+    basin_.assign(kBasinReach + 1, std::numeric_limits<double>::infinity());
+    basin_[0] = 0.0;
+    for (int d = 1; d <= kBasinReach; ++d) {
+      double worst = 0.0;
+      for (const cv::Point dir : {cv::Point(1, 1), cv::Point(1, -1), cv::Point(-1, 1), cv::Point(-1, -1)}) {
+        const cv::Point p = top_left + d * dir;
+        if (p.x < 0 || p.y < 0 || p.x + size_ > grey.cols || p.y + size_ > grey.rows) return;  // keep ∞: unknown
+        worst = std::max(worst, matcher_->cost_at(grey, p));
+      }
+      basin_[static_cast<std::size_t>(d)] = worst;
+    }
+  }
+
+  /// The coarse step of the re-acquisition search: the widest grid whose worst offset from the target,
+  /// (⌊s/2⌋, ⌊s/2⌋), keeps a typical match below the re-acquisition threshold with a margin, i.e.
+  /// m + basin(⌊s/2⌋) ≤ m + kBasinMargin·(T_reacquire − m). 1 means exhaustive.
+  [[nodiscard]] int coarse_step(const DtmThresholds& t) const {
+    if (params_.coarse_step > 0) return params_.coarse_step;
+    const double typical = typical_cost();
+    const double allowance = kBasinMargin * (t.reacquire - typical);
+    int step = 1;
+    for (int s = 2; s <= 2 * kBasinReach + 1; ++s) {
+      if (basin_[static_cast<std::size_t>(s / 2)] <= allowance) step = s;
+      else break;
+    }
+    return step;
+  }
+
   void enter_lost() {
     lost_ = true;
     coasting_ = 0;
+  }
+
+  /// Adds an accepted frame to the calibration window — only a typical one (cost not above 1/S_t) once the window
+  /// has its first samples: accepted but unusual frames (a partial occlusion, a blurred frame) must not drag the
+  /// thresholds up with them.
+  void calibrate(double cost, double dis, const DtmThresholds& t) {
+    if (costs_.size() >= kMinCalibrationSamples && cost > t.update) return;
+    remember(costs_, cost);
+    if (std::isfinite(dis)) remember(distances_, dis);
   }
 
   void remember(std::deque<double>& values, double v) const {
@@ -210,12 +268,19 @@ class Dtm final : public DtmTracker {
     while (values.size() > static_cast<std::size_t>(params_.calibration_frames)) values.pop_front();
   }
 
-  DtmThresholds current_thresholds() const {
+  /// Median and spread of the calibration costs (the first-frame prior until there are enough of them).
+  [[nodiscard]] Robust cost_statistics() const {
     Robust cost = robust(costs_);
     if (costs_.size() < kMinCalibrationSamples) {
       cost.median = std::max(prior_cost_, costs_.empty() ? 0.0 : cost.median);
       cost.sigma = 0.0;
     }
+    return cost;
+  }
+  [[nodiscard]] double typical_cost() const { return cost_statistics().median; }
+
+  DtmThresholds current_thresholds() const {
+    const Robust cost = cost_statistics();
     const double m = cost.median;
     DtmThresholds t;
     t.occlusion = params_.occlusion_threshold > 0.0
@@ -231,6 +296,7 @@ class Dtm final : public DtmTracker {
       const double statistical = distances_.size() >= kMinCalibrationSamples ? d.median + 6.0 * d.sigma : 0.0;
       t.distance = std::max(params_.min_distance_fraction * size_, statistical);
     }
+    t.coarse_step = basin_.empty() ? 1 : coarse_step(t);
     return t;
   }
 
@@ -244,18 +310,25 @@ class Dtm final : public DtmTracker {
     }
     // The frame turned by −α about the match (undoing the rotation the template shows there), its pixel-index
     // centre (continuous centre − ½) mapped onto the centre of the (N+2)² patch.
-    const cv::Point2f centre(static_cast<float>(match.centre.x - 0.5), static_cast<float>(match.centre.y - 0.5));
+    // Only the neighbourhood the turned patch can reach is converted to float (half-diagonal plus a pixel).
+    const int reach = static_cast<int>(std::ceil((size_ + 2) * 0.7072)) + 2;
+    const cv::Rect roi = cv::Rect(static_cast<int>(std::floor(match.centre.x)) - reach,
+                                  static_cast<int>(std::floor(match.centre.y)) - reach, 2 * reach + 1, 2 * reach + 1) &
+                         cv::Rect(0, 0, grey.cols, grey.rows);
+    cv::Mat local;
+    grey(roi).convertTo(local, CV_32F);
+    const cv::Point2f centre(static_cast<float>(match.centre.x - 0.5 - roi.x),
+                             static_cast<float>(match.centre.y - 0.5 - roi.y));
     cv::Mat warp = cv::getRotationMatrix2D(centre, -angle, 1.0);
     const double out_centre = (size_ + 2 - 1) / 2.0;
     warp.at<double>(0, 2) += out_centre - centre.x;
     warp.at<double>(1, 2) += out_centre - centre.y;
-    cv::Mat patch;
-    cv::Mat grey_float;
-    grey.convertTo(grey_float, CV_32F);
-    cv::warpAffine(grey_float, patch, warp, cv::Size(size_ + 2, size_ + 2), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    cv::Mat patch;  // outside the ROI only where the ROI met the frame's edge: repeating it is the frame's rule
+    cv::warpAffine(local, patch, warp, cv::Size(size_ + 2, size_ + 2), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
     const double w3 = params_.blend_weight;
     cv::addWeighted(template_, w3, patch, 1.0 - w3, 0.0, template_);
     matcher_->set_template(template_);
+    measure_basin(grey, match.top_left);
   }
 
   [[nodiscard]] Box box_at(const Point& centre) const {
@@ -274,6 +347,7 @@ class Dtm final : public DtmTracker {
   int coasting_ = 0;
   std::deque<double> costs_, distances_;
   double prior_cost_ = kMaxPriorCost;
+  std::vector<double> basin_;  // see measure_basin
   double last_distance_ = kNaN;
 };
 
