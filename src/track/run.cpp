@@ -116,11 +116,9 @@ TimingStats RunStats::update_timing() const { return timing_stats({update_ms_.be
 TimingStats RunStats::decode_timing() const { return timing_stats({decode_ms_.begin(), decode_ms_.end()}); }
 
 TimingStats update_timing(const RunResult& run) {
-  std::vector<double> ms;
-  for (std::size_t i = 1; i < run.frames.size(); ++i) {
-    if (run.frames[i].error.empty()) ms.push_back(run.frames[i].result.update_ms);
-  }
-  return timing_stats(std::move(ms));
+  RunStats stats;  // one definition of which frames count: the frames after the start, without errors
+  for (const auto& f : run.frames) stats.add(f);
+  return stats.update_timing();
 }
 
 }  // namespace tmtrack

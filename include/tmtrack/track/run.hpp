@@ -74,7 +74,7 @@ struct TimingStats {
   double max = 0.0;
 };
 
-/// Statistics of `update_ms` over the frames after the first (the first frame's time is `init`).
+/// Statistics of `update_ms` over the frames after the start (the same rule as `RunStats::update_timing`).
 TimingStats update_timing(const RunResult& run);
 
 /// Statistics of a list of times (p99 by the nearest-rank method).
