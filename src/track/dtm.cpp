@@ -31,6 +31,8 @@ void DtmParams::validate() const {
   require(update_ratio >= 1.0, "dtm.update_ratio", update_ratio, ">= 1");
   require(min_occlusion_cost >= 0.0, "dtm.min_occlusion_cost", min_occlusion_cost, ">= 0");
   require(min_distance_fraction >= 0.0, "dtm.min_distance_fraction", min_distance_fraction, ">= 0");
+  require(distractor_fraction > 0.0 && distractor_fraction <= 1.0, "dtm.distractor_fraction", distractor_fraction,
+          "in (0, 1]");
   require(max_coasting_frames >= 1, "dtm.max_coasting_frames", max_coasting_frames, ">= 1");
 }
 
@@ -127,11 +129,12 @@ class Dtm final : public DtmTracker {
     }
     prior_cost_ = std::clamp(count > 0 ? sum / count : kMaxPriorCost, kMinPriorCost, kMaxPriorCost);
     measure_basin(grey, square);
+    distractor_cost_ = params_.distractor_check ? measure_distractor(grey, square)
+                                                : std::numeric_limits<double>::infinity();
   }
 
   TrackResult do_update(const cv::Mat& frame) override {
     ++frame_index_;
-    const cv::Mat grey = to_grey(frame);
     TrackResult r;
     r.score = 0.0;  // until a match is found: no confidence
     r.predicted = predictor_.predict(frame_index_);
@@ -154,7 +157,7 @@ class Dtm final : public DtmTracker {
         if (t.coarse_step <= 1) options.strategy = SearchStrategy::exhaustive;  // the basin is too narrow for a grid
       }
       options.max_cost = t.reacquire;  // only an acceptable match is of interest: everything else is pruned early
-      positions = cv::Rect(0, 0, grey.cols, grey.rows);
+      positions = cv::Rect(0, 0, frame.cols, frame.rows);
     } else {
       options.strategy = params_.window_search;
       // R_c: window_scale × the box, centred on the prediction; the box may move by (scale − 1)·size / 2 each way.
@@ -162,11 +165,27 @@ class Dtm final : public DtmTracker {
       const int reach_y = static_cast<int>(std::lround((params_.window_scale - 1.0) * box_size_.y / 2.0));
       positions = cv::Rect(hint.x - reach_x, hint.y - reach_y, 2 * reach_x + 1, 2 * reach_y + 1);
     }
-    const MatchResult match = matcher_->search(grey, positions, options, hint);
+    // Only the part of the frame the search, the template update and the basin measurement can reach is converted
+    // to grey: inside it every cost is the one the whole frame gives (the margin covers the gradient's neighbours,
+    // the update's turned patch and the basin's offsets), and a windowed update does not pay for the whole frame.
+    const int margin = std::max(size_ / 4 + 4, kBasinReach + 2);
+    const cv::Rect region = cv::Rect(positions.x - margin, positions.y - margin,
+                                     positions.width + size_ - 1 + 2 * margin, positions.height + size_ - 1 + 2 * margin) &
+                            cv::Rect(0, 0, frame.cols, frame.rows);
+    MatchResult match;
+    cv::Mat grey;
+    if (!region.empty()) {
+      grey = to_grey(frame(region));
+      match = matcher_->search(grey, positions - region.tl(), options, hint - region.tl());
+    }
     if (!match.found) {  // the window left the frame, or nothing in the frame is acceptable
       enter_lost();
       return r;
     }
+    // Frame coordinates from here on; `grey` and `local` (the match in the region) serve the template update.
+    const MatchResult local = match;
+    match.top_left += region.tl();
+    match.centre = {match.centre.x + region.x, match.centre.y + region.y};
     r.measured = {match.centre.x + offset_.x, match.centre.y + offset_.y};
     r.cost = match.cost;
     r.score = 1.0 / (1.0 + match.cost / kDtmScoreScale);
@@ -211,7 +230,7 @@ class Dtm final : public DtmTracker {
     // the way from 1/S_t to T_d, and need DIS ≤ D_t / 2.
     const bool modest = match.cost < t.update + kUpdateBand * (t.occlusion - t.update) && dis <= 0.5 * t.distance;
     if (match.cost > t.update && modest && params_.blend_weight < 1.0) {
-      update_template(grey, match);
+      update_template(grey, local);
       r.template_updated = true;
     }
     return r;
@@ -247,6 +266,30 @@ class Dtm final : public DtmTracker {
       else break;
     }
     return step;
+  }
+
+  /// The lowest cost anywhere in `grey` away from the target square at `top_left` (positions closer than N/2 along
+  /// both axes excluded): the best a look-alike in the scene achieves. +∞ when the frame has no room for one.
+  [[nodiscard]] double measure_distractor(const cv::Mat& grey, cv::Point top_left) {
+    const int r = size_ / 2;
+    const cv::Rect all(0, 0, grey.cols - size_ + 1, grey.rows - size_ + 1);
+    const cv::Rect near(top_left.x - r, top_left.y - r, 2 * r + 1, 2 * r + 1);
+    const cv::Rect rects[] = {
+        cv::Rect(all.x, all.y, all.width, near.y - all.y) & all,                             // above
+        cv::Rect(all.x, near.y + near.height, all.width, all.br().y - near.br().y) & all,   // below
+        cv::Rect(all.x, near.y, near.x - all.x, near.height) & all,                         // left
+        cv::Rect(near.x + near.width, near.y, all.br().x - near.br().x, near.height) & all  // right
+    };
+    SearchOptions options;
+    options.strategy = SearchStrategy::exhaustive;
+    options.subpixel = false;
+    double best = std::numeric_limits<double>::infinity();
+    for (const cv::Rect& rect : rects) {
+      if (rect.width <= 0 || rect.height <= 0) continue;
+      const MatchResult m = matcher_->search(grey, rect, options);
+      if (m.found) best = std::min(best, m.cost);
+    }
+    return best;
   }
 
   void enter_lost() {
@@ -289,6 +332,12 @@ class Dtm final : public DtmTracker {
     t.reacquire = std::min(t.occlusion, std::max(params_.reacquire_ratio * m, params_.min_occlusion_cost));
     t.update = params_.similarity_threshold > 0.0 ? 1.0 / params_.similarity_threshold
                                                   : std::max(params_.update_ratio * m, m + 2.0 * cost.sigma);
+    t.distractor = distractor_cost_;
+    if (params_.distractor_check && std::isfinite(distractor_cost_)) {
+      // A look-alike elsewhere in the frame matches at d: a full-frame search accepts only a match with a clear
+      // margin below it.
+      t.reacquire = std::min(t.reacquire, m + params_.distractor_fraction * (distractor_cost_ - m));
+    }
     if (params_.distance_threshold > 0.0) {
       t.distance = params_.distance_threshold;
     } else {
@@ -349,6 +398,7 @@ class Dtm final : public DtmTracker {
   double prior_cost_ = kMaxPriorCost;
   std::vector<double> basin_;  // see measure_basin
   double last_distance_ = kNaN;
+  double distractor_cost_ = std::numeric_limits<double>::infinity();
 };
 
 }  // namespace

@@ -331,6 +331,7 @@ TEST(Dtm, CoarseStepOfTheReacquisitionFollowsTheCostBasin) {
   DtmParams loose;
   loose.occlusion_threshold = 0.3;  // T_d and the re-acquisition threshold 0.3 …
   loose.min_occlusion_cost = 0.5;   // … (the floor would allow 0.5)
+  loose.distractor_check = false;   // the blurred scene's look-alikes would tighten the re-acquisition threshold
   auto relaxed = create_dtm(loose);
   const Box box{140, 100, 35, 35};
   relaxed->init(smooth, box);
@@ -350,6 +351,52 @@ TEST(Dtm, CoarseStepOfTheReacquisitionFollowsTheCostBasin) {
   auto explicit_step = create_dtm(fixed);
   explicit_step->init(smooth, box);
   EXPECT_EQ(explicit_step->thresholds().coarse_step, 4);
+}
+
+TEST(Dtm, ADistractorInTheFrameIsNotReacquired) {
+  // A frame with the target and, 150 px away, a blurred twin of it: the twin is the scene's best look-alike. The
+  // target is then hidden under a flat plate: the full-frame search must not take the twin for the target (it costs
+  // more than the margin below the distractor cost allows), and the target is re-acquired when it reappears.
+  const cv::Mat scene = clutter({360, 200}, 41);
+  const cv::Rect target(40, 80, kSize, kSize);
+  const cv::Rect twin_at(190, 80, kSize, kSize);
+  cv::Mat twin;
+  cv::GaussianBlur(scene(target), twin, {0, 0}, 0.8);
+  cv::Mat with_twin = scene.clone();
+  twin.copyTo(with_twin(twin_at));
+  cv::Mat hidden = with_twin.clone();
+  hidden(target).setTo(cv::Scalar(120));
+  const Box box{40, 80, kSize, kSize};
+
+  const auto run = [&](bool distractor_check) {
+    DtmParams p;
+    p.distractor_check = distractor_check;
+    auto tracker = create_dtm(p);
+    tracker->init(with_twin, box);
+    for (int t = 0; t < 10; ++t) tracker->update(with_noise(with_twin, 1.0, t));
+    const DtmThresholds th = tracker->thresholds();
+    std::vector<TrackResult> out;
+    for (int t = 0; t < 8; ++t) out.push_back(tracker->update(with_noise(hidden, 1.0, 100 + t)));
+    out.push_back(tracker->update(with_noise(with_twin, 1.0, 200)));
+    return std::pair{th, out};
+  };
+  const auto [checked, with_check] = run(true);
+  EXPECT_TRUE(std::isfinite(checked.distractor));
+  EXPECT_LT(checked.reacquire, checked.distractor);
+  for (std::size_t i = 0; i + 1 < with_check.size(); ++i) {
+    EXPECT_EQ(with_check[i].status, Status::lost) << "hidden frame " << i << ": the twin was taken for the target";
+  }
+  EXPECT_EQ(with_check.back().status, Status::reacquired);
+  EXPECT_LT(error(with_check.back(), box.centre()), 1.0);
+
+  // Without the check the twin is accepted (this is the situation the check exists for).
+  const auto [unchecked, without_check] = run(false);
+  EXPECT_FALSE(std::isfinite(unchecked.distractor));
+  bool twin_taken = false;
+  for (std::size_t i = 0; i + 1 < without_check.size(); ++i) {
+    if (without_check[i].box && error(without_check[i], Box{190, 80, kSize, kSize}.centre()) < 2.0) twin_taken = true;
+  }
+  EXPECT_TRUE(twin_taken);
 }
 
 TEST(Dtm, AnImpossibleOcclusionThresholdLosesEveryFrame) {

@@ -25,7 +25,8 @@
 ///  m and scaled MAD σ of their costs, resp. distances; a frame is typical when its cost is not above 1/S_t, so a
 ///  partial occlusion cannot drag the thresholds up), so no per-video tuning is needed:
 ///     T_d = max(occlusion_ratio·m, m + 6σ, min_occlusion_cost),
-///     re-acquisition accepts d_M < min(T_d, max(reacquire_ratio·m, min_occlusion_cost)),
+///     re-acquisition accepts d_M < min(T_d, max(reacquire_ratio·m, min_occlusion_cost), m + f·(d − m)),
+///       d the distractor cost (the best match away from the target on the first frame), f = distractor_fraction,
 ///     1/S_t = max(update_ratio·m, m + 2σ),
 ///     D_t = max(min_distance_fraction·N, m_DIS + 6σ_DIS).
 ///  Until 5 frames are accepted, m is the cost of a one-pixel misregistration measured on the first frame.
@@ -122,6 +123,13 @@ struct DtmParams {
   double min_occlusion_cost = 0.1;
   /// Floor of the automatic D_t as a fraction of the template size, ≥ 0. Typical 0.25.
   double min_distance_fraction = 0.25;
+  /// Measure, on the first frame, the distractor cost d: the lowest cost anywhere in the frame away from the target
+  /// (its best look-alike). A re-acquisition then needs a cost below m + distractor_fraction·(d − m), m the typical
+  /// cost. Beyond the paper; costs one full-frame search at init. Typical true.
+  bool distractor_check = true;
+  /// Where the re-acquisition threshold sits between the typical cost m (0) and the distractor cost d (1), in (0, 1].
+  /// Typical 0.5.
+  double distractor_fraction = 0.5;
   /// Coasting frames in a row after which the next frame searches the whole frame, ≥ 1. Typical 5.
   int max_coasting_frames = 5;
 
@@ -151,6 +159,8 @@ struct DtmParams {
     v.field("update_ratio", update_ratio);
     v.field("min_occlusion_cost", min_occlusion_cost);
     v.field("min_distance_fraction", min_distance_fraction);
+    v.field("distractor_check", distractor_check);
+    v.field("distractor_fraction", distractor_fraction);
     v.field("max_coasting_frames", max_coasting_frames);
   }
   /// Throws `Error` naming the field (as "dtm.<field>"), its value and the rule it breaks.
@@ -166,6 +176,7 @@ struct DtmThresholds {
   double occlusion = 0.0;   ///< T_d, cost units
   double reacquire = 0.0;   ///< the re-acquisition threshold, cost units
   double update = 0.0;      ///< 1/S_t: the template is updated above this cost
+  double distractor = 0.0;  ///< the distractor cost d measured at init (+∞ when not measured)
   double distance = 0.0;    ///< D_t, pixels
   int coarse_step = 1;      ///< the coarse step of the re-acquisition search (1: exhaustive)
 };
