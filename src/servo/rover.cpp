@@ -31,6 +31,10 @@ void AvoidParams::validate() const {
   require(std::isfinite(max_speed_m_s) && max_speed_m_s > 0.0, "avoid.max_speed_m_s", max_speed_m_s, "> 0");
   require(speed_samples >= 1, "avoid.speed_samples", speed_samples, ">= 1");
   require(heading_samples >= 4, "avoid.heading_samples", heading_samples, ">= 4");
+  require(std::isfinite(heading_gain) && heading_gain > 0.0, "avoid.heading_gain", heading_gain, "> 0");
+  require(std::isfinite(wheel_base_m) && wheel_base_m > 0.0, "avoid.wheel_base_m", wheel_base_m, "> 0");
+  require(std::isfinite(max_wheel_speed_m_s) && max_wheel_speed_m_s >= max_speed_m_s, "avoid.max_wheel_speed_m_s",
+          max_wheel_speed_m_s, ">= avoid.max_speed_m_s");
 }
 
 WheelSpeeds follow_command(const FollowerParams& params, double bearing_rad, double distance_m,
@@ -83,69 +87,22 @@ Vec2 avoid_velocity(const AvoidParams& params, Vec2 preferred, Vec2 robot, Vec2 
   return best;
 }
 
-FollowResult simulate_follow(const FollowerParams& params, double object_speed_m_s, double duration_s,
-                             double dt_s) {
+WheelSpeeds drive_command(const AvoidParams& params, Vec2 velocity, double heading_rad) {
   params.validate();
-  FollowResult r;
-  r.min_distance_m = std::numeric_limits<double>::infinity();
-  // The object: straight along +y for 4 m, then a left circle of radius 4 m.
-  const double straight = 4.0, turn_radius = 4.0;
-  const auto object_at = [&](double t) {
-    const double s = object_speed_m_s * t;
-    if (s <= straight) return Vec2{0.0, s};
-    const double a = (s - straight) / turn_radius;
-    return Vec2{-turn_radius + turn_radius * std::cos(a), straight + turn_radius * std::sin(a)};
-  };
-  Vec2 rover{0.0, -params.following_distance_m};
-  double heading = std::numbers::pi / 2.0;
-  const auto steps = static_cast<std::size_t>(duration_s / dt_s);
-  for (std::size_t k = 0; k < steps; ++k) {
-    const double t = static_cast<double>(k) * dt_s;
-    const Vec2 object = object_at(t);
-    const Vec2 velocity{(object_at(t + dt_s).x - object.x) / dt_s, (object_at(t + dt_s).y - object.y) / dt_s};
-    const Vec2 los = sub(object, rover);
-    const double distance = norm(los);
-    double bearing = std::atan2(los.y, los.x) - heading;
-    bearing = std::atan2(std::sin(bearing), std::cos(bearing));
-    const double radial = (velocity.x * los.x + velocity.y * los.y) / distance;
-    const WheelSpeeds w = follow_command(params, bearing, distance, radial);
-    const double v = (w.left + w.right) / 2.0, omega = (w.right - w.left) / params.wheel_base_m;
-    rover.x += v * std::cos(heading) * dt_s;
-    rover.y += v * std::sin(heading) * dt_s;
-    heading += omega * dt_s;
-    ++r.steps;
-    if (std::abs(distance - params.following_distance_m) > params.distance_band_m) ++r.distance_band_violations;
-    r.min_distance_m = std::min(r.min_distance_m, distance);
-    r.max_distance_m = std::max(r.max_distance_m, distance);
+  const double speed = norm(velocity);
+  if (speed == 0.0) return {};
+  double error = std::atan2(velocity.y, velocity.x) - heading_rad;
+  error = std::atan2(std::sin(error), std::cos(error));
+  const double v = speed * std::max(std::cos(error), 0.0);
+  const double omega = params.heading_gain * error;
+  WheelSpeeds w{v - omega * params.wheel_base_m / 2.0, v + omega * params.wheel_base_m / 2.0};
+  const double largest = std::max(std::abs(w.left), std::abs(w.right));
+  if (largest > params.max_wheel_speed_m_s) {
+    const double k = params.max_wheel_speed_m_s / largest;
+    w.left *= k;
+    w.right *= k;
   }
-  return r;
-}
-
-AvoidResult simulate_avoid(const AvoidParams& params, bool avoid, double duration_s, double dt_s) {
-  params.validate();
-  AvoidResult r;
-  r.min_clearance_m = std::numeric_limits<double>::infinity();
-  const Vec2 goal{0.0, 10.0};
-  const double obstacle_radius = 0.3;
-  const Vec2 obstacle_velocity{1.0, 0.0};
-  Vec2 rover{0.0, 0.0}, obstacle{-5.0, 5.0};
-  const auto steps = static_cast<std::size_t>(duration_s / dt_s);
-  for (std::size_t k = 0; k < steps && !r.reached_goal; ++k) {
-    const Vec2 to_goal = sub(goal, rover);
-    const double d = norm(to_goal);
-    const double speed = std::min(params.max_speed_m_s, d / dt_s);
-    const Vec2 preferred{to_goal.x / d * speed, to_goal.y / d * speed};
-    const Vec2 v = avoid ? avoid_velocity(params, preferred, rover, obstacle, obstacle_velocity, obstacle_radius)
-                         : preferred;
-    rover.x += v.x * dt_s;
-    rover.y += v.y * dt_s;
-    obstacle.x += obstacle_velocity.x * dt_s;
-    obstacle.y += obstacle_velocity.y * dt_s;
-    ++r.steps;
-    r.min_clearance_m = std::min(r.min_clearance_m, norm(sub(rover, obstacle)) - params.robot_radius_m - obstacle_radius);
-    r.reached_goal = norm(sub(goal, rover)) < 0.2;
-  }
-  return r;
+  return w;
 }
 
 }  // namespace tmtrack

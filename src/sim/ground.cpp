@@ -5,8 +5,11 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include <opencv2/core/utility.hpp>  // cv::parallel_for_
 
 #include "sim/random.hpp"
 #include "tmtrack/core/error.hpp"
@@ -59,6 +62,9 @@ constexpr double kPatchMaxRadiusM = 0.30;
 constexpr std::uint64_t kFaceKey = 0xC0A7E5ULL;    // fixed: the crate's texture is the same for every seed
 constexpr std::uint64_t kGroundKey = 0x6D0D5ULL;   // mixed with the seed: the ground differs per seed
 constexpr std::uint64_t kTintKey = 0x7147ULL;
+constexpr double kMinDepthM = 0.01;
+constexpr double kPatchCellM = 1.0;       // disc grid cell, metres (larger when the discs spread wide)
+constexpr double kMaxPatchCells = 256.0;  // at most this many cells along a side  // a corner nearer the camera plane than this cannot be projected
 
 double luma(const cv::Vec3d& bgr) { return 0.114 * bgr[0] + 0.587 * bgr[1] + 0.299 * bgr[2]; }
 
@@ -136,13 +142,23 @@ double face_pattern(Face face, double u, double w, double fu, double fw) {
   return f;
 }
 
-// Ray from the camera centre (0, 0, h) toward the ground point seen at `pixel`, against box `s` (slab method).
-// Returns false when the ray misses or the pixel is not below the horizon.
-bool cast_ray(const GroundCamera& cam, const Point& pixel, const Solid& s, Hit& hit) {
+// A ray from the camera centre `o` (world frame) toward the ground point `g` seen at a pixel below the horizon.
+struct Ray {
+  std::array<double, 3> o;
+  GroundPoint g;
+};
+
+// The ray of the fixed camera (at (0, 0, h)) through `pixel`, when the pixel is below the horizon.
+bool fixed_ray(const GroundCamera& cam, const Point& pixel, Ray& ray) {
   if (pixel.y <= cam.horizon_row() + 1e-9) return false;
-  const GroundPoint g = cam.ground_point(pixel);
-  const std::array<double, 3> o{0.0, 0.0, cam.height_m};
-  const std::array<double, 3> d{g.x, g.y, -cam.height_m};
+  ray = {{0.0, 0.0, cam.height_m}, cam.ground_point(pixel)};
+  return true;
+}
+
+// The ray against box `s` (slab method). Returns false when it misses.
+bool cast_ray(const Ray& ray, const Solid& s, Hit& hit) {
+  const std::array<double, 3>& o = ray.o;
+  const std::array<double, 3> d{ray.g.x - o[0], ray.g.y - o[1], -o[2]};
   const std::array<double, 3> lo{s.x0, s.y0, 0.0};
   const std::array<double, 3> hi{s.x1, s.y1, s.height};
   double t_enter = -kInf, t_exit = kInf;
@@ -200,24 +216,128 @@ cv::Rect pixel_bounds(const Box& b) {
   return {x0, y0, std::max(1, x1 - x0), std::max(1, y1 - y0)};
 }
 
+// A point of the camera frame at `pose` in the world frame, with c = cos θ, s = sin θ of the heading.
+GroundPoint rotate_to_world(const GroundPose& pose, double c, double s, const GroundPoint& p) {
+  return {pose.x_m + p.x * s + p.y * c, pose.y_m - p.x * c + p.y * s, p.z};
+}
+
+// The ground seen by one row of sub-pixel samples of a camera (its own frame): the ground point at column u is
+// ((u − cx)·x_per_px, forward_m). Exact, since a pixel row's ray meets the ground at one forward distance.
+struct SampleRow {
+  double forward_m = kInf;  // inf above the horizon
+  double x_per_px = 0.0;
+};
+
+// How one frame sees the world: the camera at a pose, and the pixel bounds of each clutter box in its image.
+struct Viewpoint {
+  const GroundCamera* camera = nullptr;
+  /// The scene's fixed camera: the world frame is the camera's frame, used as is (no rotation, bit-exact).
+  bool fixed = true;
+  GroundPose pose;
+  std::vector<cv::Rect> crate_bounds;
+  // Moving camera only: cos and sin of the heading, and the sample rows (index: row · supersampling + sub-row).
+  double cos_heading = 0.0, sin_heading = 1.0;
+  const std::vector<SampleRow>* rows = nullptr;
+  int supersampling = 1;
+
+  // The ray through `pixel` and the ground point's forward distance in the camera frame; false above the horizon.
+  bool ray(const Point& pixel, Ray& r, double& forward_m) const {
+    if (fixed) {
+      if (!fixed_ray(*camera, pixel, r)) return false;
+      forward_m = r.g.y;
+      return true;
+    }
+    const auto index = static_cast<long>(std::floor(pixel.y * supersampling));
+    if (index < 0 || index >= static_cast<long>(rows->size())) return false;
+    const SampleRow& row = (*rows)[static_cast<std::size_t>(index)];
+    if (!std::isfinite(row.forward_m)) return false;
+    const GroundPoint g{(pixel.x - camera->cx) * row.x_per_px, row.forward_m, 0.0};
+    r = {{pose.x_m, pose.y_m, camera->height_m}, rotate_to_world(pose, cos_heading, sin_heading, g)};
+    forward_m = g.y;
+    return true;
+  }
+};
+
+// The projected box of `s` seen from `pose`, or nothing when a corner is not in front of the camera. `any_in_front`
+// says whether at least one corner is.
+std::optional<Box> projected_box_at(const GroundCamera& cam, const GroundPose& pose, const Solid& s,
+                                    bool& any_in_front) {
+  double minx = kInf, miny = kInf, maxx = -kInf, maxy = -kInf;
+  bool all_in_front = true;
+  any_in_front = false;
+  for (const GroundPoint& g : corners(s)) {
+    const GroundPoint c = to_camera_frame(pose, g);
+    if (cam.depth(c) <= kMinDepthM) {
+      all_in_front = false;
+      continue;
+    }
+    any_in_front = true;
+    const Point p = cam.project(c);
+    minx = std::min(minx, p.x);
+    maxx = std::max(maxx, p.x);
+    miny = std::min(miny, p.y);
+    maxy = std::max(maxy, p.y);
+  }
+  if (!all_in_front) return std::nullopt;
+  return Box{minx, miny, maxx - minx, maxy - miny};
+}
+
+// Pixels that may show `s` from `pose`: its projected bounds; the whole image when it straddles the camera plane;
+// none when it is entirely behind.
+cv::Rect pose_bounds(const GroundCamera& cam, const GroundPose& pose, const Solid& s, cv::Size size) {
+  bool any_in_front = false;
+  const std::optional<Box> b = projected_box_at(cam, pose, s, any_in_front);
+  if (b) return pixel_bounds(*b);
+  return any_in_front ? cv::Rect({0, 0}, size) : cv::Rect();
+}
+
 }  // namespace
+
+GroundPoint to_camera_frame(const GroundPose& pose, const GroundPoint& world) {
+  const double c = std::cos(pose.heading_rad), s = std::sin(pose.heading_rad);
+  const double dx = world.x - pose.x_m, dy = world.y - pose.y_m;
+  // Forward = (cos θ, sin θ); right = (sin θ, −cos θ).
+  return {dx * s - dy * c, dx * c + dy * s, world.z};
+}
+
+GroundPoint to_world_frame(const GroundPose& pose, const GroundPoint& camera) {
+  return rotate_to_world(pose, std::cos(pose.heading_rad), std::sin(pose.heading_rad), camera);
+}
 
 struct GroundRenderer::Impl {
   GroundSceneParams params;
   cv::Size size;
   GroundCamera camera;
+  double horizon = 0.0;  // camera.horizon_row()
   std::uint64_t seed = 0;
   std::vector<Solid> boxes;
-  std::vector<cv::Rect> box_bounds;
   std::vector<Patch> patches;
-  cv::Mat background;  // CV_32FC3, 0–255
+  // The discs by cell of a square grid (cell side `patch_cell_m`, origin `patch_origin`), in list order: a ground
+  // point only tests the discs that overlap its cell.
+  std::vector<std::vector<std::size_t>> patch_cells;
+  double patch_cell_m = 1.0;
+  Point patch_origin{0.0, 0.0};
+  int patch_columns = 0, patch_rows = 0;
+  std::uint64_t ground_key = 0, tint_key = 0;  // value-noise keys of the ground texture and tint
+  std::vector<SampleRow> sample_rows;           // for moving cameras (see SampleRow)
+  Viewpoint fixed_view;  // the fixed camera, with the crates' bounds
+  cv::Mat background;    // CV_32FC3, 0–255: the fixed camera's static background
 
-  cv::Vec3d ground_colour(const Point& pixel, double footprint) const;
-  cv::Vec3d background_sample(const Point& pixel, double footprint) const;
-  // The nearest clutter box hit at `pixel` (t = inf when none); `x`, `y` is the integer pixel.
-  Hit nearest_clutter(const Point& pixel, int x, int y) const;
+  // The ground's colour at world point `g`, `forward_m` ahead of the camera, for a pixel footprint of `footprint` m.
+  cv::Vec3d ground_colour(const GroundPoint& g, double forward_m, double footprint) const;
+  cv::Vec3d sky_colour(double row) const;
+  // The nearest clutter box hit by `ray` (t = inf when none); `x`, `y` is the integer pixel.
+  Hit nearest_clutter(const Viewpoint& view, const Ray& ray, int x, int y) const;
+  // One background sample (sky, ground or clutter) at `pixel` of integer pixel (x, y).
+  cv::Vec3d background_sample(const Viewpoint& view, const Point& pixel, int x, int y, double footprint) const;
+  // Ground distance covered by one pixel row at row y (the texture is band-limited to it); inf above the horizon.
+  double row_footprint(int y) const;
+  // The background (sky, ground, clutter) of rows [y0, y1) into `image` (CV_32FC3).
+  void draw_background(const Viewpoint& view, int y0, int y1, cv::Mat& image) const;
   // Visible fraction of the target, and (when `image` is given) the target drawn into it.
-  double draw_target(const GroundView& view, cv::Mat* image) const;
+  double draw_target(const Viewpoint& view, const GroundView& target_view, cv::Mat* image) const;
+  Viewpoint viewpoint(const GroundPose& pose) const;
+  cv::Mat finish(cv::Mat image, cv::RNG& noise) const;
 };
 
 void GroundSceneParams::validate() const {
@@ -285,49 +405,142 @@ Box ground_object_box(const GroundSceneParams& params, const GroundView& view, c
   return projected_box(ground_camera(params, size), target_solid(params, view));
 }
 
-cv::Vec3d GroundRenderer::Impl::ground_colour(const Point& pixel, double footprint) const {
-  const GroundPoint g = camera.ground_point(pixel);
-  for (const Patch& patch : patches) {
-    const double dx = g.x - patch.x;
-    const double dy = g.y - patch.y;
-    if (dx * dx + dy * dy <= patch.radius * patch.radius) return patch.colour;
+Box ground_object_box(const GroundSceneParams& params, const GroundView& view, cv::Size size,
+                      const GroundPose& pose) {
+  bool any_in_front = false;
+  const std::optional<Box> b =
+      projected_box_at(ground_camera(params, size), pose, target_solid(params, view), any_in_front);
+  if (!b) {
+    throw Error("ground: the target at (" + std::to_string(view.x_m) + ", " + std::to_string(view.y_m) +
+                ") m is not in front of the camera at (" + std::to_string(pose.x_m) + ", " +
+                std::to_string(pose.y_m) + ") m, heading " + std::to_string(pose.heading_rad) +
+                " rad: check visible_fraction before asking for its box");
   }
-  const std::uint64_t key = sim::mix(seed, sim::kTexture, kGroundKey);
+  return *b;
+}
+
+GroundLayout ground_layout(const GroundSceneParams& params, std::uint64_t seed) {
+  params.validate();
+  GroundLayout layout;
+  cv::RNG rng = sim::make_rng(seed, sim::kClutter);
+  const double near_m = std::min({params.distance_start_m, params.distance_far_m, params.distance_end_m});
+  const double far_m = std::max({params.distance_start_m, params.distance_far_m, params.distance_end_m});
+  const double clearance = params.lateral_amplitude_m + params.object_width_m + kClutterClearanceM;
+  // Boxes: one per distance band between the nearest and farthest target distance (so they appear at several
+  // scales), alternating sides, at least kClutterSpacingM apart.
+  const double side0 = rng.uniform(0, 2) == 0 ? -1.0 : 1.0;
+  std::vector<Solid> placed;
+  for (int i = 0, attempts = 0; i < params.clutter_box_count && attempts < 1000; ++attempts) {
+    const double side = i % 2 == 0 ? side0 : -side0;
+    const double cx = params.lateral_offset_m + side * (clearance + rng.uniform(0.0, kClutterSpreadM));
+    const double band = (far_m - near_m + 2.0) / params.clutter_box_count;
+    const double cy = near_m + 0.5 + band * (i + rng.uniform(0.0, 1.0));
+    Solid s{cx - params.object_width_m / 2.0, cx + params.object_width_m / 2.0, cy - params.object_depth_m / 2.0,
+            cy + params.object_depth_m / 2.0, params.object_height_m, {}};
+    bool apart = true;
+    for (const Solid& o : placed) {
+      apart = apart && (s.x0 > o.x1 + kClutterSpacingM || o.x0 > s.x1 + kClutterSpacingM ||
+                        s.y0 > o.y1 + kClutterSpacingM || o.y0 > s.y1 + kClutterSpacingM);
+    }
+    if (!apart) continue;
+    placed.push_back(s);
+    layout.crates.push_back({cx, cy, i});
+    ++i;
+  }
+  for (int i = 0; i < params.clutter_patch_count; ++i) {
+    GroundLayout::Disc disc;
+    disc.x_m = params.lateral_offset_m + rng.uniform(-kPatchSpreadM, kPatchSpreadM);
+    disc.y_m = rng.uniform(1.0, far_m + 5.0);
+    disc.radius_m = rng.uniform(kPatchMinRadiusM, kPatchMaxRadiusM);
+    disc.bgr = hsv_to_bgr(rng.uniform(0.0, 360.0), rng.uniform(0.5, 0.9), rng.uniform(0.45, 0.8));
+    layout.discs.push_back(disc);
+  }
+  return layout;
+}
+
+cv::Vec3d GroundRenderer::Impl::ground_colour(const GroundPoint& g, double forward_m, double footprint) const {
+  const double cell_x = std::floor((g.x - patch_origin.x) / patch_cell_m);
+  const double cell_y = std::floor((g.y - patch_origin.y) / patch_cell_m);
+  if (cell_x >= 0 && cell_x < patch_columns && cell_y >= 0 && cell_y < patch_rows) {
+    const auto cell = static_cast<std::size_t>(cell_y) * static_cast<std::size_t>(patch_columns) +
+                      static_cast<std::size_t>(cell_x);
+    for (const std::size_t i : patch_cells[cell]) {
+      const Patch& patch = patches[i];
+      const double dx = g.x - patch.x;
+      const double dy = g.y - patch.y;
+      if (dx * dx + dy * dy <= patch.radius * patch.radius) return patch.colour;
+    }
+  }
+  const std::uint64_t key = ground_key;
   double n = 0.0;
   for (const auto& [wavelength, weight] : kGroundOctaves) {
     const double band = std::clamp((wavelength / footprint - 2.0) / 2.0, 0.0, 1.0);
     if (band > 0.0) n += weight * band * sim::value_noise(g.x / wavelength, g.y / wavelength, key);
   }
-  const double tint = kGroundTint * sim::value_noise(g.x / 1.0, g.y / 1.0, sim::mix(seed, sim::kTexture, kTintKey));
+  const double tint = kGroundTint * sim::value_noise(g.x / 1.0, g.y / 1.0, tint_key);
   cv::Vec3d c = kGroundColour * (1.0 + params.ground_contrast * n);
   c[0] *= 1.0 - tint;
   c[2] *= 1.0 + tint;
-  const double haze = 1.0 - std::exp(-g.y / kHazeDistanceM);
+  const double haze = 1.0 - std::exp(-forward_m / kHazeDistanceM);
   return c * (1.0 - haze) + kHazeColour * haze;
 }
 
-cv::Vec3d GroundRenderer::Impl::background_sample(const Point& pixel, double footprint) const {
-  const double vh = camera.horizon_row();
-  if (pixel.y <= vh + 1e-6) {
-    const double t = vh > 0.0 ? std::clamp((vh - pixel.y) / vh, 0.0, 1.0) : 1.0;
-    return kSkyHorizon * (1.0 - t) + kSkyZenith * t;
-  }
-  return ground_colour(pixel, footprint);
+cv::Vec3d GroundRenderer::Impl::sky_colour(double row) const {
+  const double vh = horizon;
+  const double t = vh > 0.0 ? std::clamp((vh - row) / vh, 0.0, 1.0) : 1.0;
+  return kSkyHorizon * (1.0 - t) + kSkyZenith * t;
 }
 
-Hit GroundRenderer::Impl::nearest_clutter(const Point& pixel, int x, int y) const {
+Hit GroundRenderer::Impl::nearest_clutter(const Viewpoint& view, const Ray& ray, int x, int y) const {
   Hit best;
   for (std::size_t i = 0; i < boxes.size(); ++i) {
-    if (!box_bounds[i].contains(cv::Point(x, y))) continue;
+    if (!view.crate_bounds[i].contains(cv::Point(x, y))) continue;
     Hit h;
-    if (cast_ray(camera, pixel, boxes[i], h) && h.t < best.t) best = h;
+    if (cast_ray(ray, boxes[i], h) && h.t < best.t) best = h;
   }
   return best;
 }
 
-double GroundRenderer::Impl::draw_target(const GroundView& view, cv::Mat* image) const {
-  const Solid target = target_solid(params, view);
-  const cv::Rect bounds = pixel_bounds(projected_box(camera, target));
+cv::Vec3d GroundRenderer::Impl::background_sample(const Viewpoint& view, const Point& pixel, int x, int y,
+                                                  double footprint) const {
+  Ray ray;
+  double forward_m = 0.0;
+  if (!view.ray(pixel, ray, forward_m)) return sky_colour(pixel.y);
+  const Hit h = nearest_clutter(view, ray, x, y);
+  if (std::isfinite(h.t)) return h.colour;
+  if (pixel.y <= horizon + 1e-6) return sky_colour(pixel.y);
+  return ground_colour(ray.g, forward_m, footprint);
+}
+
+double GroundRenderer::Impl::row_footprint(int y) const {
+  if (y <= horizon) return kInf;
+  const double gx = camera.cx;
+  return std::abs(camera.ground_point({gx, y + 1.0}).y - camera.ground_point({gx, y + 0.0}).y);
+}
+
+void GroundRenderer::Impl::draw_background(const Viewpoint& view, int y0, int y1, cv::Mat& image) const {
+  const int ss = params.supersampling;
+  const double inv_samples = 1.0 / (ss * ss);
+  for (int y = y0; y < y1; ++y) {
+    const double footprint = row_footprint(y);
+    cv::Vec3f* row = image.ptr<cv::Vec3f>(y);
+    for (int x = 0; x < size.width; ++x) {
+      cv::Vec3d sum(0.0, 0.0, 0.0);
+      for (int j = 0; j < ss; ++j) {
+        for (int i = 0; i < ss; ++i) {
+          sum += background_sample(view, {x + (i + 0.5) / ss, y + (j + 0.5) / ss}, x, y, footprint);
+        }
+      }
+      for (int c = 0; c < 3; ++c) row[x][c] = static_cast<float>(sum[c] * inv_samples);
+    }
+  }
+}
+
+double GroundRenderer::Impl::draw_target(const Viewpoint& view, const GroundView& target_view,
+                                         cv::Mat* image) const {
+  const Solid target = target_solid(params, target_view);
+  const cv::Rect bounds = view.fixed ? pixel_bounds(projected_box(camera, target))
+                                     : pose_bounds(camera, view.pose, target, size);
   const int ss = params.supersampling;
   const double inv_samples = 1.0 / (ss * ss);
   long long covered = 0;
@@ -341,11 +554,13 @@ double GroundRenderer::Impl::draw_target(const GroundView& view, cv::Mat* image)
       for (int j = 0; j < ss; ++j) {
         for (int i = 0; i < ss; ++i) {
           const Point pixel{x + (i + 0.5) / ss, y + (j + 0.5) / ss};
+          Ray ray;
+          double forward_m = 0.0;
           Hit h;
-          if (!cast_ray(camera, pixel, target, h)) continue;
+          if (!view.ray(pixel, ray, forward_m) || !cast_ray(ray, target, h)) continue;
           ++covered;
           if (!inside) continue;
-          if (nearest_clutter(pixel, x, y).t < h.t) continue;
+          if (nearest_clutter(view, ray, x, y).t < h.t) continue;
           ++visible;
           ++shown;
           sum += h.colour;
@@ -361,7 +576,32 @@ double GroundRenderer::Impl::draw_target(const GroundView& view, cv::Mat* image)
   return covered > 0 ? static_cast<double>(visible) / static_cast<double>(covered) : 0.0;
 }
 
-GroundRenderer::GroundRenderer(const GroundSceneParams& params, cv::Size size, std::uint64_t seed) {
+Viewpoint GroundRenderer::Impl::viewpoint(const GroundPose& pose) const {
+  require(std::isfinite(pose.x_m), "ground_pose.x_m", pose.x_m, "finite");
+  require(std::isfinite(pose.y_m), "ground_pose.y_m", pose.y_m, "finite");
+  require(std::isfinite(pose.heading_rad), "ground_pose.heading_rad", pose.heading_rad, "finite");
+  Viewpoint view{&camera, false, pose, {}, std::cos(pose.heading_rad), std::sin(pose.heading_rad), &sample_rows,
+                 params.supersampling};
+  for (const Solid& s : boxes) view.crate_bounds.push_back(pose_bounds(camera, pose, s, size));
+  return view;
+}
+
+cv::Mat GroundRenderer::Impl::finish(cv::Mat image, cv::RNG& noise) const {
+  if (params.noise_sigma > 0.0) {
+    cv::Mat n(size, CV_32FC3);
+    noise.fill(n, cv::RNG::NORMAL, cv::Scalar::all(0.0), cv::Scalar::all(params.noise_sigma));
+    image += n;
+  }
+  cv::Mat frame;
+  image.convertTo(frame, CV_8UC3);
+  return frame;
+}
+
+GroundRenderer::GroundRenderer(const GroundSceneParams& params, cv::Size size, std::uint64_t seed)
+    : GroundRenderer(params, size, seed, ground_layout(params, seed)) {}
+
+GroundRenderer::GroundRenderer(const GroundSceneParams& params, cv::Size size, std::uint64_t seed,
+                               GroundLayout layout) {
   params.validate();
   require(size.width >= 1, "ground renderer size.width", size.width, ">= 1");
   require(size.height >= 1, "ground renderer size.height", size.height, ">= 1");
@@ -370,94 +610,120 @@ GroundRenderer::GroundRenderer(const GroundSceneParams& params, cv::Size size, s
   impl->size = size;
   impl->camera = ground_camera(params, size);
   impl->camera.validate();
+  impl->horizon = impl->camera.horizon_row();
   impl->seed = seed;
+  impl->fixed_view.camera = &impl->camera;
 
-  // --- Clutter, placed from the seed: boxes beside the path, discs anywhere on the ground. ---
-  cv::RNG rng = sim::make_rng(seed, sim::kClutter);
   const double target_luma = luma(kTargetColour);
-  const double near_m = std::min({params.distance_start_m, params.distance_far_m, params.distance_end_m});
-  const double far_m = std::max({params.distance_start_m, params.distance_far_m, params.distance_end_m});
-  const double clearance = params.lateral_amplitude_m + params.object_width_m + kClutterClearanceM;
-  // Boxes: one per distance band between the nearest and farthest target distance (so they appear at several
-  // scales), alternating sides, at least kClutterSpacingM apart.
-  const double side0 = rng.uniform(0, 2) == 0 ? -1.0 : 1.0;
-  for (int i = 0, attempts = 0; i < params.clutter_box_count && attempts < 1000; ++attempts) {
-    const double side = i % 2 == 0 ? side0 : -side0;
-    const double cx = params.lateral_offset_m + side * (clearance + rng.uniform(0.0, kClutterSpreadM));
-    const double band = (far_m - near_m + 2.0) / params.clutter_box_count;
-    const double cy = near_m + 0.5 + band * (i + rng.uniform(0.0, 1.0));
-    Solid s{cx - params.object_width_m / 2.0, cx + params.object_width_m / 2.0, cy - params.object_depth_m / 2.0,
-            cy + params.object_depth_m / 2.0, params.object_height_m, {}};
-    bool apart = true;
-    for (const Solid& o : impl->boxes) {
-      apart = apart && (s.x0 > o.x1 + kClutterSpacingM || o.x0 > s.x1 + kClutterSpacingM ||
-                        s.y0 > o.y1 + kClutterSpacingM || o.y0 > s.y1 + kClutterSpacingM);
-    }
-    if (!apart) continue;
-    const cv::Vec3d hue = kClutterHues[static_cast<std::size_t>(i) % kClutterHues.size()];
-    s.colour = hue * (target_luma / luma(hue));
-    impl->boxes.push_back(s);
-    impl->box_bounds.push_back(pixel_bounds(projected_box(impl->camera, s)));
-    ++i;
+  for (const GroundLayout::Crate& crate : layout.crates) {
+    require(std::isfinite(crate.x_m) && std::isfinite(crate.y_m), "ground layout crate position",
+            std::isfinite(crate.x_m) ? crate.y_m : crate.x_m, "finite");
+    const Solid s{crate.x_m - params.object_width_m / 2.0, crate.x_m + params.object_width_m / 2.0,
+                  crate.y_m - params.object_depth_m / 2.0, crate.y_m + params.object_depth_m / 2.0,
+                  params.object_height_m, {}};
+    const cv::Vec3d hue = kClutterHues[static_cast<std::size_t>(std::abs(crate.hue)) % kClutterHues.size()];
+    impl->boxes.push_back({s.x0, s.x1, s.y0, s.y1, s.height, hue * (target_luma / luma(hue))});
+    impl->fixed_view.crate_bounds.push_back(pixel_bounds(projected_box(impl->camera, s)));
   }
-  for (int i = 0; i < params.clutter_patch_count; ++i) {
-    Patch patch;
-    patch.x = params.lateral_offset_m + rng.uniform(-kPatchSpreadM, kPatchSpreadM);
-    patch.y = rng.uniform(1.0, far_m + 5.0);
-    patch.radius = rng.uniform(kPatchMinRadiusM, kPatchMaxRadiusM);
-    patch.colour = hsv_to_bgr(rng.uniform(0.0, 360.0), rng.uniform(0.5, 0.9), rng.uniform(0.45, 0.8));
-    impl->patches.push_back(patch);
+  double x0 = kInf, x1 = -kInf, y0 = kInf, y1 = -kInf;
+  for (const GroundLayout::Disc& disc : layout.discs) {
+    require(std::isfinite(disc.radius_m) && disc.radius_m > 0.0, "ground layout disc radius_m", disc.radius_m,
+            "> 0");
+    require(std::isfinite(disc.x_m) && std::isfinite(disc.y_m), "ground layout disc position",
+            std::isfinite(disc.x_m) ? disc.y_m : disc.x_m, "finite");
+    impl->patches.push_back({disc.x_m, disc.y_m, disc.radius_m, disc.bgr});
+    x0 = std::min(x0, disc.x_m - disc.radius_m);
+    x1 = std::max(x1, disc.x_m + disc.radius_m);
+    y0 = std::min(y0, disc.y_m - disc.radius_m);
+    y1 = std::max(y1, disc.y_m + disc.radius_m);
   }
-
-  // --- The static background: sky, ground (inverse-mapped per sample), clutter boxes. ---
-  const int ss = params.supersampling;
-  const double inv_samples = 1.0 / (ss * ss);
-  const double vh = impl->camera.horizon_row();
-  impl->background = cv::Mat(size, CV_32FC3);
-  for (int y = 0; y < size.height; ++y) {
-    // Ground distance covered by one pixel row here (the texture is band-limited to it).
-    double footprint = kInf;
-    if (y > vh) {
-      const double gx = impl->camera.cx;
-      footprint = std::abs(impl->camera.ground_point({gx, y + 1.0}).y - impl->camera.ground_point({gx, y + 0.0}).y);
-    }
-    cv::Vec3f* row = impl->background.ptr<cv::Vec3f>(y);
-    for (int x = 0; x < size.width; ++x) {
-      cv::Vec3d sum(0.0, 0.0, 0.0);
-      for (int j = 0; j < ss; ++j) {
-        for (int i = 0; i < ss; ++i) {
-          const Point pixel{x + (i + 0.5) / ss, y + (j + 0.5) / ss};
-          const Hit h = impl->nearest_clutter(pixel, x, y);
-          sum += std::isfinite(h.t) ? h.colour : impl->background_sample(pixel, footprint);
+  if (!impl->patches.empty()) {
+    impl->patch_cell_m = std::max({kPatchCellM, (x1 - x0) / kMaxPatchCells, (y1 - y0) / kMaxPatchCells});
+    impl->patch_origin = {x0, y0};
+    impl->patch_columns = static_cast<int>(std::floor((x1 - x0) / impl->patch_cell_m)) + 1;
+    impl->patch_rows = static_cast<int>(std::floor((y1 - y0) / impl->patch_cell_m)) + 1;
+    impl->patch_cells.resize(static_cast<std::size_t>(impl->patch_columns) *
+                             static_cast<std::size_t>(impl->patch_rows));
+    for (std::size_t i = 0; i < impl->patches.size(); ++i) {
+      const Patch& d = impl->patches[i];
+      const auto cell = [&](double v, double origin, int count) {
+        return std::clamp(static_cast<int>(std::floor((v - origin) / impl->patch_cell_m)), 0, count - 1);
+      };
+      for (int cy = cell(d.y - d.radius, y0, impl->patch_rows); cy <= cell(d.y + d.radius, y0, impl->patch_rows);
+           ++cy) {
+        for (int cx = cell(d.x - d.radius, x0, impl->patch_columns);
+             cx <= cell(d.x + d.radius, x0, impl->patch_columns); ++cx) {
+          impl->patch_cells[static_cast<std::size_t>(cy) * static_cast<std::size_t>(impl->patch_columns) +
+                            static_cast<std::size_t>(cx)]
+              .push_back(i);
         }
       }
-      for (int c = 0; c < 3; ++c) row[x][c] = static_cast<float>(sum[c] * inv_samples);
     }
   }
+  impl->ground_key = sim::mix(seed, sim::kTexture, kGroundKey);
+  impl->tint_key = sim::mix(seed, sim::kTexture, kTintKey);
+  const int ss = params.supersampling;
+  const double vh = impl->camera.horizon_row();
+  for (int k = 0; k < size.height * ss; ++k) {
+    const double v = (k + 0.5) / ss;
+    SampleRow row;
+    if (v > vh + 1e-9) {
+      const GroundPoint g = impl->camera.ground_point({impl->camera.cx, v});
+      row = {g.y, impl->camera.ground_point({impl->camera.cx + 1.0, v}).x};
+    }
+    impl->sample_rows.push_back(row);
+  }
+
+  // The fixed camera's static background: sky, ground (inverse-mapped per sample), clutter boxes.
+  impl->background = cv::Mat(size, CV_32FC3);
+  impl->draw_background(impl->fixed_view, 0, size.height, impl->background);
   impl_ = std::move(impl);
 }
 
-cv::Mat GroundRenderer::render(const GroundView& view, cv::RNG& noise) const {
+namespace {
+
+void require_target_view(const GroundSceneParams& p, const GroundView& view, bool fixed) {
   require(std::isfinite(view.x_m), "ground_view.x_m", view.x_m, "finite");
-  require(std::isfinite(view.y_m) && view.y_m >= impl_->params.object_depth_m / 2.0 + 0.05, "ground_view.y_m",
-          view.y_m, ">= object_depth_m/2 + 0.05 (in front of the camera)");
-  cv::Mat image = impl_->background.clone();
-  impl_->draw_target(view, &image);
-  if (impl_->params.noise_sigma > 0.0) {
-    cv::Mat n(impl_->size, CV_32FC3);
-    noise.fill(n, cv::RNG::NORMAL, cv::Scalar::all(0.0), cv::Scalar::all(impl_->params.noise_sigma));
-    image += n;
+  if (fixed) {
+    require(std::isfinite(view.y_m) && view.y_m >= p.object_depth_m / 2.0 + 0.05, "ground_view.y_m", view.y_m,
+            ">= object_depth_m/2 + 0.05 (in front of the camera)");
+  } else {
+    require(std::isfinite(view.y_m), "ground_view.y_m", view.y_m, "finite");
   }
-  cv::Mat frame;
-  image.convertTo(frame, CV_8UC3);
-  return frame;
+}
+
+}  // namespace
+
+cv::Mat GroundRenderer::render(const GroundView& view, cv::RNG& noise) const {
+  require_target_view(impl_->params, view, true);
+  cv::Mat image = impl_->background.clone();
+  impl_->draw_target(impl_->fixed_view, view, &image);
+  return impl_->finish(image, noise);
+}
+
+cv::Mat GroundRenderer::render(const GroundPose& pose, const GroundView& view, cv::RNG& noise) const {
+  require_target_view(impl_->params, view, false);
+  const Viewpoint viewpoint = impl_->viewpoint(pose);
+  cv::Mat image(impl_->size, CV_32FC3);
+  const Impl& impl = *impl_;
+  cv::parallel_for_(cv::Range(0, impl.size.height), [&](const cv::Range& rows) {
+    impl.draw_background(viewpoint, rows.start, rows.end, image);
+  });
+  impl.draw_target(viewpoint, view, &image);
+  return impl.finish(image, noise);
 }
 
 double GroundRenderer::visible_fraction(const GroundView& view) const {
-  require(std::isfinite(view.x_m), "ground_view.x_m", view.x_m, "finite");
-  require(std::isfinite(view.y_m) && view.y_m >= impl_->params.object_depth_m / 2.0 + 0.05, "ground_view.y_m",
-          view.y_m, ">= object_depth_m/2 + 0.05 (in front of the camera)");
-  return impl_->draw_target(view, nullptr);
+  require_target_view(impl_->params, view, true);
+  return impl_->draw_target(impl_->fixed_view, view, nullptr);
+}
+
+double GroundRenderer::visible_fraction(const GroundPose& pose, const GroundView& view) const {
+  require_target_view(impl_->params, view, false);
+  const Viewpoint viewpoint = impl_->viewpoint(pose);
+  bool any_in_front = false;
+  if (!projected_box_at(impl_->camera, pose, target_solid(impl_->params, view), any_in_front)) return 0.0;
+  return impl_->draw_target(viewpoint, view, nullptr);
 }
 
 const GroundSceneParams& GroundRenderer::params() const { return impl_->params; }

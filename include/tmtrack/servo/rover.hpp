@@ -1,9 +1,8 @@
 #pragma once
 /// @file
-/// Rover behaviours on a tracked object (Mishra et al. 2013, Section IV), in pure ground-plane geometry: an object
-/// follower for a differential-drive rover and obstacle avoidance with velocity obstacles (Fiorini & Shiller 1998).
-/// The simulations here take the object's position and velocity on the ground directly (no rendering): they test
-/// the behaviours, not the tracker.
+/// Rover behaviours on a tracked object (Mishra et al. 2013, Section IV): the commands of an object follower for a
+/// differential-drive rover and of obstacle avoidance with velocity obstacles (Fiorini & Shiller 1998). The closed
+/// loops that feed them from a tracker (render → track → command → kinematics) are in `servo/rover_loop.hpp`.
 ///
 /// Ground frame: x right, y forward (as ground_plane.hpp), metres. Rover heading θ measured from +x,
 /// counter-clockwise; a bearing is the angle of the object from the rover's heading, positive to the left.
@@ -80,6 +79,13 @@ struct AvoidParams {
   int speed_samples = 8;
   /// Number of heading samples over the full circle, ≥ 4. Typical 36–72.
   int heading_samples = 72;
+  /// Turn-rate gain k_θ of the differential drive steering toward the chosen velocity (`drive_command`), 1/s, > 0.
+  /// Typical 2–5.
+  double heading_gain = 3.0;
+  /// Distance between the wheels b, m, > 0. Typical 0.2–0.6.
+  double wheel_base_m = 0.3;
+  /// Largest wheel speed magnitude, m/s, ≥ max_speed_m_s. Typical 1–2.
+  double max_wheel_speed_m_s = 1.5;
 
   void visit(FieldVisitor& v) {
     v.field("robot_radius_m", robot_radius_m);
@@ -88,6 +94,9 @@ struct AvoidParams {
     v.field("max_speed_m_s", max_speed_m_s);
     v.field("speed_samples", speed_samples);
     v.field("heading_samples", heading_samples);
+    v.field("heading_gain", heading_gain);
+    v.field("wheel_base_m", wheel_base_m);
+    v.field("max_wheel_speed_m_s", max_wheel_speed_m_s);
   }
   /// Throws `Error` naming the field (prefixed "avoid."), its value and the rule.
   void validate() const;
@@ -103,29 +112,10 @@ bool in_velocity_obstacle(Vec2 v, Vec2 robot, Vec2 obstacle, Vec2 obstacle_veloc
 Vec2 avoid_velocity(const AvoidParams& params, Vec2 preferred, Vec2 robot, Vec2 obstacle, Vec2 obstacle_velocity,
                     double obstacle_radius_m);
 
-/// Outcome of a simulated follow run.
-struct FollowResult {
-  std::size_t steps = 0;
-  std::size_t distance_band_violations = 0;  ///< steps with |d − d_follow| > band
-  double min_distance_m = 0.0;
-  double max_distance_m = 0.0;
-};
-
-/// Simulates the follower (unicycle kinematics from the wheel speeds, Euler steps of `dt_s`) behind an object that
-/// drives 4 m straight then along a circle of radius 4 m at `object_speed_m_s`, starting `following_distance_m`
-/// behind it. The radial speed fed to the follower is the object's true velocity projected on the line of sight.
-FollowResult simulate_follow(const FollowerParams& params, double object_speed_m_s, double duration_s, double dt_s);
-
-/// Outcome of a simulated avoid run.
-struct AvoidResult {
-  std::size_t steps = 0;
-  double min_clearance_m = 0.0;  ///< min over steps of |robot − obstacle| − robot_radius − obstacle_radius
-  bool reached_goal = false;     ///< within 0.2 m of the goal
-};
-
-/// Simulates a rover driving from (0, 0) to (0, 10) at max speed while an obstacle of radius 0.3 m crosses from
-/// (−5, 5) at (1, 0) m/s — on a collision course when driving straight. `avoid` selects VO avoidance or straight
-/// driving toward the goal.
-AvoidResult simulate_avoid(const AvoidParams& params, bool avoid, double duration_s, double dt_s);
+/// Wheel speeds of a differential-drive rover with heading `heading_rad` (from +x, counter-clockwise) steering
+/// toward the ground velocity `velocity` (m/s): with e the heading error wrapped to (−π, π],
+///     v = |velocity|·max(cos e, 0),   ω = k_θ·e,   left/right = v ∓ ω·b/2 (both scaled together to the limit),
+/// with k_θ, b and the limit from `params` (heading_gain, wheel_base_m, max_wheel_speed_m_s). Zero velocity: stop.
+WheelSpeeds drive_command(const AvoidParams& params, Vec2 velocity, double heading_rad);
 
 }  // namespace tmtrack

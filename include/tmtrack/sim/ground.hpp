@@ -1,13 +1,19 @@
 #pragma once
 /// @file
-/// The `ground` synthetic scene: a fixed rover camera over a flat textured ground plane and a red crate standing
-/// on the ground that moves toward and away from the camera (Mishra et al. 2013, Section III-A), so its image size
-/// follows the ground-plane geometry exactly. All geometry goes through `tmtrack::GroundCamera`: object corners are
-/// projected with `project`, every pixel below the horizon is inverse-mapped with `ground_point`, and rays toward
-/// the objects run from the camera centre (0, 0, height) through that ground point. Details: docs/scenes.md.
+/// The `ground` synthetic scene: a rover camera over a flat textured ground plane and a red crate standing on the
+/// ground (Mishra et al. 2013, Section III-A), so its image size follows the ground-plane geometry exactly. All
+/// geometry goes through `tmtrack::GroundCamera`: object corners are projected with `project`, every pixel below the
+/// horizon is inverse-mapped with `ground_point`, and rays toward the objects run from the camera centre through
+/// that ground point. Details: docs/scenes.md.
+///
+/// Two ways to render: from the scene's fixed camera (at the world origin, looking along +y; the static background
+/// is rendered once), or from a camera carried by a moving rover (`GroundPose`: every frame renders the ground
+/// texture, discs and clutter boxes, which stay fixed in the world while the camera drives and turns).
 
 #include <cstdint>
 #include <memory>
+#include <numbers>
+#include <vector>
 
 #include <opencv2/core.hpp>  // cv::Mat, cv::RNG
 
@@ -95,11 +101,53 @@ struct GroundSceneParams {
 /// `focal_px · size.width / 640`, principal point at the image centre (`width/2`, `height/2`).
 GroundCamera ground_camera(const GroundSceneParams& params, cv::Size size);
 
-/// Where the target stands in one frame: its footprint centre on the ground, metres.
+/// Where the target stands in one frame: its footprint centre on the ground (world frame), metres. The target's
+/// faces stay parallel to the world axes (it translates, never turns).
 struct GroundView {
   double x_m = 0.0;  ///< lateral position (right positive)
-  double y_m = 2.0;  ///< forward distance from the camera foot
+  double y_m = 2.0;  ///< forward distance from the camera foot (from the world origin for a moving camera)
 };
+
+/// The pose of a camera carried by a rover on the ground plane, world frame: the camera's foot at (`x_m`, `y_m`),
+/// metres, and `heading_rad`, the direction of the optical axis projected on the ground, measured from +x
+/// counter-clockwise (radians, any finite value). The camera's height, tilt and focal length are the scene's. The
+/// scene's fixed camera is the pose (0, 0, π/2); in the camera's own frame (that of `GroundCamera`) x points
+/// right of the heading and y along it.
+struct GroundPose {
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double heading_rad = std::numbers::pi / 2.0;
+};
+
+/// A world point expressed in the frame of a camera at `pose` (x right, y forward, z up; `GroundCamera`'s frame).
+GroundPoint to_camera_frame(const GroundPose& pose, const GroundPoint& world);
+/// The inverse of `to_camera_frame`: a point in the camera's frame expressed in the world frame.
+GroundPoint to_world_frame(const GroundPose& pose, const GroundPoint& camera);
+
+/// What stands and lies on the ground besides the target, world frame, metres.
+struct GroundLayout {
+  /// A static clutter box of the target's size and texture, faces parallel to the world axes.
+  struct Crate {
+    double x_m = 0.0;  ///< footprint centre
+    double y_m = 0.0;
+    /// Hue, an index into green, blue, purple, teal, yellow-olive (taken modulo 5), its base colour scaled to the
+    /// target's grey level.
+    int hue = 0;
+  };
+  /// A flat coloured disc painted on the ground.
+  struct Disc {
+    double x_m = 0.0;       ///< centre
+    double y_m = 0.0;
+    double radius_m = 0.1;  ///< > 0
+    cv::Vec3d bgr;          ///< colour, 0–255 per channel
+  };
+  std::vector<Crate> crates;
+  std::vector<Disc> discs;
+};
+
+/// The scene's own layout for `seed`: `clutter_box_count` crates beside the target's path of `ground_view_at`, one
+/// per distance band, alternating sides, and `clutter_patch_count` discs (docs/scenes.md).
+GroundLayout ground_layout(const GroundSceneParams& params, std::uint64_t seed);
 
 /// The target's position in frame `frame` (1-based) of a `frame_count`-frame sequence. Throws `Error` when `frame`
 /// is outside [1, frame_count].
@@ -108,21 +156,35 @@ GroundView ground_view_at(const GroundSceneParams& params, int frame, int frame_
 /// The ground-truth box: the axis-aligned bounding box of the target's 8 projected corners (exact for a box).
 /// Its bottom edge is the image row of the front bottom edge, the ground contact row.
 Box ground_object_box(const GroundSceneParams& params, const GroundView& view, cv::Size size);
+/// The ground-truth box seen from a camera at `pose` (the bounding box of the projected corners). Throws `Error`
+/// when a corner of the target is not in front of the camera (depth ≤ 0.01 m).
+Box ground_object_box(const GroundSceneParams& params, const GroundView& view, cv::Size size,
+                      const GroundPose& pose);
 
-/// Renders ground-scene frames of one image size. Construction validates the parameters, places the clutter from
-/// `seed` and renders the static background (sky, ground, clutter) once; the renderer is then immutable and cheap
-/// to copy.
+/// Renders ground-scene frames of one image size. Construction validates the parameters, takes the layout
+/// (`ground_layout` from `seed` unless given) and renders the fixed camera's static background (sky, ground,
+/// clutter) once; the renderer is then immutable, cheap to copy and safe to use from several threads.
 class GroundRenderer {
  public:
   /// Throws `Error` for invalid parameters or an image side below 1.
   GroundRenderer(const GroundSceneParams& params, cv::Size size, std::uint64_t seed);
+  /// With an explicit `layout` (e.g. clutter placed beside a rover's route). `seed` still chooses the ground
+  /// texture. Throws `Error` for invalid parameters, an image side below 1 or a disc radius ≤ 0.
+  GroundRenderer(const GroundSceneParams& params, cv::Size size, std::uint64_t seed, GroundLayout layout);
 
-  /// One frame: an 8-bit BGR image with the target at `view`, sensor noise drawn from `noise`.
+  /// One frame from the fixed camera: an 8-bit BGR image with the target at `view`, sensor noise drawn from
+  /// `noise`.
   [[nodiscard]] cv::Mat render(const GroundView& view, cv::RNG& noise) const;
+  /// One frame from a camera at `pose`: sky, ground, discs, crates and the target all rendered for this pose
+  /// (nothing is cached), same sampling and noise as `render`. The target may be anywhere, also behind the camera
+  /// or outside the view. Cost: about W·H·supersampling² texture samples, spread over OpenCV's threads.
+  [[nodiscard]] cv::Mat render(const GroundPose& pose, const GroundView& view, cv::RNG& noise) const;
 
   /// The fraction of the target's projected area that is inside the image and not hidden behind a clutter box,
-  /// in [0, 1] (counted on the renderer's sub-pixel samples).
+  /// in [0, 1] (counted on the renderer's sub-pixel samples), from the fixed camera.
   [[nodiscard]] double visible_fraction(const GroundView& view) const;
+  /// The same from a camera at `pose`; 0 when the target is not entirely in front of the camera.
+  [[nodiscard]] double visible_fraction(const GroundPose& pose, const GroundView& view) const;
 
   [[nodiscard]] const GroundSceneParams& params() const;
   [[nodiscard]] const GroundCamera& camera() const;

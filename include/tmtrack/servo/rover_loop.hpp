@@ -1,0 +1,186 @@
+#pragma once
+/// @file
+/// The rover behaviours of Mishra et al. 2013, Section IV, as closed loops on the rendered `ground` scene: each
+/// step renders the rover camera's image at the rover's pose (`GroundRenderer`), tracks the crate (`rtm` with
+/// ground-plane template resizing by default), turns the tracked box into a ground position, filters it with a
+/// constant-velocity Kalman filter, commands the wheels (`follow_command` or velocity obstacles + `drive_command`)
+/// and integrates the rover's kinematics. Description and measured numbers: docs/servo.md.
+///
+/// World frame: that of the ground scene (x right, y forward from the scene's camera foot, metres; the rover starts
+/// at the origin heading along +y, θ = π/2). Headings from +x, counter-clockwise; a bearing is the angle of the
+/// object from the rover's heading, positive to the left.
+///
+/// Perception (one loop, two strategies, `RoverPerception`):
+/// - `tracker`: the tracker is initialised on the true box in the first frame (the object's template is given, as in
+///   the paper's follower: "an object whose template has been provided as an input"). Per frame, while the tracker
+///   reports `tracking` or `reacquired`, the bottom-centre pixel of its box is mapped to the ground through the
+///   rover's `GroundCamera` (the front bottom edge; half the crate's depth is added along the line of sight to reach
+///   its footprint centre), then to the world with the rover's pose, and corrects a Kalman filter on world positions
+///   (`KalmanFilter` with metres and steps as units). While it coasts or is lost, the filter's prediction is used.
+/// - `truth`: the object's true position and velocity (pure geometry, nothing rendered): separates the controller's
+///   effects from the tracker's.
+
+#include <cstddef>
+#include <functional>
+#include <limits>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "tmtrack/core/box.hpp"
+#include "tmtrack/core/params.hpp"
+#include "tmtrack/core/track_result.hpp"
+#include "tmtrack/servo/rover.hpp"
+#include "tmtrack/sim/ground.hpp"
+
+namespace tmtrack {
+
+/// Which behaviour a loop simulates.
+enum class RoverBehaviour {
+  follow,  ///< follow a crate that drives straight, then along a circle, holding the distance band
+  avoid,   ///< drive to a goal while a crate crosses on a collision course
+};
+template <>
+std::span<const std::string_view> enum_names<RoverBehaviour>();
+
+/// Where the loop's object position and velocity come from (see the file comment).
+enum class RoverPerception {
+  tracker,  ///< render → track → ground point → Kalman filter
+  truth,    ///< the true position and velocity (nothing rendered)
+};
+template <>
+std::span<const std::string_view> enum_names<RoverPerception>();
+
+/// The rover scene's default appearance: `GroundSceneParams` with 1 sample per pixel (the rover renders every frame
+/// in full) and the scene's own clutter off (the loop places its own, `RoverLoopParams::clutter_*`).
+GroundSceneParams rover_scene_defaults();
+
+/// Parameters of the closed-loop simulations. Config section `rover`; `follow`, `avoid` and `scene` (the `ground`
+/// scene) are not visited here: sections `follow`, `avoid` and `ground`.
+struct RoverLoopParams {
+  // --- Loop ---
+  /// Perception strategy. Default `tracker`.
+  RoverPerception perception = RoverPerception::tracker;
+  /// Tracker (factory name) for `tracker` perception. Default rtm: for rtm the ground-plane resizing is switched on
+  /// with the rover camera's geometry unless the tracker's own section says otherwise.
+  std::string tracker = "rtm";
+  /// Control and camera period, s, in [0.01, 1]. Typical 0.05 (20 frames/s).
+  double dt_s = 0.05;
+  /// Simulated time, s, in (0, 600]. Follow runs this long; avoid stops earlier at the goal.
+  double duration_s = 40.0;
+  /// Image size of the rover camera, pixels, each in [64, 4096]. The focal length scales with the width
+  /// (`ground_camera`), so every size shows the same view.
+  int image_width = 640;
+  int image_height = 480;
+  /// Seed of the ground texture, the clutter and the sensor noise, ≥ 0.
+  int seed = 1;
+  /// Static clutter crates placed from the seed beside the routes (≥ `clutter_clearance_m` from the object's and the
+  /// rover's nominal paths), [0, 20]. Default 3.
+  int clutter_box_count = 3;
+  /// Flat coloured discs on the ground around the routes, [0, 1000]. Default 60: texture that moves in the image as
+  /// the rover drives and turns.
+  int clutter_disc_count = 60;
+  /// Least distance of a clutter crate from the nominal paths, m, ≥ 0. Default 1.5.
+  double clutter_clearance_m = 1.5;
+
+  // --- Perception ---
+  /// Standard deviation of the object's acceleration in the Kalman filter on the ground, m/s², > 0. Default 1.
+  double kalman_acceleration_m_s2 = 1.0;
+  /// Standard deviation of a measured ground position, m, > 0. Default 0.05 (a pixel row is 1.6 cm of ground at 2 m,
+  /// 10 cm at 5 m).
+  double kalman_measurement_m = 0.05;
+  /// Standard deviation of the initial velocity (the filter starts at rest), m/s, > 0. Default 1.
+  double kalman_initial_velocity_m_s = 1.0;
+
+  // --- Follow scenario ---
+  /// The object's speed, m/s, in (0, 5]. It starts `follow.following_distance_m` ahead of the rover, drives
+  /// `straight_m` along +y, then a left circle of radius `turn_radius_m`.
+  double object_speed_m_s = 0.5;
+  double straight_m = 4.0;      ///< m, ≥ 0
+  double turn_radius_m = 4.0;   ///< m, > 0
+  /// Band violations are counted from this time on, s, ≥ 0 (the Kalman velocity starts at rest, so the object pulls
+  /// away at first). Default 3.
+  double settle_s = 3.0;
+
+  // --- Avoid scenario ---
+  /// Goal, world frame, m. The rover drives toward it at `avoid.max_speed_m_s` and stops within 0.2 m.
+  double goal_x_m = 0.0;
+  double goal_y_m = 14.0;
+  /// The obstacle's start and constant velocity, m and m/s. The defaults cross the rover's straight route at
+  /// (0, 6) at t = 6 s: a collision when driving straight; it is seen 20° left, 8.6 m away, at the start.
+  double obstacle_start_x_m = -3.0;
+  double obstacle_start_y_m = 8.1;
+  double obstacle_velocity_x_m_s = 0.5;
+  double obstacle_velocity_y_m_s = -0.35;
+  /// Velocity obstacles on (true) or drive straight to the goal (false: the reference run).
+  bool avoidance = true;
+  /// VO engages after this many consecutive frames with a measurement (`tracking` or `reacquired`), ≥ 1 — Mishra
+  /// et al.: "once the tracker has stabilized". Before that the rover drives straight. Default 10 (0.5 s).
+  int stable_after_frames = 10;
+
+  /// Behaviour parameters (sections `follow`, `avoid`) and the scene (section `ground`); not visited here.
+  FollowerParams follow;
+  AvoidParams avoid;
+  GroundSceneParams scene = rover_scene_defaults();
+
+  void visit(FieldVisitor& v);
+  /// Throws `Error` naming the field (prefixed "rover.", "follow.", "avoid." or "ground."), its value and the rule.
+  void validate() const;
+};
+
+/// One control step.
+struct RoverStep {
+  std::size_t index = 0;            ///< 0-based step
+  double t_s = 0.0;                 ///< time, s
+  GroundPose rover;                 ///< the rover (its camera) at the start of the step
+  Vec2 object;                      ///< true object position, world, m
+  Vec2 object_velocity;             ///< true object velocity, m/s
+  Vec2 measured{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+                                    ///< this frame's measured position (NaN when none)
+  Vec2 estimate;                    ///< the position the controller used (Kalman, or the truth)
+  Vec2 estimate_velocity;           ///< the velocity the controller used, m/s
+  bool has_estimate = false;        ///< false only before the first measurement
+  Status status = Status::lost;     ///< the tracker's status (`truth`: tracking)
+  double score = std::numeric_limits<double>::quiet_NaN();  ///< the tracker's confidence (`truth`: NaN)
+  std::optional<Box> box;           ///< the tracked box (tracker perception)
+  std::optional<Box> true_box;      ///< the object's true box when it is at least partly visible (tracker)
+  double visible_fraction = 0.0;    ///< of the object in the image (`truth`: NaN, nothing rendered)
+  bool avoiding = false;            ///< VO engaged this step (avoid)
+  WheelSpeeds wheels;               ///< commanded wheel speeds, m/s
+  double speed_m_s = 0.0;           ///< forward speed from the wheels
+  double turn_rate_rad_s = 0.0;     ///< ω from the wheels, counter-clockwise positive
+  double distance_m = 0.0;          ///< true distance rover–object centre, m
+  double clearance_m = 0.0;         ///< true distance − robot radius − obstacle radius, m
+};
+
+/// The outcome of one run.
+struct RoverLoopResult {
+  RoverBehaviour behaviour = RoverBehaviour::follow;
+  RoverPerception perception = RoverPerception::tracker;
+  std::string tracker;                       ///< the tracker used (empty for `truth`)
+  std::vector<RoverStep> steps;
+  std::size_t frames = 0;
+  std::size_t frames_tracked = 0;            ///< steps with a measurement (`truth`: every step)
+  std::size_t frames_visible = 0;            ///< steps with the object at least half visible (`truth`: 0)
+  /// Follow: steps at t ≥ settle_s with |distance − following_distance| > band; and over every step.
+  std::size_t distance_band_violations = 0;
+  std::size_t distance_band_violations_total = 0;
+  double min_distance_m = 0.0;               ///< follow, over steps at t ≥ settle_s
+  double max_distance_m = 0.0;
+  double max_position_error_m = 0.0;         ///< max |estimate − truth| over steps with an estimate
+  double min_clearance_m = 0.0;              ///< avoid: min over steps of the clearance
+  double obstacle_radius_m = 0.0;            ///< avoid: the crate's footprint half-diagonal
+  bool reached_goal = false;                 ///< avoid
+  std::optional<std::size_t> engaged_step;   ///< avoid: the first step with VO engaged
+};
+
+/// Runs one loop (see the file comment). `tracker_overrides` are passed to `create_tracker` on top of the loop's
+/// rtm defaults. `on_step` (optional) sees each step as it completes, with the rendered image (empty for `truth`).
+/// Throws `Error` for invalid parameters or an unknown tracker.
+RoverLoopResult run_rover_loop(RoverBehaviour behaviour, const RoverLoopParams& params,
+                               const ParamMap& tracker_overrides = {},
+                               const std::function<void(const RoverStep&, const cv::Mat&)>& on_step = {});
+
+}  // namespace tmtrack
