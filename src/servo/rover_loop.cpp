@@ -143,6 +143,9 @@ ParamMap tracker_overrides_for(const RoverLoopParams& p, const GroundCamera& cam
   return map;
 }
 
+// The crate turns with its path, its front face (toward −y at yaw 0) turned backwards: yaw = heading − π/2.
+double object_yaw(Vec2 velocity) { return std::atan2(velocity.y, velocity.x) - kPi / 2.0; }
+
 class TrackerPerception final : public Perception {
  public:
   TrackerPerception(RoverBehaviour behaviour, const RoverLoopParams& p, const ParamMap& overrides)
@@ -155,7 +158,7 @@ class TrackerPerception final : public Perception {
         tracker_(create_tracker(p.tracker, tracker_overrides_for(p, renderer_.camera(), overrides))) {}
 
   cv::Mat observe(RoverStep& s) override {
-    const GroundView view{s.object.x, s.object.y};
+    const GroundView view{s.object.x, s.object.y, object_yaw(s.object_velocity)};
     cv::Mat image = renderer_.render(s.rover, view, noise_);
     s.visible_fraction = renderer_.visible_fraction(s.rover, view);
     if (s.visible_fraction > 0.0) s.true_box = ground_object_box(params_.scene, view, size_, s.rover);

@@ -84,7 +84,16 @@ cv::Vec3d hsv_to_bgr(double hue_deg, double sat, double val) {
 struct Solid {
   double x0, x1, y0, y1, height;
   cv::Vec3d colour;
+  double yaw = 0.0;  // turned by this about its footprint centre, counter-clockwise, radians (0: axis-aligned)
 };
+
+// A world point in the local frame of a turned solid (where it is axis-aligned), or back (`sign` −1 / +1).
+std::array<double, 3> turn_about_centre(const Solid& s, const std::array<double, 3>& p, double sign) {
+  const double c = std::cos(s.yaw), n = sign * std::sin(s.yaw);
+  const double cx = (s.x0 + s.x1) / 2.0, cy = (s.y0 + s.y1) / 2.0;
+  const double dx = p[0] - cx, dy = p[1] - cy;
+  return {cx + dx * c - dy * n, cy + dx * n + dy * c, p[2]};
+}
 
 struct Patch {
   double x, y, radius;
@@ -100,12 +109,20 @@ struct Hit {
 
 Solid target_solid(const GroundSceneParams& p, const GroundView& view) {
   return {view.x_m - p.object_width_m / 2.0, view.x_m + p.object_width_m / 2.0, view.y_m - p.object_depth_m / 2.0,
-          view.y_m + p.object_depth_m / 2.0, p.object_height_m, kTargetColour};
+          view.y_m + p.object_depth_m / 2.0, p.object_height_m, kTargetColour, view.yaw_rad};
 }
 
 std::array<GroundPoint, 8> corners(const Solid& s) {
-  return {{{s.x0, s.y0, 0.0}, {s.x1, s.y0, 0.0}, {s.x0, s.y1, 0.0}, {s.x1, s.y1, 0.0},
-           {s.x0, s.y0, s.height}, {s.x1, s.y0, s.height}, {s.x0, s.y1, s.height}, {s.x1, s.y1, s.height}}};
+  std::array<GroundPoint, 8> c{{{s.x0, s.y0, 0.0}, {s.x1, s.y0, 0.0}, {s.x0, s.y1, 0.0}, {s.x1, s.y1, 0.0},
+                                {s.x0, s.y0, s.height}, {s.x1, s.y0, s.height}, {s.x0, s.y1, s.height},
+                                {s.x1, s.y1, s.height}}};
+  if (s.yaw != 0.0) {
+    for (GroundPoint& g : c) {
+      const std::array<double, 3> w = turn_about_centre(s, {g.x, g.y, g.z}, 1.0);
+      g = {w[0], w[1], w[2]};
+    }
+  }
+  return c;
 }
 
 Box projected_box(const GroundCamera& cam, const Solid& s) {
@@ -120,15 +137,16 @@ Box projected_box(const GroundCamera& cam, const Solid& s) {
   return {minx, miny, maxx - minx, maxy - miny};
 }
 
-double shade(Face face) {
-  const double norm = std::hypot(kSun[0], kSun[1], kSun[2]);
+// `sun`: the direction toward the sun in the solid's own (axis-aligned) frame.
+double shade(Face face, const std::array<double, 3>& sun) {
+  const double norm = std::hypot(sun[0], sun[1], sun[2]);
   double n_dot_l = 0.0;
   switch (face) {
-    case Face::front: n_dot_l = -kSun[1]; break;
-    case Face::back: n_dot_l = kSun[1]; break;
-    case Face::left: n_dot_l = -kSun[0]; break;
-    case Face::right: n_dot_l = kSun[0]; break;
-    case Face::top: n_dot_l = kSun[2]; break;
+    case Face::front: n_dot_l = -sun[1]; break;
+    case Face::back: n_dot_l = sun[1]; break;
+    case Face::left: n_dot_l = -sun[0]; break;
+    case Face::right: n_dot_l = sun[0]; break;
+    case Face::top: n_dot_l = sun[2]; break;
   }
   return kAmbient + kDiffuse * std::max(0.0, n_dot_l / norm);
 }
@@ -157,8 +175,16 @@ bool fixed_ray(const GroundCamera& cam, const Point& pixel, Ray& ray) {
 
 // The ray against box `s` (slab method). Returns false when it misses.
 bool cast_ray(const Ray& ray, const Solid& s, Hit& hit) {
-  const std::array<double, 3>& o = ray.o;
-  const std::array<double, 3> d{ray.g.x - o[0], ray.g.y - o[1], -o[2]};
+  // A turned solid: the ray and the sun in its local frame, where it is axis-aligned (t is unchanged).
+  const bool turned = s.yaw != 0.0;
+  const std::array<double, 3> o = turned ? turn_about_centre(s, ray.o, -1.0) : ray.o;
+  std::array<double, 3> d{ray.g.x - ray.o[0], ray.g.y - ray.o[1], -ray.o[2]};
+  std::array<double, 3> sun = kSun;
+  if (turned) {
+    const double c = std::cos(s.yaw), n = std::sin(s.yaw);
+    d = {d[0] * c + d[1] * n, -d[0] * n + d[1] * c, d[2]};
+    sun = {kSun[0] * c + kSun[1] * n, -kSun[0] * n + kSun[1] * c, kSun[2]};
+  }
   const std::array<double, 3> lo{s.x0, s.y0, 0.0};
   const std::array<double, 3> hi{s.x1, s.y1, s.height};
   double t_enter = -kInf, t_exit = kInf;
@@ -203,7 +229,7 @@ bool cast_ray(const Ray& ray, const Solid& s, Hit& hit) {
     fw = s.y1 - s.y0;
   }
   hit.t = t_enter;
-  hit.colour = s.colour * (shade(face) * face_pattern(face, u, w, fu, fw));
+  hit.colour = s.colour * (shade(face, sun) * face_pattern(face, u, w, fu, fw));
   return true;
 }
 
@@ -684,6 +710,7 @@ namespace {
 
 void require_target_view(const GroundSceneParams& p, const GroundView& view, bool fixed) {
   require(std::isfinite(view.x_m), "ground_view.x_m", view.x_m, "finite");
+  require(std::isfinite(view.yaw_rad), "ground_view.yaw_rad", view.yaw_rad, "finite");
   if (fixed) {
     require(std::isfinite(view.y_m) && view.y_m >= p.object_depth_m / 2.0 + 0.05, "ground_view.y_m", view.y_m,
             ">= object_depth_m/2 + 0.05 (in front of the camera)");

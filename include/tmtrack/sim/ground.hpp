@@ -101,11 +101,14 @@ struct GroundSceneParams {
 /// `focal_px · size.width / 640`, principal point at the image centre (`width/2`, `height/2`).
 GroundCamera ground_camera(const GroundSceneParams& params, cv::Size size);
 
-/// Where the target stands in one frame: its footprint centre on the ground (world frame), metres. The target's
-/// faces stay parallel to the world axes (it translates, never turns).
+/// Where the target stands in one frame: its footprint centre on the ground (world frame), metres, and how it is
+/// turned.
 struct GroundView {
   double x_m = 0.0;  ///< lateral position (right positive)
   double y_m = 2.0;  ///< forward distance from the camera foot (from the world origin for a moving camera)
+  /// Turn of the target about its vertical axis, counter-clockwise, radians; 0 (the default, and the scene's
+  /// sequence) keeps its faces parallel to the world axes, its front face toward −y.
+  double yaw_rad = 0.0;
 };
 
 /// The pose of a camera carried by a rover on the ground plane, world frame: the camera's foot at (`x_m`, `y_m`),
