@@ -19,6 +19,9 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kGoalReachedM = 0.2;       // avoid: the goal is reached within this distance
 constexpr double kVisibleCounted = 0.5;     // frames_visible counts frames with at least this visible fraction
 constexpr double kPathSampleS = 0.25;       // nominal paths are sampled this often for the clutter keep-out
+// The clutter keeps off the routes over this horizon (or the whole run, when longer), so the scene of a seed does
+// not depend on the run's duration: a shorter run sees the first part of the same scene.
+constexpr double kLayoutHorizonS = 60.0;
 constexpr double kLayoutMarginM = 4.0;      // clutter lies within this of the paths' bounding box
 constexpr double kCrateSpacingM = 0.8;      // least distance between two clutter crates
 constexpr double kDiscMinRadiusM = 0.08;
@@ -62,7 +65,8 @@ Motion object_at(RoverBehaviour behaviour, const RoverLoopParams& p, double t) {
 // avoid: the straight line to the goal), for keeping clutter crates off the routes.
 std::vector<Vec2> nominal_paths(RoverBehaviour behaviour, const RoverLoopParams& p) {
   std::vector<Vec2> points;
-  for (double t = 0.0; t <= p.duration_s; t += kPathSampleS) points.push_back(object_at(behaviour, p, t).position);
+  const double horizon = std::max(p.duration_s, kLayoutHorizonS);
+  for (double t = 0.0; t <= horizon; t += kPathSampleS) points.push_back(object_at(behaviour, p, t).position);
   const Vec2 end = behaviour == RoverBehaviour::avoid ? Vec2{p.goal_x_m, p.goal_y_m} : points.front();
   const int n = static_cast<int>(std::ceil(norm(end) / kPathSampleS));
   for (int i = 0; i <= n; ++i) points.push_back({end.x * i / std::max(n, 1), end.y * i / std::max(n, 1)});

@@ -47,6 +47,7 @@ void RtmParams::visit(FieldVisitor& v) {
   v.field("omega", omega);
   v.field("mu", mu);
   v.field("correction_min_overlap", correction_min_overlap);
+  v.field("correction_on_decay", correction_on_decay);
   v.field("coast_below", coast_below);
   v.field("lost_after_frames", lost_after_frames);
   v.field("recovery_window_scale", recovery_window_scale);
@@ -152,7 +153,11 @@ class RtmTracker final : public Tracker {
 
     // Template correction, Eq. (8): peak(i−1) − peak(i) > Ω or peak(i) < μ; the detector runs on the window the
     // match came from. Not while lost: there is no trustworthy region to run the detector on.
-    if (params_.correction && !lost_ && (previous_score_ - m.score > params_.omega || m.score < params_.mu)) {
+    // Beyond the paper (`correction_on_decay`): also when the score has sunk by more than Ω below the first score of
+    // the current template, a slow decay the frame-to-frame test misses.
+    if (!lost_ && std::isnan(reference_score_)) reference_score_ = m.score;
+    const bool decayed = params_.correction_on_decay && reference_score_ - m.score > params_.omega;
+    if (params_.correction && !lost_ && (previous_score_ - m.score > params_.omega || m.score < params_.mu || decayed)) {
       const Box expected = matched ? m.box : object_box(predicted);
       if (const auto detected = detect_object(frame, m.window, expected)) {
         measurement = *detected;
@@ -206,6 +211,7 @@ class RtmTracker final : public Tracker {
     template_bottom_ = rect.y + rect.height;
     size_ = {static_cast<double>(rect.width), static_cast<double>(rect.height)};
     resize_active_ = params_.resize && template_bottom_ > camera_.horizon_row() + kMinRowsBelowHorizon;
+    reference_score_ = std::numeric_limits<double>::quiet_NaN();  // the next match's score becomes the reference
   }
 
   Box object_box(const Point& centre) const { return Box{0.0, 0.0, size_.x, size_.y}.centred_at(centre); }
@@ -251,6 +257,7 @@ class RtmTracker final : public Tracker {
   Point size_;
   cv::Mat previous_frame_;
   double previous_score_ = 1.0;
+  double reference_score_ = std::numeric_limits<double>::quiet_NaN();  // first score of the current template
   int rejected_ = 0;
   bool lost_ = false;
   int frame_index_ = 0;

@@ -39,7 +39,7 @@ TEST(CliServo, BadParameterIsNamed) {
 
 TEST(CliRover, AvoidSummaryHasClearance) {
   const fs::path dir = fresh_dir("rover");
-  const CliResult r = run_cli("rover avoid -q --out " + dir.string());
+  const CliResult r = run_cli("rover avoid -q --perception truth --out " + dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto j = nlohmann::json::parse(std::ifstream(dir / "avoid.json"));
   EXPECT_GT(j["min_clearance_m"].get<double>(), 0.1);

@@ -92,23 +92,20 @@ TEST(RoverCamera, TruthBoxFitsTheRenderedTargetFromATurnedPose) {
 
 class RoverLoopSeed : public ::testing::TestWithParam<int> {};
 
-// Follower with rtm perception: after the settling time (RoverLoopParams::settle_s = 3 s: the Kalman velocity
-// starts at rest, so the crate first pulls away) the distance never leaves the 2 ± 0.5 m band, over the first 17 s
-// (340 frames: 4 m straight, then 64° of the turn). Known limitation (docs/servo.md): later in the turn the rtm
-// track is lost (seed 1: near 17.5 s) and the rover follows the Kalman prediction off the crate's path.
-// DISABLED: fails today (seed 1, 17 s: 41 violations, 284 of 340 frames tracked — the clutter layout depends on
-// duration_s, so this run differs from the first 17 s of the 40 s run). See docs/servo.md, known limitation.
-TEST_P(RoverLoopSeed, DISABLED_FollowerWithRtmStaysInItsDistanceBand) {
+// Follower with rtm perception over the whole default run (40 s: 4 m straight, then the left circle as the crate
+// turns, its faces darkening as they turn from the sun): after the settling time (RoverLoopParams::settle_s = 3 s:
+// the Kalman velocity starts at rest, so the crate first pulls away) the distance never leaves the 2 ± 0.5 m band.
+// rtm keeps the crate through the turn thanks to its correction on a slow score decay (`rtm.correction_on_decay`).
+TEST_P(RoverLoopSeed, FollowerWithRtmStaysInItsDistanceBand) {
   RoverLoopParams p;
   p.seed = GetParam();
-  p.duration_s = 17.0;
   const RoverLoopResult r = run_rover_loop(RoverBehaviour::follow, p);
   EXPECT_EQ(r.tracker, "rtm");
-  EXPECT_EQ(r.frames, 340u);
+  EXPECT_EQ(r.frames, 800u);
   EXPECT_EQ(r.distance_band_violations, 0u);
   EXPECT_GT(r.min_distance_m, p.follow.following_distance_m - p.follow.distance_band_m);
   EXPECT_LT(r.max_distance_m, p.follow.following_distance_m + p.follow.distance_band_m);
-  EXPECT_GE(r.frames_tracked, 323u);  // at least 95 % of the frames measured (seed 1: all 340)
+  EXPECT_GE(r.frames_tracked, 760u);  // at least 95 % of the frames measured (seed 1: all 800)
   EXPECT_LT(r.max_position_error_m, 0.5);
 }
 
@@ -121,6 +118,7 @@ TEST_P(RoverLoopSeed, AvoidanceWithRtmKeepsClearanceWhereStraightCollides) {
   const RoverLoopResult avoided = run_rover_loop(RoverBehaviour::avoid, p);
   RoverLoopParams straight_params = p;
   straight_params.avoidance = false;
+  straight_params.perception = RoverPerception::truth;  // driving straight ignores what it sees
   const RoverLoopResult straight = run_rover_loop(RoverBehaviour::avoid, straight_params);
   EXPECT_LT(straight.min_clearance_m, 0.0);
   EXPECT_GT(avoided.min_clearance_m, p.avoid.safety_margin_m - 0.1);

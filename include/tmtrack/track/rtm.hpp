@@ -9,7 +9,7 @@
 ///     correlation (III-C); with `resize` on, row-wise resized (III-A: the template rescaled to the size an object on
 ///     the ground has at each candidate row, from the camera geometry; see docs/ground-plane.md);
 ///  3. template correction (III-B, Eq. 8): when the score drops by more than Ω since the previous frame or falls
-///     below μ, a new template is captured by the moving-object detector run on the search window only
+///     below μ (or, beyond the paper, has sunk by more than Ω since the template was captured: `correction_on_decay`), a new template is captured by the moving-object detector run on the search window only
 ///     (`detect/detector.hpp`); when the detector finds nothing suitable there, the template is re-cut at the matched
 ///     box instead — only when the match itself is still trusted (score ≥ μ, i.e. the drop Ω fired), since a
 ///     template cut at a poor match would lock the track onto the background;
@@ -79,6 +79,10 @@ struct RtmParams {
   /// detector's template as it comes; frame differencing on a hand-held camera's video also finds background
   /// edges. Default 0.7.
   double correction_min_overlap = 0.7;
+  /// Not in the paper. Correct the template also when the score has sunk by more than Ω below the first score the
+  /// current template got (a slow decay — the object turning, the light changing — that Eq. (8)'s frame-to-frame
+  /// drop never sees). Default on.
+  bool correction_on_decay = true;
 
   /// The measurement is rejected (status `coasting`) when the score is below this, in [0, 1]. Default 0.4: the best
   /// chance match of a 30×30 template in a textured 60×60 window scores about 0.3 in grey and 0.2 in colour.
