@@ -132,11 +132,13 @@ class TruthPerception final : public Perception {
   }
 };
 
-// The tracker's overrides: for rtm, ground-plane resizing with the rover camera's geometry, then the user's.
+// The tracker's overrides: for rtm, ground-plane resizing with the rover camera's geometry and template correction
+// on a slow score decay (the crate's faces darken as it turns from the sun: docs/servo.md), then the user's.
 ParamMap tracker_overrides_for(const RoverLoopParams& p, const GroundCamera& camera, const ParamMap& user) {
   ParamMap map;
   if (p.tracker == "rtm") {
     map = {{"resize", "true"},
+           {"correction_on_decay", "true"},
            {"camera_height_m", text(camera.height_m)},
            {"camera_tilt_rad", text(camera.tilt_rad)},
            {"focal_px", text(camera.focal_px)},

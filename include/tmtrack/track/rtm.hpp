@@ -81,8 +81,10 @@ struct RtmParams {
   double correction_min_overlap = 0.7;
   /// Not in the paper. Correct the template also when the score has sunk by more than Ω below the first score the
   /// current template got (a slow decay — the object turning, the light changing — that Eq. (8)'s frame-to-frame
-  /// drop never sees). Default on.
-  bool correction_on_decay = true;
+  /// drop never sees). Default off (the paper's Eq. (8)): on the 19 real sequences it lowers the success AUC from
+  /// 0.285 to 0.267 (more re-cut templates, each a chance to drift); the rover loops turn it on, where it keeps a
+  /// turning, darkening crate that the paper's rule loses (docs/rtm.md).
+  bool correction_on_decay = false;
 
   /// The measurement is rejected (status `coasting`) when the score is below this, in [0, 1]. Default 0.4: the best
   /// chance match of a 30×30 template in a textured 60×60 window scores about 0.3 in grey and 0.2 in colour.
