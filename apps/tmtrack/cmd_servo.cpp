@@ -35,14 +35,14 @@ std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) :
 std::string servo_csv(const TsrApproachResult& r) {
   std::string csv =
       "step,t_s,range_m,y_m,z_m,vy_m_s,vz_m_s,alpha_true_deg,beta_true_deg,alpha_measured_deg,beta_measured_deg,"
-      "u_true,v_true,u_measured,v_measured,in_view,status,score,force_y_n,force_z_n\n";
+      "u_true,v_true,u_measured,v_measured,in_view,status,score,force_y_n,force_z_n,rescaled\n";
   for (const TsrStep& s : r.steps) {
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", s.index, num(s.t_s),
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", s.index, num(s.t_s),
                        num(s.range_m), num(s.y_m), num(s.z_m), num(s.vy_m_s), num(s.vz_m_s),
                        num(s.truth.alpha * kDeg), num(s.truth.beta * kDeg), num(s.measured.alpha * kDeg),
                        num(s.measured.beta * kDeg), num(s.true_centre.x), num(s.true_centre.y),
                        num(s.measured_centre.x), num(s.measured_centre.y), s.in_view ? 1 : 0, to_string(s.status),
-                       num(s.score), num(s.force_y_n), num(s.force_z_n));
+                       num(s.score), num(s.force_y_n), num(s.force_z_n), s.rescaled ? 1 : 0);
   }
   return csv;
 }
@@ -110,7 +110,6 @@ void run_servo(const ServoOptions& o) {
   const TsrApproachResult r = run_tsr_approach(params, scene, config.section(params.tracker),
                                                [&](const TsrStep& s) { progress.update(s.index + 1); });
   progress.finish();
-  if (!r.tracker_note.empty()) spdlog::info("{}", r.tracker_note);
 
   write_file_atomic(dir / "servo.csv", servo_csv(r));
   const bool plots = plotting_available();
@@ -124,6 +123,7 @@ void run_servo(const ServoOptions& o) {
       {"frames_target_in_view", r.frames_target_in_view},
       {"first_frame_out_of_view", r.first_frame_out_of_view},
       {"frames_tracked", r.frames_tracked},
+      {"template_rescales", r.rescales},
       {"final_range_m", r.final_range_m},
       {"final_lateral_offset_m", r.final_lateral_offset_m},
       {"max_abs_alpha_deg", r.max_abs_alpha_deg},
@@ -165,7 +165,7 @@ void add_servo_command(CLI::App& app) {
   cmd->add_option("--set", o->sets, "Override a parameter: section.field=value (repeatable), e.g. pd.kp=300");
   cmd->add_option("--controller", o->controller, "Close the loop (on, the default) or let the robot drift (off)")
       ->check(CLI::IsMember({"on", "off"}));
-  cmd->add_option("-t,--tracker", o->tracker, "Tracker name (default csrt; see docs/servo.md for dtm)");
+  cmd->add_option("-t,--tracker", o->tracker, "Tracker name (default dtm; any name of `tmtrack trackers`)");
   cmd->add_option("-o,--out", o->out, "Output folder: servo.csv, summary.json, angles.png, path.png, forces.png")
       ->capture_default_str();
   cmd->add_option("--json", o->json, "Also write the JSON summary here");

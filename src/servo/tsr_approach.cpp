@@ -40,6 +40,8 @@ void TsrApproachParams::validate() const {
   require(std::isfinite(robot_mass_kg) && robot_mass_kg > 0.0, "servo.robot_mass_kg", robot_mass_kg, "> 0");
   require(std::isfinite(sample_time_s) && sample_time_s > 0.0, "servo.sample_time_s", sample_time_s, "> 0");
   require(seed >= 0, "servo.seed", seed, ">= 0");
+  require(std::isfinite(rescale_step) && rescale_step >= 0.0 && rescale_step <= 1.0, "servo.rescale_step",
+          rescale_step, "in [0, 1] (0 = never)");
   const double steps = (start_range_m - end_range_m) / (approach_speed_m_s * sample_time_s);
   require(steps <= 1e6, "servo.approach_speed_m_s", approach_speed_m_s,
           "large enough for at most 1e6 steps from start_range_m to end_range_m");
@@ -80,6 +82,8 @@ TsrApproachResult run_tsr_approach(const TsrApproachParams& params, const Satell
   double y = params.initial_offset_y_m, z = params.initial_offset_z_m;
   double vy = params.drift_y_m_s, vz = params.drift_z_m_s;
   result.first_frame_out_of_view = frame_count;
+  Box template_box;             // the box the tracker was last initialised with
+  double template_range = 0.0;  // the range at that moment
 
   for (std::size_t k = 0; k < frame_count; ++k) {
     TsrStep s;
@@ -107,8 +111,10 @@ TsrApproachResult run_tsr_approach(const TsrApproachParams& params, const Satell
 
     TrackResult tracked;
     if (k == 0) {
-      tracker->init(image, satellite_roi(scene, view));
-      tracked.box = satellite_roi(scene, view);
+      template_box = satellite_roi(scene, view);
+      template_range = s.range_m;
+      tracker->init(image, template_box);
+      tracked.box = template_box;
       tracked.status = Status::tracking;
       tracked.score = 1.0;
     } else {
@@ -119,6 +125,16 @@ TsrApproachResult run_tsr_approach(const TsrApproachParams& params, const Satell
     const bool has_box = tracked.box.has_value() && tracked.status != Status::lost;
     s.measured_centre = has_box ? tracked.centre() : kNoPoint;
     s.measured = camera.bearing(s.measured_centre);
+    // Template rescaling from the tether range (see `rescale_step`): re-cut at the tracked centre, scaled box.
+    const double growth = template_range / s.range_m;
+    if (k > 0 && params.rescale_step > 0.0 && growth - 1.0 >= params.rescale_step && tracked.status == Status::tracking) {
+      const Box scaled{0.0, 0.0, template_box.width * growth, template_box.height * growth};
+      template_box = scaled.centred_at(s.measured_centre);
+      template_range = s.range_m;
+      tracker->init(image, template_box);
+      s.rescaled = true;
+      ++result.rescales;
+    }
 
     if (params.controller) {
       s.force_y_n = control_y.update(s.measured.alpha);

@@ -75,9 +75,14 @@ struct TsrApproachParams {
   // --- Control ---
   /// Closed loop (true) or free drift with the tracker running (false).
   bool controller = true;
-  /// The tracker (factory name). Default csrt: over the approach the target grows 5× and spins, and `dtm` (no
-  /// scale estimation, as in the paper, which leaves scale to future work) loses it near 85 m; see docs/servo.md.
-  std::string tracker = "csrt";
+  /// The tracker (factory name). Default dtm, the paper's.
+  std::string tracker = "dtm";
+  /// Template rescaling from the tether range: over the approach the target grows 5×, and a template of fixed size
+  /// (dtm's, as in the paper) loses it. The range is known in a TSR (the tether's released length), so each time the
+  /// apparent size 1/range has grown by this fraction since the last template was cut, and the tracker is
+  /// tracking, the tracker is re-initialised at its tracked centre with the box scaled by the range ratio (the same
+  /// idea as Mishra et al.'s template resizing from the ground-plane geometry). In [0, 1]; 0 = never. Typical 0.05.
+  double rescale_step = 0.05;
   /// Seed of the star field and the sensor noise, ≥ 0.
   int seed = 1;
   /// PD parameters of both axes (Eq. (19): Kpα = Kpβ, Kdα = Kdβ, α0 = β0). Not visited here: config section `pd`.
@@ -102,6 +107,7 @@ struct TsrApproachParams {
     v.field("sample_time_s", sample_time_s);
     v.field("controller", controller);
     v.field("tracker", tracker);
+    v.field("rescale_step", rescale_step);
     v.field("seed", seed);
   }
   /// Throws `Error` naming the field (prefixed "servo." or "pd."), its value and the rule.
@@ -125,6 +131,7 @@ struct TsrStep {
   Point measured_centre = kNoPoint;  ///< the tracked box centre, pixels
   bool in_view = false;            ///< the true target centre is inside the image
   Status status = Status::lost;    ///< the tracker's status (step 0: `tracking`, the initial box)
+  bool rescaled = false;           ///< the template was re-cut at a new size from the range after this step
   double score = 0.0;              ///< the tracker's confidence
   double force_y_n = 0.0;          ///< Eq. (19) force on y (0 with the controller off)
   double force_z_n = 0.0;          ///< Eq. (19) force on z
@@ -134,10 +141,10 @@ struct TsrStep {
 struct TsrApproachResult {
   std::vector<TsrStep> steps;
   std::string tracker;                     ///< the tracker actually used
-  std::string tracker_note;                ///< non-empty when the requested tracker was not available
   std::size_t frames = 0;
   std::size_t frames_target_in_view = 0;
   std::size_t frames_tracked = 0;          ///< steps with a box from the tracker
+  std::size_t rescales = 0;                ///< template re-cuts from the range (`rescale_step`)
   /// First step (0-based) at which the target centre was outside the image; equal to `frames` if never.
   std::size_t first_frame_out_of_view = 0;
   double final_range_m = 0.0;
@@ -153,8 +160,7 @@ struct TsrApproachResult {
 
 /// Runs the approach: render → track → Eq. (18) → Eq. (19) → dynamics, once per sample until the range reaches
 /// `end_range_m`. `scene` sets the satellite's appearance (its motion fields are unused). `tracker_overrides` are
-/// passed to `create_tracker`. When `params.tracker` is unknown to the factory and is "dtm", "csrt" is used and
-/// `tracker_note` says so; any other unknown name throws. `on_step` (optional) sees each step as it completes.
+/// passed to `create_tracker` (an unknown name throws). `on_step` (optional) sees each step as it completes.
 /// Throws `Error` for invalid parameters.
 TsrApproachResult run_tsr_approach(const TsrApproachParams& params, const SatelliteSceneParams& scene,
                                    const ParamMap& tracker_overrides = {},
