@@ -4,6 +4,9 @@
 #include <array>
 #include <cctype>
 #include <chrono>
+#include <cstdint>
+#include <fstream>
+#include <iterator>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
@@ -54,6 +57,43 @@ bool natural_less(const std::string& a, const std::string& b) {
   return a.size() - i < b.size() - j;
 }
 
+/// True when `bytes` are a JPEG (SOI marker first) cut short: no EOI marker after the last start-of-scan marker.
+/// libjpeg decodes such a file anyway, paints the missing part grey and only prints a warning, so the frame
+/// would reach the tracker silently wrong. Entropy-coded data never holds a marker (0xFF is stuffed as FF 00), so
+/// an EOI after the last SOS means the scan is complete; data appended after the EOI does not matter.
+bool truncated_jpeg(const std::vector<std::uint8_t>& bytes) {
+  if (bytes.size() < 2 || bytes[0] != 0xFF || bytes[1] != 0xD8) return false;
+  for (std::size_t i = bytes.size() - 1; i >= 1; --i) {
+    if (bytes[i - 1] != 0xFF) continue;
+    if (bytes[i] == 0xD9) return false;  // EOI after every scan
+    if (bytes[i] == 0xDA) return true;   // a scan with no end
+  }
+  return true;
+}
+
+/// Reads and decodes one image file as 8-bit BGR. Returns an empty image and says why in `error` when the file
+/// cannot be read, cannot be decoded, or is a truncated JPEG.
+cv::Mat read_image(const fs::path& path, std::string& error) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    error = "cannot read '" + path.string() + "'";
+    return {};
+  }
+  const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  if (truncated_jpeg(bytes)) {
+    error = "'" + path.string() + "' is a truncated JPEG (its data stops before the end-of-image marker)";
+    return {};
+  }
+  cv::Mat image;
+  try {
+    if (!bytes.empty()) image = cv::imdecode(bytes, cv::IMREAD_COLOR);
+  } catch (const cv::Exception&) {
+    image.release();
+  }
+  if (image.empty()) error = "cannot read or decode '" + path.string() + "'";
+  return image;
+}
+
 class ImageListSource final : public FrameSource {
  public:
   explicit ImageListSource(std::vector<fs::path> files) : files_(std::move(files)) {}
@@ -64,13 +104,8 @@ class ImageListSource final : public FrameSource {
     f.index = next_;
     f.name = files_[next_].filename().string();
     const auto start = Clock::now();
-    try {
-      f.image = cv::imread(files_[next_].string(), cv::IMREAD_COLOR);
-    } catch (const cv::Exception& e) {
-      f.image.release();
-    }
+    f.image = read_image(files_[next_], f.error);
     f.decode_ms = ms_since(start);
-    if (f.image.empty()) f.error = "cannot read or decode '" + files_[next_].string() + "'";
     ++next_;
     return f;
   }

@@ -4,12 +4,24 @@
 #include <chrono>
 #include <cmath>
 #include <numeric>
+#include <string>
 
 #include <opencv2/core.hpp>
 
 #include "tmtrack/core/error.hpp"
 
 namespace tmtrack {
+namespace {
+
+std::string size_text(cv::Size s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
+
+std::string size_change(const Frame& frame, cv::Size first) {
+  return "frame " + std::to_string(frame.index + 1) + " (" + frame.name + ") is " + size_text(frame.image.size()) +
+         " but the sequence started with " + size_text(first) +
+         " frames; boxes cannot carry over a change of frame size: give a sequence whose frames all have one size";
+}
+
+}  // namespace
 
 RunResult run_tracker(Tracker& tracker, FrameSource& frames, const Initialiser& initialiser,
                       const RunOptions& options) {
@@ -21,6 +33,7 @@ RunResult run_tracker(Tracker& tracker, FrameSource& frames, const Initialiser& 
     if (options.on_frame) options.on_frame(record, frame);
     if (options.keep_frames) run.frames.push_back(std::move(record));
   };
+  std::optional<cv::Size> frame_size;  // of the first readable frame; every later frame must have it
   while (options.max_frames == 0 || run.frame_count < options.max_frames) {
     if (options.stop && options.stop->load()) {
       run.interrupted = true;
@@ -28,6 +41,10 @@ RunResult run_tracker(Tracker& tracker, FrameSource& frames, const Initialiser& 
     }
     std::optional<Frame> frame = frames.next();
     if (!frame) break;
+    if (!frame->image.empty()) {
+      if (!frame_size) frame_size = frame->image.size();
+      if (frame->image.size() != *frame_size) throw Error(size_change(*frame, *frame_size));
+    }
     FrameRecord record;
     record.index = frame->index;
     record.name = frame->name;

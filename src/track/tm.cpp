@@ -37,7 +37,6 @@ class TmTracker final : public Tracker {
   TrackResult do_update(const cv::Mat& frame) override {
     TrackResult r;
     const cv::Mat grey = to_grey(frame);
-    if (grey.cols < template_.cols || grey.rows < template_.rows) return r;  // frame shrank below the template
     cv::matchTemplate(grey, template_, response_, opencv_method());
     double min_value = 0.0, max_value = 0.0;
     cv::Point min_loc, max_loc;

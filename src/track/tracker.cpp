@@ -46,11 +46,18 @@ void Tracker::init(const cv::Mat& frame, const Box& box) {
   }
   do_init(frame, clipped);
   initialised_ = true;
+  frame_size_ = frame.size();
 }
 
 TrackResult Tracker::update(const cv::Mat& frame) {
   if (!initialised_) throw Error("update: the tracker '" + std::string(name()) + "' was not initialised");
   check_frame(frame, "update");
+  if (frame.size() != frame_size_) {
+    throw Error("update: the frame is " + std::to_string(frame.cols) + "x" + std::to_string(frame.rows) +
+                " but the tracker '" + std::string(name()) + "' was initialised on a " +
+                std::to_string(frame_size_.width) + "x" + std::to_string(frame_size_.height) +
+                " frame; call init again after a change of frame size");
+  }
   const auto start = std::chrono::steady_clock::now();
   TrackResult result = do_update(frame);
   const auto stop = std::chrono::steady_clock::now();

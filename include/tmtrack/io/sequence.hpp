@@ -25,7 +25,8 @@ struct Frame {
 };
 
 /// A stream of frames. `next()` returns `std::nullopt` at the end; a frame that cannot be decoded in mid-sequence
-/// comes back with an empty image and `error` set, and the stream carries on.
+/// (unreadable, corrupt, or a JPEG cut short) comes back with an empty image and `error` set naming the file, and
+/// the stream carries on.
 class FrameSource {
  public:
   virtual ~FrameSource() = default;

@@ -54,12 +54,14 @@ using Initialiser = std::function<std::optional<Box>(const Frame&)>;
 
 /// Runs `tracker` over `frames`, starting where `initialiser` says, updating on every following frame.
 /// Unreadable frames and tracker failures after the start are recorded (`FrameRecord::error`) and the run goes on.
+/// A frame whose size differs from the first readable frame's stops the run: it throws `Error` naming the frame
+/// and both sizes, after `on_frame` has seen every frame before it.
 RunResult run_tracker(Tracker& tracker, FrameSource& frames, const Initialiser& initialiser,
                       const RunOptions& options = {});
 
 /// Initialises `tracker` on the first frame at `initial_box` and updates it on every following frame.
-/// Throws `Error` when the first frame cannot be read or `init` rejects the box; later unreadable frames and
-/// tracker failures are recorded (`FrameRecord::error`) and the run carries on.
+/// Throws `Error` when the first frame cannot be read, `init` rejects the box or the frame size changes; later
+/// unreadable frames and tracker failures are recorded (`FrameRecord::error`) and the run carries on.
 RunResult run_tracker(Tracker& tracker, FrameSource& frames, const Box& initial_box, const RunOptions& options = {});
 
 /// The boxes of a run, one per frame (for OTB result files and scoring).

@@ -30,7 +30,9 @@ class Tracker {
   void init(const cv::Mat& frame, const Box& box);
 
   /// Tracks into the next frame. The result's `update_ms` is measured here, around the algorithm's own work.
-  /// Throws `Error` when called before `init` or with an empty or non-8-bit frame.
+  /// Grey and BGR frames may alternate. Throws `Error` (and keeps its state) when called before `init`, with an
+  /// empty or non-8-bit frame, or with a frame whose size differs from the one `init` saw: positions do not carry
+  /// over a change of frame size (and OpenCV's flow-based trackers assert on it), so re-initialise instead.
   TrackResult update(const cv::Mat& frame);
 
   /// The factory name of this tracker ("dtm", "kcf", ...).
@@ -44,6 +46,7 @@ class Tracker {
 
  private:
   bool initialised_ = false;
+  cv::Size frame_size_;  ///< of the frame `init` saw; every update must have it
 };
 
 /// One entry of the factory.
