@@ -36,29 +36,28 @@ DATASETS ?= ../shared/datasets
 eval: build
 	@$(TMTRACK) eval $(DATASETS) --out $(EVAL_DIR) --jobs 1
 
-# AddressSanitizer + UndefinedBehaviorSanitizer: one clang build (build-sanitize) serves both `make test-sanitize`
-# (the test suite) and `make fuzz` (the libFuzzer targets), so the library is compiled once. -O2 with line tables
-# only: sanitizer reports keep file:line, and the build is far cheaper than with full debug info.
-SANITIZE_DIR ?= build-sanitize
-.PHONY: configure-sanitize
-configure-sanitize: deps
-	@CXX=clang++ cmake -S . -B $(SANITIZE_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only -DNDEBUG" -DTMTRACK_SANITIZE=ON -DTMTRACK_FUZZ=ON \
-	  -DTMTRACK_BUILD_BENCH=OFF >/dev/null
-
-# The whole test suite under the sanitizers, except the tests named in SANITIZE_EXCLUDE: the 100 000-frame soak
-# (HundredThousand) runs in `make test`; under ASan it would take an hour.
+# AddressSanitizer + UndefinedBehaviorSanitizer build (GCC, the compiler of `make test`) running the whole test suite
+# except the tests named in SANITIZE_EXCLUDE: the 100 000-frame soak (HundredThousand) runs in `make test`; under
+# ASan it would take an hour. -O2 -g1: sanitizer reports keep file:line, and the build is far cheaper than with -g.
 .PHONY: test-sanitize
+SANITIZE_DIR ?= build-sanitize
 SANITIZE_EXCLUDE ?= HundredThousand
-test-sanitize: configure-sanitize
-	@cmake --build $(SANITIZE_DIR) -j $(JOBS) --target tmtrack_tests tmtrack_cli
+test-sanitize: deps
+	@cmake -S . -B $(SANITIZE_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DTMTRACK_SANITIZE=ON -DTMTRACK_BUILD_BENCH=OFF >/dev/null
+	@cmake --build $(SANITIZE_DIR) -j $(JOBS)
 	@ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --test-dir $(SANITIZE_DIR) --output-on-failure -j $(JOBS) \
 	  -E '$(SANITIZE_EXCLUDE)'
 
-# libFuzzer targets, each run for FUZZ_SECONDS on its seed corpus; a finding fails the target.
+# libFuzzer targets (clang, ASan + UBSan, the library instrumented for coverage), each run for FUZZ_SECONDS on its
+# seed corpus; a finding fails the target. Line tables only, as above.
 .PHONY: fuzz
+FUZZ_DIR ?= build-fuzz
 FUZZ_SECONDS ?= 60
-fuzz: configure-sanitize
-	@cmake --build $(SANITIZE_DIR) -j $(JOBS) --target fuzz_otb fuzz_config fuzz_update
-	@bash scripts/fuzz.sh $(SANITIZE_DIR) $(FUZZ_SECONDS)
+fuzz: deps
+	@CXX=clang++ cmake -S . -B $(FUZZ_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only -DNDEBUG" -DTMTRACK_SANITIZE=ON -DTMTRACK_FUZZ=ON \
+	  -DTMTRACK_BUILD_TESTS=OFF -DTMTRACK_BUILD_BENCH=OFF >/dev/null
+	@cmake --build $(FUZZ_DIR) -j $(JOBS) --target fuzz_otb fuzz_config fuzz_update
+	@bash scripts/fuzz.sh $(FUZZ_DIR) $(FUZZ_SECONDS)

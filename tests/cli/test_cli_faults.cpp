@@ -176,10 +176,10 @@ TEST(CliFaults, InitialBoxOnTheBorderOrPartlyOutsideIsClippedForEveryTracker) {
 
 /// The target's top-left in frame `i` (0-based) of a 200×120 sequence: it moves right 8 px per frame from x = 40,
 /// leaves the frame (completely outside for i = 20..34), and comes back left 8 px per frame from i = 32; it is
-/// completely inside again from i = 37 and stops at x = 40.
+/// completely inside again from i = 37 and reaches the left border (x = 0) in the last frame.
 constexpr int kFrames = 60;
 cv::Point leave_and_return(int i) {
-  const int x = i <= 23 ? 40 + 8 * i : i <= 31 ? 224 : std::max(40, 224 - 8 * (i - 31));
+  const int x = i <= 23 ? 40 + 8 * i : i <= 31 ? 224 : 224 - 8 * (i - 31);
   return {x, 48};
 }
 bool fully_outside(int i) { return leave_and_return(i).x >= 200; }

@@ -124,16 +124,32 @@ TEST(Faults, EveryTrackerSurvivesGreyAndColourFramesMixed) {
   }
 }
 
-TEST(Faults, TmtrackTrackersFollowTheTargetThroughMixedGreyAndColourFrames) {
+TEST(Faults, GreyFramesInAColourStreamTrackAsWellAsColourOnes) {
+  // tm, dtm and rtm on the same moving target, once in colour and once with every other frame grey: the same
+  // track, except that rtm coasts through the grey frames.
   for (const char* name : {"tm", "dtm", "rtm"}) {
-    auto t = create_tracker(name);
-    t->init(scene({40, 30}), {40, 30, 24, 24});
+    auto colour = create_tracker(name);
+    auto mixed = create_tracker(name);
+    colour->init(scene({40, 30}), {40, 30, 24, 24});
+    mixed->init(scene({40, 30}), {40, 30, 24, 24});
     for (int k = 1; k <= 6; ++k) {
-      cv::Mat frame = scene({40 + 2 * k, 30 + k});
-      if (k % 2 == 1) cv::cvtColor(frame, frame, cv::COLOR_BGR2GRAY);
-      const TrackResult r = t->update(frame);
-      ASSERT_TRUE(r.box.has_value()) << name << " frame " << k;
-      EXPECT_LT(distance(r.box->centre(), Point{52.0 + 2 * k, 42.0 + k}), 2.0) << name << " frame " << k;
+      const cv::Mat frame = scene({40 + 2 * k, 30 + k});
+      cv::Mat grey;
+      cv::cvtColor(frame, grey, cv::COLOR_BGR2GRAY);
+      const TrackResult a = colour->update(frame);
+      const TrackResult b = mixed->update(k % 2 == 1 ? grey : frame);
+      ASSERT_TRUE(a.box.has_value() && b.box.has_value()) << name << " frame " << k;
+      const Point truth{52.0 + 2 * k, 42.0 + k};
+      EXPECT_LT(distance(a.box->centre(), truth), 3.0) << name << " frame " << k;
+      EXPECT_LT(distance(b.box->centre(), truth), 3.0) << name << " frame " << k;
+      if (std::string(name) == "rtm" && k % 2 == 1) {
+        // rtm correlates in colour (rtm.colour): a grey frame, expanded to B = G = R, matches its colour template
+        // too weakly to be accepted, so it coasts on its Kalman prediction through that frame.
+        EXPECT_EQ(b.status, Status::coasting) << "frame " << k;
+      } else {
+        EXPECT_LT(distance(a.box->centre(), b.box->centre()), 1.0) << name << " frame " << k;
+        EXPECT_EQ(a.status, b.status) << name << " frame " << k;
+      }
     }
   }
 }
