@@ -113,14 +113,18 @@ TEST(Faults, EveryTrackerSurvivesGreyAndColourFramesMixed) {
       cv::Mat frame = scene({40 + 2 * k, 30 + k});
       if (k % 2 == 1) cv::cvtColor(frame, frame, cv::COLOR_BGR2GRAY);
       const TrackResult r = t->update(frame);
-      if (r.box) EXPECT_TRUE(r.box->valid()) << info.name << " frame " << k;
+      if (r.box) {
+        EXPECT_TRUE(r.box->valid()) << info.name << " frame " << k;
+      }
     }
     // and the other way round: a grey start, colour frames after it
     cv::cvtColor(scene({40, 30}), grey, cv::COLOR_BGR2GRAY);
     auto u = create_tracker(info.name);
     u->init(grey, {40, 30, 24, 24});
     const TrackResult r = u->update(scene({42, 31}));
-    if (r.box) EXPECT_TRUE(r.box->valid()) << info.name;
+    if (r.box) {
+      EXPECT_TRUE(r.box->valid()) << info.name;
+    }
   }
 }
 
@@ -172,7 +176,9 @@ TEST(Faults, EveryTrackerRefusesAFrameOfAnotherSizeAndGoesOn) {
       }
     }
     const TrackResult r = t->update(scene({42, 31}));  // frames of the initial size are tracked as before
-    if (r.box) EXPECT_TRUE(r.box->valid()) << info.name;
+    if (r.box) {
+      EXPECT_TRUE(r.box->valid()) << info.name;
+    }
   }
 }
 
