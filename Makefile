@@ -36,23 +36,30 @@ DATASETS ?= ../shared/datasets
 eval: build
 	@$(TMTRACK) eval $(DATASETS) --out $(EVAL_DIR) --jobs 1
 
-# AddressSanitizer + UndefinedBehaviorSanitizer build running the whole test suite.
+# AddressSanitizer + UndefinedBehaviorSanitizer build (GCC, the compiler of `make test`) running the whole test suite
+# except the long runs named in SANITIZE_EXCLUDE, which stay in `make test`: the 100 000-frame soak (HundredThousand,
+# an hour under ASan) and the three closed-loop servo approaches of tests/synthetic/test_tsr_servo.cpp (401 render,
+# track, control steps each, 2.5 min apiece under ASan; the same loop runs sanitized through CliServo). -O2 -g1:
+# sanitizer reports keep file:line, and the build is far cheaper than with -g.
 .PHONY: test-sanitize
 SANITIZE_DIR ?= build-sanitize
+SANITIZE_EXCLUDE ?= HundredThousand|TsrServo\.ControllerOn|TsrServo\.ControllerOff|TsrServo\.DeadZone
 test-sanitize: deps
-	@cmake -S . -B $(SANITIZE_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTMTRACK_SANITIZE=ON \
-	  -DTMTRACK_BUILD_BENCH=OFF >/dev/null
+	@cmake -S . -B $(SANITIZE_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DTMTRACK_SANITIZE=ON -DTMTRACK_BUILD_BENCH=OFF >/dev/null
 	@cmake --build $(SANITIZE_DIR) -j $(JOBS)
 	@ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --test-dir $(SANITIZE_DIR) --output-on-failure -j $(JOBS) \
-	  -E HundredThousand  # the 100 000-frame soak runs in `make test`; under ASan it would take an hour
+	  -E '$(SANITIZE_EXCLUDE)'
 
-# libFuzzer targets (clang), each run for FUZZ_SECONDS on its seed corpus; a finding fails the target.
+# libFuzzer targets (clang, ASan + UBSan, the library instrumented for coverage), each run for FUZZ_SECONDS on its
+# seed corpus; a finding fails the target. Line tables only, as above.
 .PHONY: fuzz
 FUZZ_DIR ?= build-fuzz
 FUZZ_SECONDS ?= 60
 fuzz: deps
-	@CXX=clang++ cmake -S . -B $(FUZZ_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTMTRACK_SANITIZE=ON \
-	  -DTMTRACK_FUZZ=ON -DTMTRACK_BUILD_TESTS=OFF -DTMTRACK_BUILD_BENCH=OFF >/dev/null
+	@CXX=clang++ cmake -S . -B $(FUZZ_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only -DNDEBUG" -DTMTRACK_SANITIZE=ON -DTMTRACK_FUZZ=ON \
+	  -DTMTRACK_BUILD_TESTS=OFF -DTMTRACK_BUILD_BENCH=OFF >/dev/null
 	@cmake --build $(FUZZ_DIR) -j $(JOBS) --target fuzz_otb fuzz_config fuzz_update
 	@bash scripts/fuzz.sh $(FUZZ_DIR) $(FUZZ_SECONDS)
