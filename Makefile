@@ -39,11 +39,13 @@ eval: build
 # AddressSanitizer + UndefinedBehaviorSanitizer build (GCC, the compiler of `make test`) running the whole test suite
 # except the long runs named in SANITIZE_EXCLUDE, which stay in `make test`: the 100 000-frame soak (HundredThousand,
 # an hour under ASan) and the three closed-loop servo approaches of tests/synthetic/test_tsr_servo.cpp (401 render,
-# track, control steps each, 2.5 min apiece under ASan; the same loop runs sanitized through CliServo). -O2 -g1:
+# track, control steps each, 2.5 min apiece under ASan; the same loop runs sanitized through CliServo), and the four
+# rtm rover loops of tests/synthetic/test_rover_loop.cpp (RoverLoopSeed, 300–800 rendered steps each; the loop code
+# runs sanitized through RoverFollow/RoverAvoid and CliRover with truth perception). -O2 -g1:
 # sanitizer reports keep file:line, and the build is far cheaper than with -g.
 .PHONY: test-sanitize
 SANITIZE_DIR ?= build-sanitize
-SANITIZE_EXCLUDE ?= HundredThousand|TsrServo\.ControllerOn|TsrServo\.ControllerOff|TsrServo\.DeadZone
+SANITIZE_EXCLUDE ?= HundredThousand|TsrServo\.ControllerOn|TsrServo\.ControllerOff|TsrServo\.DeadZone|RoverLoopSeed
 test-sanitize: deps
 	@cmake -S . -B $(SANITIZE_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DTMTRACK_SANITIZE=ON -DTMTRACK_BUILD_BENCH=OFF >/dev/null
