@@ -80,27 +80,31 @@ BoxSequence read_otb_boxes(const std::filesystem::path& path) {
   return parse_otb_boxes(read_text_file(path), path.string());
 }
 
+namespace {
+
+/// One value of a box: four decimals with trailing zeros trimmed ("12", "12.5"), as OTB's files read. A non-zero
+/// value that four decimals would print as 0 (a width of 1e-9 px) is printed exactly instead (%.17g), so a valid
+/// box never comes back as a zero-size, invalid one.
+std::string format_value(double v) {
+  char buf[64];
+  if (v != 0.0 && std::abs(v) < 5e-5) {
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return buf;
+  }
+  std::snprintf(buf, sizeof buf, "%.4f", v);
+  std::string_view token(buf);
+  while (token.back() == '0') token.remove_suffix(1);
+  if (token.back() == '.') token.remove_suffix(1);
+  if (token == "-0") token = "0";
+  return std::string(token);
+}
+
+}  // namespace
+
 std::string format_otb_box(const std::optional<Box>& box) {
   if (!box || !box->valid()) return "nan,nan,nan,nan";
-  char buf[128];
-  std::snprintf(buf, sizeof buf, "%.4f,%.4f,%.4f,%.4f", box->x + 1.0, box->y + 1.0, box->width, box->height);
-  // Trim trailing zeros so whole-pixel boxes read like OTB's integer files ("12,34,20,30").
-  std::string out;
-  std::string_view s(buf);
-  while (!s.empty()) {
-    const std::size_t comma = s.find(',');
-    std::string_view token = s.substr(0, comma);
-    if (token.find('.') != std::string_view::npos) {
-      while (token.back() == '0') token.remove_suffix(1);
-      if (token.back() == '.') token.remove_suffix(1);
-    }
-    if (token == "-0") token = "0";
-    out += token;
-    if (comma == std::string_view::npos) break;
-    out += ',';
-    s.remove_prefix(comma + 1);
-  }
-  return out;
+  return format_value(box->x + 1.0) + ',' + format_value(box->y + 1.0) + ',' + format_value(box->width) + ',' +
+         format_value(box->height);
 }
 
 std::string format_otb_boxes(const BoxSequence& boxes) {

@@ -52,6 +52,12 @@ TEST(OtbBoxes, FormatRoundTripsAndWritesNan) {
   EXPECT_EQ(format_otb_box(Box{0, 1, 3, 4}), "1,2,3,4");
   EXPECT_EQ(format_otb_box(Box{0.5, 1.25, 3, 4}), "1.5,2.25,3,4");
   EXPECT_EQ(format_otb_box(std::nullopt), "nan,nan,nan,nan");
+  // A valid box too small for four decimals keeps its size (found by fuzz_otb: it came back as a 0-width box).
+  const Box tiny{0.3298, 1.0, 8.863e-100, 9.0};
+  const BoxSequence tiny_back = parse_otb_boxes(format_otb_box(tiny) + "\n", "roundtrip");
+  ASSERT_EQ(tiny_back.size(), 1u);
+  ASSERT_TRUE(tiny_back[0].has_value());
+  EXPECT_DOUBLE_EQ(tiny_back[0]->width, 8.863e-100);
   const BoxSequence boxes = {Box{10, 20, 30, 40}, std::nullopt, Box{1.5, 2.5, 3.5, 4.5}};
   const BoxSequence back = parse_otb_boxes(format_otb_boxes(boxes), "roundtrip");
   ASSERT_EQ(back.size(), 3u);
