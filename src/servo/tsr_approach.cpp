@@ -127,7 +127,7 @@ TsrApproachResult run_tsr_approach(const TsrApproachParams& params, const Satell
     s.measured = camera.bearing(s.measured_centre);
     // Template rescaling from the tether range (see `rescale_step`): re-cut at the tracked centre, scaled box.
     const double growth = template_range / s.range_m;
-    if (k > 0 && params.rescale_step > 0.0 && growth - 1.0 >= params.rescale_step && tracked.status == Status::tracking) {
+    if (params.rescale_step > 0.0 && growth - 1.0 >= params.rescale_step && tracked.status == Status::tracking) {
       const Box scaled{0.0, 0.0, template_box.width * growth, template_box.height * growth};
       template_box = scaled.centred_at(s.measured_centre);
       template_range = s.range_m;

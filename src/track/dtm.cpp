@@ -333,7 +333,7 @@ class Dtm final : public DtmTracker {
     t.update = params_.similarity_threshold > 0.0 ? 1.0 / params_.similarity_threshold
                                                   : std::max(params_.update_ratio * m, m + 2.0 * cost.sigma);
     t.distractor = distractor_cost_;
-    if (params_.distractor_check && std::isfinite(distractor_cost_)) {
+    if (std::isfinite(distractor_cost_)) {  // +∞ without `distractor_check` or without room for a look-alike
       // A look-alike elsewhere in the frame matches at d: a full-frame search accepts only a match with a clear
       // margin below it.
       t.reacquire = std::min(t.reacquire, m + params_.distractor_fraction * (distractor_cost_ - m));
