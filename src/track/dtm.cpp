@@ -34,6 +34,9 @@ void DtmParams::validate() const {
   require(distractor_fraction > 0.0 && distractor_fraction <= 1.0, "dtm.distractor_fraction", distractor_fraction,
           "in (0, 1]");
   require(max_coasting_frames >= 1, "dtm.max_coasting_frames", max_coasting_frames, ">= 1");
+  require(min_disagreement > 0.0 && min_disagreement <= 2.0, "dtm.min_disagreement", min_disagreement, "in (0, 2]");
+  require(min_reacquire_disagreement > 0.0 && min_reacquire_disagreement <= min_disagreement,
+          "dtm.min_reacquire_disagreement", min_reacquire_disagreement, "in (0, dtm.min_disagreement]");
 }
 
 RingCriterionParams DtmParams::criterion_params() const {
@@ -58,12 +61,39 @@ constexpr double kMadToSigma = 1.4826;
 /// Bounds of the first-frame prior of the typical cost (a one-pixel misregistration).
 constexpr double kMinPriorCost = 0.02;
 constexpr double kMaxPriorCost = 0.1;
+/// Learning rate of the pixel reliability (an exponential moving average over about 10 typical frames).
+constexpr double kReliabilityRate = 0.1;
+/// The angle step (degrees) of the verification's retry over a full turn.
+constexpr double kRetryTurnDeg = 15.0;
+/// Matches a re-acquisition search verifies before it gives up for this frame.
+constexpr int kReacquireCandidates = 3;
 /// Template updates happen for costs in (1/S_t, 1/S_t + kUpdateBand·(T_d − 1/S_t)).
 constexpr double kUpdateBand = 0.25;
 /// The misregistration (pixels along each axis) up to which the cost basin is measured: coarse steps up to 17.
 constexpr int kBasinReach = 8;
 /// Share of the room between a typical cost and the re-acquisition threshold a coarse grid may use up.
 constexpr double kBasinMargin = 0.6;
+
+/// `rects` without `hole`: each rectangle split into the (up to four) parts around it.
+std::vector<cv::Rect> subtract(const std::vector<cv::Rect>& rects, const cv::Rect& hole) {
+  std::vector<cv::Rect> out;
+  for (const cv::Rect& a : rects) {
+    const cv::Rect h = a & hole;
+    if (h.empty()) {
+      out.push_back(a);
+      continue;
+    }
+    const cv::Rect parts[] = {
+        cv::Rect(a.x, a.y, a.width, h.y - a.y),                               // above
+        cv::Rect(a.x, h.br().y, a.width, a.br().y - h.br().y),                // below
+        cv::Rect(a.x, h.y, h.x - a.x, h.height),                              // left
+        cv::Rect(h.br().x, h.y, a.br().x - h.br().x, h.height)};              // right
+    for (const cv::Rect& p : parts) {
+      if (p.width > 0 && p.height > 0) out.push_back(p);
+    }
+  }
+  return out;
+}
 
 /// Median and scaled MAD of a sample.
 struct Robust {
@@ -91,6 +121,7 @@ class Dtm final : public DtmTracker {
   DtmThresholds thresholds() const override { return current_thresholds(); }
   cv::Mat template_patch() const override { return template_.clone(); }
   double last_distance() const override { return last_distance_; }
+  double last_agreement() const override { return last_agreement_; }
 
  protected:
   void do_init(const cv::Mat& frame, const Box& box) override {
@@ -116,6 +147,10 @@ class Dtm final : public DtmTracker {
     coasting_ = 0;
     costs_.clear();
     distances_.clear();
+    disagreements_.clear();
+    residual_.clear();
+    weights_.clear();
+    residual_count_ = 0;
     last_distance_ = kNaN;
     // Prior of the typical cost: a one-pixel misregistration of the template in its own frame.
     double sum = 0.0;
@@ -128,6 +163,15 @@ class Dtm final : public DtmTracker {
       }
     }
     prior_cost_ = std::clamp(count > 0 ? sum / count : kMaxPriorCost, kMinPriorCost, kMaxPriorCost);
+    // The same for the verification: the disagreement of the template with itself one pixel off.
+    double u_sum = 0.0;
+    for (const Point d : {Point{1, 0}, Point{-1, 0}, Point{0, 1}, Point{0, -1}}) {
+      MatchResult shifted;
+      shifted.top_left = square;
+      shifted.centre = {square.x + size_ / 2.0 + d.x, square.y + size_ / 2.0 + d.y};
+      u_sum += disagreement(aligned_patch(grey, shifted, false));
+    }
+    prior_disagreement_ = std::clamp(u_sum / 4.0, kMinPriorCost, kMaxPriorCost);
     measure_basin(grey, square);
     distractor_cost_ = params_.distractor_check ? measure_distractor(grey, square)
                                                 : std::numeric_limits<double>::infinity();
@@ -139,6 +183,7 @@ class Dtm final : public DtmTracker {
     r.score = 0.0;  // until a match is found: no confidence
     r.predicted = predictor_.predict(frame_index_);
     last_distance_ = kNaN;
+    last_agreement_ = kNaN;
     const DtmThresholds t = current_thresholds();
 
     // Search: R_c around the prediction, or the whole frame after a loss.
@@ -173,10 +218,11 @@ class Dtm final : public DtmTracker {
                                      positions.width + size_ - 1 + 2 * margin, positions.height + size_ - 1 + 2 * margin) &
                             cv::Rect(0, 0, frame.cols, frame.rows);
     MatchResult match;
-    cv::Mat grey;
+    cv::Mat grey, patch;
+    double u = kNaN;  // the match's disagreement (verification; NaN without it)
     if (!region.empty()) {
       grey = to_grey(frame(region));
-      match = matcher_->search(grey, positions - region.tl(), options, hint - region.tl());
+      match = find(grey, positions - region.tl(), options, hint - region.tl(), t, lost_, patch, u);
     }
     if (!match.found) {  // the window left the frame, or nothing in the frame is acceptable
       enter_lost();
@@ -189,10 +235,12 @@ class Dtm final : public DtmTracker {
     r.measured = {match.centre.x + offset_.x, match.centre.y + offset_.y};
     r.cost = match.cost;
     r.score = 1.0 / (1.0 + match.cost / kDtmScoreScale);
+    last_agreement_ = 1.0 - u;
 
-    // Anti-occlusion (Section 2.4.2).
+    // Anti-occlusion (Section 2.4.2), and the verification of the match (beyond the paper).
     const bool was_lost = lost_;
-    if (match.cost > (was_lost ? t.reacquire : t.occlusion)) {
+    if (match.cost > (was_lost ? t.reacquire : t.occlusion) ||
+        (params_.verify && u > (was_lost ? t.reacquire_disagreement : t.occlusion_disagreement))) {
       enter_lost();
       r.status = Status::lost;  // no box: the tracker vouches for none
       return r;
@@ -202,7 +250,7 @@ class Dtm final : public DtmTracker {
       coasting_ = 0;
       predictor_.reset();
       predictor_.add(frame_index_, r.measured);
-      calibrate(match.cost, kNaN, t);
+      calibrate(match.cost, kNaN, u, patch, t);
       r.status = Status::reacquired;
       r.box = box_at(r.measured);
       return r;
@@ -224,13 +272,16 @@ class Dtm final : public DtmTracker {
     r.status = Status::tracking;
     r.box = box_at(r.measured);
     predictor_.add(frame_index_, r.measured);
-    calibrate(match.cost, dis, t);
+    calibrate(match.cost, dis, u, patch, t);
     // A match much worse than usual, or off the predicted track, is more likely the start of an occlusion than a
     // change of appearance: blending it would copy the occluder into the template. So updates stop a quarter of
-    // the way from 1/S_t to T_d, and need DIS ≤ D_t / 2.
-    const bool modest = match.cost < t.update + kUpdateBand * (t.occlusion - t.update) && dis <= 0.5 * t.distance;
+    // the way from 1/S_t to T_d, and need DIS ≤ D_t / 2 and (when verifying) a typical agreement.
+    const bool modest = match.cost < t.update + kUpdateBand * (t.occlusion - t.update) && dis <= 0.5 * t.distance &&
+                        (!params_.verify || u <= t.update_disagreement);
     if (match.cost > t.update && modest && params_.blend_weight < 1.0) {
-      update_template(grey, local);
+      // The verification's patch is turned by the best angle it found; without verification, by the harmonic one.
+      update_template(grey, local,
+                      params_.verify && params_.align_update ? patch : aligned_patch(grey, local, params_.align_update));
       r.template_updated = true;
     }
     return r;
@@ -300,10 +351,37 @@ class Dtm final : public DtmTracker {
   /// Adds an accepted frame to the calibration window — only a typical one (cost not above 1/S_t) once the window
   /// has its first samples: accepted but unusual frames (a partial occlusion, a blurred frame) must not drag the
   /// thresholds up with them.
-  void calibrate(double cost, double dis, const DtmThresholds& t) {
+  void calibrate(double cost, double dis, double u, const cv::Mat& patch, const DtmThresholds& t) {
     if (costs_.size() >= kMinCalibrationSamples && cost > t.update) return;
+    if (params_.verify && disagreements_.size() >= kMinCalibrationSamples && u > t.update_disagreement) return;
     remember(costs_, cost);
     if (std::isfinite(dis)) remember(distances_, dis);
+    if (!params_.verify) return;
+    remember(disagreements_, u);
+    if (params_.learn_reliability) learn_reliability(patch);
+  }
+
+  /// Searches `positions` of `grey` and, with `verify`, verifies the best match (`verify()`: u, and the aligned
+  /// patch in `patch`). After a loss a match that fails the re-acquisition's verification threshold is excluded
+  /// (the positions within N/2 of it) and the search goes on, up to kReacquireCandidates matches; `found` is false
+  /// when none passes.
+  MatchResult find(const cv::Mat& grey, const cv::Rect& positions, const SearchOptions& options, cv::Point hint,
+                   const DtmThresholds& t, bool after_loss, cv::Mat& patch, double& u) {
+    std::vector<cv::Rect> rects = {positions};
+    const int r = size_ / 2;
+    for (int attempt = 0;; ++attempt) {
+      MatchResult best;
+      for (const cv::Rect& rect : rects) {
+        const MatchResult m = matcher_->search(grey, rect, options, hint);
+        if (m.found && (!best.found || m.cost < best.cost)) best = m;
+      }
+      if (!best.found) return best;
+      if (!params_.verify) return best;
+      u = verify(grey, best, t.update_disagreement, patch);
+      if (!after_loss || u <= t.reacquire_disagreement) return best;
+      if (attempt + 1 >= kReacquireCandidates) return {};
+      rects = subtract(rects, cv::Rect(best.top_left.x - r, best.top_left.y - r, 2 * r + 1, 2 * r + 1));
+    }
   }
 
   void remember(std::deque<double>& values, double v) const {
@@ -346,18 +424,34 @@ class Dtm final : public DtmTracker {
       t.distance = std::max(params_.min_distance_fraction * size_, statistical);
     }
     t.coarse_step = basin_.empty() ? 1 : coarse_step(t);
+    // The verification thresholds follow the same rules on the disagreement u = 1 − z.
+    Robust u = robust(disagreements_);
+    if (disagreements_.size() < kMinCalibrationSamples) {
+      u.median = std::max(prior_disagreement_, disagreements_.empty() ? 0.0 : u.median);
+      u.sigma = 0.0;
+    }
+    t.occlusion_disagreement =
+        std::max({params_.occlusion_ratio * u.median, u.median + 6.0 * u.sigma, params_.min_disagreement});
+    t.reacquire_disagreement = std::min(t.occlusion_disagreement,
+                                        std::max(params_.reacquire_ratio * u.median, params_.min_reacquire_disagreement));
+    t.update_disagreement =
+        std::max({params_.update_ratio * u.median, u.median + 2.0 * u.sigma, 0.5 * params_.min_disagreement});
     return t;
   }
 
-  /// Eq. (16): TM_t = W3·TM_{t−1} + (1 − W3)·P_t, with P_t the matched patch (turned back to the template's
-  /// orientation when `align_update`), sampled at the sub-pixel match.
-  void update_template(const cv::Mat& grey, const MatchResult& match) {
+  /// The matched patch P_t: the frame around the sub-pixel match, turned back to the template's orientation (by the
+  /// rotation the rings' first harmonics show there) when `align`, as an (N+2)×(N+2) CV_32F patch like the template.
+  [[nodiscard]] cv::Mat aligned_patch(const cv::Mat& grey, const MatchResult& match, bool align) {
     double angle = 0.0;
-    if (params_.align_update) {
+    if (align) {
       const double a = matcher_->rotation_at(grey, match.top_left);
       if (std::isfinite(a)) angle = a;
     }
-    // The frame turned by −α about the match (undoing the rotation the template shows there), its pixel-index
+    return turned_patch(grey, match, angle);
+  }
+
+  /// The frame around the sub-pixel match turned by −`angle` degrees, as an (N+2)×(N+2) CV_32F patch.
+  [[nodiscard]] cv::Mat turned_patch(const cv::Mat& grey, const MatchResult& match, double angle) const {    // The frame turned by −α about the match (undoing the rotation the template shows there), its pixel-index
     // centre (continuous centre − ½) mapped onto the centre of the (N+2)² patch.
     // Only the neighbourhood the turned patch can reach is converted to float (half-diagonal plus a pixel).
     const int reach = static_cast<int>(std::ceil((size_ + 2) * 0.7072)) + 2;
@@ -374,6 +468,105 @@ class Dtm final : public DtmTracker {
     warp.at<double>(1, 2) += out_centre - centre.y;
     cv::Mat patch;  // outside the ROI only where the ROI met the frame's edge: repeating it is the frame's rule
     cv::warpAffine(local, patch, warp, cv::Size(size_ + 2, size_ + 2), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    return patch;
+  }
+
+  /// The disagreement of the match with the template once turned back to the template's orientation, the rotation
+  /// read from the rings' first harmonics. Their phase is unreliable on a nearly symmetric target (its first
+  /// harmonics are weak), so a disagreement above `typical` is retried at every kRetryTurnDeg step of a full turn and
+  /// refined by ±kRetryTurnDeg/3 around the best; the best is kept. `patch` receives the aligned patch of the best.
+  double verify(const cv::Mat& grey, const MatchResult& match, double typical, cv::Mat& patch) {
+    const double a = matcher_->rotation_at(grey, match.top_left);
+    double angle = std::isfinite(a) ? a : 0.0;
+    patch = turned_patch(grey, match, angle);
+    double best = disagreement(patch);
+    if (best <= typical) return best;
+    const auto consider = [&](double candidate) {
+      cv::Mat other = turned_patch(grey, match, candidate);
+      const double u = disagreement(other);
+      if (u < best) {
+        best = u;
+        angle = candidate;
+        patch = std::move(other);
+      }
+    };
+    const double start = angle;
+    for (double turn = kRetryTurnDeg; turn < 360.0; turn += kRetryTurnDeg) consider(start + turn);
+    const double coarse = angle;
+    for (const double d : {-kRetryTurnDeg / 3.0, kRetryTurnDeg / 3.0}) consider(coarse + d);
+    return best;
+  }
+
+  /// The disagreement of an aligned patch with the template over the inscribed disc (the pixels a rotation keeps
+  /// inside the square): 1 − ZNCC, 0 = the same up to gain and offset, 1 when either is flat.
+  [[nodiscard]] double disagreement(const cv::Mat& patch) const {
+    const Moments m = moments(patch);
+    const double floor = kRingMinContrast * kRingMinContrast;
+    if (!(m.var_a > floor && m.var_b > floor)) return 1.0;
+    return 1.0 - m.cov / std::sqrt(m.var_a * m.var_b);
+  }
+
+  /// Weighted means, variances and covariance of the template (a) and an aligned patch (b) over the disc, with the
+  /// reliability weights (uniform until learned).
+  struct Moments {
+    double mean_a = 0.0, mean_b = 0.0, var_a = 0.0, var_b = 0.0, cov = 0.0;
+  };
+  [[nodiscard]] Moments moments(const cv::Mat& patch) const {
+    const auto pixels = matcher_->layout().pixels();
+    const bool weighted = weights_.size() == pixels.size();
+    Moments m;
+    double sw = 0.0;
+    for (std::size_t i = 0; i < pixels.size(); ++i) {
+      const double w = weighted ? weights_[i] : 1.0;
+      m.mean_a += w * template_.at<float>(pixels[i].y + 1, pixels[i].x + 1);
+      m.mean_b += w * patch.at<float>(pixels[i].y + 1, pixels[i].x + 1);
+      sw += w;
+    }
+    m.mean_a /= sw;
+    m.mean_b /= sw;
+    for (std::size_t i = 0; i < pixels.size(); ++i) {
+      const double w = weighted ? weights_[i] : 1.0;
+      const double a = template_.at<float>(pixels[i].y + 1, pixels[i].x + 1) - m.mean_a;
+      const double b = patch.at<float>(pixels[i].y + 1, pixels[i].x + 1) - m.mean_b;
+      m.var_a += w * a * a;
+      m.var_b += w * b * b;
+      m.cov += w * a * b;
+    }
+    m.var_a /= sw;
+    m.var_b /= sw;
+    m.cov /= sw;
+    return m;
+  }
+
+  /// Learns which template pixels are reliable (beyond the paper): the running mean of the squared difference of the
+  /// standardised aligned patch and template per disc pixel, over the typical frames. Pixels of the target agree
+  /// frame after frame; background pixels (the square template's corners of the disc, the gaps of a structure)
+  /// change as the target moves or turns against its background. Weights 1 / (r_p + median r).
+  void learn_reliability(const cv::Mat& patch) {
+    const auto pixels = matcher_->layout().pixels();
+    const Moments m = moments(patch);
+    if (!(m.var_a > 0.0 && m.var_b > 0.0)) return;
+    const double sa = std::sqrt(m.var_a), sb = std::sqrt(m.var_b);
+    residual_.resize(pixels.size(), 0.0F);
+    ++residual_count_;
+    const double beta = std::max(kReliabilityRate, 1.0 / residual_count_);
+    for (std::size_t i = 0; i < pixels.size(); ++i) {
+      const double a = (template_.at<float>(pixels[i].y + 1, pixels[i].x + 1) - m.mean_a) / sa;
+      const double b = (patch.at<float>(pixels[i].y + 1, pixels[i].x + 1) - m.mean_b) / sb;
+      residual_[i] = static_cast<float>((1.0 - beta) * residual_[i] + beta * (a - b) * (a - b));
+    }
+    if (residual_count_ < static_cast<int>(kMinCalibrationSamples)) return;
+    std::vector<float> sorted = residual_;
+    const auto mid = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2);
+    std::nth_element(sorted.begin(), mid, sorted.end());
+    const double eps = std::max(static_cast<double>(*mid), 1e-6);
+    weights_.resize(pixels.size());
+    for (std::size_t i = 0; i < pixels.size(); ++i) weights_[i] = static_cast<float>(1.0 / (residual_[i] + eps));
+  }
+
+  /// Eq. (16): TM_t = W3·TM_{t−1} + (1 − W3)·P_t, with P_t the matched patch (turned back to the template's
+  /// orientation when `align_update`), sampled at the sub-pixel match.
+  void update_template(const cv::Mat& grey, const MatchResult& match, const cv::Mat& patch) {
     const double w3 = params_.blend_weight;
     cv::addWeighted(template_, w3, patch, 1.0 - w3, 0.0, template_);
     matcher_->set_template(template_);
@@ -394,10 +587,14 @@ class Dtm final : public DtmTracker {
   int frame_index_ = 0;
   bool lost_ = false;
   int coasting_ = 0;
-  std::deque<double> costs_, distances_;
+  std::deque<double> costs_, distances_, disagreements_;
+  std::vector<float> residual_, weights_;  // per disc pixel (layout order), see learn_reliability
+  int residual_count_ = 0;
+  double prior_disagreement_ = kMaxPriorCost;
   double prior_cost_ = kMaxPriorCost;
   std::vector<double> basin_;  // see measure_basin
   double last_distance_ = kNaN;
+  double last_agreement_ = kNaN;
   double distractor_cost_ = std::numeric_limits<double>::infinity();
 };
 

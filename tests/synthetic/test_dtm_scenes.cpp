@@ -18,8 +18,8 @@ struct SceneCase {
   SceneKind kind;
   std::uint64_t seed;
   cv::Size size;
-  /// Scene parameter overrides. The occlusion cases run over black space (`earth=false`): against the Earth's
-  /// clouds dtm's self-calibrated T_d does not flag every hidden frame yet (a known limitation, see docs/dtm.md).
+  /// Scene parameter overrides. Seed 24 runs over black space (`earth=false`): in front of the Earth's clouds dtm
+  /// flags every hidden frame there but does not re-acquire the target in time (a known limitation, docs/dtm.md).
   ParamMap overrides = {};
 };
 
@@ -86,9 +86,13 @@ TEST_P(DtmOnScenes, KeepsTheTargetAndReacquiresItAfterAnOcclusion) {
 INSTANTIATE_TEST_SUITE_P(SatelliteAndOcclusion, DtmOnScenes,
                          ::testing::Values(SceneCase{SceneKind::satellite, 21, {640, 480}},
                                            SceneCase{SceneKind::satellite, 22, {560, 420}},
-                                           SceneCase{SceneKind::occlusion, 23, {640, 480}, {{"earth", "false"}}},
+                                           SceneCase{SceneKind::satellite, 31, {960, 720}},
+                                           SceneCase{SceneKind::occlusion, 23, {640, 480}},
                                            SceneCase{SceneKind::occlusion, 24, {704, 528}, {{"earth", "false"}}},
-                                           SceneCase{SceneKind::occlusion, 25, {512, 384}, {{"earth", "false"}}}),
+                                           SceneCase{SceneKind::occlusion, 25, {512, 384}},
+                                           SceneCase{SceneKind::occlusion, 31, {576, 432}},
+                                           SceneCase{SceneKind::occlusion, 33, {720, 405}},
+                                           SceneCase{SceneKind::occlusion, 35, {600, 450}}),
                          case_name);
 
 }  // namespace

@@ -399,6 +399,50 @@ TEST(Dtm, ADistractorInTheFrameIsNotReacquired) {
   EXPECT_TRUE(twin_taken);
 }
 
+TEST(Dtm, VerificationRejectsAMirrorTwinTheRingsCannotTellApart) {
+  // A mirror image has the same ring means, the same harmonic magnitudes and the same gradient moduli as the
+  // original: to the ring criterion it is a perfect look-alike. No rotation maps one onto the other, so the
+  // pixel-wise verification of the turned match tells them apart. While the target is hidden the mirror twin 150 px
+  // away must not be taken for it; without the verification it is.
+  const cv::Mat scene = clutter({360, 200}, 43);
+  const cv::Rect target(40, 80, kSize, kSize);
+  const cv::Rect twin_at(190, 80, kSize, kSize);
+  cv::Mat mirrored;
+  cv::flip(scene(target), mirrored, 1);
+  cv::Mat with_twin = scene.clone();
+  mirrored.copyTo(with_twin(twin_at));
+  cv::Mat hidden = with_twin.clone();
+  hidden(target).setTo(cv::Scalar(120));
+  const Box box{40, 80, kSize, kSize};
+  const Point twin_centre = Box{190, 80, kSize, kSize}.centre();
+
+  const auto run = [&](bool verify) {
+    DtmParams p;
+    p.verify = verify;
+    p.distractor_check = false;  // the ring-level defence would also block the twin; test the verification alone
+    auto tracker = create_dtm(p);
+    tracker->init(with_twin, box);
+    for (int t = 0; t < 10; ++t) tracker->update(with_noise(with_twin, 1.0, t));
+    std::vector<TrackResult> out;
+    for (int t = 0; t < 8; ++t) out.push_back(tracker->update(with_noise(hidden, 1.0, 100 + t)));
+    out.push_back(tracker->update(with_noise(with_twin, 1.0, 200)));
+    return out;
+  };
+  const auto verified = run(true);
+  for (std::size_t i = 0; i + 1 < verified.size(); ++i) {
+    EXPECT_EQ(verified[i].status, Status::lost) << "hidden frame " << i << ": the mirror twin was taken for the target";
+  }
+  EXPECT_EQ(verified.back().status, Status::reacquired);
+  EXPECT_LT(error(verified.back(), box.centre()), 1.0);
+
+  const auto unverified = run(false);
+  bool twin_taken = false;
+  for (std::size_t i = 0; i + 1 < unverified.size(); ++i) {
+    if (unverified[i].box && error(unverified[i], twin_centre) < 2.0) twin_taken = true;
+  }
+  EXPECT_TRUE(twin_taken) << "without the verification the ring criterion should accept the mirror twin";
+}
+
 TEST(Dtm, AnImpossibleOcclusionThresholdLosesEveryFrame) {
   const DiscSequence seq;
   DtmParams p;

@@ -30,6 +30,12 @@
 ///     1/S_t = max(update_ratio·m, m + 2σ),
 ///     D_t = max(min_distance_fraction·N, m_DIS + 6σ_DIS).
 ///  Until 5 frames are accepted, m is the cost of a one-pixel misregistration measured on the first frame.
+///  4. Verification (beyond the paper, `verify`): the match turned back to the template's orientation is compared
+///     pixel by pixel, u = 1 − weighted ZNCC over the disc. It must also pass u ≤ max(occlusion_ratio·m_u,
+///     m_u + 6σ_u, min_disagreement) while tracking, resp. u ≤ min(that, max(reacquire_ratio·m_u,
+///     min_reacquire_disagreement)) after a loss (where up to 3 candidates are tried, best ring cost first); only
+///     a match with u ≤ max(update_ratio·m_u, m_u + 2σ_u, min_disagreement/2) may update the template or
+///     calibrate. m_u, σ_u: median and scaled MAD of u over the typical frames. See docs/dtm.md.
 ///
 /// TrackResult: `box` = the template's box centred on the reported centre (none when lost); `predicted`,
 /// `measured` (the match before any decision) and `cost` (M_h of the match) — except while re-acquiring, when the
@@ -133,6 +139,22 @@ struct DtmParams {
   /// Coasting frames in a row after which the next frame searches the whole frame, ≥ 1. Typical 5.
   int max_coasting_frames = 5;
 
+  // --- Verification (beyond the paper) ------------------------------------------------------------------------
+  /// Verify each match pixel by pixel: turn it back to the template's orientation (the rings' harmonic phase, with a
+  /// full-turn retry when that disagrees) and take u = 1 − ZNCC with the template over the disc, weighted by the
+  /// learned pixel reliability. A match with u above its self-calibrating threshold is rejected like one above T_d,
+  /// a re-acquisition candidate that fails is skipped for the next best, and no template update or calibration uses
+  /// an atypical u. The ring statistics alone cannot tell the target from a look-alike with similar ring profiles
+  /// (clouds, a mirror image). Typical true.
+  bool verify = true;
+  /// Floor of the verification threshold while tracking (u = 1 − ZNCC), in (0, 2]. Typical 0.3.
+  double min_disagreement = 0.3;
+  /// Floor of the verification threshold after a loss, in (0, 2], at most min_disagreement. Typical 0.12.
+  double min_reacquire_disagreement = 0.12;
+  /// Learn which template pixels are reliable (those that agree frame after frame; background ones do not) and
+  /// weight the verification by it. Typical true.
+  bool learn_reliability = true;
+
   void visit(FieldVisitor& v) {
     v.field("criterion", criterion);
     v.field("grey_weight", grey_weight);
@@ -162,6 +184,10 @@ struct DtmParams {
     v.field("distractor_check", distractor_check);
     v.field("distractor_fraction", distractor_fraction);
     v.field("max_coasting_frames", max_coasting_frames);
+    v.field("verify", verify);
+    v.field("min_disagreement", min_disagreement);
+    v.field("min_reacquire_disagreement", min_reacquire_disagreement);
+    v.field("learn_reliability", learn_reliability);
   }
   /// Throws `Error` naming the field (as "dtm.<field>"), its value and the rule it breaks.
   void validate() const;
@@ -179,6 +205,9 @@ struct DtmThresholds {
   double distractor = 0.0;  ///< the distractor cost d measured at init (+∞ when not measured)
   double distance = 0.0;    ///< D_t, pixels
   int coarse_step = 1;      ///< the coarse step of the re-acquisition search (1: exhaustive)
+  double occlusion_disagreement = 0.0;  ///< verification: a match with 1 − z above this is rejected
+  double reacquire_disagreement = 0.0;  ///< verification: … after a loss
+  double update_disagreement = 0.0;     ///< verification: no template update above this
 };
 
 /// `dtm` with its internal state exposed for tests and reports.
@@ -190,6 +219,9 @@ class DtmTracker : public Tracker {
   [[nodiscard]] virtual cv::Mat template_patch() const = 0;
   /// DIS of the last update in pixels (NaN when there was no prediction or no match).
   [[nodiscard]] virtual double last_distance() const = 0;
+  /// ZNCC over the inscribed disc between the template and the last match turned back to the template's
+  /// orientation (NaN when the last update found no match).
+  [[nodiscard]] virtual double last_agreement() const = 0;
 };
 
 /// Creates the `dtm` tracker. Throws `Error` for invalid parameters.
