@@ -95,6 +95,9 @@ std::vector<cv::Rect> subtract(const std::vector<cv::Rect>& rects, const cv::Rec
   return out;
 }
 
+/// Grey values at the template's disc pixels, in the ring layout's order.
+using Disc = std::vector<float>;
+
 /// Median and scaled MAD of a sample.
 struct Robust {
   double median = kNaN;
@@ -140,6 +143,7 @@ class Dtm final : public DtmTracker {
     matcher_.emplace(size_, params_.criterion_params());
     template_ = patch_with_margin(grey, square, size_);
     matcher_->set_template(template_);
+    refresh_template_disc();
     predictor_.reset();
     frame_index_ = 0;
     predictor_.add(frame_index_, box.centre());
@@ -169,7 +173,9 @@ class Dtm final : public DtmTracker {
       MatchResult shifted;
       shifted.top_left = square;
       shifted.centre = {square.x + size_ / 2.0 + d.x, square.y + size_ / 2.0 + d.y};
-      u_sum += disagreement(aligned_patch(grey, shifted, false));
+      Disc sample;
+      sample_disc(grey, shifted, 0.0, sample);
+      u_sum += disagreement(sample);
     }
     prior_disagreement_ = std::clamp(u_sum / 4.0, kMinPriorCost, kMaxPriorCost);
     measure_basin(grey, square);
@@ -218,11 +224,13 @@ class Dtm final : public DtmTracker {
                                      positions.width + size_ - 1 + 2 * margin, positions.height + size_ - 1 + 2 * margin) &
                             cv::Rect(0, 0, frame.cols, frame.rows);
     MatchResult match;
-    cv::Mat grey, patch;
+    cv::Mat grey;
+    Disc sample;         // the verified match turned back, over the disc
+    double angle = 0.0;  // the angle it was turned by
     double u = kNaN;  // the match's disagreement (verification; NaN without it)
     if (!region.empty()) {
       grey = to_grey(frame(region));
-      match = find(grey, positions - region.tl(), options, hint - region.tl(), t, lost_, patch, u);
+      match = find(grey, positions - region.tl(), options, hint - region.tl(), t, lost_, sample, angle, u);
     }
     if (!match.found) {  // the window left the frame, or nothing in the frame is acceptable
       enter_lost();
@@ -250,7 +258,7 @@ class Dtm final : public DtmTracker {
       coasting_ = 0;
       predictor_.reset();
       predictor_.add(frame_index_, r.measured);
-      calibrate(match.cost, kNaN, u, patch, t);
+      calibrate(match.cost, kNaN, u, sample, t);
       r.status = Status::reacquired;
       r.box = box_at(r.measured);
       return r;
@@ -272,16 +280,17 @@ class Dtm final : public DtmTracker {
     r.status = Status::tracking;
     r.box = box_at(r.measured);
     predictor_.add(frame_index_, r.measured);
-    calibrate(match.cost, dis, u, patch, t);
+    calibrate(match.cost, dis, u, sample, t);
     // A match much worse than usual, or off the predicted track, is more likely the start of an occlusion than a
     // change of appearance: blending it would copy the occluder into the template. So updates stop a quarter of
     // the way from 1/S_t to T_d, and need DIS ≤ D_t / 2 and (when verifying) a typical agreement.
     const bool modest = match.cost < t.update + kUpdateBand * (t.occlusion - t.update) && dis <= 0.5 * t.distance &&
                         (!params_.verify || u <= t.update_disagreement);
     if (match.cost > t.update && modest && params_.blend_weight < 1.0) {
-      // The verification's patch is turned by the best angle it found; without verification, by the harmonic one.
+      // Turned by the angle the verification found; without verification, by the harmonic one.
       update_template(grey, local,
-                      params_.verify && params_.align_update ? patch : aligned_patch(grey, local, params_.align_update));
+                      params_.verify && params_.align_update ? turned_patch(grey, local, angle)
+                                                             : aligned_patch(grey, local, params_.align_update));
       r.template_updated = true;
     }
     return r;
@@ -351,14 +360,14 @@ class Dtm final : public DtmTracker {
   /// Adds an accepted frame to the calibration window — only a typical one (cost not above 1/S_t) once the window
   /// has its first samples: accepted but unusual frames (a partial occlusion, a blurred frame) must not drag the
   /// thresholds up with them.
-  void calibrate(double cost, double dis, double u, const cv::Mat& patch, const DtmThresholds& t) {
+  void calibrate(double cost, double dis, double u, const Disc& sample, const DtmThresholds& t) {
     if (costs_.size() >= kMinCalibrationSamples && cost > t.update) return;
     if (params_.verify && disagreements_.size() >= kMinCalibrationSamples && u > t.update_disagreement) return;
     remember(costs_, cost);
     if (std::isfinite(dis)) remember(distances_, dis);
     if (!params_.verify) return;
     remember(disagreements_, u);
-    if (params_.learn_reliability) learn_reliability(patch);
+    if (params_.learn_reliability) learn_reliability(sample);
   }
 
   /// Searches `positions` of `grey` and, with `verify`, verifies the best match (`verify()`: u, and the aligned
@@ -366,7 +375,7 @@ class Dtm final : public DtmTracker {
   /// (the positions within N/2 of it) and the search goes on, up to kReacquireCandidates matches; `found` is false
   /// when none passes.
   MatchResult find(const cv::Mat& grey, const cv::Rect& positions, const SearchOptions& options, cv::Point hint,
-                   const DtmThresholds& t, bool after_loss, cv::Mat& patch, double& u) {
+                   const DtmThresholds& t, bool after_loss, Disc& sample, double& angle, double& u) {
     std::vector<cv::Rect> rects = {positions};
     const int r = size_ / 2;
     for (int attempt = 0;; ++attempt) {
@@ -377,7 +386,7 @@ class Dtm final : public DtmTracker {
       }
       if (!best.found) return best;
       if (!params_.verify) return best;
-      u = verify(grey, best, t.update_disagreement, patch);
+      u = verify(grey, best, after_loss ? t.reacquire_disagreement : t.occlusion_disagreement, sample, angle);
       if (!after_loss || u <= t.reacquire_disagreement) return best;
       if (attempt + 1 >= kReacquireCandidates) return {};
       rects = subtract(rects, cv::Rect(best.top_left.x - r, best.top_left.y - r, 2 * r + 1, 2 * r + 1));
@@ -473,21 +482,23 @@ class Dtm final : public DtmTracker {
 
   /// The disagreement of the match with the template once turned back to the template's orientation, the rotation
   /// read from the rings' first harmonics. Their phase is unreliable on a nearly symmetric target (its first
-  /// harmonics are weak), so a disagreement above `typical` is retried at every kRetryTurnDeg step of a full turn and
-  /// refined by ±kRetryTurnDeg/3 around the best; the best is kept. `patch` receives the aligned patch of the best.
-  double verify(const cv::Mat& grey, const MatchResult& match, double typical, cv::Mat& patch) {
+  /// harmonics are weak), so a disagreement above `bound` (the level that would reject the match) is retried at
+  /// every kRetryTurnDeg step of a full turn and refined by ±kRetryTurnDeg/3 around the best; the best is kept.
+  /// `sample` receives its disc, `angle` its angle.
+  double verify(const cv::Mat& grey, const MatchResult& match, double bound, Disc& sample, double& angle) {
     const double a = matcher_->rotation_at(grey, match.top_left);
-    double angle = std::isfinite(a) ? a : 0.0;
-    patch = turned_patch(grey, match, angle);
-    double best = disagreement(patch);
-    if (best <= typical) return best;
+    angle = std::isfinite(a) ? a : 0.0;
+    sample_disc(grey, match, angle, sample);
+    double best = disagreement(sample);
+    if (best <= bound) return best;
+    Disc other;
     const auto consider = [&](double candidate) {
-      cv::Mat other = turned_patch(grey, match, candidate);
+      sample_disc(grey, match, candidate, other);
       const double u = disagreement(other);
       if (u < best) {
         best = u;
         angle = candidate;
-        patch = std::move(other);
+        std::swap(sample, other);
       }
     };
     const double start = angle;
@@ -499,8 +510,8 @@ class Dtm final : public DtmTracker {
 
   /// The disagreement of an aligned patch with the template over the inscribed disc (the pixels a rotation keeps
   /// inside the square): 1 − ZNCC, 0 = the same up to gain and offset, 1 when either is flat.
-  [[nodiscard]] double disagreement(const cv::Mat& patch) const {
-    const Moments m = moments(patch);
+  [[nodiscard]] double disagreement(const Disc& sample) const {
+    const Moments m = moments(sample);
     const double floor = kRingMinContrast * kRingMinContrast;
     if (!(m.var_a > floor && m.var_b > floor)) return 1.0;
     return 1.0 - m.cov / std::sqrt(m.var_a * m.var_b);
@@ -511,48 +522,86 @@ class Dtm final : public DtmTracker {
   struct Moments {
     double mean_a = 0.0, mean_b = 0.0, var_a = 0.0, var_b = 0.0, cov = 0.0;
   };
-  [[nodiscard]] Moments moments(const cv::Mat& patch) const {
-    const auto pixels = matcher_->layout().pixels();
-    const bool weighted = weights_.size() == pixels.size();
-    Moments m;
-    double sw = 0.0;
-    for (std::size_t i = 0; i < pixels.size(); ++i) {
+  [[nodiscard]] Moments moments(const Disc& sample) const {
+    const bool weighted = weights_.size() == sample.size();
+    double sw = 0.0, sa = 0.0, sb = 0.0, saa = 0.0, sbb = 0.0, sab = 0.0;
+    for (std::size_t i = 0; i < sample.size(); ++i) {
       const double w = weighted ? weights_[i] : 1.0;
-      m.mean_a += w * template_.at<float>(pixels[i].y + 1, pixels[i].x + 1);
-      m.mean_b += w * patch.at<float>(pixels[i].y + 1, pixels[i].x + 1);
+      const double a = template_disc_[i], b = sample[i];
       sw += w;
+      sa += w * a;
+      sb += w * b;
+      saa += w * a * a;
+      sbb += w * b * b;
+      sab += w * a * b;
     }
-    m.mean_a /= sw;
-    m.mean_b /= sw;
-    for (std::size_t i = 0; i < pixels.size(); ++i) {
-      const double w = weighted ? weights_[i] : 1.0;
-      const double a = template_.at<float>(pixels[i].y + 1, pixels[i].x + 1) - m.mean_a;
-      const double b = patch.at<float>(pixels[i].y + 1, pixels[i].x + 1) - m.mean_b;
-      m.var_a += w * a * a;
-      m.var_b += w * b * b;
-      m.cov += w * a * b;
-    }
-    m.var_a /= sw;
-    m.var_b /= sw;
-    m.cov /= sw;
+    Moments m;
+    m.mean_a = sa / sw;
+    m.mean_b = sb / sw;
+    m.var_a = saa / sw - m.mean_a * m.mean_a;
+    m.var_b = sbb / sw - m.mean_b * m.mean_b;
+    m.cov = sab / sw - m.mean_a * m.mean_b;
     return m;
+  }
+
+  /// The frame around the sub-pixel match turned by −`angle` degrees, sampled bilinearly (the frame's edge repeated)
+  /// at the template's disc pixels in layout order: the disc of `turned_patch` without the rest of the square.
+  void sample_disc(const cv::Mat& grey, const MatchResult& match, double angle, Disc& out) const {
+    const auto pixels = matcher_->layout().pixels();
+    out.resize(pixels.size());
+    const double rad = angle * std::acos(-1.0) / 180.0;
+    const auto c = static_cast<float>(std::cos(rad)), s = static_cast<float>(std::sin(rad));
+    const auto cx = static_cast<float>(match.centre.x - 0.5), cy = static_cast<float>(match.centre.y - 0.5);
+    const auto half = static_cast<float>((size_ - 1) / 2.0);
+    const int max_x = grey.cols - 1, max_y = grey.rows - 1;
+    // Inside the frame with a pixel to spare, no sample needs the edge rule (the common case).
+    const double reach = size_ / 2.0 + 2.0;
+    const bool inside = cx - reach >= 0 && cy - reach >= 0 && cx + reach <= max_x && cy + reach <= max_y;
+    const auto step = static_cast<std::ptrdiff_t>(grey.step[0]);
+    for (std::size_t i = 0; i < pixels.size(); ++i) {
+      const float dx = static_cast<float>(pixels[i].x) - half, dy = static_cast<float>(pixels[i].y) - half;
+      const float fx = cx + c * dx + s * dy, fy = cy - s * dx + c * dy;
+      const float x0f = std::floor(fx), y0f = std::floor(fy);
+      const float wx = fx - x0f, wy = fy - y0f;
+      int xa = static_cast<int>(x0f), ya = static_cast<int>(y0f);
+      int xb = xa + 1, yb = ya + 1;
+      if (!inside) {
+        xa = std::clamp(xa, 0, max_x);
+        xb = std::clamp(xb, 0, max_x);
+        ya = std::clamp(ya, 0, max_y);
+        yb = std::clamp(yb, 0, max_y);
+      }
+      const uchar* r0 = grey.data + ya * step;
+      const uchar* r1 = grey.data + yb * step;
+      const float top = static_cast<float>(r0[xa]) + wx * static_cast<float>(r0[xb] - r0[xa]);
+      const float bottom = static_cast<float>(r1[xa]) + wx * static_cast<float>(r1[xb] - r1[xa]);
+      out[i] = top + wy * (bottom - top);
+    }
+  }
+
+  /// The template's disc pixels in layout order (one side of every verification).
+  void refresh_template_disc() {
+    const auto pixels = matcher_->layout().pixels();
+    template_disc_.resize(pixels.size());
+    for (std::size_t i = 0; i < pixels.size(); ++i) {
+      template_disc_[i] = template_.at<float>(pixels[i].y + 1, pixels[i].x + 1);
+    }
   }
 
   /// Learns which template pixels are reliable (beyond the paper): the running mean of the squared difference of the
   /// standardised aligned patch and template per disc pixel, over the typical frames. Pixels of the target agree
   /// frame after frame; background pixels (the square template's corners of the disc, the gaps of a structure)
   /// change as the target moves or turns against its background. Weights 1 / (r_p + median r).
-  void learn_reliability(const cv::Mat& patch) {
-    const auto pixels = matcher_->layout().pixels();
-    const Moments m = moments(patch);
+  void learn_reliability(const Disc& sample) {
+    const Moments m = moments(sample);
     if (!(m.var_a > 0.0 && m.var_b > 0.0)) return;
     const double sa = std::sqrt(m.var_a), sb = std::sqrt(m.var_b);
-    residual_.resize(pixels.size(), 0.0F);
+    residual_.resize(sample.size(), 0.0F);
     ++residual_count_;
     const double beta = std::max(kReliabilityRate, 1.0 / residual_count_);
-    for (std::size_t i = 0; i < pixels.size(); ++i) {
-      const double a = (template_.at<float>(pixels[i].y + 1, pixels[i].x + 1) - m.mean_a) / sa;
-      const double b = (patch.at<float>(pixels[i].y + 1, pixels[i].x + 1) - m.mean_b) / sb;
+    for (std::size_t i = 0; i < sample.size(); ++i) {
+      const double a = (template_disc_[i] - m.mean_a) / sa;
+      const double b = (sample[i] - m.mean_b) / sb;
       residual_[i] = static_cast<float>((1.0 - beta) * residual_[i] + beta * (a - b) * (a - b));
     }
     if (residual_count_ < static_cast<int>(kMinCalibrationSamples)) return;
@@ -560,8 +609,8 @@ class Dtm final : public DtmTracker {
     const auto mid = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2);
     std::nth_element(sorted.begin(), mid, sorted.end());
     const double eps = std::max(static_cast<double>(*mid), 1e-6);
-    weights_.resize(pixels.size());
-    for (std::size_t i = 0; i < pixels.size(); ++i) weights_[i] = static_cast<float>(1.0 / (residual_[i] + eps));
+    weights_.resize(sample.size());
+    for (std::size_t i = 0; i < sample.size(); ++i) weights_[i] = static_cast<float>(1.0 / (residual_[i] + eps));
   }
 
   /// Eq. (16): TM_t = W3·TM_{t−1} + (1 − W3)·P_t, with P_t the matched patch (turned back to the template's
@@ -570,6 +619,7 @@ class Dtm final : public DtmTracker {
     const double w3 = params_.blend_weight;
     cv::addWeighted(template_, w3, patch, 1.0 - w3, 0.0, template_);
     matcher_->set_template(template_);
+    refresh_template_disc();
     measure_basin(grey, match.top_left);
   }
 
@@ -588,6 +638,7 @@ class Dtm final : public DtmTracker {
   bool lost_ = false;
   int coasting_ = 0;
   std::deque<double> costs_, distances_, disagreements_;
+  Disc template_disc_;                     // the template's disc pixels, see refresh_template_disc
   std::vector<float> residual_, weights_;  // per disc pixel (layout order), see learn_reliability
   int residual_count_ = 0;
   double prior_disagreement_ = kMaxPriorCost;
