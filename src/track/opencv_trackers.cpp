@@ -5,6 +5,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "core/image.hpp"
+#include "tmtrack/core/error.hpp"
 
 namespace tmtrack {
 
@@ -46,20 +47,41 @@ void MedianFlowParams::validate() const {
 
 namespace {
 
+/// OpenCV 4.6's MIL loops forever in init on boxes under about 20 pixels or 1 pixel wide (measured: 4×4, 2×6 and
+/// 1×100 never return; 3×6, 4×5 and 2×20 do), so tmtrack refuses boxes below 3×3 pixels or 20 pixels in area.
+constexpr int kMilMinSide = 3;
+constexpr int kMilMinArea = 20;
+
 /// Adapts a tracker of OpenCV's current API (`cv::Tracker`, integer boxes). Grey frames are passed as BGR: KCF's
 /// colour-names features fail on one channel.
 class OpenCvTracker final : public Tracker {
  public:
-  OpenCvTracker(std::string_view name, std::vector<ParamEntry> params, std::function<cv::Ptr<cv::Tracker>()> make)
-      : name_(name), params_(std::move(params)), make_(std::move(make)) {}
+  /// `min_side` and `min_area`: the smallest box (inside the frame) the OpenCV tracker is given; smaller ones are
+  /// refused with an Error instead (OpenCV's MIL never returns from init on a box under about 20 pixels).
+  OpenCvTracker(std::string_view name, std::vector<ParamEntry> params, std::function<cv::Ptr<cv::Tracker>()> make,
+                int min_side = 1, int min_area = 1)
+      : name_(name), params_(std::move(params)), make_(std::move(make)), min_side_(min_side), min_area_(min_area) {}
 
   std::string_view name() const override { return name_; }
   std::vector<ParamEntry> params() const override { return params_; }
 
  protected:
   void do_init(const cv::Mat& frame, const Box& box) override {
+    const cv::Rect rect = box.to_rect() & cv::Rect(0, 0, frame.cols, frame.rows);
+    if (std::min(rect.width, rect.height) < min_side_ || rect.area() < min_area_) {
+      throw Error(std::string(name_) + ": the initial box must be at least " + std::to_string(min_side_) + "x" +
+                  std::to_string(min_side_) + " pixels and " + std::to_string(min_area_) +
+                  " pixels in area inside the frame, got " + std::to_string(rect.width) + "x" +
+                  std::to_string(rect.height) + "; give a larger box");
+    }
     tracker_ = make_();
-    tracker_->init(to_bgr(frame), box.to_rect() & cv::Rect(0, 0, frame.cols, frame.rows));
+    try {
+      tracker_->init(to_bgr(frame), rect);
+    } catch (const cv::Exception& e) {
+      throw Error(std::string(name_) + ": OpenCV refused the initial box " + std::to_string(rect.width) + "x" +
+                  std::to_string(rect.height) + " at " + std::to_string(rect.x) + "," + std::to_string(rect.y) +
+                  " in the " + std::to_string(frame.cols) + "x" + std::to_string(frame.rows) + " frame: " + e.what());
+    }
   }
   TrackResult do_update(const cv::Mat& frame) override {
     TrackResult r;
@@ -76,6 +98,8 @@ class OpenCvTracker final : public Tracker {
   std::string_view name_;
   std::vector<ParamEntry> params_;
   std::function<cv::Ptr<cv::Tracker>()> make_;
+  int min_side_;
+  int min_area_;
   cv::Ptr<cv::Tracker> tracker_;
 };
 
@@ -158,7 +182,7 @@ std::unique_ptr<Tracker> create_mil_tracker(const MilParams& p) {
     cv_params.samplerTrackMaxNegNum = p.sampler_track_max_neg_num;
     cv_params.featureSetNumFeatures = p.feature_set_num_features;
     return cv::TrackerMIL::create(cv_params);
-  });
+  }, kMilMinSide, kMilMinArea);
 }
 
 std::unique_ptr<Tracker> create_mosse_tracker(const MosseParams& p) {

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <opencv2/imgproc.hpp>
 
 #include "tmtrack/core/error.hpp"
@@ -151,6 +153,25 @@ TEST(Run, TimingStatsNearestRank) {
   EXPECT_DOUBLE_EQ(s.median, 100.5);
   EXPECT_DOUBLE_EQ(s.p99, 198.0);
   EXPECT_DOUBLE_EQ(s.max, 200.0);
+}
+
+}  // namespace
+}  // namespace tmtrack
+
+namespace tmtrack {
+namespace {
+
+TEST(Factory, MilRefusesBoxesItWouldNeverReturnFrom) {
+  // OpenCV 4.6's MIL loops forever in init on a 4×4 or a 1×100 box (found by fuzz_update); tmtrack refuses them.
+  cv::Mat frame(200, 200, CV_8UC3);
+  cv::randu(frame, 0, 255);
+  for (const Box box : {Box{10, 10, 4, 4}, Box{10, 10, 1, 100}, Box{10, 10, 2, 6}}) {
+    auto mil = create_tracker("mil");
+    EXPECT_THROW(mil->init(frame, box), Error) << box.width << "x" << box.height;
+  }
+  auto mil = create_tracker("mil");
+  EXPECT_NO_THROW(mil->init(frame, Box{10, 10, 5, 4}));
+  std::srand(1);  // MIL draws from rand(): leave it as a fresh process has it for the tests that run after this one
 }
 
 }  // namespace
