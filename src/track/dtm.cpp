@@ -334,18 +334,12 @@ class Dtm final : public DtmTracker {
     const int r = size_ / 2;
     const cv::Rect all(0, 0, grey.cols - size_ + 1, grey.rows - size_ + 1);
     const cv::Rect near(top_left.x - r, top_left.y - r, 2 * r + 1, 2 * r + 1);
-    const cv::Rect rects[] = {
-        cv::Rect(all.x, all.y, all.width, near.y - all.y) & all,                             // above
-        cv::Rect(all.x, near.y + near.height, all.width, all.br().y - near.br().y) & all,   // below
-        cv::Rect(all.x, near.y, near.x - all.x, near.height) & all,                         // left
-        cv::Rect(near.x + near.width, near.y, all.br().x - near.br().x, near.height) & all  // right
-    };
+    const std::vector<cv::Rect> rects = subtract({all}, near);
     SearchOptions options;
     options.strategy = SearchStrategy::exhaustive;
     options.subpixel = false;
     double best = std::numeric_limits<double>::infinity();
     for (const cv::Rect& rect : rects) {
-      if (rect.width <= 0 || rect.height <= 0) continue;
       const MatchResult m = matcher_->search(grey, rect, options);
       if (m.found) best = std::min(best, m.cost);
     }
