@@ -1,7 +1,8 @@
 // Benchmarks of `dtm` beside its OpenCV peer, cv::matchTemplate (TM_CCOEFF_NORMED), on the same 1280×960 frames
 // and the same templates (35×35 and 60×60):
 //   - the windowed update: dtm's whole per-frame update (prediction, search in R_c = 2× the template, decision,
-//     template update) vs. one cv::matchTemplate over the same 2N×2N window;
+//     template update) vs. one cv::matchTemplate over the same 2N×2N window; also without the verification's
+//     learned weights and without the verification (what each costs);
 //   - the full-frame re-acquisition search (what dtm runs each frame after a loss: exhaustive ring criterion with
 //     the re-acquisition threshold as bound) vs. one cv::matchTemplate over the whole frame, with the target
 //     reappearing near the last prediction, far from it, or still hidden.
@@ -94,9 +95,9 @@ double reacquire_threshold(int size) {
 }
 
 /// dtm's whole per-frame update, frame after frame around the lap.
-void BM_DtmUpdateWindowed(benchmark::State& state) {
+void run_update(benchmark::State& state, const tmtrack::DtmParams& params) {
   const LapSequence& seq = sequence(static_cast<int>(state.range(0)));
-  auto tracker = tmtrack::create_dtm();
+  auto tracker = tmtrack::create_dtm(params);
   tracker->init(seq.frame(0), seq.box(0));
   int k = 0, tracked = 0, updated = 0;
   for (auto _ : state) {
@@ -108,7 +109,25 @@ void BM_DtmUpdateWindowed(benchmark::State& state) {
   state.counters["tracking_share"] = static_cast<double>(tracked) / static_cast<double>(k);
   state.counters["update_share"] = static_cast<double>(updated) / static_cast<double>(k);
 }
+/// With the defaults.
+void BM_DtmUpdateWindowed(benchmark::State& state) { run_update(state, {}); }
 BENCHMARK(BM_DtmUpdateWindowed)->Arg(35)->Arg(60)->Unit(benchmark::kMicrosecond);
+
+/// What the verification's learned pixel weights cost: verification with uniform weights.
+void BM_DtmUpdateWindowedUniformWeights(benchmark::State& state) {
+  tmtrack::DtmParams params;
+  params.learn_reliability = false;
+  run_update(state, params);
+}
+BENCHMARK(BM_DtmUpdateWindowedUniformWeights)->Arg(35)->Arg(60)->Unit(benchmark::kMicrosecond);
+
+/// What the verification costs: the paper's tracker without it.
+void BM_DtmUpdateWindowedWithoutVerification(benchmark::State& state) {
+  tmtrack::DtmParams params;
+  params.verify = false;
+  run_update(state, params);
+}
+BENCHMARK(BM_DtmUpdateWindowedWithoutVerification)->Arg(35)->Arg(60)->Unit(benchmark::kMicrosecond);
 
 /// dtm's search alone (RingMatcher::search over R_c from the prediction), without the tracker around it.
 void BM_DtmSearchWindow(benchmark::State& state) {

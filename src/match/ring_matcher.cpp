@@ -50,6 +50,15 @@ void check_image(const cv::Mat& grey, const char* what) {
   }
 }
 
+/// Throws unless the N×N square at `top_left` lies inside `grey`.
+void check_fits(const cv::Mat& grey, cv::Point top_left, int n, const char* what) {
+  if (top_left.x < 0 || top_left.y < 0 || top_left.x + n > grey.cols || top_left.y + n > grey.rows) {
+    throw Error(std::string(what) + ": the square at (" + std::to_string(top_left.x) + "," +
+                std::to_string(top_left.y) + ") does not fit the " + std::to_string(grey.cols) + "x" +
+                std::to_string(grey.rows) + " image");
+  }
+}
+
 /// One row of the disc as prefix-sum indices relative to a position: the run is [first, end) of row offset `row`.
 struct DiscRun {
   std::int32_t row = 0;
@@ -437,6 +446,8 @@ struct RingMatcher::Impl {
   /// Full costs of positions (x0 + lane, y) for the given lanes (< kMaxLanes), written to `out` in order.
   void costs_at(int x0, int y, std::initializer_list<int> lanes, float* out);
   float pixel_nsad(int x, int y, float bound);
+  /// rotation_at for region position (x, y) of the prepared buffers.
+  double rotation(int x, int y);
   void scan(const cv::Rect& rect, int step, cv::Point start, CandidateList& list, int& visited, int& evaluated);
 };
 
@@ -701,6 +712,38 @@ float RingMatcher::Impl::pixel_nsad(int x, int y, float bound) {
   return cost;
 }
 
+double RingMatcher::Impl::rotation(int x, int y) {
+  // The channels' disc scales through the search's own stage 1, so both normalise exactly as the criterion does.
+  const KernelInput in = kernel_input();
+  alignas(64) std::array<float, kMaxLanes> init;
+  init.fill(kInf);
+  init[0] = 0.0f;
+  LaneStats stats;
+  stage1(in, y, x, kInf, init.data(), stats);
+  std::complex<double> acc;
+  double reference = 0.0;  // what |acc| could be if every ring were lopsided: below it by far, no phase at all
+  for (std::size_t c = 0; c < 2; ++c) {
+    const std::uint16_t* base = value[c].data() + y * stride + x;
+    const double inv = stats.inv_contrast[c][0];
+    for (std::size_t k = 0; k + 1 < ring_begin.size(); ++k) {
+      std::complex<double> harmonic;
+      double total = 0.0;
+      for (auto j = static_cast<std::size_t>(ring_begin[k]); j < static_cast<std::size_t>(ring_begin[k + 1]); ++j) {
+        const auto v = static_cast<double>(base[offsets[j]]);
+        harmonic += v * unit[j];
+        total += v;
+      }
+      // weight = W_c·w_k; candidate F_k = Σ v_j e^{iφ_j} / (N_k · scale), as the template's.
+      const double factor = static_cast<double>(weight[c][k]) * static_cast<double>(inv_count[k]) * inv;
+      acc += factor * harmonic * std::conj(template_harmonic[c][k]);
+      reference += factor * total * std::abs(template_harmonic[c][k]);
+    }
+  }
+  // A flat patch (or one symmetric about its centre) leaves only rounding: |acc| ~ 1e-16 · reference.
+  if (!(std::abs(acc) > 1e-9 * reference)) return std::numeric_limits<double>::quiet_NaN();
+  return -std::arg(acc) * 180.0 / std::acos(-1.0);
+}
+
 void RingMatcher::Impl::scan(const cv::Rect& rect, int step, cv::Point start, CandidateList& list, int& visited,
                              int& evaluated) {
   if (params.criterion == RingCriterion::ring_pixel_nsad) {
@@ -792,36 +835,17 @@ const RingProfile& RingMatcher::template_profile() const {
 double RingMatcher::cost_at(const cv::Mat& grey, cv::Point top_left) {
   if (!impl_->has_template) throw Error("RingMatcher::cost_at: no template set");
   check_image(grey, "RingMatcher::cost_at");
-  const int n = impl_->layout.size();
-  if (top_left.x < 0 || top_left.y < 0 || top_left.x + n > grey.cols || top_left.y + n > grey.rows) {
-    throw Error("RingMatcher::cost_at: the square at (" + std::to_string(top_left.x) + "," +
-                std::to_string(top_left.y) + ") does not fit the " + std::to_string(grey.cols) + "x" +
-                std::to_string(grey.rows) + " image");
-  }
+  check_fits(grey, top_left, impl_->layout.size(), "RingMatcher::cost_at");
   impl_->prepare(grey, cv::Rect(top_left, cv::Size(1, 1)));
   return impl_->evaluate(0, 0, kInf);
 }
 
 double RingMatcher::rotation_at(const cv::Mat& grey, cv::Point top_left) {
-  Impl& m = *impl_;
-  if (!m.has_template) throw Error("RingMatcher::rotation_at: no template set");
-  const auto values = m.sample(patch_with_margin(grey, top_left, m.layout.size()));
-  const std::array<std::vector<std::complex<double>>, 2> candidate = {
-      m.describe(values[0], RingNormalisation::standardised).harmonic,
-      m.describe(values[1], RingNormalisation::relative).harmonic};
-  const std::vector<double> w = ring_weights(m.layout);
-  const std::array<double, 2> channel_weight = {m.params.grey_weight, m.params.gradient_weight};
-  std::complex<double> acc;
-  double magnitude = 0.0;
-  for (std::size_t c = 0; c < 2; ++c) {
-    for (std::size_t k = 0; k < w.size(); ++k) {
-      const std::complex<double> term = channel_weight[c] * w[k] * candidate[c][k] * std::conj(m.template_harmonic[c][k]);
-      acc += term;
-      magnitude += std::abs(term);
-    }
-  }
-  if (!(std::abs(acc) > 1e-9 * std::max(magnitude, 1e-300))) return std::numeric_limits<double>::quiet_NaN();
-  return -std::arg(acc) * 180.0 / std::acos(-1.0);
+  if (!impl_->has_template) throw Error("RingMatcher::rotation_at: no template set");
+  check_image(grey, "RingMatcher::rotation_at");
+  check_fits(grey, top_left, impl_->layout.size(), "RingMatcher::rotation_at");
+  impl_->prepare(grey, cv::Rect(top_left, cv::Size(1, 1)));
+  return impl_->rotation(0, 0);
 }
 
 MatchResult RingMatcher::search(const cv::Mat& grey, const cv::Rect& positions, const SearchOptions& options,
@@ -858,6 +882,7 @@ MatchResult RingMatcher::search(const cv::Mat& grey, const cv::Rect& positions, 
   result.found = true;
   result.top_left = valid.tl() + cv::Point(winner.x, winner.y);
   result.cost = winner.cost;
+  if (options.rotation) result.rotation = m.rotation(winner.x, winner.y);
   double dx = 0.0, dy = 0.0;
   if (options.subpixel) {
     const bool horizontal = winner.x > 0 && winner.x + 1 < valid.width;

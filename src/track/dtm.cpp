@@ -63,6 +63,9 @@ constexpr double kMinPriorCost = 0.02;
 constexpr double kMaxPriorCost = 0.1;
 /// Learning rate of the pixel reliability (an exponential moving average over about 10 typical frames).
 constexpr double kReliabilityRate = 0.1;
+/// Every how many learning frames the reliability weights' scale (the median residual) is re-measured. It drifts
+/// at the learning rate, so a few frames' delay changes the weights by far less than one frame's residuals do.
+constexpr int kReliabilityScalePeriod = 8;
 /// The angle step (degrees) of the verification's retry over a full turn.
 constexpr double kRetryTurnDeg = 15.0;
 /// Matches a re-acquisition search verifies before it gives up for this frame.
@@ -155,6 +158,7 @@ class Dtm final : public DtmTracker {
     residual_.clear();
     weights_.clear();
     residual_count_ = 0;
+    reliability_scale_ = 1.0F;
     last_distance_ = kNaN;
     // Prior of the typical cost: a one-pixel misregistration of the template in its own frame.
     double sum = 0.0;
@@ -200,6 +204,7 @@ class Dtm final : public DtmTracker {
     options.coarse_step = params_.coarse_step;
     options.coarse_candidates = params_.coarse_candidates;
     options.subpixel = params_.subpixel;
+    options.rotation = params_.verify || params_.align_update;  // the match's angle, read by the search itself
     cv::Rect positions;
     if (lost_) {
       options.strategy = params_.reacquire_search;
@@ -443,14 +448,10 @@ class Dtm final : public DtmTracker {
   }
 
   /// The matched patch P_t: the frame around the sub-pixel match, turned back to the template's orientation (by the
-  /// rotation the rings' first harmonics show there) when `align`, as an (N+2)×(N+2) CV_32F patch like the template.
-  [[nodiscard]] cv::Mat aligned_patch(const cv::Mat& grey, const MatchResult& match, bool align) {
-    double angle = 0.0;
-    if (align) {
-      const double a = matcher_->rotation_at(grey, match.top_left);
-      if (std::isfinite(a)) angle = a;
-    }
-    return turned_patch(grey, match, angle);
+  /// rotation the rings' first harmonics show there, `MatchResult::rotation`) when `align`, as an (N+2)×(N+2) CV_32F
+  /// patch like the template.
+  [[nodiscard]] cv::Mat aligned_patch(const cv::Mat& grey, const MatchResult& match, bool align) const {
+    return turned_patch(grey, match, align && std::isfinite(match.rotation) ? match.rotation : 0.0);
   }
 
   /// The frame around the sub-pixel match turned by −`angle` degrees, as an (N+2)×(N+2) CV_32F patch.
@@ -480,8 +481,7 @@ class Dtm final : public DtmTracker {
   /// every kRetryTurnDeg step of a full turn and refined by ±kRetryTurnDeg/3 around the best; the best is kept.
   /// `sample` receives its disc, `angle` its angle.
   double verify(const cv::Mat& grey, const MatchResult& match, double bound, Disc& sample, double& angle) {
-    const double a = matcher_->rotation_at(grey, match.top_left);
-    angle = std::isfinite(a) ? a : 0.0;
+    angle = std::isfinite(match.rotation) ? match.rotation : 0.0;
     sample_disc(grey, match, angle, sample);
     double best = disagreement(sample);
     if (best <= bound) return best;
@@ -555,9 +555,11 @@ class Dtm final : public DtmTracker {
     for (std::size_t i = 0; i < pixels.size(); ++i) {
       const float dx = static_cast<float>(pixels[i].x) - half, dy = static_cast<float>(pixels[i].y) - half;
       const float fx = cx + c * dx + s * dy, fy = cy - s * dx + c * dy;
-      const float x0f = std::floor(fx), y0f = std::floor(fy);
-      const float wx = fx - x0f, wy = fy - y0f;
-      int xa = static_cast<int>(x0f), ya = static_cast<int>(y0f);
+      // ⌊·⌋ by truncation and a correction below zero (std::floor is a library call on the x86-64 baseline).
+      int xa = static_cast<int>(fx), ya = static_cast<int>(fy);
+      xa -= fx < static_cast<float>(xa) ? 1 : 0;
+      ya -= fy < static_cast<float>(ya) ? 1 : 0;
+      const float wx = fx - static_cast<float>(xa), wy = fy - static_cast<float>(ya);
       int xb = xa + 1, yb = ya + 1;
       if (!inside) {
         xa = std::clamp(xa, 0, max_x);
@@ -589,22 +591,26 @@ class Dtm final : public DtmTracker {
   void learn_reliability(const Disc& sample) {
     const Moments m = moments(sample);
     if (!(m.var_a > 0.0 && m.var_b > 0.0)) return;
-    const double sa = std::sqrt(m.var_a), sb = std::sqrt(m.var_b);
+    // Float lanes (the loops vectorise): residuals are averages of squares of standardised values, order 1.
+    const auto mean_a = static_cast<float>(m.mean_a), mean_b = static_cast<float>(m.mean_b);
+    const auto inv_a = static_cast<float>(1.0 / std::sqrt(m.var_a)), inv_b = static_cast<float>(1.0 / std::sqrt(m.var_b));
     residual_.resize(sample.size(), 0.0F);
     ++residual_count_;
-    const double beta = std::max(kReliabilityRate, 1.0 / residual_count_);
+    const auto beta = static_cast<float>(std::max(kReliabilityRate, 1.0 / residual_count_));
     for (std::size_t i = 0; i < sample.size(); ++i) {
-      const double a = (template_disc_[i] - m.mean_a) / sa;
-      const double b = (sample[i] - m.mean_b) / sb;
-      residual_[i] = static_cast<float>((1.0 - beta) * residual_[i] + beta * (a - b) * (a - b));
+      const float d = (template_disc_[i] - mean_a) * inv_a - (sample[i] - mean_b) * inv_b;
+      residual_[i] += beta * (d * d - residual_[i]);
     }
-    if (residual_count_ < static_cast<int>(kMinCalibrationSamples)) return;
-    std::vector<float> sorted = residual_;
-    const auto mid = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2);
-    std::nth_element(sorted.begin(), mid, sorted.end());
-    const double eps = std::max(static_cast<double>(*mid), 1e-6);
+    const int learned = residual_count_ - static_cast<int>(kMinCalibrationSamples);
+    if (learned < 0) return;
+    if (learned % kReliabilityScalePeriod == 0) {
+      std::vector<float> sorted = residual_;
+      const auto mid = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2);
+      std::nth_element(sorted.begin(), mid, sorted.end());
+      reliability_scale_ = std::max(*mid, 1e-6F);
+    }
     weights_.resize(sample.size());
-    for (std::size_t i = 0; i < sample.size(); ++i) weights_[i] = static_cast<float>(1.0 / (residual_[i] + eps));
+    for (std::size_t i = 0; i < sample.size(); ++i) weights_[i] = 1.0F / (residual_[i] + reliability_scale_);
   }
 
   /// Eq. (16): TM_t = W3·TM_{t−1} + (1 − W3)·P_t, with P_t the matched patch (turned back to the template's
@@ -635,6 +641,7 @@ class Dtm final : public DtmTracker {
   Disc template_disc_;                     // the template's disc pixels, see refresh_template_disc
   std::vector<float> residual_, weights_;  // per disc pixel (layout order), see learn_reliability
   int residual_count_ = 0;
+  float reliability_scale_ = 1.0F;  // median residual, see learn_reliability
   double prior_disagreement_ = kMaxPriorCost;
   double prior_cost_ = kMaxPriorCost;
   std::vector<double> basin_;  // see measure_basin

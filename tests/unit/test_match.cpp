@@ -458,6 +458,34 @@ TEST(RotationInvariance, RingCriterionFindsEveryRotationWhereTemplateMatchingFai
   RecordProperty("worst_ring_error_px", std::to_string(worst));
 }
 
+TEST(RotationInvariance, SearchReadsTheAngleTheTemplateIsTurnedBy) {
+  // The rings' first harmonics turn with the template: the search reads the angle at its best position (what dtm
+  // turns a match back by), the same number rotation_at gives there.
+  RingMatcher m = source_matcher();
+  SearchOptions options;
+  options.rotation = true;
+  double worst = 0.0;
+  for (int degrees = 0; degrees < 360; degrees += 15) {
+    const Placement p = place(degrees, 600 + degrees);
+    const MatchResult r = m.search(p.scene, cv::Rect(0, 0, p.scene.cols, p.scene.rows), options);
+    ASSERT_TRUE(r.found);
+    ASSERT_TRUE(std::isfinite(r.rotation)) << degrees << "°";
+    const double error = std::abs(std::remainder(r.rotation - degrees, 360.0));
+    EXPECT_LE(error, 4.0) << degrees << "°: read " << r.rotation << "°";
+    worst = std::max(worst, error);
+    EXPECT_DOUBLE_EQ(r.rotation, m.rotation_at(p.scene, r.top_left)) << degrees << "°";
+  }
+  EXPECT_TRUE(std::isnan(m.search(place(0, 600).scene, cv::Rect(0, 0, 10, 10)).rotation)) << "not asked for";
+  RecordProperty("worst_angle_error_deg", std::to_string(worst));
+}
+
+TEST(RotationInvariance, RotationOfAFlatSquareIsNaN) {
+  RingMatcher m = source_matcher();
+  const cv::Mat flat(60, 60, CV_8U, cv::Scalar(128));
+  EXPECT_TRUE(std::isnan(m.rotation_at(flat, {5, 5})));
+  EXPECT_THROW(m.rotation_at(flat, {30, 30}), Error);  // the square does not fit
+}
+
 TEST(RotationInvariance, HoldsUnderGainAndOffsetChanges) {
   RingMatcher m = source_matcher();
   for (int degrees = 0; degrees < 360; degrees += 15) {

@@ -49,6 +49,9 @@ struct SearchOptions {
   /// it are abandoned from the start, which makes a search that finds nothing (an occluded target) much faster;
   /// the result is then `found = false`.
   double max_cost = std::numeric_limits<double>::infinity();
+  /// Also read the rotation of the template at the best position (`MatchResult::rotation`, see
+  /// `RingMatcher::rotation_at`) from the search's own buffers: a few microseconds instead of a second pass.
+  bool rotation = false;
 
   /// Throws `Error` naming the field when a value is out of range.
   void validate() const;
@@ -69,6 +72,9 @@ struct MatchResult {
   Point centre = kNoPoint;
   /// M_h at `top_left`, the minimum over the visited positions.
   double cost = std::numeric_limits<double>::quiet_NaN();
+  /// With `SearchOptions::rotation`: `RingMatcher::rotation_at` at `top_left` (degrees; NaN without it or when the
+  /// rings carry no phase).
+  double rotation = std::numeric_limits<double>::quiet_NaN();
   /// Number of positions visited (coarse grid plus fine squares).
   int positions = 0;
   /// Number of positions whose full cost was computed (the rest were excluded by the lower bound).
@@ -105,7 +111,9 @@ class RingMatcher {
   /// appears rotated in the N×N square of `grey` at `top_left`: a rotation by α multiplies each ring's first
   /// harmonic Σ v_j e^{iφ_j} by e^{−iα} (φ measured with y pointing down), so α = −arg Σ_c W_c Σ_k w_k F_k·F̄_k(T)
   /// with both harmonics normalised as in the criterion. NaN when the rings carry no phase (a flat patch).
-  /// Beyond the paper: `dtm` uses it to turn a matched patch back to the template's orientation before blending.
+  /// Beyond the paper: `dtm` turns a match back to the template's orientation by it before verifying and blending
+  /// (from `SearchOptions::rotation`, which reads the same number during the search). Throws `Error` without a
+  /// template, for a bad image, or when the square does not fit.
   double rotation_at(const cv::Mat& grey, cv::Point top_left);
 
   /// The minimum of the criterion over the top-left positions in `positions` that keep the square inside `grey`.
