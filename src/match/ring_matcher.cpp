@@ -27,6 +27,7 @@ std::span<const std::string_view> enum_names<SearchStrategy>() {
 void SearchOptions::validate() const {
   require(coarse_step >= 0, "coarse_step", coarse_step, ">= 0 (0 = automatic)");
   require(coarse_candidates >= 1, "coarse_candidates", coarse_candidates, ">= 1");
+  require(matches >= 1, "matches", matches, ">= 1");
   require(max_cost > 0.0, "max_cost", max_cost, "> 0");
 }
 
@@ -850,54 +851,67 @@ double RingMatcher::rotation_at(const cv::Mat& grey, cv::Point top_left) {
 
 MatchResult RingMatcher::search(const cv::Mat& grey, const cv::Rect& positions, const SearchOptions& options,
                                 std::optional<cv::Point> hint) {
+  SearchOptions one = options;
+  one.matches = 1;
+  std::vector<MatchResult> best = search_minima(grey, positions, one, hint);
+  return best.front();
+}
+
+std::vector<MatchResult> RingMatcher::search_minima(const cv::Mat& grey, const cv::Rect& positions,
+                                                    const SearchOptions& options, std::optional<cv::Point> hint) {
   Impl& m = *impl_;
   if (!m.has_template) throw Error("RingMatcher::search: no template set");
   check_image(grey, "RingMatcher::search");
   options.validate();
-  MatchResult result;
+  MatchResult counts;  // positions and evaluated, shared by every result
   const int n = m.layout.size();
   const cv::Rect valid = positions & cv::Rect(0, 0, grey.cols - n + 1, grey.rows - n + 1);
-  if (valid.width <= 0 || valid.height <= 0) return result;
+  if (valid.width <= 0 || valid.height <= 0) return {counts};
   m.prepare(grey, valid);
   const cv::Rect all(0, 0, valid.width, valid.height);
 
   // Without a hint the scan starts at the centre (a target is more often there than in a corner).
   const cv::Point start = hint ? *hint - valid.tl() : cv::Point(valid.width / 2, valid.height / 2);
   const auto ceiling = static_cast<float>(options.max_cost);
-  CandidateList best(1, 0, ceiling);
+  // Distinct minima: pairwise more than N/2 apart (one result is simply the minimum).
+  CandidateList best(options.matches, options.matches > 1 ? n / 2 : 0, ceiling);
   if (options.strategy == SearchStrategy::exhaustive) {
-    m.scan(all, 1, start, best, result.positions, result.evaluated);
+    m.scan(all, 1, start, best, counts.positions, counts.evaluated);
   } else {
     const int step = options.coarse_step > 0 ? options.coarse_step : automatic_coarse_step(n);
-    CandidateList coarse(options.coarse_candidates, step, ceiling);
-    m.scan(all, step, start, coarse, result.positions, result.evaluated);
+    CandidateList coarse(std::max(options.coarse_candidates, options.matches), step, ceiling);
+    m.scan(all, step, start, coarse, counts.positions, counts.evaluated);
     for (const Candidate& c : coarse.items()) {  // best first, so the fine bound tightens early
       best.offer(c);
       const cv::Rect square = cv::Rect(c.x - step, c.y - step, 2 * step + 1, 2 * step + 1) & all;
-      m.scan(square, 1, {c.x, c.y}, best, result.positions, result.evaluated);
+      m.scan(square, 1, {c.x, c.y}, best, counts.positions, counts.evaluated);
     }
   }
-  if (best.items().empty()) return result;
-  const Candidate winner = best.items().front();
-  result.found = true;
-  result.top_left = valid.tl() + cv::Point(winner.x, winner.y);
-  result.cost = winner.cost;
-  if (options.rotation) result.rotation = m.rotation(winner.x, winner.y);
-  double dx = 0.0, dy = 0.0;
-  if (options.subpixel) {
-    const bool horizontal = winner.x > 0 && winner.x + 1 < valid.width;
-    const bool vertical = winner.y > 0 && winner.y + 1 < valid.height;
-    std::array<float, 4> around{};  // x−1, x+1, y−1, y+1
-    if (horizontal) m.costs_at(winner.x - 1, winner.y, {0, 2}, around.data());
-    if (vertical) {
-      m.costs_at(winner.x, winner.y - 1, {0}, around.data() + 2);
-      m.costs_at(winner.x, winner.y + 1, {0}, around.data() + 3);
+  if (best.items().empty()) return {counts};
+  std::vector<MatchResult> results;
+  for (const Candidate& winner : best.items()) {
+    MatchResult result = counts;
+    result.found = true;
+    result.top_left = valid.tl() + cv::Point(winner.x, winner.y);
+    result.cost = winner.cost;
+    if (options.rotation) result.rotation = m.rotation(winner.x, winner.y);
+    double dx = 0.0, dy = 0.0;
+    if (options.subpixel) {
+      const bool horizontal = winner.x > 0 && winner.x + 1 < valid.width;
+      const bool vertical = winner.y > 0 && winner.y + 1 < valid.height;
+      std::array<float, 4> around{};  // x−1, x+1, y−1, y+1
+      if (horizontal) m.costs_at(winner.x - 1, winner.y, {0, 2}, around.data());
+      if (vertical) {
+        m.costs_at(winner.x, winner.y - 1, {0}, around.data() + 2);
+        m.costs_at(winner.x, winner.y + 1, {0}, around.data() + 3);
+      }
+      if (horizontal) dx = parabola_offset(around[0], winner.cost, around[1]);
+      if (vertical) dy = parabola_offset(around[2], winner.cost, around[3]);
     }
-    if (horizontal) dx = parabola_offset(around[0], winner.cost, around[1]);
-    if (vertical) dy = parabola_offset(around[2], winner.cost, around[3]);
+    result.centre = {result.top_left.x + n / 2.0 + dx, result.top_left.y + n / 2.0 + dy};
+    results.push_back(result);
   }
-  result.centre = {result.top_left.x + n / 2.0 + dx, result.top_left.y + n / 2.0 + dy};
-  return result;
+  return results;
 }
 
 }  // namespace tmtrack

@@ -77,27 +77,6 @@ constexpr int kBasinReach = 8;
 /// Share of the room between a typical cost and the re-acquisition threshold a coarse grid may use up.
 constexpr double kBasinMargin = 0.6;
 
-/// `rects` without `hole`: each rectangle split into the (up to four) parts around it.
-std::vector<cv::Rect> subtract(const std::vector<cv::Rect>& rects, const cv::Rect& hole) {
-  std::vector<cv::Rect> out;
-  for (const cv::Rect& a : rects) {
-    const cv::Rect h = a & hole;
-    if (h.empty()) {
-      out.push_back(a);
-      continue;
-    }
-    const cv::Rect parts[] = {
-        cv::Rect(a.x, a.y, a.width, h.y - a.y),                               // above
-        cv::Rect(a.x, h.br().y, a.width, a.br().y - h.br().y),                // below
-        cv::Rect(a.x, h.y, h.x - a.x, h.height),                              // left
-        cv::Rect(h.br().x, h.y, a.br().x - h.br().x, h.height)};              // right
-    for (const cv::Rect& p : parts) {
-      if (p.width > 0 && p.height > 0) out.push_back(p);
-    }
-  }
-  return out;
-}
-
 /// Grey values at the template's disc pixels, in the ring layout's order.
 using Disc = std::vector<float>;
 
@@ -333,22 +312,21 @@ class Dtm final : public DtmTracker {
     return step;
   }
 
-  /// The lowest cost anywhere in `grey` away from the target square at `top_left` (positions closer than N/2 along
-  /// both axes excluded): the best a look-alike in the scene achieves. +∞ when the frame has no room for one.
+  /// The lowest distinct minimum of the cost in `grey` away from the target square at `top_left` (more than N/2
+  /// from it along some axis): the best a look-alike in the scene achieves. +∞ when the frame has no room for one.
   [[nodiscard]] double measure_distractor(const cv::Mat& grey, cv::Point top_left) {
     const int r = size_ / 2;
-    const cv::Rect all(0, 0, grey.cols - size_ + 1, grey.rows - size_ + 1);
-    const cv::Rect near(top_left.x - r, top_left.y - r, 2 * r + 1, 2 * r + 1);
-    const std::vector<cv::Rect> rects = subtract({all}, near);
     SearchOptions options;
     options.strategy = SearchStrategy::exhaustive;
     options.subpixel = false;
-    double best = std::numeric_limits<double>::infinity();
-    for (const cv::Rect& rect : rects) {
-      const MatchResult m = matcher_->search(grey, rect, options);
-      if (m.found) best = std::min(best, m.cost);
+    options.matches = 2;  // the target itself and the best look-alike
+    for (const MatchResult& m :
+         matcher_->search_minima(grey, cv::Rect(0, 0, grey.cols, grey.rows), options, top_left)) {
+      if (m.found && std::max(std::abs(m.top_left.x - top_left.x), std::abs(m.top_left.y - top_left.y)) > r) {
+        return m.cost;
+      }
     }
-    return best;
+    return std::numeric_limits<double>::infinity();
   }
 
   void enter_lost() {
@@ -369,27 +347,25 @@ class Dtm final : public DtmTracker {
     if (params_.learn_reliability) learn_reliability(sample);
   }
 
-  /// Searches `positions` of `grey` and, with `verify`, verifies the best match (`verify()`: u, and the aligned
-  /// patch in `patch`). After a loss a match that fails the re-acquisition's verification threshold is excluded
-  /// (the positions within N/2 of it) and the search goes on, up to kReacquireCandidates matches; `found` is false
-  /// when none passes.
-  MatchResult find(const cv::Mat& grey, const cv::Rect& positions, const SearchOptions& options, cv::Point hint,
+  /// Searches `positions` of `grey` and, with `verify`, verifies the best match (`verify()`: u, its disc in
+  /// `sample`, its angle in `angle`). After a loss the kReacquireCandidates lowest distinct minima (pairwise more
+  /// than N/2 apart) are verified cheapest first and the first that passes the re-acquisition's verification
+  /// threshold is the match; `found` is false when none passes.
+  MatchResult find(const cv::Mat& grey, const cv::Rect& positions, SearchOptions options, cv::Point hint,
                    const DtmThresholds& t, bool after_loss, Disc& sample, double& angle, double& u) {
-    std::vector<cv::Rect> rects = {positions};
-    const int r = size_ / 2;
-    for (int attempt = 0;; ++attempt) {
-      MatchResult best;
-      for (const cv::Rect& rect : rects) {
-        const MatchResult m = matcher_->search(grey, rect, options, hint);
-        if (m.found && (!best.found || m.cost < best.cost)) best = m;
-      }
-      if (!best.found) return best;
-      if (!params_.verify) return best;
-      u = verify(grey, best, after_loss ? t.reacquire_disagreement : t.occlusion_disagreement, sample, angle);
-      if (!after_loss || u <= t.reacquire_disagreement) return best;
-      if (attempt + 1 >= kReacquireCandidates) return {};
-      rects = subtract(rects, cv::Rect(best.top_left.x - r, best.top_left.y - r, 2 * r + 1, 2 * r + 1));
+    if (!params_.verify) return matcher_->search(grey, positions, options, hint);
+    if (!after_loss) {
+      const MatchResult best = matcher_->search(grey, positions, options, hint);
+      if (best.found) u = verify(grey, best, t.occlusion_disagreement, sample, angle);
+      return best;
     }
+    options.matches = kReacquireCandidates;
+    for (const MatchResult& candidate : matcher_->search_minima(grey, positions, options, hint)) {
+      if (!candidate.found) break;
+      u = verify(grey, candidate, t.reacquire_disagreement, sample, angle);
+      if (u <= t.reacquire_disagreement) return candidate;
+    }
+    return {};
   }
 
   void remember(std::deque<double>& values, double v) const {

@@ -364,6 +364,59 @@ TEST(RingMatcher, CoarseToFineFindsAMatchExhaustiveFinds) {
   EXPECT_EQ(automatic_coarse_step(7), 2);
 }
 
+TEST(RingMatcher, SearchMinimaAreDistinctCheapestFirstAndTheFirstIsTheSearch) {
+  // The template pasted twice into clutter, once as it is and once turned and noisy: the two lowest distinct minima
+  // of the exhaustive search are the two copies, the exact one first; the third is a look-alike elsewhere. Each is
+  // at least N/2 + 1 away from the others along some axis, with either strategy.
+  constexpr int n = 21;
+  const cv::Mat source = clutter({120, 120}, 7);
+  cv::Mat scene = clutter({260, 200}, 8);
+  source(cv::Rect(40, 40, n, n)).copyTo(scene(cv::Rect(30, 50, n, n)));
+  const cv::Mat turned = with_noise(rotated(source, {50.0f, 50.0f}, 60.0), 3.0, 9);
+  turned(cv::Rect(40, 40, n, n)).copyTo(scene(cv::Rect(190, 120, n, n)));
+  RingMatcher m(n);
+  m.set_template(patch_with_margin(source, {40, 40}, n));
+  const cv::Rect all(0, 0, scene.cols, scene.rows);
+  for (const SearchStrategy strategy : {SearchStrategy::exhaustive, SearchStrategy::coarse_to_fine}) {
+    SearchOptions options;
+    options.strategy = strategy;
+    options.matches = 3;
+    const std::vector<MatchResult> minima = m.search_minima(scene, all, options);
+    ASSERT_EQ(minima.size(), 3u);
+    if (strategy == SearchStrategy::exhaustive) {  // (a coarse grid may step over a copy's narrow basin)
+      EXPECT_EQ(minima[0].top_left, cv::Point(30, 50));
+      EXPECT_NEAR(minima[1].top_left.x, 190, 1);
+      EXPECT_NEAR(minima[1].top_left.y, 120, 1);
+    }
+    for (std::size_t i = 0; i < minima.size(); ++i) {
+      EXPECT_TRUE(minima[i].found);
+      if (i > 0) {
+        EXPECT_LE(minima[i - 1].cost, minima[i].cost);
+      }
+      for (std::size_t j = 0; j < i; ++j) {
+        EXPECT_GT(std::max(std::abs(minima[i].top_left.x - minima[j].top_left.x),
+                           std::abs(minima[i].top_left.y - minima[j].top_left.y)),
+                  n / 2);
+      }
+    }
+    const MatchResult one = m.search(scene, all, options);
+    EXPECT_EQ(one.top_left, minima[0].top_left);
+    EXPECT_DOUBLE_EQ(one.cost, minima[0].cost);
+  }
+  SearchOptions cheap;
+  cheap.matches = 3;
+  cheap.max_cost = 0.1;  // only the exact copy qualifies
+  const std::vector<MatchResult> only = m.search_minima(scene, all, cheap);
+  ASSERT_EQ(only.size(), 1u);
+  EXPECT_EQ(only[0].top_left, cv::Point(30, 50));
+  cheap.max_cost = 0.05;  // nothing does
+  ASSERT_EQ(m.search_minima(scene, all, cheap).size(), 1u);
+  EXPECT_FALSE(m.search_minima(scene, all, cheap)[0].found);
+  cheap.max_cost = 1e-9;
+  cheap.matches = 0;
+  EXPECT_THROW(m.search_minima(scene, all, cheap), Error);
+}
+
 TEST(RingMatcher, SearchContract) {
   RingMatcher m(11);
   const cv::Mat image = clutter({40, 40}, 1);

@@ -17,6 +17,7 @@
 #include <optional>
 #include <span>
 #include <string_view>
+#include <vector>
 
 #include <opencv2/core/mat.hpp>
 
@@ -52,6 +53,9 @@ struct SearchOptions {
   /// Also read the rotation of the template at the best position (`MatchResult::rotation`, see
   /// `RingMatcher::rotation_at`) from the search's own buffers: a few microseconds instead of a second pass.
   bool rotation = false;
+  /// How many distinct minima `RingMatcher::search_minima` returns at most (pairwise more than N/2 apart along
+  /// some axis), ≥ 1. `search` returns the first.
+  int matches = 1;
 
   /// Throws `Error` naming the field when a value is out of range.
   void validate() const;
@@ -121,6 +125,12 @@ class RingMatcher {
   /// bound lets the early termination discard more. Throws `Error` without a template or for a bad image.
   MatchResult search(const cv::Mat& grey, const cv::Rect& positions, const SearchOptions& options = {},
                      std::optional<cv::Point> hint = std::nullopt);
+
+  /// The `SearchOptions::matches` lowest distinct minima of the same search, cheapest first (each with its own
+  /// sub-pixel centre and rotation; the counts are the search's): the runners-up let a caller check that the best
+  /// is clearly better than the rest. One result with `found = false` when nothing qualifies.
+  std::vector<MatchResult> search_minima(const cv::Mat& grey, const cv::Rect& positions, const SearchOptions& options,
+                                         std::optional<cv::Point> hint = std::nullopt);
 
  private:
   struct Impl;
