@@ -1,6 +1,7 @@
 #include "tmtrack/track/dtm.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <deque>
 #include <limits>
@@ -125,6 +126,13 @@ class Dtm final : public DtmTracker {
     matcher_.emplace(size_, params_.criterion_params());
     template_ = patch_with_margin(grey, square, size_);
     matcher_->set_template(template_);
+    const auto half = static_cast<float>((size_ - 1) / 2.0);  // the disc pixels' offsets from the square's centre
+    disc_dx_.clear();
+    disc_dy_.clear();
+    for (const cv::Point& p : matcher_->layout().pixels()) {
+      disc_dx_.push_back(static_cast<float>(p.x) - half);
+      disc_dy_.push_back(static_cast<float>(p.y) - half);
+    }
     refresh_template_disc();
     predictor_.reset();
     frame_index_ = 0;
@@ -517,37 +525,48 @@ class Dtm final : public DtmTracker {
   /// The frame around the sub-pixel match turned by −`angle` degrees, sampled bilinearly (the frame's edge repeated)
   /// at the template's disc pixels in layout order: the disc of `turned_patch` without the rest of the square.
   void sample_disc(const cv::Mat& grey, const MatchResult& match, double angle, Disc& out) const {
-    const auto pixels = matcher_->layout().pixels();
-    out.resize(pixels.size());
+    const std::size_t count = disc_dx_.size();
+    out.resize(count);
     const double rad = angle * std::acos(-1.0) / 180.0;
     const auto c = static_cast<float>(std::cos(rad)), s = static_cast<float>(std::sin(rad));
     const auto cx = static_cast<float>(match.centre.x - 0.5), cy = static_cast<float>(match.centre.y - 0.5);
-    const auto half = static_cast<float>((size_ - 1) / 2.0);
     const int max_x = grey.cols - 1, max_y = grey.rows - 1;
     // Inside the frame with a pixel to spare, no sample needs the edge rule (the common case).
     const double reach = size_ / 2.0 + 2.0;
     const bool inside = cx - reach >= 0 && cy - reach >= 0 && cx + reach <= max_x && cy + reach <= max_y;
     const auto step = static_cast<std::ptrdiff_t>(grey.step[0]);
-    for (std::size_t i = 0; i < pixels.size(); ++i) {
-      const float dx = static_cast<float>(pixels[i].x) - half, dy = static_cast<float>(pixels[i].y) - half;
-      const float fx = cx + c * dx + s * dy, fy = cy - s * dx + c * dy;
-      // ⌊·⌋ by truncation and a correction below zero (std::floor is a library call on the x86-64 baseline).
-      int xa = static_cast<int>(fx), ya = static_cast<int>(fy);
-      xa -= fx < static_cast<float>(xa) ? 1 : 0;
-      ya -= fy < static_cast<float>(ya) ? 1 : 0;
-      const float wx = fx - static_cast<float>(xa), wy = fy - static_cast<float>(ya);
-      int xb = xa + 1, yb = ya + 1;
-      if (!inside) {
-        xa = std::clamp(xa, 0, max_x);
-        xb = std::clamp(xb, 0, max_x);
-        ya = std::clamp(ya, 0, max_y);
-        yb = std::clamp(yb, 0, max_y);
+    // In blocks: first the sample coordinates (a loop the compiler vectorises), then the four reads of each.
+    constexpr std::size_t kBlock = 256;
+    std::array<int, kBlock> xs{}, ys{};
+    std::array<float, kBlock> wxs{}, wys{};
+    for (std::size_t begin = 0; begin < count; begin += kBlock) {
+      const std::size_t n = std::min(kBlock, count - begin);
+      const float* dx = disc_dx_.data() + begin;
+      const float* dy = disc_dy_.data() + begin;
+      for (std::size_t i = 0; i < n; ++i) {
+        const float fx = cx + c * dx[i] + s * dy[i], fy = cy - s * dx[i] + c * dy[i];
+        int xa = static_cast<int>(fx), ya = static_cast<int>(fy);  // ⌊·⌋: truncation, corrected below zero
+        xa -= fx < static_cast<float>(xa) ? 1 : 0;
+        ya -= fy < static_cast<float>(ya) ? 1 : 0;
+        xs[i] = xa;
+        ys[i] = ya;
+        wxs[i] = fx - static_cast<float>(xa);
+        wys[i] = fy - static_cast<float>(ya);
       }
-      const uchar* r0 = grey.data + ya * step;
-      const uchar* r1 = grey.data + yb * step;
-      const float top = static_cast<float>(r0[xa]) + wx * static_cast<float>(r0[xb] - r0[xa]);
-      const float bottom = static_cast<float>(r1[xa]) + wx * static_cast<float>(r1[xb] - r1[xa]);
-      out[i] = top + wy * (bottom - top);
+      for (std::size_t i = 0; i < n; ++i) {
+        int xa = xs[i], ya = ys[i], xb = xa + 1, yb = ya + 1;
+        if (!inside) {
+          xa = std::clamp(xa, 0, max_x);
+          xb = std::clamp(xb, 0, max_x);
+          ya = std::clamp(ya, 0, max_y);
+          yb = std::clamp(yb, 0, max_y);
+        }
+        const uchar* r0 = grey.data + ya * step;
+        const uchar* r1 = grey.data + yb * step;
+        const float top = static_cast<float>(r0[xa]) + wxs[i] * static_cast<float>(r0[xb] - r0[xa]);
+        const float bottom = static_cast<float>(r1[xa]) + wxs[i] * static_cast<float>(r1[xb] - r1[xa]);
+        out[begin + i] = top + wys[i] * (bottom - top);
+      }
     }
   }
 
@@ -555,6 +574,7 @@ class Dtm final : public DtmTracker {
   void refresh_template_disc() {
     const auto pixels = matcher_->layout().pixels();
     template_disc_.resize(pixels.size());
+
     for (std::size_t i = 0; i < pixels.size(); ++i) {
       template_disc_[i] = template_.at<float>(pixels[i].y + 1, pixels[i].x + 1);
     }
@@ -615,6 +635,7 @@ class Dtm final : public DtmTracker {
   int coasting_ = 0;
   std::deque<double> costs_, distances_, disagreements_;
   Disc template_disc_;                     // the template's disc pixels, see refresh_template_disc
+  std::vector<float> disc_dx_, disc_dy_;   // their offsets from the square's centre (layout order)
   std::vector<float> residual_, weights_;  // per disc pixel (layout order), see learn_reliability
   int residual_count_ = 0;
   float reliability_scale_ = 1.0F;  // median residual, see learn_reliability
