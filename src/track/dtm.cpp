@@ -191,7 +191,7 @@ class Dtm final : public DtmTracker {
     options.coarse_step = params_.coarse_step;
     options.coarse_candidates = params_.coarse_candidates;
     options.subpixel = params_.subpixel;
-    options.rotation = params_.verify || params_.align_update;  // the match's angle, read by the search itself
+    options.rotation = params_.verify;  // the angle the verification turns the match by, read by the search itself
     cv::Rect positions;
     if (lost_) {
       options.strategy = params_.reacquire_search;
@@ -431,11 +431,12 @@ class Dtm final : public DtmTracker {
     return t;
   }
 
-  /// The matched patch P_t: the frame around the sub-pixel match, turned back to the template's orientation (by the
-  /// rotation the rings' first harmonics show there, `MatchResult::rotation`) when `align`, as an (N+2)×(N+2) CV_32F
-  /// patch like the template.
-  [[nodiscard]] cv::Mat aligned_patch(const cv::Mat& grey, const MatchResult& match, bool align) const {
-    return turned_patch(grey, match, align && std::isfinite(match.rotation) ? match.rotation : 0.0);
+  /// The matched patch P_t without verification: the frame around the sub-pixel match, turned back to the
+  /// template's orientation (by the rotation the rings' first harmonics show there, measured only on the frames
+  /// that update) when `align`, as an (N+2)×(N+2) CV_32F patch like the template.
+  [[nodiscard]] cv::Mat aligned_patch(const cv::Mat& grey, const MatchResult& match, bool align) {
+    const double a = align ? matcher_->rotation_at(grey, match.top_left) : 0.0;
+    return turned_patch(grey, match, std::isfinite(a) ? a : 0.0);
   }
 
   /// The frame around the sub-pixel match turned by −`angle` degrees, as an (N+2)×(N+2) CV_32F patch.
@@ -574,7 +575,6 @@ class Dtm final : public DtmTracker {
   void refresh_template_disc() {
     const auto pixels = matcher_->layout().pixels();
     template_disc_.resize(pixels.size());
-
     for (std::size_t i = 0; i < pixels.size(); ++i) {
       template_disc_[i] = template_.at<float>(pixels[i].y + 1, pixels[i].x + 1);
     }
