@@ -55,6 +55,30 @@ cv::Size parse_size(const std::string& text) {
   return {static_cast<int>(v[0]), static_cast<int>(v[1])};
 }
 
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> out;
+  std::string item;
+  for (const char c : text + ",") {
+    if (c == ',') {
+      if (!item.empty()) out.push_back(item);
+      item.clear();
+    } else if (c != ' ') {
+      item += c;
+    }
+  }
+  return out;
+}
+
+ParamMap parse_assignments(const std::vector<std::string>& items, const std::string& option) {
+  ParamMap map;
+  for (const auto& item : items) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos || eq == 0) throw Error(option + " expects NAME=VALUE, got '" + item + "'");
+    map[item.substr(0, eq)] = item.substr(eq + 1);
+  }
+  return map;
+}
+
 const std::atomic<bool>& interrupt_flag() { return g_interrupted; }
 
 void install_interrupt_handler() {

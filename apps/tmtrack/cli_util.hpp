@@ -23,6 +23,13 @@ Box parse_box(const std::string& text);
 /// Parses "WxH" (e.g. 640x480). Throws `Error` when malformed.
 cv::Size parse_size(const std::string& text);
 
+/// The comma-separated items of `text`, spaces dropped, empty items skipped ("dtm, kcf" → {"dtm", "kcf"}).
+std::vector<std::string> split_list(const std::string& text);
+
+/// NAME=VALUE items (repeated `--set` options) as a map. Throws `Error` naming `option` and the item when one
+/// has no `=` or no name.
+ParamMap parse_assignments(const std::vector<std::string>& items, const std::string& option);
+
 /// The flag set by SIGINT / SIGTERM once `install_interrupt_handler` has run.
 const std::atomic<bool>& interrupt_flag();
 void install_interrupt_handler();

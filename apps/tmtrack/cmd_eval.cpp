@@ -31,20 +31,6 @@ struct EvalOptions {
   std::string command;
 };
 
-std::vector<std::string> split(const std::string& text) {
-  std::vector<std::string> out;
-  std::string item;
-  for (char c : text + ",") {
-    if (c == ',') {
-      if (!item.empty()) out.push_back(item);
-      item.clear();
-    } else if (c != ' ') {
-      item += c;
-    }
-  }
-  return out;
-}
-
 /// Default: every tracker of the factory except TLD (slow, and rarely a peer of template matching).
 std::vector<std::string> default_trackers() {
   std::vector<std::string> names;
@@ -57,7 +43,7 @@ std::vector<std::string> default_trackers() {
 void run_eval(const EvalOptions& o) {
   Config config = o.config.empty() ? Config{} : load_config(o.config);
   for (const auto& s : o.sets) config.set(s);
-  const std::vector<std::string> trackers = o.trackers.empty() ? default_trackers() : split(o.trackers);
+  const std::vector<std::string> trackers = o.trackers.empty() ? default_trackers() : split_list(o.trackers);
   if (trackers.empty()) throw Error("--trackers '" + o.trackers + "' names no tracker");
   const std::vector<DatasetSequence> sequences = discover_sequences(o.dataset);
   const std::filesystem::path out(o.out);

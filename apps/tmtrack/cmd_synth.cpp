@@ -1,10 +1,10 @@
 // `tmtrack synth SCENE OUT_DIR`: write a synthetic scene with exact ground truth in OTB layout.
-#include <charconv>
 #include <iostream>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "cli_util.hpp"
 #include "commands.hpp"
 #include "tmtrack/core/error.hpp"
 #include "tmtrack/sim/scenes.hpp"
@@ -21,38 +21,6 @@ struct SynthArgs {
   std::string format = "jpg";
   std::vector<std::string> set;
 };
-
-int parse_side(std::string_view text, std::string_view whole) {
-  int value = 0;
-  auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (text.empty() || ec != std::errc{} || end != text.data() + text.size()) {
-    throw Error("--size must look like 640x480 (WIDTHxHEIGHT, whole pixels), got '" + std::string(whole) + "'");
-  }
-  return value;
-}
-
-cv::Size parse_size(const std::string& text) {
-  const auto x = text.find('x');
-  if (x == std::string::npos) {
-    throw Error("--size must look like 640x480 (WIDTHxHEIGHT, whole pixels), got '" + text + "'");
-  }
-  const std::string_view all(text);
-  const cv::Size size(parse_side(all.substr(0, x), text), parse_side(all.substr(x + 1), text));
-  if (size.width < 64 || size.height < 64) {
-    throw Error("--size must be at least 64x64, got '" + text + "'");
-  }
-  return size;
-}
-
-ParamMap parse_overrides(const std::vector<std::string>& items) {
-  ParamMap map;
-  for (const auto& item : items) {
-    const auto eq = item.find('=');
-    if (eq == std::string::npos || eq == 0) throw Error("--set expects NAME=VALUE, got '" + item + "'");
-    map[item.substr(0, eq)] = item.substr(eq + 1);
-  }
-  return map;
-}
 
 }  // namespace
 
@@ -89,7 +57,7 @@ void add_synth_command(CLI::App& app) {
     } else {
       throw Error("--format must be jpg or png, got '" + args->format + "'");
     }
-    const auto scene = make_scene(kind, options, parse_overrides(args->set));
+    const auto scene = make_scene(kind, options, parse_assignments(args->set, "--set"));
     const WriteSummary s = write_scene(*scene, args->out_dir, write);
     const std::string first = s.first_image.filename().string();
     const std::string last = s.last_image.filename().string();

@@ -22,5 +22,6 @@ void add_eval_command(CLI::App& app);
 void add_detect_command(CLI::App& app);
 void add_servo_command(CLI::App& app);
 void add_rover_command(CLI::App& app);
+void add_scenes_command(CLI::App& app);
 
 }  // namespace tmtrack::cli

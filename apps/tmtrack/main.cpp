@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   tmtrack::cli::set_command_line(argc, argv);
   tmtrack::cli::add_track_command(app);
   tmtrack::cli::add_synth_command(app);
+  tmtrack::cli::add_scenes_command(app);
   tmtrack::cli::add_detect_command(app);
   tmtrack::cli::add_eval_command(app);
   tmtrack::cli::add_trackers_command(app);

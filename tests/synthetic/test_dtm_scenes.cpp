@@ -4,10 +4,10 @@
 // and frame sizes other than the ones it was developed on (1–13 at 480×360, 640×480, 800×600, 1024×768, 1280×960).
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <ostream>
 #include <string>
 
+#include "tmtrack/eval/scene_trial.hpp"
 #include "tmtrack/sim/scenes.hpp"
 #include "tmtrack/track/tracker.hpp"
 
@@ -44,42 +44,13 @@ TEST_P(DtmOnScenes, KeepsTheTargetAndReacquiresItAfterAnOcclusion) {
   options.size = c.size;
   const auto scene = make_scene(c.kind, options, c.overrides);
   auto tracker = create_tracker("dtm");
-  tracker->init(scene->render(1), scene->truth(1).box);
-
-  int visible = 0, precise = 0, hidden = 0, hidden_flagged = 0;
-  int last_hidden = -1, fully_visible_again = -1, tracking_again = -1;
-  double error_sum = 0.0;
-  for (int f = 2; f <= options.frames; ++f) {
-    const FrameTruth truth = scene->truth(f);
-    const TrackResult r = tracker->update(scene->render(f));
-    const double error = r.box ? distance(r.box->centre(), truth.centre()) : std::numeric_limits<double>::infinity();
-    if (truth.visible_fraction == 0.0) {
-      ++hidden;
-      last_hidden = f;
-      if (r.status == Status::lost || r.status == Status::coasting) ++hidden_flagged;
-      continue;
-    }
-    if (truth.visible_fraction < 1.0) continue;  // partly covered: no claim either way
-    ++visible;
-    if (error <= 20.0) ++precise;
-    if (std::isfinite(error)) error_sum += error;
-    if (last_hidden > 0 && fully_visible_again < 0) fully_visible_again = f;
-    if (last_hidden > 0 && tracking_again < 0 && error <= 20.0 &&
-        (r.status == Status::tracking || r.status == Status::reacquired)) {
-      tracking_again = f;
-    }
-  }
-  const double precision = static_cast<double>(precise) / visible;
-  EXPECT_GE(precision, 0.95) << precise << " of " << visible << " fully visible frames within 20 px";
-  EXPECT_LT(error_sum / visible, 3.0) << "mean centre error on fully visible frames";
-  RecordProperty("precision_at_20", std::to_string(precision));
+  const SceneTrialResult r = run_scene_trial(*scene, *tracker);
+  for (const std::string& failure : r.failures) ADD_FAILURE() << failure;
+  RecordProperty("precision_at_20", std::to_string(r.precision()));
   if (c.kind == SceneKind::occlusion) {
-    EXPECT_GE(hidden, 25);
-    EXPECT_EQ(hidden_flagged, hidden) << "every completely hidden frame must be lost or coasting";
-    ASSERT_GT(fully_visible_again, 0);
-    ASSERT_GT(tracking_again, 0) << "never tracking again after the occlusion";
-    EXPECT_LE(tracking_again, fully_visible_again + 3)
-        << "fully visible again at frame " << fully_visible_again << ", tracking again at " << tracking_again;
+    // The scene itself: a long complete occlusion the target comes out of.
+    EXPECT_GE(r.hidden, 25);
+    EXPECT_TRUE(r.visible_again.has_value());
   }
 }
 
