@@ -80,7 +80,11 @@ TMTRACK_SIMD_CLONES void gradient_row(const float* up, const float* mid, const f
     F32V level;
     rounded_sqrt((gx * gx + gy * gy) * 0.5f, level);
     const U16H packed = __builtin_convertvector(__builtin_convertvector(level, I32V), U16H);
-    std::memcpy(out + x, &packed, static_cast<std::size_t>(std::min(8, width - x)) * sizeof(std::uint16_t));
+    if (x + 8 <= width) {
+      std::memcpy(out + x, &packed, sizeof packed);  // a fixed size: one vector store
+    } else {
+      std::memcpy(out + x, &packed, static_cast<std::size_t>(width - x) * sizeof(std::uint16_t));
+    }
   }
 }
 

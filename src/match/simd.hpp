@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <cstring>
+#include <utility>
 
 #if defined(__x86_64__) && defined(__GNUC__) && defined(__linux__)
 #define TMTRACK_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
@@ -43,20 +44,26 @@ template <class V, class T>
   std::memcpy(&v, p, sizeof v);
 }
 
-/// The low and high halves of `v` (each half as many lanes).
+/// The low and high halves of `v` (each half as many lanes). Shuffles, not memcpy through memory: a vector
+/// stored whole and reloaded in halves, or stored in halves and reloaded whole, stalls on store forwarding
+/// (measured: the gradient's two 4-lane square roots joined through memory ran 4× slower than the arithmetic).
 template <class Half, class V>
 [[gnu::always_inline]] inline void split(const V& v, Half& low, Half& high) {
   static_assert(2 * sizeof(Half) == sizeof(V));
-  std::memcpy(&low, &v, sizeof low);
-  std::memcpy(&high, reinterpret_cast<const char*>(&v) + sizeof low, sizeof high);
+  constexpr std::size_t n = sizeof(Half) / sizeof(v[0]);
+  [&]<std::size_t... I>(std::index_sequence<I...>) [[gnu::always_inline]] {
+    low = __builtin_shufflevector(v, v, I...);
+    high = __builtin_shufflevector(v, v, (I + n)...);
+  }(std::make_index_sequence<n>{});
 }
 
 /// The vector whose low half is `low` and high half `high`.
 template <class V, class Half>
 [[gnu::always_inline]] inline void join(const Half& low, const Half& high, V& v) {
   static_assert(2 * sizeof(Half) == sizeof(V));
-  std::memcpy(&v, &low, sizeof low);
-  std::memcpy(reinterpret_cast<char*>(&v) + sizeof low, &high, sizeof high);
+  [&]<std::size_t... I>(std::index_sequence<I...>) [[gnu::always_inline]] {
+    v = __builtin_shufflevector(low, high, I...);
+  }(std::make_index_sequence<2 * sizeof(Half) / sizeof(low[0])>{});
 }
 
 /// True when any lane of the comparison mask `m` is set.
