@@ -90,7 +90,6 @@ struct KernelInput {
   const std::int32_t* dipole_begin = nullptr;  // ring k = [dipole_begin[k], dipole_begin[k+1])
   const float* dipole_cosine = nullptr;
   const float* dipole_sine = nullptr;
-  float* gathered = nullptr;  // scratch, one float per padded pixel
 };
 
 /// Per-lane results of stage 1.
@@ -258,7 +257,10 @@ template <class T, bool Wide>
       }
       ring_term(f0, in.inv_count[k], mean[0], inv[0], target[k], weight[k], partial0);
       ring_term(f1, in.inv_count[k], mean[1], inv[1], target[k], weight[k], partial1);
-      if (k + 1 >= kFirstExitRing && !simd::any((partial0 < bound) | (partial1 < bound))) return false;
+      if (k + 1 >= kFirstExitRing) {
+        const F32 least = partial0 < partial1 ? partial0 : partial1;  // one comparison with the bound for L lanes
+        if (!simd::any(least < bound)) return false;
+      }
     }
   }
   std::memcpy(out.cost.data(), &partial0, sizeof partial0);
@@ -296,11 +298,13 @@ TMTRACK_SIMD_CLONES float dipole_cost(const KernelInput& in, std::ptrdiff_t at, 
     const std::uint16_t* base = in.value[c] + at;
     for (int k = 0; k < in.rings; ++k) {
       const int begin = in.dipole_begin[k], end = in.dipole_begin[k + 1];
-      for (int j = begin; j < end; ++j) in.gathered[j] = static_cast<float>(base[in.dipole_offsets[j]]);
       F32V re = {}, im = {};
       for (int j = begin; j < end; j += 8) {
-        F32V v, cs, sn;
-        simd::load(v, in.gathered + j);
+        // Built in registers: scalar stores reloaded as one vector would stall on store forwarding.
+        const std::int32_t* o = in.dipole_offsets + j;
+        const I32V p = {base[o[0]], base[o[1]], base[o[2]], base[o[3]], base[o[4]], base[o[5]], base[o[6]], base[o[7]]};
+        const F32V v = __builtin_convertvector(p, F32V);
+        F32V cs, sn;
         simd::load(cs, in.dipole_cosine + j);
         simd::load(sn, in.dipole_sine + j);
         re += v * cs;
@@ -437,7 +441,6 @@ struct RingMatcher::Impl {
   int group_rows = 1;
   std::vector<std::int32_t> offsets, dipole_offsets;
   std::vector<DiscRun> disc;
-  std::vector<float> gathered;
   std::vector<Deferred> deferred;
 
   void set_template(const cv::Mat& patch);
@@ -485,7 +488,6 @@ RingMatcher::Impl::Impl(int size, const RingCriterionParams& p) : layout(size), 
     dipole_begin.push_back(static_cast<std::int32_t>(dipole_pixel.size()));
   }
   pick_stage1(/*wide=*/max_ring * 255 > 65535, stage1, lanes_per_call);
-  gathered.resize(dipole_pixel.size());
 }
 
 std::array<std::vector<double>, 2> RingMatcher::Impl::sample(const cv::Mat& patch) const {
@@ -651,7 +653,6 @@ KernelInput RingMatcher::Impl::kernel_input() {
   in.dipole_begin = dipole_begin.data();
   in.dipole_cosine = dipole_cosine.data();
   in.dipole_sine = dipole_sine.data();
-  in.gathered = gathered.data();
   return in;
 }
 
