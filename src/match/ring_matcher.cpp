@@ -760,19 +760,39 @@ void RingMatcher::Impl::scan(const cv::Rect& rect, int step, cv::Point start, Ca
   }
   const KernelInput in = kernel_input();
   LaneStats stats;
-  alignas(64) std::array<float, kMaxLanes> init{};
   // Blocks nearest to `start` first (rows by distance, then blocks within a row): when the best position is near
   // it (a good prediction), the bound tightens at once and the early termination discards more of the rest.
   std::vector<int> rows;
   for (int y = rect.y; y < rect.y + rect.height; y += step) rows.push_back(y);
   std::stable_sort(rows.begin(), rows.end(),
                    [&](int a, int b) { return std::abs(a - start.y) < std::abs(b - start.y); });
-  std::vector<int> blocks;
-  for (int x0 = rect.x; x0 < rect.x + rect.width; x0 += lanes_per_call) blocks.push_back(x0);
-  const auto block_distance = [&](int x0) {
-    return start.x < x0 ? x0 - start.x : (start.x >= x0 + lanes_per_call ? start.x - x0 - lanes_per_call + 1 : 0);
+  // A block's lanes to evaluate (0) or ignore (+∞) are the same on every row, so they are set once, and the
+  // kernel reads them long after they were written (a vector load right after scalar stores stalls).
+  struct Block {
+    int x0 = 0;
+    int lanes = 0;
+    alignas(64) std::array<float, kMaxLanes> init{};
   };
-  std::stable_sort(blocks.begin(), blocks.end(), [&](int a, int b) { return block_distance(a) < block_distance(b); });
+  std::vector<Block> blocks;
+  for (int x0 = rect.x; x0 < rect.x + rect.width; x0 += lanes_per_call) {
+    Block& b = blocks.emplace_back();
+    b.x0 = x0;
+    b.init.fill(kInf);
+    for (int l = 0; l < lanes_per_call; ++l) {
+      const int x = x0 + l;
+      if (x < rect.x + rect.width && (x - rect.x) % step == 0) {
+        b.init[static_cast<std::size_t>(l)] = 0.0f;
+        ++b.lanes;
+      }
+    }
+  }
+  std::erase_if(blocks, [](const Block& b) { return b.lanes == 0; });
+  const auto block_distance = [&](const Block& b) {
+    return start.x < b.x0 ? b.x0 - start.x
+                          : (start.x >= b.x0 + lanes_per_call ? start.x - b.x0 - lanes_per_call + 1 : 0);
+  };
+  std::stable_sort(blocks.begin(), blocks.end(),
+                   [&](const Block& a, const Block& b) { return block_distance(a) < block_distance(b); });
   const auto full_cost = [&](const Deferred& d) {
     ++evaluated;
     const float budget = list.bound() - d.lower;
@@ -782,32 +802,25 @@ void RingMatcher::Impl::scan(const cv::Rect& rect, int step, cv::Point start, Ca
   };
   deferred.clear();
   for (const int y : rows) {
-    for (const int x0 : blocks) {
-      int lanes = 0;
-      for (int l = 0; l < lanes_per_call; ++l) {
-        const int x = x0 + l;
-        const bool use = x < rect.x + rect.width && (x - rect.x) % step == 0;
-        init[static_cast<std::size_t>(l)] = use ? 0.0f : kInf;
-        lanes += use ? 1 : 0;
-      }
-      if (lanes == 0) continue;
-      visited += lanes;
+    for (const Block& block : blocks) {
+      const int x0 = block.x0;
+      visited += block.lanes;
       const float bound = list.bound();
-      if (!stage1(in, y, x0, bound, init.data(), stats)) continue;
+      if (!stage1(in, y, x0, bound, block.init.data(), stats)) continue;
       // The lane with the smallest lower bound gets its full cost now (tightening the bound for what follows);
       // the other survivors wait, and most of them fall below the final bound without a stage 2.
-      int first = -1;
+      const auto begin = static_cast<std::ptrdiff_t>(deferred.size());
       for (int l = 0; l < lanes_per_call; ++l) {
         const auto i = static_cast<std::size_t>(l);
-        if (!(stats.cost[i] < bound)) continue;
-        if (first < 0 || stats.cost[i] < stats.cost[static_cast<std::size_t>(first)]) first = l;
-        deferred.push_back({stats.cost[i], x0 + l, y, stats.inv_contrast[0][i], stats.inv_contrast[1][i]});
+        if (stats.cost[i] < bound) {
+          deferred.push_back({stats.cost[i], x0 + l, y, stats.inv_contrast[0][i], stats.inv_contrast[1][i]});
+        }
       }
-      if (first >= 0 && deferred.size() > 0) {
-        auto it = std::find_if(deferred.end() - std::min<std::ptrdiff_t>(lanes_per_call, static_cast<std::ptrdiff_t>(deferred.size())),
-                               deferred.end(), [&](const Deferred& d) { return d.x == x0 + first && d.y == y; });
-        const Deferred now = *it;
-        deferred.erase(it);
+      if (static_cast<std::ptrdiff_t>(deferred.size()) > begin) {
+        const auto best = std::min_element(deferred.begin() + begin, deferred.end(),
+                                           [](const Deferred& a, const Deferred& b) { return a.lower < b.lower; });
+        const Deferred now = *best;
+        deferred.erase(best);
         full_cost(now);
       }
     }
