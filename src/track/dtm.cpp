@@ -13,6 +13,7 @@
 
 #include "core/image.hpp"
 #include "tmtrack/core/error.hpp"
+#include "tmtrack/match/similarity.hpp"
 
 namespace tmtrack {
 
@@ -71,6 +72,10 @@ constexpr int kReliabilityScalePeriod = 8;
 constexpr double kRetryTurnDeg = 15.0;
 /// Matches a re-acquisition search verifies before it gives up for this frame.
 constexpr int kReacquireCandidates = 3;
+/// A re-acquisition candidate whose square correlates this well with the same place of a reference frame (ZNCC)
+/// is still background. Measured on 73 candidates of 71 `occlusion` runs: the target come back reached 0.77 (partly
+/// visible, the plate in both squares), 8 of 12 false acceptances (clouds) 0.81–0.98.
+constexpr double kStaticCorrelation = 0.8;
 /// Template updates happen for costs in (1/S_t, 1/S_t + kUpdateBand·(T_d − 1/S_t)).
 constexpr double kUpdateBand = 0.25;
 /// The misregistration (pixels along each axis) up to which the cost basin is measured: coarse steps up to 17.
@@ -172,6 +177,13 @@ class Dtm final : public DtmTracker {
     measure_basin(grey, square);
     distractor_cost_ = params_.distractor_check ? measure_distractor(grey, square)
                                                 : std::numeric_limits<double>::infinity();
+    last_square_ = square;
+    typical_template_.release();
+    typical_basin_.clear();
+    typical_since_update_ = false;
+    updates_since_typical_ = 0;
+    references_.clear();
+    if (params_.reject_static_lookalikes) references_.push_back({grey.clone(), square});
   }
 
   TrackResult do_update(const cv::Mat& frame) override {
@@ -222,10 +234,11 @@ class Dtm final : public DtmTracker {
     double u = kNaN;  // the match's disagreement (verification; NaN without it)
     if (!region.empty()) {
       grey = to_grey(frame(region));
-      match = find(grey, positions - region.tl(), options, hint - region.tl(), t, lost_, sample, angle, u);
+      match = find(grey, region.tl(), positions - region.tl(), options, hint - region.tl(), t, lost_, sample, angle,
+                   u);
     }
     if (!match.found) {  // the window left the frame, or nothing in the frame is acceptable
-      enter_lost();
+      enter_lost(frame);
       return r;
     }
     // Frame coordinates from here on; `grey` and `local` (the match in the region) serve the template update.
@@ -241,10 +254,11 @@ class Dtm final : public DtmTracker {
     const bool was_lost = lost_;
     if (match.cost > (was_lost ? t.reacquire : t.occlusion) ||
         (params_.verify && u > (was_lost ? t.reacquire_disagreement : t.occlusion_disagreement))) {
-      enter_lost();
+      enter_lost(frame);
       r.status = Status::lost;  // no box: the tracker vouches for none
       return r;
     }
+    last_square_ = match.top_left;
     if (was_lost) {
       lost_ = false;
       coasting_ = 0;
@@ -265,7 +279,7 @@ class Dtm final : public DtmTracker {
       r.status = Status::coasting;
       r.box = box_at(r.predicted);
       predictor_.add(frame_index_, r.predicted);
-      if (++coasting_ >= params_.max_coasting_frames) lost_ = true;  // search the whole frame next time
+      if (++coasting_ >= params_.max_coasting_frames) enter_lost(frame);  // search the whole frame next time
       return r;
     }
     coasting_ = 0;
@@ -337,9 +351,41 @@ class Dtm final : public DtmTracker {
     return std::numeric_limits<double>::infinity();
   }
 
-  void enter_lost() {
+  /// From here on the whole frame is searched. On the way from tracking to lost, the frame becomes the loss
+  /// reference of `reject_static_lookalikes`: the target was at its last accepted square then.
+  void enter_lost(const cv::Mat& frame) {
+    if (!lost_ && params_.reject_static_lookalikes) {
+      if (references_.size() > 1) references_.pop_back();
+      references_.push_back({to_grey(frame).clone(), last_square_});
+    }
+    if (!lost_ && params_.revert_on_loss && updates_since_typical_ > 0 && !typical_template_.empty()) {
+      template_ = typical_template_.clone();
+      matcher_->set_template(template_);
+      refresh_template_disc();
+      basin_ = typical_basin_;
+      updates_since_typical_ = 0;
+    }
     lost_ = true;
     coasting_ = 0;
+  }
+
+  /// True when the re-acquisition candidate at `local` in `grey` (the frame's region at `origin`) shows what its
+  /// place showed in a reference frame in which the target was elsewhere (more than N/2 away): the same content,
+  /// ZNCC ≥ kStaticCorrelation over the square, so part of the still background and not the target come back.
+  [[nodiscard]] bool static_lookalike(const cv::Mat& grey, cv::Point origin, cv::Point local) const {
+    const cv::Point top_left = origin + local;
+    const cv::Size square(size_, size_);
+    for (const Reference& ref : references_) {
+      const cv::Point d = top_left - ref.square;
+      if (std::max(std::abs(d.x), std::abs(d.y)) <= size_ / 2) continue;  // the target's own place then
+      if ((cv::Rect(top_left, square) & cv::Rect(0, 0, ref.grey.cols, ref.grey.rows)) != cv::Rect(top_left, square)) {
+        continue;
+      }
+      if (zncc(grey(cv::Rect(local, square)), ref.grey(cv::Rect(top_left, square))) >= kStaticCorrelation) {
+        return true;
+      }
+    }
+    return false;
   }
 
   /// Adds an accepted frame to the calibration window — only a typical one (cost not above 1/S_t) once the window
@@ -349,6 +395,8 @@ class Dtm final : public DtmTracker {
     if (costs_.size() >= kMinCalibrationSamples && cost > t.update) return;
     if (params_.verify && disagreements_.size() >= kMinCalibrationSamples && u > t.update_disagreement) return;
     remember(costs_, cost);
+    typical_since_update_ = true;
+    updates_since_typical_ = 0;
     if (std::isfinite(dis)) remember(distances_, dis);
     if (!params_.verify) return;
     remember(disagreements_, u);
@@ -359,8 +407,8 @@ class Dtm final : public DtmTracker {
   /// `sample`, its angle in `angle`). After a loss the kReacquireCandidates lowest distinct minima (pairwise more
   /// than N/2 apart) are verified cheapest first and the first that passes the re-acquisition's verification
   /// threshold is the match; `found` is false when none passes.
-  MatchResult find(const cv::Mat& grey, const cv::Rect& positions, SearchOptions options, cv::Point hint,
-                   const DtmThresholds& t, bool after_loss, Disc& sample, double& angle, double& u) {
+  MatchResult find(const cv::Mat& grey, cv::Point origin, const cv::Rect& positions, SearchOptions options,
+                   cv::Point hint, const DtmThresholds& t, bool after_loss, Disc& sample, double& angle, double& u) {
     if (!params_.verify) return matcher_->search(grey, positions, options, hint);
     if (!after_loss) {
       const MatchResult best = matcher_->search(grey, positions, options, hint);
@@ -371,7 +419,7 @@ class Dtm final : public DtmTracker {
     for (const MatchResult& candidate : matcher_->search_minima(grey, positions, options, hint)) {
       if (!candidate.found) break;
       u = verify(grey, candidate, t.reacquire_disagreement, sample, angle);
-      if (u <= t.reacquire_disagreement) return candidate;
+      if (u <= t.reacquire_disagreement && !static_lookalike(grey, origin, candidate.top_left)) return candidate;
     }
     return {};
   }
@@ -612,6 +660,12 @@ class Dtm final : public DtmTracker {
   /// Eq. (16): TM_t = W3·TM_{t−1} + (1 − W3)·P_t, with P_t the matched patch (turned back to the template's
   /// orientation when `align_update`), sampled at the sub-pixel match.
   void update_template(const cv::Mat& grey, const MatchResult& match, const cv::Mat& patch) {
+    if (typical_since_update_) {  // the template as the last typical frame saw it, for `revert_on_loss`
+      typical_template_ = template_.clone();
+      typical_basin_ = basin_;
+      typical_since_update_ = false;
+    }
+    ++updates_since_typical_;
     const double w3 = params_.blend_weight;
     cv::addWeighted(template_, w3, patch, 1.0 - w3, 0.0, template_);
     matcher_->set_template(template_);
@@ -645,6 +699,19 @@ class Dtm final : public DtmTracker {
   double last_distance_ = kNaN;
   double last_agreement_ = kNaN;
   double distractor_cost_ = std::numeric_limits<double>::infinity();
+  /// A grey frame and the template square where the target was in it (see `reject_static_lookalikes`).
+  struct Reference {
+    cv::Mat grey;
+    cv::Point square;
+  };
+  std::vector<Reference> references_;  // the first frame, then the frame of the latest loss
+  // `revert_on_loss`: the template (and its basin) in use at the last typical frame before the latest blend, and
+  // the blends since the last typical frame.
+  cv::Mat typical_template_;
+  std::vector<double> typical_basin_;
+  bool typical_since_update_ = false;
+  int updates_since_typical_ = 0;
+  cv::Point last_square_;              // top-left of the last accepted match, frame coordinates
 };
 
 }  // namespace

@@ -368,9 +368,12 @@ TEST(Dtm, ADistractorInTheFrameIsNotReacquired) {
   hidden(target).setTo(cv::Scalar(120));
   const Box box{40, 80, kSize, kSize};
 
+  // The twin stands still, so the static look-alike check would reject it too: it is off here, this test is
+  // about the distractor check (the next one is about the static check).
   const auto run = [&](bool distractor_check) {
     DtmParams p;
     p.distractor_check = distractor_check;
+    p.reject_static_lookalikes = false;
     auto tracker = create_dtm(p);
     tracker->init(with_twin, box);
     for (int t = 0; t < 10; ++t) tracker->update(with_noise(with_twin, 1.0, t));
@@ -397,6 +400,84 @@ TEST(Dtm, ADistractorInTheFrameIsNotReacquired) {
     if (without_check[i].box && error(without_check[i], Box{190, 80, kSize, kSize}.centre()) < 2.0) twin_taken = true;
   }
   EXPECT_TRUE(twin_taken);
+}
+
+TEST(Dtm, ALossRevertsTheBlendsOfTheOcclusionOnset) {
+  // A plate slides over the target: the matches get worse, the worse ones are blended into the template (that is
+  // Eq. (16)'s rule), and then the target is lost. The blends of the onset carry the plate; after the loss dtm
+  // searches with the template of the last typical frame instead.
+  const cv::Mat scene = clutter({240, 200}, 43);
+  const Box box{100, 80, kSize, kSize};
+  const auto run = [&](bool revert, cv::Mat& before_onset, int& onset_updates) {
+    DtmParams p;
+    p.revert_on_loss = revert;
+    auto tracker = create_dtm(p);
+    tracker->init(scene, box);
+    for (int t = 0; t < 12; ++t) tracker->update(with_noise(scene, 1.0, t));
+    before_onset = tracker->template_patch();
+    onset_updates = 0;
+    TrackResult r;
+    r.status = Status::tracking;
+    const cv::Mat plate = clutter({kSize, kSize}, 44);
+    for (int step = 1; step <= 50 && r.status != Status::lost; ++step) {
+      cv::Mat frame = scene.clone();
+      const double alpha = 0.02 * step;  // a plate fading in over the target, 2 % a frame
+      cv::addWeighted(scene(box.to_rect()), 1.0 - alpha, plate, alpha, 0.0, frame(box.to_rect()));
+      r = tracker->update(with_noise(frame, 1.0, 50 + step));
+      onset_updates += r.template_updated ? 1 : 0;
+    }
+    EXPECT_EQ(r.status, Status::lost) << "the plate hides the target";
+    return tracker->template_patch();
+  };
+  cv::Mat before;
+  int updates = 0;
+  const cv::Mat reverted = run(true, before, updates);
+  ASSERT_GT(updates, 0) << "no blend during the onset: nothing to revert";
+  EXPECT_EQ(cv::norm(reverted, before, cv::NORM_INF), 0.0) << "the template of the last typical frame";
+  const cv::Mat kept = run(false, before, updates);
+  EXPECT_GT(cv::norm(kept, before, cv::NORM_INF), 1.0) << "without revert_on_loss the onset's blends stay";
+}
+
+TEST(Dtm, AStillLookAlikeIsNotReacquiredWhileTheTargetIsHidden) {
+  // A blurred copy of the target stands still 150 px away. Without the distractor check it passes the ring stage
+  // and the verification while the target is hidden; the static check sees that its square shows what the same
+  // place showed in the first frame, where the target was elsewhere, and rejects it. The target itself, back at its
+  // own place, is re-acquired.
+  const cv::Mat scene = clutter({360, 200}, 41);
+  const cv::Rect target(40, 80, kSize, kSize);
+  cv::Mat twin;
+  cv::GaussianBlur(scene(target), twin, {0, 0}, 0.8);
+  cv::Mat with_twin = scene.clone();
+  twin.copyTo(with_twin(cv::Rect(190, 80, kSize, kSize)));
+  cv::Mat hidden = with_twin.clone();
+  hidden(target).setTo(cv::Scalar(120));
+  const Box box{40, 80, kSize, kSize};
+  const auto run = [&](bool reject_static) {
+    DtmParams p;
+    p.distractor_check = false;
+    p.reject_static_lookalikes = reject_static;
+    auto tracker = create_dtm(p);
+    tracker->init(with_twin, box);
+    for (int t = 0; t < 10; ++t) tracker->update(with_noise(with_twin, 1.0, t));
+    std::vector<TrackResult> out;
+    for (int t = 0; t < 8; ++t) out.push_back(tracker->update(with_noise(hidden, 1.0, 100 + t)));
+    out.push_back(tracker->update(with_noise(with_twin, 1.0, 200)));
+    return out;
+  };
+  const auto twin_taken = [&](const std::vector<TrackResult>& out) {
+    for (std::size_t i = 0; i + 1 < out.size(); ++i) {
+      if (out[i].box && error(out[i], Box{190, 80, kSize, kSize}.centre()) < 2.0) return true;
+    }
+    return false;
+  };
+  const std::vector<TrackResult> checked = run(true);
+  EXPECT_FALSE(twin_taken(checked));
+  for (std::size_t i = 0; i + 1 < checked.size(); ++i) {
+    EXPECT_EQ(checked[i].status, Status::lost) << "hidden frame " << i;
+  }
+  EXPECT_EQ(checked.back().status, Status::reacquired);
+  EXPECT_LT(error(checked.back(), box.centre()), 1.0);
+  EXPECT_TRUE(twin_taken(run(false))) << "without the check the twin is taken (what the check exists for)";
 }
 
 TEST(Dtm, VerificationRejectsAMirrorTwinTheRingsCannotTellApart) {

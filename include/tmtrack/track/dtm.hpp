@@ -106,6 +106,10 @@ struct DtmParams {
   /// Turn the matched patch to the template's orientation (from the rings' harmonic phases) before blending, so a
   /// rotating target does not smear the template. Beyond the paper. Typical true.
   bool align_update = true;
+  /// On a loss, go back to the template of the last typical frame (one the calibration accepted): the blends since
+  /// then were of worse matches, and before an occlusion those are the ones that copy the occluder in as it
+  /// arrives. Beyond the paper. Typical true.
+  bool revert_on_loss = true;
 
   // --- Thresholds (Section 2.4); 0 = self-calibrating (see the file comment) --------------------------------------
   /// D_t in pixels, ≥ 0. Typical 0 (automatic: about a quarter of the template size).
@@ -138,6 +142,12 @@ struct DtmParams {
   double distractor_fraction = 0.5;
   /// Coasting frames in a row after which the next frame searches the whole frame, ≥ 1. Typical 5.
   int max_coasting_frames = 5;
+  /// Reject a re-acquisition candidate that is part of the still background: dtm keeps two reference frames in
+  /// which it knows where the target was (the first frame, and the frame in which it lost the target); a candidate
+  /// away from the target's place in a reference, whose square shows what the same place showed there (ZNCC ≥ 0.8),
+  /// was there already when the target was elsewhere. Beyond the paper; one copy of the frame per loss. A moving
+  /// look-alike, or a moving camera, passes the check: it only ever rejects. Typical true.
+  bool reject_static_lookalikes = true;
 
   // --- Verification (beyond the paper) ------------------------------------------------------------------------
   /// Verify each match pixel by pixel: turn it back to the template's orientation (the rings' harmonic phase, with a
@@ -172,6 +182,7 @@ struct DtmParams {
     v.field("linear_weight", linear_weight);
     v.field("blend_weight", blend_weight);
     v.field("align_update", align_update);
+    v.field("revert_on_loss", revert_on_loss);
     v.field("distance_threshold", distance_threshold);
     v.field("similarity_threshold", similarity_threshold);
     v.field("occlusion_threshold", occlusion_threshold);
@@ -184,6 +195,7 @@ struct DtmParams {
     v.field("distractor_check", distractor_check);
     v.field("distractor_fraction", distractor_fraction);
     v.field("max_coasting_frames", max_coasting_frames);
+    v.field("reject_static_lookalikes", reject_static_lookalikes);
     v.field("verify", verify);
     v.field("min_disagreement", min_disagreement);
     v.field("min_reacquire_disagreement", min_reacquire_disagreement);
