@@ -55,6 +55,12 @@ cv::Size parse_size(const std::string& text) {
   return {static_cast<int>(v[0]), static_cast<int>(v[1])};
 }
 
+cv::Size parse_scene_size(const std::string& text, const std::string& option) {
+  const cv::Size size = parse_size(text);
+  if (size.width < 64 || size.height < 64) throw Error(option + " must be at least 64x64, got '" + text + "'");
+  return size;
+}
+
 std::vector<std::string> split_list(const std::string& text) {
   std::vector<std::string> out;
   std::string item;

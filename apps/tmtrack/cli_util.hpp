@@ -23,6 +23,9 @@ Box parse_box(const std::string& text);
 /// Parses "WxH" (e.g. 640x480). Throws `Error` when malformed.
 cv::Size parse_size(const std::string& text);
 
+/// A synthetic scene's frame size given to `option` (--size, --sizes): parse_size, and each side at least 64.
+cv::Size parse_scene_size(const std::string& text, const std::string& option);
+
 /// The comma-separated items of `text`, spaces dropped, empty items skipped ("dtm, kcf" → {"dtm", "kcf"}).
 std::vector<std::string> split_list(const std::string& text);
 

@@ -104,7 +104,7 @@ void run_scenes(const ScenesArgs& a) {
   const SceneKind kind = parse_scene_kind(a.scene);
   const std::vector<std::uint64_t> seeds = parse_seeds(a.seeds);
   std::vector<cv::Size> sizes;
-  for (const std::string& s : split_list(a.sizes)) sizes.push_back(parse_size(s));
+  for (const std::string& s : split_list(a.sizes)) sizes.push_back(parse_scene_size(s, "--sizes"));
   if (sizes.empty()) throw Error("--sizes '" + a.sizes + "' names no size");
   const std::vector<std::string> trackers = split_list(a.trackers);
   if (trackers.empty()) throw Error("--trackers '" + a.trackers + "' names no tracker");

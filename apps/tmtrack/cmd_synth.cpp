@@ -48,7 +48,7 @@ void add_synth_command(CLI::App& app) {
     if (args->frames < 1) throw Error("--frames must be >= 1, got " + std::to_string(args->frames));
     options.frames = args->frames;
     options.seed = args->seed;
-    options.size = parse_size(args->size);
+    options.size = parse_scene_size(args->size, "--size");
     WriteOptions write;
     if (args->format == "jpg" || args->format == "jpeg") {
       write.format = ImageFormat::jpeg;

@@ -44,7 +44,7 @@ TEST(CliScenes, BadSeedsSizesNamesAndParametersAreErrors) {
   expect_clean_failure(run_cli("scenes --seeds 1,x"), "--seeds must list seeds");
   expect_clean_failure(run_cli("scenes --seeds ,"), "names no seed");
   expect_clean_failure(run_cli("scenes --sizes 640"), "WIDTHxHEIGHT");
-  expect_clean_failure(run_cli("scenes --sizes 32x32"), "scene.size.width");
+  expect_clean_failure(run_cli("scenes --sizes 32x32"), "--sizes must be at least 64x64");
   expect_clean_failure(run_cli("scenes --trackers dtm,nope"), "nope");
   expect_clean_failure(run_cli("scenes --scene nowhere"), "nowhere");
   expect_clean_failure(run_cli("scenes --scene-set bogus=1"), "bogus");

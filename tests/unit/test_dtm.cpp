@@ -353,53 +353,78 @@ TEST(Dtm, CoarseStepOfTheReacquisitionFollowsTheCostBasin) {
   EXPECT_EQ(explicit_step->thresholds().coarse_step, 4);
 }
 
-TEST(Dtm, ADistractorInTheFrameIsNotReacquired) {
-  // A frame with the target and, 150 px away, a blurred twin of it: the twin is the scene's best look-alike. The
-  // target is then hidden under a flat plate: the full-frame search must not take the twin for the target (it costs
-  // more than the margin below the distractor cost allows), and the target is re-acquired when it reappears.
-  const cv::Mat scene = clutter({360, 200}, 41);
-  const cv::Rect target(40, 80, kSize, kSize);
-  const cv::Rect twin_at(190, 80, kSize, kSize);
-  cv::Mat twin;
-  cv::GaussianBlur(scene(target), twin, {0, 0}, 0.8);
-  cv::Mat with_twin = scene.clone();
-  twin.copyTo(with_twin(twin_at));
-  cv::Mat hidden = with_twin.clone();
-  hidden(target).setTo(cv::Scalar(120));
-  const Box box{40, 80, kSize, kSize};
+/// A frame with the target and, 150 px away, a still, blurred twin of it (the scene's best look-alike): 10
+/// tracked frames, 8 with the target hidden under a flat plate, then one with it back.
+struct TwinRun {
+  DtmThresholds thresholds;  // after the 10 tracked frames
+  std::vector<TrackResult> out;  // the 8 hidden frames, then the one with the target back
+};
+const Box kTwinTarget{40, 80, kSize, kSize};
+const Box kTwin{190, 80, kSize, kSize};
 
-  // The twin stands still, so the static look-alike check would reject it too: it is off here, this test is
-  // about the distractor check (the next one is about the static check).
-  const auto run = [&](bool distractor_check) {
-    DtmParams p;
-    p.distractor_check = distractor_check;
-    p.reject_static_lookalikes = false;
-    auto tracker = create_dtm(p);
-    tracker->init(with_twin, box);
-    for (int t = 0; t < 10; ++t) tracker->update(with_noise(with_twin, 1.0, t));
-    const DtmThresholds th = tracker->thresholds();
-    std::vector<TrackResult> out;
-    for (int t = 0; t < 8; ++t) out.push_back(tracker->update(with_noise(hidden, 1.0, 100 + t)));
-    out.push_back(tracker->update(with_noise(with_twin, 1.0, 200)));
-    return std::pair{th, out};
-  };
-  const auto [checked, with_check] = run(true);
-  EXPECT_TRUE(std::isfinite(checked.distractor));
-  EXPECT_LT(checked.reacquire, checked.distractor);
-  for (std::size_t i = 0; i + 1 < with_check.size(); ++i) {
-    EXPECT_EQ(with_check[i].status, Status::lost) << "hidden frame " << i << ": the twin was taken for the target";
+TwinRun run_with_twin(const DtmParams& p) {
+  const cv::Mat scene = clutter({360, 200}, 41);
+  cv::Mat twin;
+  cv::GaussianBlur(scene(kTwinTarget.to_rect()), twin, {0, 0}, 0.8);
+  cv::Mat with_twin = scene.clone();
+  twin.copyTo(with_twin(kTwin.to_rect()));
+  cv::Mat hidden = with_twin.clone();
+  hidden(kTwinTarget.to_rect()).setTo(cv::Scalar(120));
+  auto tracker = create_dtm(p);
+  tracker->init(with_twin, kTwinTarget);
+  for (int t = 0; t < 10; ++t) tracker->update(with_noise(with_twin, 1.0, t));
+  TwinRun run;
+  run.thresholds = tracker->thresholds();
+  for (int t = 0; t < 8; ++t) run.out.push_back(tracker->update(with_noise(hidden, 1.0, 100 + t)));
+  run.out.push_back(tracker->update(with_noise(with_twin, 1.0, 200)));
+  return run;
+}
+
+bool twin_taken(const TwinRun& run) {
+  for (std::size_t i = 0; i + 1 < run.out.size(); ++i) {
+    if (run.out[i].box && error(run.out[i], kTwin.centre()) < 2.0) return true;
   }
-  EXPECT_EQ(with_check.back().status, Status::reacquired);
-  EXPECT_LT(error(with_check.back(), box.centre()), 1.0);
+  return false;
+}
+
+/// While hidden every frame is lost, and the target is re-acquired at its place when it is back.
+void expect_lost_then_reacquired(const TwinRun& run) {
+  for (std::size_t i = 0; i + 1 < run.out.size(); ++i) {
+    EXPECT_EQ(run.out[i].status, Status::lost) << "hidden frame " << i << ": the twin was taken for the target";
+  }
+  EXPECT_EQ(run.out.back().status, Status::reacquired);
+  EXPECT_LT(error(run.out.back(), kTwinTarget.centre()), 1.0);
+}
+
+TEST(Dtm, ADistractorInTheFrameIsNotReacquired) {
+  // The full-frame search must not take the twin for the hidden target: it costs more than the margin below the
+  // distractor cost allows. The twin stands still, so the static look-alike check would reject it too: that is
+  // off here, this test is about the distractor check alone.
+  DtmParams p;
+  p.reject_static_lookalikes = false;
+  const TwinRun checked = run_with_twin(p);
+  EXPECT_TRUE(std::isfinite(checked.thresholds.distractor));
+  EXPECT_LT(checked.thresholds.reacquire, checked.thresholds.distractor);
+  expect_lost_then_reacquired(checked);
 
   // Without the check the twin is accepted (this is the situation the check exists for).
-  const auto [unchecked, without_check] = run(false);
-  EXPECT_FALSE(std::isfinite(unchecked.distractor));
-  bool twin_taken = false;
-  for (std::size_t i = 0; i + 1 < without_check.size(); ++i) {
-    if (without_check[i].box && error(without_check[i], Box{190, 80, kSize, kSize}.centre()) < 2.0) twin_taken = true;
-  }
-  EXPECT_TRUE(twin_taken);
+  p.distractor_check = false;
+  const TwinRun unchecked = run_with_twin(p);
+  EXPECT_FALSE(std::isfinite(unchecked.thresholds.distractor));
+  EXPECT_TRUE(twin_taken(unchecked));
+}
+
+TEST(Dtm, AStillLookAlikeIsNotReacquiredWhileTheTargetIsHidden) {
+  // Without the distractor check the twin passes the ring stage and the verification while the target is hidden;
+  // the static check sees that its square shows what the same place showed in the first frame, where the target
+  // was elsewhere, and rejects it. The target itself, back at its own place, is re-acquired.
+  DtmParams p;
+  p.distractor_check = false;
+  const TwinRun checked = run_with_twin(p);
+  EXPECT_FALSE(twin_taken(checked));
+  expect_lost_then_reacquired(checked);
+  p.reject_static_lookalikes = false;
+  EXPECT_TRUE(twin_taken(run_with_twin(p))) << "without the check the twin is taken (what the check exists for)";
 }
 
 TEST(Dtm, ALossRevertsTheBlendsOfTheOcclusionOnset) {
@@ -436,48 +461,6 @@ TEST(Dtm, ALossRevertsTheBlendsOfTheOcclusionOnset) {
   EXPECT_EQ(cv::norm(reverted, before, cv::NORM_INF), 0.0) << "the template of the last typical frame";
   const cv::Mat kept = run(false, before, updates);
   EXPECT_GT(cv::norm(kept, before, cv::NORM_INF), 1.0) << "without revert_on_loss the onset's blends stay";
-}
-
-TEST(Dtm, AStillLookAlikeIsNotReacquiredWhileTheTargetIsHidden) {
-  // A blurred copy of the target stands still 150 px away. Without the distractor check it passes the ring stage
-  // and the verification while the target is hidden; the static check sees that its square shows what the same
-  // place showed in the first frame, where the target was elsewhere, and rejects it. The target itself, back at its
-  // own place, is re-acquired.
-  const cv::Mat scene = clutter({360, 200}, 41);
-  const cv::Rect target(40, 80, kSize, kSize);
-  cv::Mat twin;
-  cv::GaussianBlur(scene(target), twin, {0, 0}, 0.8);
-  cv::Mat with_twin = scene.clone();
-  twin.copyTo(with_twin(cv::Rect(190, 80, kSize, kSize)));
-  cv::Mat hidden = with_twin.clone();
-  hidden(target).setTo(cv::Scalar(120));
-  const Box box{40, 80, kSize, kSize};
-  const auto run = [&](bool reject_static) {
-    DtmParams p;
-    p.distractor_check = false;
-    p.reject_static_lookalikes = reject_static;
-    auto tracker = create_dtm(p);
-    tracker->init(with_twin, box);
-    for (int t = 0; t < 10; ++t) tracker->update(with_noise(with_twin, 1.0, t));
-    std::vector<TrackResult> out;
-    for (int t = 0; t < 8; ++t) out.push_back(tracker->update(with_noise(hidden, 1.0, 100 + t)));
-    out.push_back(tracker->update(with_noise(with_twin, 1.0, 200)));
-    return out;
-  };
-  const auto twin_taken = [&](const std::vector<TrackResult>& out) {
-    for (std::size_t i = 0; i + 1 < out.size(); ++i) {
-      if (out[i].box && error(out[i], Box{190, 80, kSize, kSize}.centre()) < 2.0) return true;
-    }
-    return false;
-  };
-  const std::vector<TrackResult> checked = run(true);
-  EXPECT_FALSE(twin_taken(checked));
-  for (std::size_t i = 0; i + 1 < checked.size(); ++i) {
-    EXPECT_EQ(checked[i].status, Status::lost) << "hidden frame " << i;
-  }
-  EXPECT_EQ(checked.back().status, Status::reacquired);
-  EXPECT_LT(error(checked.back(), box.centre()), 1.0);
-  EXPECT_TRUE(twin_taken(run(false))) << "without the check the twin is taken (what the check exists for)";
 }
 
 TEST(Dtm, VerificationRejectsAMirrorTwinTheRingsCannotTellApart) {
