@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <charconv>
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <mutex>
@@ -162,10 +163,11 @@ void run_scenes(const ScenesArgs& a) {
       if (!run.error.empty()) {
         std::cout << fmt::format("{:<28} {:<8} ERROR {}\n", label(kind, run), run.tracker, run.error);
       } else {
-        std::cout << fmt::format("{:<28} {:<8} {}  precision {:.3f}  error {:5.2f} px  hidden {}/{} flagged  "
+        const std::string error = std::isfinite(t.mean_error) ? fmt::format("{:5.2f} px", t.mean_error) : "    - px";
+        std::cout << fmt::format("{:<28} {:<8} {}  precision {:.3f}  error {}  hidden {}/{} flagged  "
                                  "visible again {}  tracking again {}{}\n",
                                  label(kind, run), run.tracker, t.passed() ? "pass" : "FAIL", t.precision(),
-                                 t.mean_error, t.hidden_flagged, t.hidden, optional_frame(t.visible_again),
+                                 error, t.hidden_flagged, t.hidden, optional_frame(t.visible_again),
                                  optional_frame(t.tracking_again), t.passed() ? "" : "  (" + t.failures.front() + ")");
       }
       std::cout.flush();

@@ -53,7 +53,7 @@ SceneTrialResult run_scene_trial(const Scene& scene, Tracker& tracker, const Sce
       out.tracking_again = f;
     }
   }
-  out.mean_error = with_box > 0 ? error_sum / with_box : 0.0;
+  out.mean_error = with_box > 0 ? error_sum / with_box : std::numeric_limits<double>::quiet_NaN();
 
   if (out.visible == 0) out.failures.push_back("the target is never fully visible after frame 1");
   if (out.visible > 0 && out.precision() < c.min_precision) {

@@ -35,7 +35,7 @@ struct SceneTrialResult {
   int visible = 0;         ///< fully visible frames judged (frames 2..N)
   int precise = 0;         ///< of those, within `radius_px`
   double mean_error = 0.0; ///< centre error over the fully visible frames with a box (a frame without one is
-                           ///< counted by the precision alone)
+                           ///< counted by the precision alone); NaN when none has a box
   int hidden = 0;          ///< completely hidden frames
   int hidden_flagged = 0;  ///< of those, reported `lost` or `coasting`
   /// First fully visible frame after the last hidden one (none when the target was never hidden or never
