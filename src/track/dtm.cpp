@@ -76,6 +76,13 @@ constexpr int kReacquireCandidates = 3;
 /// is still background. Measured on 73 candidates of 71 `occlusion` runs: the target come back reached 0.77 (partly
 /// visible, the plate in both squares), 8 of 12 false acceptances (clouds) 0.81–0.98.
 constexpr double kStaticCorrelation = 0.8;
+/// Lost frames back whose grey frame is the third reference of the still look-alike check.
+constexpr std::size_t kLostHistory = 8;
+/// Share of the re-acquisition's verification threshold a candidate's u must stay below when its ring cost is
+/// above the re-acquisition threshold (see strong_reacquire_cost).
+constexpr double kStrongAgreement = 0.5;
+/// How far from the typical cost toward the distractor cost a strongly verified re-acquisition may go.
+constexpr double kStrongDistractorFraction = 0.75;
 /// Template updates happen for costs in (1/S_t, 1/S_t + kUpdateBand·(T_d − 1/S_t)).
 constexpr double kUpdateBand = 0.25;
 /// The misregistration (pixels along each axis) up to which the cost basin is measured: coarse steps up to 17.
@@ -183,6 +190,7 @@ class Dtm final : public DtmTracker {
     typical_since_update_ = false;
     updates_since_typical_ = 0;
     references_.clear();
+    lost_greys_.clear();
     if (params_.reject_static_lookalikes) references_.push_back({grey.clone(), square});
   }
 
@@ -211,7 +219,8 @@ class Dtm final : public DtmTracker {
         options.coarse_step = t.coarse_step;
         if (t.coarse_step <= 1) options.strategy = SearchStrategy::exhaustive;  // the basin is too narrow for a grid
       }
-      options.max_cost = t.reacquire;  // only an acceptable match is of interest: everything else is pruned early
+      // Only an acceptable match is of interest: everything else is pruned early.
+      options.max_cost = params_.verify ? strong_reacquire_cost(t) : t.reacquire;
       positions = cv::Rect(0, 0, frame.cols, frame.rows);
     } else {
       options.strategy = params_.window_search;
@@ -238,6 +247,7 @@ class Dtm final : public DtmTracker {
                    u);
     }
     if (!match.found) {  // the window left the frame, or nothing in the frame is acceptable
+      if (lost_ && params_.reject_static_lookalikes && region.size() == frame.size()) remember_lost_frame(grey, frame);
       enter_lost(frame);
       return r;
     }
@@ -252,8 +262,10 @@ class Dtm final : public DtmTracker {
 
     // Anti-occlusion (Section 2.4.2), and the verification of the match (beyond the paper).
     const bool was_lost = lost_;
-    if (match.cost > (was_lost ? t.reacquire : t.occlusion) ||
-        (params_.verify && u > (was_lost ? t.reacquire_disagreement : t.occlusion_disagreement))) {
+    // After a loss with the verification, `find` has applied the re-acquisition's rules already.
+    const bool judged = was_lost && params_.verify;
+    if (!judged && (match.cost > (was_lost ? t.reacquire : t.occlusion) ||
+                    (params_.verify && u > (was_lost ? t.reacquire_disagreement : t.occlusion_disagreement)))) {
       enter_lost(frame);
       r.status = Status::lost;  // no box: the tracker vouches for none
       return r;
@@ -262,6 +274,7 @@ class Dtm final : public DtmTracker {
     if (was_lost) {
       lost_ = false;
       coasting_ = 0;
+      lost_greys_.clear();
       predictor_.reset();
       predictor_.add(frame_index_, r.measured);
       calibrate(match.cost, kNaN, u, sample, t);
@@ -369,13 +382,37 @@ class Dtm final : public DtmTracker {
     coasting_ = 0;
   }
 
+  /// The highest ring cost a re-acquisition accepts, with a strong verification: as far above the
+  /// re-acquisition threshold as that is above the typical cost m, but never above T_d, nor past three quarters of
+  /// the way from m to the distractor cost (a look-alike there must stay out), nor below the threshold itself.
+  [[nodiscard]] double strong_reacquire_cost(const DtmThresholds& t) const {
+    const double m = typical_cost();
+    if (!params_.strong_reacquire) return t.reacquire;
+    double ceiling = std::min(t.occlusion, 2.0 * t.reacquire - m);
+    if (std::isfinite(distractor_cost_)) {
+      ceiling = std::min(ceiling, m + kStrongDistractorFraction * (distractor_cost_ - m));
+    }
+    return std::max(ceiling, t.reacquire);
+  }
+
+  /// Keeps the grey full frame of a lost frame that found nothing, the last kLostHistory of them: the oldest is a
+  /// reference for `static_lookalike` (what each place showed a while ago, while the target was hidden).
+  void remember_lost_frame(const cv::Mat& grey, const cv::Mat& frame) {
+    lost_greys_.push_back(grey.data == frame.data ? grey.clone() : grey);  // to_grey does not copy a grey frame
+    while (lost_greys_.size() > kLostHistory) lost_greys_.pop_front();
+  }
+
   /// True when the re-acquisition candidate at `local` in `grey` (the frame's region at `origin`) shows what its
   /// place showed in a reference frame in which the target was elsewhere (more than N/2 away): the same content,
   /// ZNCC ≥ kStaticCorrelation over the square, so part of the still background and not the target come back.
   [[nodiscard]] bool static_lookalike(const cv::Mat& grey, cv::Point origin, cv::Point local) const {
     const cv::Point top_left = origin + local;
     const cv::Size square(size_, size_);
-    for (const Reference& ref : references_) {
+    std::vector<Reference> refs = references_;
+    if (lost_greys_.size() == kLostHistory && !references_.empty()) {
+      refs.push_back({lost_greys_.front(), references_.back().square});
+    }
+    for (const Reference& ref : refs) {
       const cv::Point d = top_left - ref.square;
       if (std::max(std::abs(d.x), std::abs(d.y)) <= size_ / 2) continue;  // the target's own place then
       if ((cv::Rect(top_left, square) & cv::Rect(0, 0, ref.grey.cols, ref.grey.rows)) != cv::Rect(top_left, square)) {
@@ -405,8 +442,9 @@ class Dtm final : public DtmTracker {
 
   /// Searches `positions` of `grey` and, with `verify`, verifies the best match (`verify()`: u, its disc in
   /// `sample`, its angle in `angle`). After a loss the kReacquireCandidates lowest distinct minima (pairwise more
-  /// than N/2 apart) are verified cheapest first and the first that passes the re-acquisition's verification
-  /// threshold is the match; `found` is false when none passes.
+  /// than N/2 apart, below strong_reacquire_cost) are verified cheapest first, and the first that passes is the
+  /// match: below the re-acquisition threshold with u below its threshold, above it with u below
+  /// kStrongAgreement × that, and in both cases not a still look-alike. `found` is false when none passes.
   MatchResult find(const cv::Mat& grey, cv::Point origin, const cv::Rect& positions, SearchOptions options,
                    cv::Point hint, const DtmThresholds& t, bool after_loss, Disc& sample, double& angle, double& u) {
     if (!params_.verify) return matcher_->search(grey, positions, options, hint);
@@ -419,7 +457,11 @@ class Dtm final : public DtmTracker {
     for (const MatchResult& candidate : matcher_->search_minima(grey, positions, options, hint)) {
       if (!candidate.found) break;
       u = verify(grey, candidate, t.reacquire_disagreement, sample, angle);
-      if (u <= t.reacquire_disagreement && !static_lookalike(grey, origin, candidate.top_left)) return candidate;
+      // The verification tells the target from a look-alike far better than the ring statistics, whose cost for
+      // the target come back can sit just above the threshold for many frames: above it, a strong u will do.
+      const bool agrees = candidate.cost <= t.reacquire ? u <= t.reacquire_disagreement
+                                                        : u <= kStrongAgreement * t.reacquire_disagreement;
+      if (agrees && !static_lookalike(grey, origin, candidate.top_left)) return candidate;
     }
     return {};
   }
@@ -712,6 +754,7 @@ class Dtm final : public DtmTracker {
   bool typical_since_update_ = false;
   int updates_since_typical_ = 0;
   cv::Point last_square_;              // top-left of the last accepted match, frame coordinates
+  std::deque<cv::Mat> lost_greys_;     // see remember_lost_frame
 };
 
 }  // namespace

@@ -142,12 +142,18 @@ struct DtmParams {
   double distractor_fraction = 0.5;
   /// Coasting frames in a row after which the next frame searches the whole frame, ≥ 1. Typical 5.
   int max_coasting_frames = 5;
-  /// Reject a re-acquisition candidate that is part of the still background: dtm keeps two reference frames in
-  /// which it knows where the target was (the first frame, and the frame in which it lost the target); a candidate
-  /// away from the target's place in a reference, whose square shows what the same place showed there (ZNCC ≥ 0.8),
-  /// was there already when the target was elsewhere. Beyond the paper; one copy of the frame per loss. A moving
-  /// look-alike, or a moving camera, passes the check: it only ever rejects. Typical true.
+  /// Reject a re-acquisition candidate that is part of the still background: dtm keeps reference frames in which
+  /// it knows where the target was not (the first frame and the frame in which it lost the target, away from the
+  /// target's square there; and the lost frame 8 frames back); a candidate whose square shows what the same place
+  /// showed in a reference (ZNCC ≥ 0.8) was there already when the target was elsewhere. Beyond the paper; one copy
+  /// of the frame per loss and the last 8 lost frames' grey copies. A moving look-alike, or a moving camera, passes
+  /// the check: it only ever rejects. Typical true.
   bool reject_static_lookalikes = true;
+  /// After a loss, also accept a candidate whose ring cost is above the re-acquisition threshold when its
+  /// verification is strong (u at most half its threshold): up to as far above the threshold as that is above the
+  /// typical cost, never above T_d nor past ¾ of the way to the distractor cost. Needs `verify`. Beyond the paper.
+  /// Typical true.
+  bool strong_reacquire = true;
 
   // --- Verification (beyond the paper) ------------------------------------------------------------------------
   /// Verify each match pixel by pixel: turn it back to the template's orientation (the rings' harmonic phase, with a
@@ -196,6 +202,7 @@ struct DtmParams {
     v.field("distractor_fraction", distractor_fraction);
     v.field("max_coasting_frames", max_coasting_frames);
     v.field("reject_static_lookalikes", reject_static_lookalikes);
+    v.field("strong_reacquire", strong_reacquire);
     v.field("verify", verify);
     v.field("min_disagreement", min_disagreement);
     v.field("min_reacquire_disagreement", min_reacquire_disagreement);
