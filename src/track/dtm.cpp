@@ -388,11 +388,16 @@ class Dtm final : public DtmTracker {
   [[nodiscard]] double strong_reacquire_cost(const DtmThresholds& t) const {
     const double m = typical_cost();
     if (!params_.strong_reacquire) return t.reacquire;
-    double ceiling = std::min(t.occlusion, 2.0 * t.reacquire - m);
-    if (std::isfinite(distractor_cost_)) {
-      ceiling = std::min(ceiling, m + kStrongDistractorFraction * (distractor_cost_ - m));
-    }
+    const double ceiling =
+        std::min({t.occlusion, 2.0 * t.reacquire - m, toward_distractor(m, kStrongDistractorFraction)});
     return std::max(ceiling, t.reacquire);
+  }
+
+  /// The cost `fraction` of the way from the typical cost m to the distractor cost d: m + fraction·(d − m), +∞
+  /// when d is (without `distractor_check`, or when the frame has no room for a look-alike).
+  [[nodiscard]] double toward_distractor(double m, double fraction) const {
+    if (!std::isfinite(distractor_cost_)) return std::numeric_limits<double>::infinity();
+    return m + fraction * (distractor_cost_ - m);
   }
 
   /// Keeps the grey full frame of a lost frame that found nothing, the last kLostHistory of them: the oldest is a
@@ -406,23 +411,19 @@ class Dtm final : public DtmTracker {
   /// place showed in a reference frame in which the target was elsewhere (more than N/2 away): the same content,
   /// ZNCC ≥ kStaticCorrelation over the square, so part of the still background and not the target come back.
   [[nodiscard]] bool static_lookalike(const cv::Mat& grey, cv::Point origin, cv::Point local) const {
-    const cv::Point top_left = origin + local;
-    const cv::Size square(size_, size_);
-    std::vector<Reference> refs = references_;
-    if (lost_greys_.size() == kLostHistory && !references_.empty()) {
-      refs.push_back({lost_greys_.front(), references_.back().square});
+    const cv::Rect square(origin + local, cv::Size(size_, size_));
+    const auto shows_it = [&](const cv::Mat& ref_grey, cv::Point ref_square) {
+      const cv::Point d = square.tl() - ref_square;
+      if (std::max(std::abs(d.x), std::abs(d.y)) <= size_ / 2) return false;  // the target's own place then
+      if ((square & cv::Rect(0, 0, ref_grey.cols, ref_grey.rows)) != square) return false;
+      return zncc(grey(cv::Rect(local, square.size())), ref_grey(square)) >= kStaticCorrelation;
+    };
+    for (const Reference& ref : references_) {
+      if (shows_it(ref.grey, ref.square)) return true;
     }
-    for (const Reference& ref : refs) {
-      const cv::Point d = top_left - ref.square;
-      if (std::max(std::abs(d.x), std::abs(d.y)) <= size_ / 2) continue;  // the target's own place then
-      if ((cv::Rect(top_left, square) & cv::Rect(0, 0, ref.grey.cols, ref.grey.rows)) != cv::Rect(top_left, square)) {
-        continue;
-      }
-      if (zncc(grey(cv::Rect(local, square)), ref.grey(cv::Rect(top_left, square))) >= kStaticCorrelation) {
-        return true;
-      }
-    }
-    return false;
+    // The lost frame kLostHistory frames back, with the target's square of the loss frame excluded.
+    return lost_greys_.size() == kLostHistory && !references_.empty() &&
+           shows_it(lost_greys_.front(), references_.back().square);
   }
 
   /// Adds an accepted frame to the calibration window — only a typical one (cost not above 1/S_t) once the window
@@ -493,11 +494,9 @@ class Dtm final : public DtmTracker {
     t.update = params_.similarity_threshold > 0.0 ? 1.0 / params_.similarity_threshold
                                                   : std::max(params_.update_ratio * m, m + 2.0 * cost.sigma);
     t.distractor = distractor_cost_;
-    if (std::isfinite(distractor_cost_)) {  // +∞ without `distractor_check` or without room for a look-alike
-      // A look-alike elsewhere in the frame matches at d: a full-frame search accepts only a match with a clear
-      // margin below it.
-      t.reacquire = std::min(t.reacquire, m + params_.distractor_fraction * (distractor_cost_ - m));
-    }
+    // A look-alike elsewhere in the frame matches at d: a full-frame search accepts only a match with a clear
+    // margin below it.
+    t.reacquire = std::min(t.reacquire, toward_distractor(m, params_.distractor_fraction));
     if (params_.distance_threshold > 0.0) {
       t.distance = params_.distance_threshold;
     } else {
@@ -530,7 +529,8 @@ class Dtm final : public DtmTracker {
   }
 
   /// The frame around the sub-pixel match turned by −`angle` degrees, as an (N+2)×(N+2) CV_32F patch.
-  [[nodiscard]] cv::Mat turned_patch(const cv::Mat& grey, const MatchResult& match, double angle) const {    // The frame turned by −α about the match (undoing the rotation the template shows there), its pixel-index
+  [[nodiscard]] cv::Mat turned_patch(const cv::Mat& grey, const MatchResult& match, double angle) const {
+    // The frame turned by −α about the match (undoing the rotation the template shows there), its pixel-index
     // centre (continuous centre − ½) mapped onto the centre of the (N+2)² patch.
     // Only the neighbourhood the turned patch can reach is converted to float (half-diagonal plus a pixel).
     const int reach = static_cast<int>(std::ceil((size_ + 2) * 0.7072)) + 2;
