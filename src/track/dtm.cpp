@@ -70,6 +70,8 @@ constexpr double kReliabilityRate = 0.1;
 constexpr int kReliabilityScalePeriod = 8;
 /// The angle step (degrees) of the verification's retry over a full turn.
 constexpr double kRetryTurnDeg = 15.0;
+/// Distinct minima of the window verified when the best one agrees atypically with the template.
+constexpr int kWindowCandidates = 3;
 /// Matches a re-acquisition search verifies before it gives up for this frame.
 constexpr int kReacquireCandidates = 3;
 /// A re-acquisition candidate whose square correlates this well with the same place of a reference frame (ZNCC)
@@ -442,7 +444,8 @@ class Dtm final : public DtmTracker {
   }
 
   /// Searches `positions` of `grey` and, with `verify`, verifies the best match (`verify()`: u, its disc in
-  /// `sample`, its angle in `angle`). After a loss the kReacquireCandidates lowest distinct minima (pairwise more
+  /// `sample`, its angle in `angle`); when its u is atypical, the kWindowCandidates − 1 next distinct minima below
+  /// T_d too, and the best-agreeing of them is the match. After a loss the kReacquireCandidates lowest distinct minima (pairwise more
   /// than N/2 apart, below strong_reacquire_cost) are verified cheapest first, and the first that passes is the
   /// match: below the re-acquisition threshold with u below its threshold, above it with u below
   /// kStrongAgreement × that, and in both cases not a still look-alike. `found` is false when none passes.
@@ -451,8 +454,28 @@ class Dtm final : public DtmTracker {
     if (!params_.verify) return matcher_->search(grey, positions, options, hint);
     if (!after_loss) {
       const MatchResult best = matcher_->search(grey, positions, options, hint);
-      if (best.found) u = verify(grey, best, t.occlusion_disagreement, sample, angle);
-      return best;
+      if (!best.found) return best;
+      u = verify(grey, best, t.occlusion_disagreement, sample, angle);
+      if (u <= t.update_disagreement) return best;
+      // An atypical agreement: the window may hold a look-alike the ring statistics prefer to the target. The
+      // window's next distinct minima below T_d are verified too, and the one that agrees best is the match.
+      options.matches = kWindowCandidates;
+      options.max_cost = t.occlusion;
+      MatchResult chosen = best;
+      Disc other;
+      double other_angle = 0.0;
+      for (const MatchResult& candidate : matcher_->search_minima(grey, positions, options, hint)) {
+        if (!candidate.found || candidate.top_left == best.top_left) continue;
+        // At the angle the rings' harmonics give, without the full-turn retry: an alternative has to agree at once.
+        const double v = verify(grey, candidate, std::numeric_limits<double>::infinity(), other, other_angle);
+        if (v < u) {
+          u = v;
+          chosen = candidate;
+          angle = other_angle;
+          std::swap(sample, other);
+        }
+      }
+      return chosen;
     }
     options.matches = kReacquireCandidates;
     for (const MatchResult& candidate : matcher_->search_minima(grey, positions, options, hint)) {

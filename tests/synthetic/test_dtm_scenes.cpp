@@ -18,8 +18,7 @@ struct SceneCase {
   SceneKind kind;
   std::uint64_t seed;
   cv::Size size;
-  /// Scene parameter overrides. Seed 24 runs over black space (`earth=false`): in front of the Earth's clouds dtm
-  /// flags every hidden frame there but does not re-acquire the target in time (a known limitation, docs/dtm.md).
+  /// Scene parameter overrides. Seed 24 also runs over black space (`earth=false`).
   ParamMap overrides = {};
 };
 
@@ -29,8 +28,10 @@ void PrintTo(const SceneCase& c, std::ostream* os) {
 }
 
 std::string case_name(const ::testing::TestParamInfo<SceneCase>& info) {
-  return std::string(to_string(info.param.kind)) + "_seed" + std::to_string(info.param.seed) + "_" +
-         std::to_string(info.param.size.width) + "x" + std::to_string(info.param.size.height);
+  std::string name = std::string(to_string(info.param.kind)) + "_seed" + std::to_string(info.param.seed) + "_" +
+                     std::to_string(info.param.size.width) + "x" + std::to_string(info.param.size.height);
+  for (const auto& [key, value] : info.param.overrides) name += "_" + key + "_" + value;
+  return name;
 }
 
 class DtmOnScenes : public ::testing::TestWithParam<SceneCase> {};
@@ -59,11 +60,17 @@ INSTANTIATE_TEST_SUITE_P(SatelliteAndOcclusion, DtmOnScenes,
                                            SceneCase{SceneKind::satellite, 22, {560, 420}},
                                            SceneCase{SceneKind::satellite, 31, {960, 720}},
                                            SceneCase{SceneKind::occlusion, 23, {640, 480}},
+                                           SceneCase{SceneKind::occlusion, 24, {704, 528}},
                                            SceneCase{SceneKind::occlusion, 24, {704, 528}, {{"earth", "false"}}},
                                            SceneCase{SceneKind::occlusion, 25, {512, 384}},
                                            SceneCase{SceneKind::occlusion, 31, {576, 432}},
                                            SceneCase{SceneKind::occlusion, 33, {720, 405}},
-                                           SceneCase{SceneKind::occlusion, 35, {600, 450}}),
+                                           SceneCase{SceneKind::occlusion, 35, {600, 450}},
+                                           // In these two the plate arriving over the target is cheaper to the
+                                           // ring statistics than the target's uncovered part: the window's
+                                           // alternatives, verified, keep dtm on the target (docs/dtm.md).
+                                           SceneCase{SceneKind::occlusion, 105, {720, 405}},
+                                           SceneCase{SceneKind::occlusion, 202, {600, 450}}),
                          case_name);
 
 }  // namespace

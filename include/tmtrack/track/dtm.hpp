@@ -35,7 +35,10 @@
 ///     m_u + 6σ_u, min_disagreement) while tracking, resp. u ≤ min(that, max(reacquire_ratio·m_u,
 ///     min_reacquire_disagreement)) after a loss (where up to 3 candidates are tried, best ring cost first); only
 ///     a match with u ≤ max(update_ratio·m_u, m_u + 2σ_u, min_disagreement/2) may update the template or
-///     calibrate. m_u, σ_u: median and scaled MAD of u over the typical frames. See docs/dtm.md.
+///     calibrate. m_u, σ_u: median and scaled MAD of u over the typical frames. While tracking, a best match whose
+///     u is above that update level has the window's next two distinct minima below T_d verified as well, and the
+///     one that agrees best is the match: the ring statistics may prefer a look-alike in the window (the plate
+///     arriving over the target, a cloud) to the target. See docs/dtm.md.
 ///
 /// TrackResult: `box` = the template's box centred on the reported centre (none when lost); `predicted`,
 /// `measured` (the match before any decision) and `cost` (M_h of the match) — except while re-acquiring, when the
