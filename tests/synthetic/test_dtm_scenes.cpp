@@ -69,8 +69,8 @@ INSTANTIATE_TEST_SUITE_P(SatelliteAndOcclusion, DtmOnScenes,
                                            // In these two the plate arriving over the target is cheaper to the
                                            // ring statistics than the target's uncovered part: the window's
                                            // alternatives, verified, keep dtm on the target (docs/dtm.md).
-                                           SceneCase{SceneKind::occlusion, 105, {720, 405}},
-                                           SceneCase{SceneKind::occlusion, 202, {600, 450}}),
+                                           SceneCase{SceneKind::occlusion, 105, {704, 528}},
+                                           SceneCase{SceneKind::occlusion, 202, {576, 432}}),
                          case_name);
 
 }  // namespace
