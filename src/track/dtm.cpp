@@ -80,10 +80,7 @@ constexpr int kReacquireCandidates = 3;
 constexpr double kStaticCorrelation = 0.8;
 /// Lost frames back whose grey frame is the third reference of the still look-alike check.
 constexpr std::size_t kLostHistory = 8;
-/// Share of the re-acquisition's verification threshold a candidate's u must stay below when its ring cost is
-/// above the re-acquisition threshold (see strong_reacquire_cost).
-constexpr double kStrongAgreement = 0.5;
-/// How far from the typical cost toward the distractor cost a strongly verified re-acquisition may go.
+/// How far from the typical cost toward the distractor cost a re-acquisition above the threshold may go.
 constexpr double kStrongDistractorFraction = 0.75;
 /// Template updates happen for costs in (1/S_t, 1/S_t + kUpdateBand·(T_d − 1/S_t)).
 constexpr double kUpdateBand = 0.25;
@@ -384,7 +381,7 @@ class Dtm final : public DtmTracker {
     coasting_ = 0;
   }
 
-  /// The highest ring cost a re-acquisition accepts, with a strong verification: as far above the
+  /// The highest ring cost a verified re-acquisition accepts (`strong_reacquire`): as far above the
   /// re-acquisition threshold as that is above the typical cost m, but never above T_d, nor past three quarters of
   /// the way from m to the distractor cost (a look-alike there must stay out), nor below the threshold itself.
   [[nodiscard]] double strong_reacquire_cost(const DtmThresholds& t) const {
@@ -445,10 +442,10 @@ class Dtm final : public DtmTracker {
 
   /// Searches `positions` of `grey` and, with `verify`, verifies the best match (`verify()`: u, its disc in
   /// `sample`, its angle in `angle`); when its u is atypical, the kWindowCandidates − 1 next distinct minima below
-  /// T_d too, and the best-agreeing of them is the match. After a loss the kReacquireCandidates lowest distinct minima (pairwise more
-  /// than N/2 apart, below strong_reacquire_cost) are verified cheapest first, and the first that passes is the
-  /// match: below the re-acquisition threshold with u below its threshold, above it with u below
-  /// kStrongAgreement × that, and in both cases not a still look-alike. `found` is false when none passes.
+  /// T_d too, and the best-agreeing of them is the match. After a loss the kReacquireCandidates lowest
+  /// distinct minima (pairwise more than N/2 apart, below strong_reacquire_cost) are verified cheapest first, and
+  /// the first with u below the re-acquisition's verification threshold that is not a still look-alike is the
+  /// match. `found` is false when none passes.
   MatchResult find(const cv::Mat& grey, cv::Point origin, const cv::Rect& positions, SearchOptions options,
                    cv::Point hint, const DtmThresholds& t, bool after_loss, Disc& sample, double& angle, double& u) {
     if (!params_.verify) return matcher_->search(grey, positions, options, hint);
@@ -480,12 +477,11 @@ class Dtm final : public DtmTracker {
     options.matches = kReacquireCandidates;
     for (const MatchResult& candidate : matcher_->search_minima(grey, positions, options, hint)) {
       if (!candidate.found) break;
-      u = verify(grey, candidate, t.reacquire_disagreement, sample, angle);
       // The verification tells the target from a look-alike far better than the ring statistics, whose cost for
-      // the target come back can sit just above the threshold for many frames: above it, a strong u will do.
-      const bool agrees = candidate.cost <= t.reacquire ? u <= t.reacquire_disagreement
-                                                        : u <= kStrongAgreement * t.reacquire_disagreement;
-      if (agrees && !static_lookalike(grey, origin, candidate.top_left)) return candidate;
+      // the target come back can sit just above the re-acquisition threshold for many frames: up to the ceiling of
+      // strong_reacquire_cost, the verification decides.
+      u = verify(grey, candidate, t.reacquire_disagreement, sample, angle);
+      if (u <= t.reacquire_disagreement && !static_lookalike(grey, origin, candidate.top_left)) return candidate;
     }
     return {};
   }

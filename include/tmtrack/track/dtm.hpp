@@ -152,8 +152,8 @@ struct DtmParams {
   /// of the frame per loss and the last 8 lost frames' grey copies. A moving look-alike, or a moving camera, passes
   /// the check: it only ever rejects. Typical true.
   bool reject_static_lookalikes = true;
-  /// After a loss, also accept a candidate whose ring cost is above the re-acquisition threshold when its
-  /// verification is strong (u at most half its threshold): up to as far above the threshold as that is above the
+  /// After a loss, also accept a candidate whose ring cost is above the re-acquisition threshold when it passes
+  /// the verification (and the still look-alike check): up to as far above the threshold as that is above the
   /// typical cost, never above T_d nor past ¾ of the way to the distractor cost. Needs `verify`. Beyond the paper.
   /// Typical true.
   bool strong_reacquire = true;
