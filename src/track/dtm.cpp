@@ -7,6 +7,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -190,7 +191,7 @@ class Dtm final : public DtmTracker {
     updates_since_typical_ = 0;
     references_.clear();
     lost_greys_.clear();
-    if (params_.reject_static_lookalikes) references_.push_back({grey.clone(), square});
+    if (params_.reject_static_lookalikes) references_.push_back({own_copy(grey, frame), square});
   }
 
   TrackResult do_update(const cv::Mat& frame) override {
@@ -246,7 +247,7 @@ class Dtm final : public DtmTracker {
                    u);
     }
     if (!match.found) {  // the window left the frame, or nothing in the frame is acceptable
-      if (lost_ && params_.reject_static_lookalikes && region.size() == frame.size()) remember_lost_frame(grey, frame);
+      if (lost_ && params_.reject_static_lookalikes) remember_lost_frame(own_copy(grey, frame));  // a full frame
       enter_lost(frame);
       return r;
     }
@@ -368,7 +369,7 @@ class Dtm final : public DtmTracker {
   void enter_lost(const cv::Mat& frame) {
     if (!lost_ && params_.reject_static_lookalikes) {
       if (references_.size() > 1) references_.pop_back();
-      references_.push_back({to_grey(frame).clone(), last_square_});
+      references_.push_back({own_copy(to_grey(frame), frame), last_square_});
     }
     if (!lost_ && params_.revert_on_loss && updates_since_typical_ > 0 && !typical_template_.empty()) {
       template_ = typical_template_.clone();
@@ -385,8 +386,8 @@ class Dtm final : public DtmTracker {
   /// re-acquisition threshold as that is above the typical cost m, but never above T_d, nor past three quarters of
   /// the way from m to the distractor cost (a look-alike there must stay out), nor below the threshold itself.
   [[nodiscard]] double strong_reacquire_cost(const DtmThresholds& t) const {
-    const double m = typical_cost();
     if (!params_.strong_reacquire) return t.reacquire;
+    const double m = typical_cost();
     const double ceiling =
         std::min({t.occlusion, 2.0 * t.reacquire - m, toward_distractor(m, kStrongDistractorFraction)});
     return std::max(ceiling, t.reacquire);
@@ -399,10 +400,16 @@ class Dtm final : public DtmTracker {
     return m + fraction * (distractor_cost_ - m);
   }
 
+  /// `grey`, converted from `frame` by to_grey, as pixels of its own: to_grey returns a grey frame itself, which
+  /// the caller may overwrite after the update; a converted frame is already a copy.
+  [[nodiscard]] static cv::Mat own_copy(const cv::Mat& grey, const cv::Mat& frame) {
+    return grey.data == frame.data ? grey.clone() : grey;
+  }
+
   /// Keeps the grey full frame of a lost frame that found nothing, the last kLostHistory of them: the oldest is a
   /// reference for `static_lookalike` (what each place showed a while ago, while the target was hidden).
-  void remember_lost_frame(const cv::Mat& grey, const cv::Mat& frame) {
-    lost_greys_.push_back(grey.data == frame.data ? grey.clone() : grey);  // to_grey does not copy a grey frame
+  void remember_lost_frame(cv::Mat grey) {
+    lost_greys_.push_back(std::move(grey));
     while (lost_greys_.size() > kLostHistory) lost_greys_.pop_front();
   }
 
