@@ -9,6 +9,8 @@
 #include <initializer_list>
 #include <limits>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "match/gradient.hpp"
@@ -450,8 +452,9 @@ struct RingMatcher::Impl {
   /// Full costs of positions (x0 + lane, y) for the given lanes (< kMaxLanes), written to `out` in order.
   void costs_at(int x0, int y, std::initializer_list<int> lanes, float* out);
   float pixel_nsad(int x, int y, float bound);
-  /// rotation_at for region position (x, y) of the prepared buffers.
-  double rotation(int x, int y);
+  /// The rotation (degrees, NaN without phase) and the rings' agreement on it (coherence in [0, 1]) for region
+  /// position (x, y) of the prepared buffers: see rotation_at and MatchResult::coherence.
+  std::pair<double, double> rotation(int x, int y);
   void scan(const cv::Rect& rect, int step, cv::Point start, CandidateList& list, int& visited, int& evaluated);
 };
 
@@ -714,7 +717,7 @@ float RingMatcher::Impl::pixel_nsad(int x, int y, float bound) {
   return cost;
 }
 
-double RingMatcher::Impl::rotation(int x, int y) {
+std::pair<double, double> RingMatcher::Impl::rotation(int x, int y) {
   // The channels' disc scales through the search's own stage 1, so both normalise exactly as the criterion does.
   const KernelInput in = kernel_input();
   alignas(64) std::array<float, kMaxLanes> init;
@@ -724,6 +727,7 @@ double RingMatcher::Impl::rotation(int x, int y) {
   stage1(in, y, x, kInf, init.data(), stats);
   std::complex<double> acc;
   double reference = 0.0;  // what |acc| could be if every ring were lopsided: below it by far, no phase at all
+  double resultant = 0.0;  // Σ |each ring's term|: |acc| reaches it when every ring turns by the same angle
   for (std::size_t c = 0; c < 2; ++c) {
     const std::uint16_t* base = value[c].data() + y * stride + x;
     const double inv = stats.inv_contrast[c][0];
@@ -737,13 +741,17 @@ double RingMatcher::Impl::rotation(int x, int y) {
       }
       // weight = W_c·w_k; candidate F_k = Σ v_j e^{iφ_j} / (N_k · scale), as the template's.
       const double factor = static_cast<double>(weight[c][k]) * static_cast<double>(inv_count[k]) * inv;
-      acc += factor * harmonic * std::conj(template_harmonic[c][k]);
+      const std::complex<double> term = factor * harmonic * std::conj(template_harmonic[c][k]);
+      acc += term;
+      resultant += std::abs(term);
       reference += factor * total * std::abs(template_harmonic[c][k]);
     }
   }
   // A flat patch (or one symmetric about its centre) leaves only rounding: |acc| ~ 1e-16 · reference.
-  if (!(std::abs(acc) > 1e-9 * reference)) return std::numeric_limits<double>::quiet_NaN();
-  return -std::arg(acc) * 180.0 / std::acos(-1.0);
+  if (!(std::abs(acc) > 1e-9 * reference)) {
+    return {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+  }
+  return {-std::arg(acc) * 180.0 / std::acos(-1.0), std::abs(acc) / resultant};
 }
 
 void RingMatcher::Impl::scan(const cv::Rect& rect, int step, cv::Point start, CandidateList& list, int& visited,
@@ -860,7 +868,15 @@ double RingMatcher::rotation_at(const cv::Mat& grey, cv::Point top_left) {
   check_image(grey, "RingMatcher::rotation_at");
   check_fits(grey, top_left, impl_->layout.size(), "RingMatcher::rotation_at");
   impl_->prepare(grey, cv::Rect(top_left, cv::Size(1, 1)));
-  return impl_->rotation(0, 0);
+  return impl_->rotation(0, 0).first;
+}
+
+double RingMatcher::coherence_at(const cv::Mat& grey, cv::Point top_left) {
+  if (!impl_->has_template) throw Error("RingMatcher::coherence_at: no template set");
+  check_image(grey, "RingMatcher::coherence_at");
+  check_fits(grey, top_left, impl_->layout.size(), "RingMatcher::coherence_at");
+  impl_->prepare(grey, cv::Rect(top_left, cv::Size(1, 1)));
+  return impl_->rotation(0, 0).second;
 }
 
 MatchResult RingMatcher::search(const cv::Mat& grey, const cv::Rect& positions, const SearchOptions& options,
@@ -908,7 +924,7 @@ std::vector<MatchResult> RingMatcher::search_minima(const cv::Mat& grey, const c
     result.found = true;
     result.top_left = valid.tl() + cv::Point(winner.x, winner.y);
     result.cost = winner.cost;
-    if (options.rotation) result.rotation = m.rotation(winner.x, winner.y);
+    if (options.rotation) std::tie(result.rotation, result.coherence) = m.rotation(winner.x, winner.y);
     double dx = 0.0, dy = 0.0;
     if (options.subpixel) {
       const bool horizontal = winner.x > 0 && winner.x + 1 < valid.width;

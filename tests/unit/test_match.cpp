@@ -532,6 +532,35 @@ TEST(RotationInvariance, SearchReadsTheAngleTheTemplateIsTurnedBy) {
   RecordProperty("worst_angle_error_deg", std::to_string(worst));
 }
 
+TEST(RotationInvariance, CoherenceTellsARotatedCopyFromAMirrorImage) {
+  // A rotated copy: every ring is turned by the same angle, the rings' terms add up in phase (coherence ≈ 1). A
+  // mirror image has the same ring statistics — the same cost to the criterion — but no rotation maps it onto the
+  // template, so its rings disagree on the angle.
+  RingMatcher m = source_matcher();
+  const cv::Mat square = source()(cv::Rect(template_top_left(), cv::Size(kTemplate, kTemplate))).clone();
+  cv::Mat mirrored;
+  cv::flip(square, mirrored, 1);
+  cv::Mat mirror_scene;
+  cv::copyMakeBorder(mirrored, mirror_scene, 4, 4, 4, 4, cv::BORDER_REFLECT);
+  const double mirror = m.coherence_at(mirror_scene, {4, 4});
+  double worst_rotated = 1.0;
+  SearchOptions options;
+  options.rotation = true;
+  for (int degrees = 0; degrees < 360; degrees += 30) {
+    const Placement p = place(degrees, 700 + degrees);
+    const MatchResult r = m.search(p.scene, cv::Rect(0, 0, p.scene.cols, p.scene.rows), options);
+    ASSERT_TRUE(r.found);
+    EXPECT_DOUBLE_EQ(r.coherence, m.coherence_at(p.scene, r.top_left)) << degrees << "°";
+    worst_rotated = std::min(worst_rotated, r.coherence);
+  }
+  EXPECT_GT(worst_rotated, 0.9);
+  EXPECT_LT(mirror, 0.75);
+  EXPECT_LT(mirror, worst_rotated - 0.2);
+  EXPECT_TRUE(std::isnan(m.search(place(0, 700).scene, cv::Rect(0, 0, 10, 10)).coherence)) << "not asked for";
+  RecordProperty("worst_rotated_coherence", std::to_string(worst_rotated));
+  RecordProperty("mirror_coherence", std::to_string(mirror));
+}
+
 TEST(RotationInvariance, RotationOfAFlatSquareIsNaN) {
   RingMatcher m = source_matcher();
   const cv::Mat flat(60, 60, CV_8U, cv::Scalar(128));

@@ -79,6 +79,12 @@ struct MatchResult {
   /// With `SearchOptions::rotation`: `RingMatcher::rotation_at` at `top_left` (degrees; NaN without it or when the
   /// rings carry no phase).
   double rotation = std::numeric_limits<double>::quiet_NaN();
+  /// With `SearchOptions::rotation`: how well the rings agree on that rotation, in [0, 1] (NaN without it):
+  /// |Σ t_k| / Σ |t_k| over the rings' (and channels') weighted terms t_k = W_c·w_k·F_k·F̄_k(T). 1 when every ring
+  /// is turned by the same angle (the template turned as a whole); lower when rings turn independently of each
+  /// other, as in a mirror image or texture that only shares the rings' statistics. Rotation-invariant, like the
+  /// criterion: a common rotation turns every term by the same phase. Beyond the paper.
+  double coherence = std::numeric_limits<double>::quiet_NaN();
   /// Number of positions visited (coarse grid plus fine squares).
   int positions = 0;
   /// Number of positions whose full cost was computed (the rest were excluded by the lower bound).
@@ -119,6 +125,10 @@ class RingMatcher {
   /// (from `SearchOptions::rotation`, which reads the same number during the search). Throws `Error` without a
   /// template, for a bad image, or when the square does not fit.
   double rotation_at(const cv::Mat& grey, cv::Point top_left);
+
+  /// MatchResult::coherence of the N×N square of `grey` at `top_left` (NaN when the rings carry no phase). Throws
+  /// like `rotation_at`.
+  double coherence_at(const cv::Mat& grey, cv::Point top_left);
 
   /// The minimum of the criterion over the top-left positions in `positions` that keep the square inside `grey`.
   /// `hint`, when given and inside the positions, is evaluated first (e.g. the predicted position): a good first
