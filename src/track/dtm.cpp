@@ -42,6 +42,27 @@ void DtmParams::validate() const {
           "dtm.min_reacquire_disagreement", min_reacquire_disagreement, "in (0, dtm.min_disagreement]");
 }
 
+template <>
+std::span<const std::string_view> enum_names<DtmPreset>() {
+  static constexpr std::array<std::string_view, 2> names = {"tmtrack", "paper"};
+  return names;
+}
+
+DtmParams DtmParams::effective() const {
+  DtmParams p = *this;
+  if (preset == DtmPreset::paper) {
+    p.verify = false;
+    p.learn_reliability = false;
+    p.align_update = false;
+    p.revert_on_loss = false;
+    p.distractor_check = false;
+    p.reject_static_lookalikes = false;
+    p.strong_reacquire = false;
+    p.reacquire_search = SearchStrategy::coarse_to_fine;
+  }
+  return p;
+}
+
 RingCriterionParams DtmParams::criterion_params() const {
   RingCriterionParams p;
   p.criterion = criterion;
@@ -112,10 +133,11 @@ Robust robust(const std::deque<double>& values) {
 
 class Dtm final : public DtmTracker {
  public:
-  explicit Dtm(const DtmParams& params) : params_(params), predictor_(params.predictor_params()) {}
+  explicit Dtm(const DtmParams& params)
+      : declared_(params), params_(params.effective()), predictor_(params_.predictor_params()) {}
 
   std::string_view name() const override { return "dtm"; }
-  std::vector<ParamEntry> params() const override { return param_entries(params_); }
+  std::vector<ParamEntry> params() const override { return param_entries(declared_); }
   DtmThresholds thresholds() const override { return current_thresholds(); }
   cv::Mat template_patch() const override { return template_.clone(); }
   double last_distance() const override { return last_distance_; }
@@ -219,8 +241,11 @@ class Dtm final : public DtmTracker {
         options.coarse_step = t.coarse_step;
         if (t.coarse_step <= 1) options.strategy = SearchStrategy::exhaustive;  // the basin is too narrow for a grid
       }
-      // Only an acceptable match is of interest: everything else is pruned early.
-      options.max_cost = params_.verify ? strong_reacquire_cost(t) : t.reacquire;
+      // Only an acceptable match is of interest: everything else is pruned early. Not on a coarse grid: its points
+      // sit up to ⌊N/2⌋ px off the target, where the cost is above the threshold, and the fine stage decides.
+      if (options.strategy == SearchStrategy::exhaustive) {
+        options.max_cost = params_.verify ? strong_reacquire_cost(t) : t.reacquire;
+      }
       positions = cv::Rect(0, 0, frame.cols, frame.rows);
     } else {
       options.strategy = params_.window_search;
@@ -337,6 +362,7 @@ class Dtm final : public DtmTracker {
   /// m + basin(⌊s/2⌋) ≤ m + kBasinMargin·(T_reacquire − m). 1 means exhaustive.
   [[nodiscard]] int coarse_step(const DtmThresholds& t) const {
     if (params_.coarse_step > 0) return params_.coarse_step;
+    if (params_.preset == DtmPreset::paper) return automatic_coarse_step(size_);  // the paper's grid
     const double typical = typical_cost();
     const double allowance = kBasinMargin * (t.reacquire - typical);
     int step = 1;
@@ -482,8 +508,9 @@ class Dtm final : public DtmTracker {
       return chosen;
     }
     options.matches = kReacquireCandidates;
+    const double ceiling = strong_reacquire_cost(t);  // the search's bound, except on a coarse grid
     for (const MatchResult& candidate : matcher_->search_minima(grey, positions, options, hint)) {
-      if (!candidate.found) break;
+      if (!candidate.found || candidate.cost > ceiling) break;
       // The verification tells the target from a look-alike far better than the ring statistics, whose cost for
       // the target come back can sit just above the re-acquisition threshold for many frames: up to the ceiling of
       // strong_reacquire_cost, the verification decides.
@@ -745,7 +772,8 @@ class Dtm final : public DtmTracker {
     return Box{0.0, 0.0, box_size_.x, box_size_.y}.centred_at(centre);
   }
 
-  DtmParams params_;
+  DtmParams declared_;  // as given (reported)
+  DtmParams params_;    // with the preset applied
   std::optional<RingMatcher> matcher_;
   LeastSquaresPredictor predictor_;
   cv::Mat template_;  // (N+2)×(N+2) CV_32F

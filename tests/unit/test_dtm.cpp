@@ -317,6 +317,44 @@ TEST(Dtm, ThresholdsCalibrateThemselvesAndExplicitOnesWin) {
   EXPECT_DOUBLE_EQ(e.update, 1.0 / 20.0);
 }
 
+TEST(Dtm, PaperPresetTurnsEveryExtensionOffAndSearchesCoarseToFine) {
+  DtmParams p;
+  p.preset = DtmPreset::paper;
+  const DtmParams e = p.effective();
+  EXPECT_FALSE(e.verify);
+  EXPECT_FALSE(e.learn_reliability);
+  EXPECT_FALSE(e.align_update);
+  EXPECT_FALSE(e.revert_on_loss);
+  EXPECT_FALSE(e.distractor_check);
+  EXPECT_FALSE(e.reject_static_lookalikes);
+  EXPECT_FALSE(e.strong_reacquire);
+  EXPECT_EQ(e.reacquire_search, SearchStrategy::coarse_to_fine);
+  EXPECT_TRUE(DtmParams{}.effective().verify) << "the default preset changes nothing";
+  // The paper's tracker loses a target that vanishes and finds it again, elsewhere, through the coarse grid
+  // (the paper's step, not the self-calibrating one, which is 1 on this texture: an exhaustive search).
+  cv::Mat scene = clutter({320, 240}, 31);
+  cv::GaussianBlur(scene, scene, {0, 0}, 1.5);
+  const Box box{100, 80, kSize, kSize};
+  auto tracker = create_dtm(p);
+  tracker->init(scene, box);
+  for (int t = 0; t < 6; ++t) EXPECT_EQ(tracker->update(with_noise(scene, 1.0, t)).status, Status::tracking);
+  EXPECT_EQ(tracker->thresholds().coarse_step, automatic_coarse_step(kSize));
+  EXPECT_EQ(create_dtm()->thresholds().coarse_step, 1);
+  const cv::Mat blank(scene.size(), CV_8U, cv::Scalar(128));
+  EXPECT_EQ(tracker->update(with_noise(blank, 1.0, 10)).status, Status::lost);
+  cv::Mat moved;
+  const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, 60, 0, 1, 45);
+  cv::warpAffine(scene, moved, shift, scene.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  const TrackResult back = tracker->update(with_noise(moved, 1.0, 11));
+  EXPECT_EQ(back.status, Status::reacquired);
+  EXPECT_LT(error(back, {box.centre().x + 60, box.centre().y + 45}), 1.0);
+  bool reported = false;
+  for (const ParamEntry& entry : create_tracker("dtm", {{"preset", "paper"}})->params()) {
+    reported |= entry.name == "preset" && entry.value == "paper";
+  }
+  EXPECT_TRUE(reported);
+}
+
 TEST(Dtm, CoarseStepOfTheReacquisitionFollowsTheCostBasin) {
   // Sharp texture: a one-pixel misregistration already costs more than the re-acquisition threshold allows, so the
   // calibrated grid is the exhaustive search. A looser threshold makes room for a coarser grid; an explicit step wins.

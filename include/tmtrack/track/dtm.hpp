@@ -51,6 +51,8 @@
 /// box, at least 7×7 pixels; the box keeps its initial size (no scale adaptation, as in the paper).
 
 #include <memory>
+#include <span>
+#include <string_view>
 
 #include "tmtrack/core/params.hpp"
 #include "tmtrack/match/ring_criterion.hpp"
@@ -63,8 +65,20 @@ namespace tmtrack {
 /// The cost at which `dtm`'s score is one half (score = 1 / (1 + M_h / kDtmScoreScale)).
 inline constexpr double kDtmScoreScale = 0.1;
 
+/// Which defaults `dtm` starts from.
+enum class DtmPreset {
+  tmtrack,  ///< tmtrack's defaults: every extension on
+  paper,    ///< Cai et al. 2015 in tmtrack's reading: every extension beyond the paper off (see DtmParams::effective)
+};
+template <>
+std::span<const std::string_view> enum_names<DtmPreset>();
+
 /// Parameters of `dtm`. Defaults come from the parts' own parameter structs where they exist.
 struct DtmParams {
+  /// tmtrack (every extension on) or paper (every extension off, the whole frame searched coarse to fine on the
+  /// paper's grid). `paper` overrides the extension switches below. Typical tmtrack.
+  DtmPreset preset = DtmPreset::tmtrack;
+
   // --- Matching criterion (Section 2.1) ---------------------------------------------------------------------------
   /// Criterion form: ring_statistics (rotation-invariant) or ring_pixel_nsad (the paper's printed Eq. (6), slower).
   RingCriterion criterion = RingCriterionParams{}.criterion;
@@ -175,6 +189,7 @@ struct DtmParams {
   bool learn_reliability = true;
 
   void visit(FieldVisitor& v) {
+    v.field("preset", preset);
     v.field("criterion", criterion);
     v.field("grey_weight", grey_weight);
     v.field("gradient_weight", gradient_weight);
@@ -213,6 +228,10 @@ struct DtmParams {
   }
   /// Throws `Error` naming the field (as "dtm.<field>"), its value and the rule it breaks.
   void validate() const;
+  /// These parameters with the preset applied. `paper`: verify, learn_reliability, align_update, revert_on_loss,
+  /// distractor_check, reject_static_lookalikes and strong_reacquire off, and the whole frame searched coarse to
+  /// fine with the grid step `coarse_step` (0: automatic_coarse_step(N), not the self-calibrating step).
+  [[nodiscard]] DtmParams effective() const;
 
   /// The criterion, search and predictor parts as their own parameter structs.
   [[nodiscard]] RingCriterionParams criterion_params() const;
