@@ -25,6 +25,7 @@ namespace {
 
 struct ScenesArgs {
   std::string scene = "occlusion";
+  std::string condition = "none";
   std::string trackers = "dtm";
   std::string seeds = "1-13";
   std::string sizes = "640x480";
@@ -77,32 +78,38 @@ std::vector<std::uint64_t> parse_seeds(const std::string& text) {
   return seeds;
 }
 
-std::string label(SceneKind kind, const Run& r) {
-  return fmt::format("{} seed {} {}x{}", to_string(kind), r.seed, r.size.width, r.size.height);
+/// "satellite seed 1 640x480", or "satellite/blur seed 1 640x480" under a condition.
+std::string label(SceneKind kind, SceneCondition condition, const Run& r) {
+  const std::string scene = condition == SceneCondition::none
+                                ? std::string(to_string(kind))
+                                : fmt::format("{}/{}", to_string(kind), to_string(condition));
+  return fmt::format("{} seed {} {}x{}", scene, r.seed, r.size.width, r.size.height);
 }
 
 std::string optional_frame(const std::optional<int>& f) { return f ? std::to_string(*f) : "-"; }
 
-std::string csv_text(SceneKind kind, const std::vector<Run>& runs) {
+std::string csv_text(SceneKind kind, SceneCondition condition, const std::vector<Run>& runs) {
   std::string out =
       "scene,seed,width,height,tracker,passed,precision,mean_error_px,hidden,hidden_flagged,visible_again,"
-      "tracking_again,failures\n";
+      "tracking_again,failures,condition\n";
   for (const Run& r : runs) {
     if (!r.done) continue;
     const SceneTrialResult& t = r.result;
     std::string failures = r.error.empty() ? "" : "error: " + r.error;
     for (const std::string& f : t.failures) failures += (failures.empty() ? "" : "; ") + f;
     std::replace(failures.begin(), failures.end(), '"', '\'');
-    out += fmt::format("{},{},{},{},{},{},{:.4f},{:.3f},{},{},{},{},\"{}\"\n", to_string(kind), r.seed, r.size.width,
-                       r.size.height, r.tracker, r.error.empty() && t.passed() ? 1 : 0, t.precision(), t.mean_error,
-                       t.hidden, t.hidden_flagged, t.visible_again ? std::to_string(*t.visible_again) : "",
-                       t.tracking_again ? std::to_string(*t.tracking_again) : "", failures);
+    out += fmt::format("{},{},{},{},{},{},{:.4f},{:.3f},{},{},{},{},\"{}\",{}\n", to_string(kind), r.seed,
+                       r.size.width, r.size.height, r.tracker, r.error.empty() && t.passed() ? 1 : 0, t.precision(),
+                       t.mean_error, t.hidden, t.hidden_flagged,
+                       t.visible_again ? std::to_string(*t.visible_again) : "",
+                       t.tracking_again ? std::to_string(*t.tracking_again) : "", failures, to_string(condition));
   }
   return out;
 }
 
 void run_scenes(const ScenesArgs& a) {
   const SceneKind kind = parse_scene_kind(a.scene);
+  const SceneCondition condition = parse_scene_condition(a.condition);
   const std::vector<std::uint64_t> seeds = parse_seeds(a.seeds);
   std::vector<cv::Size> sizes;
   for (const std::string& s : split_list(a.sizes)) sizes.push_back(parse_scene_size(s, "--sizes"));
@@ -134,6 +141,7 @@ void run_scenes(const ScenesArgs& a) {
     options.frames = a.frames;
     options.seed = seeds.front();
     options.size = size;
+    options.condition = condition;
     (void)make_scene(kind, options, scene_params);
   }
 
@@ -149,6 +157,7 @@ void run_scenes(const ScenesArgs& a) {
       options.frames = a.frames;
       options.seed = run.seed;
       options.size = run.size;
+      options.condition = condition;
       try {
         const auto scene = make_scene(kind, options, scene_params);
         auto tracker = create_tracker(run.tracker, config.section(run.tracker));
@@ -161,12 +170,12 @@ void run_scenes(const ScenesArgs& a) {
       const SceneTrialResult& t = run.result;
       progress.finish();
       if (!run.error.empty()) {
-        std::cout << fmt::format("{:<28} {:<8} ERROR {}\n", label(kind, run), run.tracker, run.error);
+        std::cout << fmt::format("{:<28} {:<8} ERROR {}\n", label(kind, condition, run), run.tracker, run.error);
       } else {
         const std::string error = std::isfinite(t.mean_error) ? fmt::format("{:5.2f} px", t.mean_error) : "    - px";
         std::cout << fmt::format("{:<28} {:<8} {}  precision {:.3f}  error {}  hidden {}/{} flagged  "
                                  "visible again {}  tracking again {}{}\n",
-                                 label(kind, run), run.tracker, t.passed() ? "pass" : "FAIL", t.precision(),
+                                 label(kind, condition, run), run.tracker, t.passed() ? "pass" : "FAIL", t.precision(),
                                  error, t.hidden_flagged, t.hidden, optional_frame(t.visible_again),
                                  optional_frame(t.tracking_again), t.passed() ? "" : "  (" + t.failures.front() + ")");
       }
@@ -189,7 +198,7 @@ void run_scenes(const ScenesArgs& a) {
     }
     std::cout << fmt::format("{}: {} of {} runs passed\n", t, passed, done);
   }
-  if (!a.csv.empty()) write_file_atomic(a.csv, csv_text(kind, runs));
+  if (!a.csv.empty()) write_file_atomic(a.csv, csv_text(kind, condition, runs));
   if (interrupt_flag()) {
     std::cerr << "tmtrack: interrupted; the summary and --csv hold the runs that finished\n";
     std::exit(kInterrupted);
@@ -205,6 +214,10 @@ void add_scenes_command(CLI::App& app) {
       "Run trackers on synthetic scenes over seeds and frame sizes; judge each run: precision@20 >= 0.95 and mean "
       "error < 3 px on fully visible frames, every hidden frame lost or coasting, tracking again within 3 frames");
   cmd->add_option("--scene", a->scene, "Scene: satellite, occlusion or ground")->capture_default_str();
+  cmd->add_option("--condition", a->condition,
+                  "Appearance-change preset of the satellite scenes, applied before --scene-set: none, "
+                  "illumination, scale, blur or noise (docs/scenes.md, Conditions)")
+      ->capture_default_str();
   cmd->add_option("-t,--trackers", a->trackers, "Comma-separated trackers (see `tmtrack trackers`)")
       ->capture_default_str();
   cmd->add_option("--seeds", a->seeds, "Seeds and ranges, e.g. 1-13,21,23-25")->capture_default_str();

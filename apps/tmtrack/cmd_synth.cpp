@@ -19,6 +19,7 @@ struct SynthArgs {
   std::uint64_t seed = SceneOptions{}.seed;
   std::string size = "640x480";
   std::string format = "jpg";
+  std::string condition = "none";
   std::vector<std::string> set;
 };
 
@@ -40,6 +41,10 @@ void add_synth_command(CLI::App& app) {
   cmd->add_option("--size", args->size, "Image size WIDTHxHEIGHT, each side >= 64")->capture_default_str();
   cmd->add_option("--format", args->format, "Image format: jpg (quality 95, like OTB) or png (lossless)")
       ->capture_default_str();
+  cmd->add_option("--condition", args->condition,
+                  "Appearance-change preset of the satellite scenes, applied before --set: none, illumination, "
+                  "scale, blur or noise (docs/scenes.md, Conditions)")
+      ->capture_default_str();
   cmd->add_option("--set", args->set,
                   "Override a scene parameter, NAME=VALUE (repeatable; names and defaults in docs/scenes.md)");
   cmd->callback([args] {
@@ -49,6 +54,7 @@ void add_synth_command(CLI::App& app) {
     options.frames = args->frames;
     options.seed = args->seed;
     options.size = parse_scene_size(args->size, "--size");
+    options.condition = parse_scene_condition(args->condition);
     WriteOptions write;
     if (args->format == "jpg" || args->format == "jpeg") {
       write.format = ImageFormat::jpeg;
@@ -61,7 +67,9 @@ void add_synth_command(CLI::App& app) {
     const WriteSummary s = write_scene(*scene, args->out_dir, write);
     const std::string first = s.first_image.filename().string();
     const std::string last = s.last_image.filename().string();
-    std::cout << "synth: wrote " << to_string(kind) << " (" << s.frames << (s.frames == 1 ? " frame, " : " frames, ")
+    std::cout << "synth: wrote " << to_string(kind)
+              << (options.condition == SceneCondition::none ? "" : ", condition " + std::string(to_string(options.condition)))
+              << " (" << s.frames << (s.frames == 1 ? " frame, " : " frames, ")
               << options.size.width << "x" << options.size.height << ", seed " << options.seed << ") to "
               << s.out_dir.string() << ": img/" << first << (s.frames > 1 ? "..img/" + last : "")
               << ", groundtruth_rect.txt, truth.csv, scene.json";

@@ -196,7 +196,7 @@ void add_track_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("track", "Track one target through a sequence and write the results");
   cmd->add_option("SOURCE", o->source,
                   "OTB folder (img/ + groundtruth_rect.txt), image folder, video file, camera index, or a synthetic "
-                  "scene rendered on the fly: synth:SCENE[?frames=N&seed=S&size=WxH]")
+                  "scene rendered on the fly: synth:SCENE[?frames=N&seed=S&size=WxH&condition=C&PARAM=VALUE]")
       ->required();
   cmd->add_option("-t,--tracker", o->tracker,
                   std::string("Tracker name (see `tmtrack trackers`); default: the config's `tracker:` or ") +

@@ -22,6 +22,14 @@ double deg_to_rad(double deg) { return deg * kPi / 180.0; }
 
 bool in_range(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
 
+// A triangle wave of period 1 in [−1, 1]: 0 at x = 0, rising to 1 at x = 1/4, −1 at 3/4, back to 0 at 1.
+double triangle_wave(double x) {
+  const double phase = x - std::floor(x);
+  if (phase < 0.25) return 4.0 * phase;
+  if (phase < 0.75) return 2.0 - 4.0 * phase;
+  return 4.0 * phase - 4.0;
+}
+
 double smoothstep(double lo, double hi, double x) {
   if (!(hi > lo)) return x >= hi ? 1.0 : 0.0;
   const double t = std::clamp((x - lo) / (hi - lo), 0.0, 1.0);
@@ -397,7 +405,13 @@ void SatelliteSceneParams::validate() const {
   require(in_range(illumination_end, 0.01, 4.0), "satellite.illumination_end", illumination_end, "in [0.01, 4]");
   require(in_range(illumination_exponent, 0.1, 10.0), "satellite.illumination_exponent", illumination_exponent,
           "in [0.1, 10]");
+  require(in_range(illumination_wave_amplitude, 0.0, 0.99), "satellite.illumination_wave_amplitude",
+          illumination_wave_amplitude, "in [0, 0.99]");
+  require(in_range(illumination_wave_period_frames, 2.0, 1e6), "satellite.illumination_wave_period_frames",
+          illumination_wave_period_frames, "in [2, 1e6]");
   require(in_range(exposure_fraction, 0.0, 1.0), "satellite.exposure_fraction", exposure_fraction, "in [0, 1]");
+  require(in_range(camera_shake_blur_px, 0.0, 200.0), "satellite.camera_shake_blur_px", camera_shake_blur_px,
+          "in [0, 200]");
   require(in_range(earth_drift_px_per_frame, -100.0, 100.0), "satellite.earth_drift_px_per_frame",
           earth_drift_px_per_frame, "in [-100, 100]");
   require(in_range(debris_start_x, 0.0, 1.0), "satellite.debris_start_x", debris_start_x, "in [0, 1]");
@@ -461,7 +475,10 @@ SatelliteView satellite_view_at(const SatelliteSceneParams& p, int frame, int fr
   view.scale = p.scale_start * std::pow(p.scale_end / p.scale_start, u);
   view.illumination =
       p.illumination_start + (p.illumination_end - p.illumination_start) * std::pow(u, p.illumination_exponent);
-  view.blur_px = p.exposure_fraction * std::hypot(vx, vy);
+  if (p.illumination_wave_amplitude > 0.0) {
+    view.illumination *= 1.0 + p.illumination_wave_amplitude * triangle_wave(t / p.illumination_wave_period_frames);
+  }
+  view.blur_px = p.exposure_fraction * std::hypot(vx, vy) + p.camera_shake_blur_px;
   view.blur_angle_rad = std::atan2(-vy, vx);  // counter-clockwise on screen (image y points down)
   view.earth_drift_px = p.earth_drift_px_per_frame * t;
   if (p.debris) {

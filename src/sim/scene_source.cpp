@@ -87,6 +87,8 @@ Sequence open_scene_spec(std::string_view source) {
       if (x == std::string_view::npos) throw Error("synth source: size must be WIDTHxHEIGHT, got " + std::string(value));
       options.size = {static_cast<int>(parse_integer("size width", value.substr(0, x))),
                       static_cast<int>(parse_integer("size height", value.substr(x + 1)))};
+    } else if (key == "condition") {
+      options.condition = parse_scene_condition(value);
     } else {
       overrides[std::string(key)] = std::string(value);
     }

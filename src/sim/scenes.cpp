@@ -16,6 +16,18 @@ namespace {
 
 constexpr std::array<std::string_view, 3> kSceneNames{"satellite", "occlusion", "ground"};
 constexpr std::array<std::string_view, 2> kImageFormatNames{"jpeg", "png"};
+constexpr std::array<std::string_view, 5> kConditionNames{"none", "illumination", "scale", "blur", "noise"};
+
+// --- The conditions' presets (docs/scenes.md, "Conditions") ---
+constexpr double kConditionGain = 1.0;                 // every condition: constant nominal illumination gain
+constexpr double kFlickerAmplitude = 0.45;             // illumination: gain 1 ± 0.45 = 0.55 … 1.45
+constexpr double kFlickerPeriodFrames = 100.0;         // illumination: one bright and one dark phase per 100 frames
+constexpr double kFlickerNoiseSigma = 5.0;             // illumination: sensor noise, grey levels
+constexpr double kScaleStart = 0.5;                    // scale: first frame, truth box 24 px
+constexpr double kScaleEnd = 2.0;                      // scale: last frame, truth box 96 px
+constexpr double kBlurExposureFraction = 1.0;          // blur: the shutter is open for the whole frame time
+constexpr double kBlurShakePx = 10.0;                  // blur: camera shake added along the motion, px
+constexpr double kHeavyNoiseSigma = 12.0;              // noise: sensor noise, grey levels
 constexpr int kMinSide = 64;
 constexpr int kMaxSide = 8192;
 
@@ -199,7 +211,53 @@ std::span<const std::string_view> enum_names<ImageFormat>() {
   return kImageFormatNames;
 }
 
+template <>
+std::span<const std::string_view> enum_names<SceneCondition>() {
+  return kConditionNames;
+}
+
 std::string_view to_string(SceneKind kind) { return kSceneNames.at(static_cast<std::size_t>(kind)); }
+
+std::string_view to_string(SceneCondition condition) {
+  return kConditionNames.at(static_cast<std::size_t>(condition));
+}
+
+SceneCondition parse_scene_condition(std::string_view name) {
+  for (std::size_t i = 0; i < kConditionNames.size(); ++i) {
+    if (kConditionNames[i] == name) return static_cast<SceneCondition>(i);
+  }
+  std::string known;
+  for (auto n : kConditionNames) known += (known.empty() ? "" : ", ") + std::string(n);
+  throw Error("unknown scene condition '" + std::string(name) + "'; known conditions: " + known);
+}
+
+void apply_condition(SatelliteSceneParams& p, SceneCondition condition) {
+  if (condition == SceneCondition::none) return;
+  p.earth = false;
+  p.debris = false;
+  p.illumination_start = kConditionGain;
+  p.illumination_end = kConditionGain;
+  switch (condition) {
+    case SceneCondition::none:
+      break;
+    case SceneCondition::illumination:
+      p.illumination_wave_amplitude = kFlickerAmplitude;
+      p.illumination_wave_period_frames = kFlickerPeriodFrames;
+      p.noise_sigma = kFlickerNoiseSigma;
+      break;
+    case SceneCondition::scale:
+      p.scale_start = kScaleStart;
+      p.scale_end = kScaleEnd;
+      break;
+    case SceneCondition::blur:
+      p.exposure_fraction = kBlurExposureFraction;
+      p.camera_shake_blur_px = kBlurShakePx;
+      break;
+    case SceneCondition::noise:
+      p.noise_sigma = kHeavyNoiseSigma;
+      break;
+  }
+}
 
 SceneKind parse_scene_kind(std::string_view name) {
   for (std::size_t i = 0; i < kSceneNames.size(); ++i) {
@@ -243,15 +301,21 @@ std::unique_ptr<Scene> make_scene(SceneKind kind, const SceneOptions& options, c
   switch (kind) {
     case SceneKind::satellite: {
       SatelliteSceneParams p;
+      apply_condition(p, options.condition);
       apply_params(p, overrides, "satellite");
       return make_satellite_scene(p, options);
     }
     case SceneKind::occlusion: {
       OcclusionSceneParams p;
+      apply_condition(p.satellite, options.condition);
       apply_params(p, overrides, "occlusion");
       return make_occlusion_scene(p, options);
     }
     case SceneKind::ground: {
+      if (options.condition != SceneCondition::none) {
+        throw Error("scene condition '" + std::string(to_string(options.condition)) +
+                    "' applies to the satellite and occlusion scenes, not to ground");
+      }
       GroundSceneParams p;
       apply_params(p, overrides, "ground");
       return make_ground_scene(p, options);

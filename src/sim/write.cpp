@@ -165,6 +165,7 @@ WriteSummary write_scene(const Scene& scene, const fs::path& out_dir, const Writ
   std::ostringstream json;
   json << "{\n"
        << "  \"scene\": " << json_string(to_string(scene.kind())) << ",\n"
+       << "  \"condition\": " << json_string(to_string(so.condition)) << ",\n"
        << "  \"seed\": " << so.seed << ",\n"
        << "  \"width\": " << so.size.width << ",\n"
        << "  \"height\": " << so.size.height << ",\n"

@@ -21,6 +21,7 @@
 #include "tmtrack/core/error.hpp"
 #include "tmtrack/sim/ground.hpp"
 #include "tmtrack/sim/satellite.hpp"
+#include "tmtrack/sim/scene_source.hpp"
 #include "tmtrack/sim/scenes.hpp"
 
 namespace tmtrack {
@@ -527,6 +528,211 @@ TEST(SatelliteScene, ScaleRampScalesBoxOrbitAndRenderedArea) {
   EXPECT_NEAR(near_mass / far_mass, 4.0, 0.08);
 }
 
+// --- Conditions ---------------------------------------------------------------------------------------------
+
+SceneOptions condition_options(SceneCondition condition, int frames = 300) {
+  SceneOptions o;
+  o.frames = frames;
+  o.condition = condition;
+  return o;
+}
+
+TEST(SceneConditions, NamesParseNoneIsTheDefaultAndOverridesComeAfterThePreset) {
+  for (const std::string_view name : enum_names<SceneCondition>()) {
+    EXPECT_EQ(to_string(parse_scene_condition(name)), name);
+  }
+  try {
+    (void)parse_scene_condition("fog");
+    ADD_FAILURE() << "an unknown condition must throw";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("known conditions: none, illumination, scale, blur, noise"),
+              std::string::npos)
+        << e.what();
+  }
+  // `none` is the scene as it always was: same pixels, same truth.
+  const auto plain = make_scene(SceneKind::satellite, small_options());
+  SceneOptions none = small_options();
+  none.condition = SceneCondition::none;
+  const auto same = make_scene(SceneKind::satellite, none);
+  for (const int f : {1, 6}) {
+    EXPECT_TRUE(identical(plain->render(f), same->render(f)));
+    EXPECT_EQ(plain->truth(f).box, same->truth(f).box);
+  }
+  // The preset comes first, so an explicit override wins; the rest of the preset stays.
+  SceneOptions noisy = small_options();
+  noisy.condition = SceneCondition::noise;
+  const auto overridden = make_scene(SceneKind::satellite, noisy, {{"noise_sigma", "7"}, {"earth", "true"}});
+  const auto value_of = [&](std::string_view name) {
+    for (const ParamEntry& e : overridden->params()) {
+      if (e.name == name) return e.value;
+    }
+    return std::string("?");
+  };
+  EXPECT_EQ(value_of("noise_sigma"), "7");
+  EXPECT_EQ(value_of("earth"), "true");
+  EXPECT_EQ(value_of("debris"), "false");
+  EXPECT_EQ(value_of("illumination_start"), "1");
+  // Conditions belong to the satellite scenes; the occlusion scene takes them too.
+  SceneOptions ground = small_options();
+  ground.condition = SceneCondition::blur;
+  EXPECT_THROW((void)make_scene(SceneKind::ground, ground), Error);
+  SceneOptions occlusion = condition_options(SceneCondition::blur, 200);
+  EXPECT_GT(make_scene(SceneKind::occlusion, occlusion)->truth(2).blur_px, 10.0);
+  // Deterministic like every scene.
+  SceneOptions flicker = small_options(4);
+  flicker.condition = SceneCondition::illumination;
+  EXPECT_TRUE(identical(make_scene(SceneKind::satellite, flicker)->render(3),
+                        make_scene(SceneKind::satellite, flicker)->render(3)));
+}
+
+TEST(SceneConditions, IlluminationFlickersAndTheBodyClipsAt255OverBlackSpace) {
+  const auto scene = make_scene(SceneKind::satellite, condition_options(SceneCondition::illumination));
+  double lowest = 10.0, highest = 0.0;
+  int crossings = 0;  // times the gain passes 1 upward: one per 100-frame period
+  for (int f = 1; f <= 300; ++f) {
+    const FrameTruth t = scene->truth(f);
+    lowest = std::min(lowest, t.illumination);
+    highest = std::max(highest, t.illumination);
+    if (f > 1 && scene->truth(f - 1).illumination < 1.0 && t.illumination >= 1.0) ++crossings;
+    EXPECT_DOUBLE_EQ(t.visible_fraction, 1.0) << "frame " << f;
+  }
+  EXPECT_NEAR(lowest, 0.55, 1e-12);
+  EXPECT_NEAR(highest, 1.45, 1e-12);
+  EXPECT_EQ(crossings, 2);  // up through 1 at frames 101 and 201 (frame 1 starts there)
+  EXPECT_DOUBLE_EQ(scene->truth(1).illumination, 1.0);  // initialised at the nominal exposure
+  EXPECT_DOUBLE_EQ(scene->truth(26).illumination, 1.45);
+  EXPECT_DOUBLE_EQ(scene->truth(76).illumination, 0.55);
+  for (const ParamEntry& e : scene->params()) {
+    if (e.name == "earth" || e.name == "debris") {
+      EXPECT_EQ(e.value, "false") << e.name;
+    }
+    if (e.name == "noise_sigma") {
+      EXPECT_EQ(e.value, "5") << e.name;
+    }
+  }
+
+  // Bright phase (gain 1.45): the body inside the truth box saturates at 255 — clipped, not wrapped round (a wrap
+  // would leave the brightest part of the model near 0).
+  const cv::Rect image_rect(0, 0, 640, 480);
+  const FrameTruth bright = scene->truth(26);
+  const cv::Mat frame = scene->render(26);
+  const cv::Rect box = bright.box.to_rect() & image_rect;
+  const int saturated = cv::countNonZero(frame(box) == 255);
+  EXPECT_GT(saturated, 200) << "pixels at 255 in the box";
+  const SatelliteView view = satellite_view_at(SatelliteSceneParams{}, 26, 300, {640, 480});
+  const cv::Rect body_core(static_cast<int>(view.body_centre.x) - 6, static_cast<int>(view.body_centre.y) - 6, 12, 12);
+  double core_min = 0.0;
+  cv::minMaxLoc(frame(body_core), &core_min);
+  EXPECT_GT(core_min, 230.0);
+  // Dark phase (0.55): nothing clips; the body is about 0.55 of its nominal grey level.
+  const cv::Mat dark = scene->render(76);
+  EXPECT_EQ(cv::countNonZero(dark(scene->truth(76).box.to_rect() & image_rect) == 255), 0);
+  // The default scene never clips in the box even at its brightest (the last frame, gain 1).
+  const auto plain = make_scene(SceneKind::satellite, condition_options(SceneCondition::none));
+  EXPECT_EQ(cv::countNonZero(plain->render(300)(plain->truth(300).box.to_rect() & image_rect) == 255), 0);
+}
+
+TEST(SceneConditions, ScaleGoesFromHalfToTwiceTheBoxFollowsAndStaysInTheFrame) {
+  for (const auto& [size, frames] : {std::pair{cv::Size(640, 480), 300}, std::pair{cv::Size(640, 480), 180},
+                                     std::pair{cv::Size(1280, 960), 300}}) {
+    SceneOptions o = condition_options(SceneCondition::scale, frames);
+    o.size = size;
+    const auto scene = make_scene(SceneKind::satellite, o);
+    EXPECT_NEAR(scene->truth(1).scale, 0.5, 1e-12);
+    EXPECT_NEAR(scene->truth(frames).scale, 2.0, 1e-12);
+    double previous = 0.0;
+    for (int f = 1; f <= frames; ++f) {
+      const FrameTruth t = scene->truth(f);
+      EXPECT_GT(t.scale, previous) << "frame " << f;
+      previous = t.scale;
+      EXPECT_NEAR(t.box.width, 48.0 * t.scale, 1e-9) << "frame " << f;
+      EXPECT_NEAR(t.box.height, 48.0 * t.scale, 1e-9) << "frame " << f;
+      EXPECT_DOUBLE_EQ(t.visible_fraction, 1.0) << size << " " << frames << " frames, frame " << f;
+    }
+  }
+  // The rendered satellite follows: 16× the radiance at 4× the size (no noise, no stars).
+  const auto clean = make_scene(SceneKind::satellite, condition_options(SceneCondition::scale),
+                                {{"noise_sigma", "0"}, {"star_count", "0"}, {"background_level", "0"}});
+  EXPECT_NEAR(cv::sum(clean->render(300))[0] / cv::sum(clean->render(1))[0], 16.0, 0.5);
+}
+
+TEST(SceneConditions, BlurIsAbove10PxInEveryFrameAndSoftensTheTarget) {
+  const auto scene = make_scene(SceneKind::satellite, condition_options(SceneCondition::blur));
+  const auto plain = make_scene(SceneKind::satellite, condition_options(SceneCondition::none));
+  double shortest = 1e9, longest = 0.0;
+  for (int f = 1; f <= 300; ++f) {
+    shortest = std::min(shortest, scene->truth(f).blur_px);
+    longest = std::max(longest, scene->truth(f).blur_px);
+    EXPECT_NEAR(scene->truth(f).blur_px, 2.0 * plain->truth(f).blur_px + 10.0, 1e-9) << "frame " << f;
+  }
+  EXPECT_GT(shortest, 11.0);  // measured 11.47 at 640×480
+  EXPECT_LT(longest, 19.0);   // measured 18.00
+  // In the pixels: the edges inside the box carry much less gradient energy than in the same frame without blur
+  // (measured 0.33 and 0.16 of it).
+  const auto sharp = make_scene(SceneKind::satellite, condition_options(SceneCondition::blur),
+                                {{"exposure_fraction", "0"}, {"camera_shake_blur_px", "0"}, {"noise_sigma", "0"}});
+  const auto blurred = make_scene(SceneKind::satellite, condition_options(SceneCondition::blur), {{"noise_sigma", "0"}});
+  const auto edge_energy = [](const cv::Mat& patch) {
+    cv::Mat gx, gy;
+    cv::Sobel(patch, gx, CV_32F, 1, 0);
+    cv::Sobel(patch, gy, CV_32F, 0, 1);
+    return cv::norm(gx, cv::NORM_L2SQR) + cv::norm(gy, cv::NORM_L2SQR);  // a blur spreads edges: less energy
+  };
+  for (const int f : {40, 150}) {
+    const cv::Rect box = scene->truth(f).box.to_rect() & cv::Rect(0, 0, 640, 480);
+    const double ratio = edge_energy(blurred->render(f)(box)) / edge_energy(sharp->render(f)(box));
+    EXPECT_LT(ratio, 0.4) << "frame " << f;
+    RecordProperty("blur_energy_ratio_frame_" + std::to_string(f), std::to_string(ratio));
+  }
+}
+
+TEST(SceneConditions, NoiseHasSigma12GreyLevels) {
+  const auto noisy = make_scene(SceneKind::satellite, condition_options(SceneCondition::noise));
+  const auto clean = make_scene(SceneKind::satellite, condition_options(SceneCondition::noise), {{"noise_sigma", "0"}});
+  const auto plain = make_scene(SceneKind::satellite, condition_options(SceneCondition::none));
+  const auto plain_clean = make_scene(SceneKind::satellite, condition_options(SceneCondition::none),
+                                      {{"noise_sigma", "0"}});
+  // The noise is the difference to the clean frame, measured where neither 0 nor 255 clips it: on the body, the
+  // yoke and the panels' grid (grey levels 50–205).
+  const auto measured_sigma = [](const cv::Mat& frame, const cv::Mat& clean_frame) {
+    double sum = 0.0, sum2 = 0.0;
+    int n = 0;
+    for (int y = 0; y < frame.rows; ++y) {
+      for (int x = 0; x < frame.cols; ++x) {
+        const int c = clean_frame.at<std::uint8_t>(y, x);
+        if (c < 50 || c > 205) continue;
+        const double d = frame.at<std::uint8_t>(y, x) - c;
+        sum += d;
+        sum2 += d * d;
+        ++n;
+      }
+    }
+    EXPECT_GT(n, 1500);
+    const double mean = sum / n;
+    return std::sqrt(sum2 / n - mean * mean);
+  };
+  for (const int f : {1, 200}) {
+    EXPECT_NEAR(measured_sigma(noisy->render(f), clean->render(f)), 12.0, 0.6) << "frame " << f;
+  }
+  EXPECT_NEAR(measured_sigma(plain->render(300), plain_clean->render(300)), 3.0, 0.3);
+}
+
+TEST(SceneConditions, SynthSourceTakesTheConditionLikeTheScene) {
+  SceneOptions o = small_options(5);
+  o.condition = SceneCondition::illumination;
+  const auto scene = make_scene(SceneKind::satellite, o, {{"noise_sigma", "2"}});
+  // Parameters before the condition in the query: the condition still comes first.
+  Sequence seq = open_scene_spec("synth:satellite?noise_sigma=2&frames=6&seed=5&size=160x120&condition=illumination");
+  ASSERT_EQ(seq.groundtruth.size(), 6u);
+  for (int f = 1; f <= 6; ++f) {
+    const std::optional<Frame> frame = seq.frames->next();
+    ASSERT_TRUE(frame.has_value());
+    EXPECT_TRUE(identical(frame->image, scene->render(f))) << "frame " << f;
+    EXPECT_EQ(seq.groundtruth[static_cast<std::size_t>(f - 1)], scene->truth(f).box);
+  }
+  EXPECT_THROW((void)open_scene_spec("synth:satellite?condition=fog"), Error);
+}
+
 // --- Occlusion ----------------------------------------------------------------------------------------------
 
 TEST(OcclusionScene, HidesTheTargetForAtLeast25FramesThenReleasesIt) {
@@ -765,6 +971,24 @@ TEST(SynthCli, WritesASceneAndRejectsBadInput) {
   EXPECT_EQ(run_cli("synth satellite " + (dir / "x").string() + " --set roi_px=-1 --frames 1", log), 1);
   EXPECT_NE(slurp(log).find("satellite.roi_px"), std::string::npos) << slurp(log);
   EXPECT_FALSE(fs::exists(dir / "x" / "groundtruth_rect.txt"));
+
+  // --condition: the preset, then --set; scene.json names it; an unknown one lists the known ones.
+  ASSERT_EQ(run_cli("synth satellite " + (dir / "c").string() +
+                        " --frames 2 --size 96x64 --condition illumination --set noise_sigma=1",
+                    log),
+            0)
+      << slurp(log);
+  EXPECT_NE(slurp(log).find("wrote satellite, condition illumination (2 frames"), std::string::npos) << slurp(log);
+  const std::string json = slurp(dir / "c" / "scene.json");
+  EXPECT_NE(json.find("\"condition\": \"illumination\""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"illumination_wave_amplitude\": 0.45"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"noise_sigma\": 1,"), std::string::npos) << json;
+  EXPECT_EQ(read_lines(dir / "c" / "truth.csv")[2].substr(0, 2), "2,");
+  EXPECT_EQ(run_cli("synth satellite " + (dir / "x").string() + " --condition fog --frames 1", log), 1);
+  EXPECT_NE(slurp(log).find("known conditions: none, illumination, scale, blur, noise"), std::string::npos)
+      << slurp(log);
+  EXPECT_EQ(run_cli("synth ground " + (dir / "x").string() + " --condition noise --frames 1", log), 1);
+  EXPECT_NE(slurp(log).find("not to ground"), std::string::npos) << slurp(log);
   fs::remove_all(dir);
 }
 

@@ -155,9 +155,22 @@ struct SatelliteSceneParams {
   /// Shape of the ramp: gain = start + (end − start)·u^exponent with u = 0…1 over the sequence, [0.1, 10].
   /// 1 is linear; the default 2 stays dark longer and brightens quickly at the end (non-linear, as in the paper).
   double illumination_exponent = 2.0;
+  /// Relative amplitude of a flicker on top of the ramp, [0, 0.99]: the gain is multiplied by (1 + amplitude · w)
+  /// with w a triangle wave in [−1, 1] that starts at 0 and rises first (exposure changes, sun glints, an
+  /// auto-exposure that hunts). 0 (the default) = the ramp alone. The `illumination` condition uses 0.45 on a
+  /// constant gain of 1: 0.55–1.45, so the body clips at grey level 255 on the bright phases.
+  double illumination_wave_amplitude = 0.0;
+  /// Period of that triangle wave, frames, [2, 1e6]. Typical 50–200 (the `illumination` condition: 100).
+  double illumination_wave_period_frames = 100.0;
   /// Motion-blur length as a fraction of the frame-to-frame displacement (the shutter's share of the frame time),
   /// [0, 1]. 0 disables blur; the default 0.5 gives 1–4 px of blur.
   double exposure_fraction = 0.5;
+  /// Blur added to the satellite's motion blur, along its motion, px, [0, 200]: a camera that shakes or pans
+  /// during the exposure smears the target by more than its frame-to-frame motion. The blur length is then
+  /// exposure_fraction · displacement + this. 0 (the default) = motion blur only. Typical 5–20 px for hand-held or
+  /// arm-mounted cameras at 640×480 (a 30°/s pan with a 65° field of view and a 1/30 s shutter: 10 px). The Earth,
+  /// the stars and the debris stay sharp.
+  double camera_shake_blur_px = 0.0;
   /// Speed at which the Earth's surface (its clouds) drifts along the limb, pixels per frame at the limb,
   /// [−100, 100]. The limb itself stays put. Typical 0.2–1.
   double earth_drift_px_per_frame = 0.5;
@@ -219,7 +232,10 @@ struct SatelliteSceneParams {
     v.field("illumination_start", illumination_start);
     v.field("illumination_end", illumination_end);
     v.field("illumination_exponent", illumination_exponent);
+    v.field("illumination_wave_amplitude", illumination_wave_amplitude);
+    v.field("illumination_wave_period_frames", illumination_wave_period_frames);
     v.field("exposure_fraction", exposure_fraction);
+    v.field("camera_shake_blur_px", camera_shake_blur_px);
     v.field("earth_drift_px_per_frame", earth_drift_px_per_frame);
     v.field("debris_start_x", debris_start_x);
     v.field("debris_start_y", debris_start_y);

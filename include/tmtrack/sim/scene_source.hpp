@@ -17,9 +17,11 @@ Sequence scene_sequence(std::unique_ptr<Scene> scene);
 /// True when `source` names a synthetic scene: `synth:SCENE[?key=value&...]`.
 bool is_scene_spec(std::string_view source);
 
-/// Opens `synth:SCENE[?frames=N&seed=S&size=WxH&PARAM=VALUE...]`, e.g. `synth:occlusion?frames=400&seed=3`.
-/// Keys other than frames, seed and size set scene parameters (names as in docs/scenes.md). Throws `Error` for an
-/// unknown scene, key or value.
+/// Opens `synth:SCENE[?frames=N&seed=S&size=WxH&condition=C&PARAM=VALUE...]`, e.g.
+/// `synth:occlusion?frames=400&seed=3` or `synth:satellite?condition=illumination`. `condition` is the
+/// `SceneOptions::condition` preset (applied before the parameters, whatever their order); keys other than frames,
+/// seed, size and condition set scene parameters (names as in docs/scenes.md). Throws `Error` for an unknown scene,
+/// condition, key or value.
 Sequence open_scene_spec(std::string_view source);
 
 }  // namespace tmtrack

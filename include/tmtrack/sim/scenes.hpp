@@ -8,7 +8,7 @@
 ///     OUT_DIR/img/0001.jpg …          frames, JPEG quality 95 (or PNG)
 ///     OUT_DIR/groundtruth_rect.txt    one `x,y,w,h` line per frame, 1-based (OTB)
 ///     OUT_DIR/truth.csv               frame,cx,cy,angle_deg,scale,visible_fraction,illumination,blur_px,distance_m
-///     OUT_DIR/scene.json              scene name, seed, size, frame count, parameters, derived geometry
+///     OUT_DIR/scene.json              scene name, condition, seed, size, frame count, parameters, geometry
 ///
 /// During a complete occlusion the OTB box still gives the true (hidden) target box; `visible_fraction` in
 /// truth.csv says how much of it can be seen. Formats in docs/scenes.md.
@@ -44,11 +44,42 @@ std::string_view to_string(SceneKind kind);
 /// The scene called `name`. Throws `Error` for an unknown name, listing the known ones.
 SceneKind parse_scene_kind(std::string_view name);
 
+struct SatelliteSceneParams;
+struct OcclusionSceneParams;
+struct GroundSceneParams;
+
+/// Appearance-change conditions of the satellite scenes: named presets of `SatelliteSceneParams`, each isolating
+/// one change of a rigid target (the span-root ROI, spinning and moving as usual). Every condition but `none`
+/// starts from the same base — black space (no Earth, no debris: nothing ever covers the target) and a constant
+/// nominal illumination gain of 1 — and then sets its own parameters (docs/scenes.md, "Conditions"). Explicit
+/// parameter overrides are applied after the preset, so any of its values can still be changed.
+enum class SceneCondition {
+  none,          ///< the scene's own defaults, unchanged
+  illumination,  ///< gain flickers 0.55–1.45 (triangle wave, 100 frames): the body clips at 255; noise σ = 5
+  scale,         ///< image scale 0.5 → 2 over the sequence (geometric): the truth box 24 → 96 px
+  blur,          ///< strong blur: full-frame shutter plus 10 px of camera shake, 11.5–18 px at 640×480
+  noise,         ///< heavy sensor noise, σ = 12 grey levels
+};
+template <>
+std::span<const std::string_view> enum_names<SceneCondition>();
+
+/// Lower-case name of a condition ("none", "illumination", "scale", "blur", "noise").
+std::string_view to_string(SceneCondition condition);
+
+/// The condition called `name`. Throws `Error` for an unknown name, listing the known ones.
+SceneCondition parse_scene_condition(std::string_view name);
+
+/// Sets the parameters of `condition` in `params` (nothing for `none`). Leaves every other field as it is.
+void apply_condition(SatelliteSceneParams& params, SceneCondition condition);
+
 /// What every scene needs besides its own parameters.
 struct SceneOptions {
   int frames = 300;             ///< number of frames, ≥ 1
   std::uint64_t seed = 1;       ///< seed of every random choice (stars, clutter, texture, noise)
   cv::Size size{640, 480};      ///< image size in pixels, each side in [64, 8192]
+  /// Appearance-change preset applied by `make_scene` before the parameter overrides; only the satellite and
+  /// occlusion scenes have conditions (`make_scene` throws for another scene with a condition other than `none`).
+  SceneCondition condition = SceneCondition::none;
 
   /// Throws `Error` naming the field, its value and the rule.
   void validate() const;
@@ -89,15 +120,13 @@ class Scene {
   [[nodiscard]] virtual std::vector<ParamEntry> geometry() const = 0;
 };
 
-/// The scene of `kind` with its default parameters overridden by `overrides` (field name → text, see
-/// `apply_params`) and validated. Throws `Error` for invalid options, an unknown or invalid parameter.
+/// The scene of `kind` with its default parameters, then `options.condition`'s preset, then `overrides` (field
+/// name → text, see `apply_params`), validated. Throws `Error` for invalid options, an unknown or invalid
+/// parameter, or a condition on a scene that has none.
 std::unique_ptr<Scene> make_scene(SceneKind kind, const SceneOptions& options, const ParamMap& overrides = {});
 
-struct SatelliteSceneParams;
-struct OcclusionSceneParams;
-struct GroundSceneParams;
-
-/// The scenes with explicit parameters (validated; throws `Error`).
+/// The scenes with explicit parameters (validated; throws `Error`). `options.condition` is only recorded (in
+/// scene.json): call `apply_condition` on the parameters first for its preset.
 std::unique_ptr<Scene> make_satellite_scene(const SatelliteSceneParams& params, const SceneOptions& options);
 std::unique_ptr<Scene> make_occlusion_scene(const OcclusionSceneParams& params, const SceneOptions& options);
 std::unique_ptr<Scene> make_ground_scene(const GroundSceneParams& params, const SceneOptions& options);
