@@ -18,4 +18,16 @@ cv::Mat to_bgr(const cv::Mat& frame) {
   return bgr;
 }
 
+bool has_colour(const cv::Mat& frame) {
+  if (frame.channels() != 3) return false;
+  const int columns = frame.cols;
+  for (int y = 0; y < frame.rows; ++y) {
+    const auto* p = frame.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < columns; ++x) {
+      if (p[x][0] != p[x][1] || p[x][1] != p[x][2]) return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace tmtrack

@@ -114,7 +114,8 @@ class RtmTracker final : public Tracker {
 
  protected:
   void do_init(const cv::Mat& frame, const Box& box) override {
-    mode_ = params_.colour && frame.channels() == 3 ? Correlation::colour : Correlation::grey;
+    // A grey frame read as BGR (three equal channels) is tracked in grey, exactly like the grey frame itself.
+    mode_ = params_.colour && has_colour(frame) ? Correlation::colour : Correlation::grey;
     const cv::Mat image = as_mode(frame);
     capture_template(image, box);
     kalman_.reset(box.centre());

@@ -1,10 +1,13 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "tmtrack/core/error.hpp"
+#include "tmtrack/sim/scenes.hpp"
 #include "tmtrack/track/opencv_trackers.hpp"
 #include "tmtrack/track/run.hpp"
 #include "tmtrack/track/tm.hpp"
@@ -112,6 +115,50 @@ TEST(Tracker, EveryTrackerAcceptsGreyFrames) {
     auto t = create_tracker(info.name);
     t->init(first, {60, 45, 24, 24});
     EXPECT_NO_THROW(t->update(second)) << info.name;
+  }
+}
+
+// Frames reach a tracker three ways: rendered (8-bit grey, `synth:` sources and `tmtrack scenes`), or read from a
+// written folder (decoded as BGR, three equal channels). Every tracker must see the same pixels either way, so that
+// peers compared on a scene are compared on the same frames: the same boxes, to the last bit.
+TEST(Tracker, EveryTrackerGivesTheSameBoxesOnGreyFramesAndOnThemReadBackAsBgr) {
+  SceneOptions options;
+  options.frames = 12;
+  options.size = {320, 240};
+  options.seed = 2;
+  const auto satellite = make_scene(SceneKind::satellite, options);
+  std::vector<cv::Mat> grey, bgr;
+  for (int f = 1; f <= options.frames; ++f) {
+    grey.push_back(satellite->render(f));
+    ASSERT_EQ(grey.back().type(), CV_8UC1);
+    std::vector<std::uint8_t> png;
+    ASSERT_TRUE(cv::imencode(".png", grey.back(), png));
+    bgr.push_back(cv::imdecode(png, cv::IMREAD_COLOR));  // as io/sequence.cpp reads a folder's frame
+    ASSERT_EQ(bgr.back().type(), CV_8UC3);
+    cv::Mat expanded;
+    cv::cvtColor(grey.back(), expanded, cv::COLOR_GRAY2BGR);
+    ASSERT_EQ(cv::norm(expanded, bgr.back(), cv::NORM_INF), 0.0) << "frame " << f;
+  }
+  const Box start = satellite->truth(1).box;
+  const auto run = [&](std::string_view name, const std::vector<cv::Mat>& frames) {
+    auto tracker = create_tracker(name);
+    tracker->init(frames[0], start);
+    std::vector<TrackResult> results;
+    for (std::size_t f = 1; f < frames.size(); ++f) results.push_back(tracker->update(frames[f]));
+    return results;
+  };
+  for (const auto& info : available_trackers()) {
+    // OpenCV's MIL and TLD are not deterministic: two runs on the same grey frames already differ (measured with one
+    // thread and the RNG reseeded before each run), so there is nothing exact to compare.
+    if (info.name == "mil" || info.name == "tld") continue;
+    const std::vector<TrackResult> a = run(info.name, grey);
+    const std::vector<TrackResult> b = run(info.name, bgr);
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      EXPECT_EQ(a[k].box, b[k].box) << info.name << " frame " << k + 2;
+      EXPECT_EQ(a[k].status, b[k].status) << info.name << " frame " << k + 2;
+      EXPECT_TRUE(a[k].score == b[k].score || (std::isnan(a[k].score) && std::isnan(b[k].score)))
+          << info.name << " frame " << k + 2 << ": " << a[k].score << " vs " << b[k].score;
+    }
   }
 }
 

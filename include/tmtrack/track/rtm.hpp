@@ -40,7 +40,8 @@
 namespace tmtrack {
 
 struct RtmParams {
-  /// Three-channel colour correlation on BGR frames (Mishra et al. 2013, III-C). Grey frames always use grey NCC.
+  /// Three-channel colour correlation on BGR frames (Mishra et al. 2013, III-C). Grey frames always use grey NCC:
+  /// one-channel frames, and BGR frames whose three channels are equal (grey frames read from a folder).
   /// Default on.
   bool colour = true;
   /// Side of the search window as a multiple of the object's size, in [1, 10]. Paper: 2 (Section III).
