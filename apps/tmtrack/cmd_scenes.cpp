@@ -145,6 +145,9 @@ void run_scenes(const ScenesArgs& a) {
     (void)make_scene(kind, options, scene_params);
   }
 
+  // Labels line up: 28 columns, plus "/condition" under a condition.
+  const std::size_t label_width =
+      28 + (condition == SceneCondition::none ? 0 : 1 + to_string(condition).size());
   install_interrupt_handler();
   std::atomic<std::size_t> next{0};
   std::mutex mutex;
@@ -170,12 +173,14 @@ void run_scenes(const ScenesArgs& a) {
       const SceneTrialResult& t = run.result;
       progress.finish();
       if (!run.error.empty()) {
-        std::cout << fmt::format("{:<28} {:<8} ERROR {}\n", label(kind, condition, run), run.tracker, run.error);
+        std::cout << fmt::format("{:<{}} {:<8} ERROR {}\n", label(kind, condition, run), label_width, run.tracker,
+                                 run.error);
       } else {
         const std::string error = std::isfinite(t.mean_error) ? fmt::format("{:5.2f} px", t.mean_error) : "    - px";
-        std::cout << fmt::format("{:<28} {:<8} {}  precision {:.3f}  error {}  hidden {}/{} flagged  "
+        std::cout << fmt::format("{:<{}} {:<8} {}  precision {:.3f}  error {}  hidden {}/{} flagged  "
                                  "visible again {}  tracking again {}{}\n",
-                                 label(kind, condition, run), run.tracker, t.passed() ? "pass" : "FAIL", t.precision(),
+                                 label(kind, condition, run), label_width, run.tracker, t.passed() ? "pass" : "FAIL",
+                                 t.precision(),
                                  error, t.hidden_flagged, t.hidden, optional_frame(t.visible_again),
                                  optional_frame(t.tracking_again), t.passed() ? "" : "  (" + t.failures.front() + ")");
       }

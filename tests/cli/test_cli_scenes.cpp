@@ -39,6 +39,22 @@ TEST(CliScenes, JudgesEveryRunAndWritesOneCsvLineEach) {
   EXPECT_EQ(dtm_passed, 1);
 }
 
+TEST(CliScenes, AConditionLabelsTheRunsAndFillsTheCsvColumn) {
+  const fs::path dir = fresh_dir("scenes_condition");
+  const fs::path csv = dir / "runs.csv";
+  const CliResult r = run_cli("scenes --scene satellite --condition noise --seeds 1 --sizes 160x120 --frames 5 "
+                              "--trackers tm --csv " + csv.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("satellite/noise seed 1 160x120     tm "), std::string::npos) << r.output;
+  std::ifstream in(csv);
+  std::string header, line;
+  std::getline(in, header);
+  std::getline(in, line);
+  EXPECT_EQ(header.substr(header.size() - 10), ",condition") << header;
+  EXPECT_EQ(line.rfind("satellite,1,160,120,tm,", 0), 0u) << line;
+  EXPECT_EQ(line.substr(line.size() - 6), ",noise") << line;
+}
+
 TEST(CliScenes, BadSeedsSizesNamesAndParametersAreErrors) {
   expect_clean_failure(run_cli("scenes --seeds 5-2"), "runs backwards");
   expect_clean_failure(run_cli("scenes --seeds 1,x"), "--seeds must list seeds");
@@ -48,6 +64,8 @@ TEST(CliScenes, BadSeedsSizesNamesAndParametersAreErrors) {
   expect_clean_failure(run_cli("scenes --trackers dtm,nope"), "nope");
   expect_clean_failure(run_cli("scenes --scene nowhere"), "nowhere");
   expect_clean_failure(run_cli("scenes --scene-set bogus=1"), "bogus");
+  expect_clean_failure(run_cli("scenes --condition fog"), "known conditions: none, illumination");
+  expect_clean_failure(run_cli("scenes --scene ground --condition blur"), "not to ground");
   expect_clean_failure(run_cli("scenes --set dtm.grey_weight=-1"), "grey_weight");
   expect_clean_failure(run_cli("scenes --frames 1"), "--frames");
   const fs::path file = fresh_dir("scenes_bad") / "a_file";
