@@ -863,19 +863,25 @@ double RingMatcher::cost_at(const cv::Mat& grey, cv::Point top_left) {
   return impl_->evaluate(0, 0, kInf);
 }
 
+namespace {
+/// The square of `grey` at `top_left` prepared as a one-position search of `impl` (checked first, errors naming
+/// `what`): the buffers rotation() reads.
+template <typename Impl>
+void prepare_square(Impl& impl, const cv::Mat& grey, cv::Point top_left, const std::string& what) {
+  if (!impl.has_template) throw Error(what + ": no template set");
+  check_image(grey, what.c_str());
+  check_fits(grey, top_left, impl.layout.size(), what.c_str());
+  impl.prepare(grey, cv::Rect(top_left, cv::Size(1, 1)));
+}
+}  // namespace
+
 double RingMatcher::rotation_at(const cv::Mat& grey, cv::Point top_left) {
-  if (!impl_->has_template) throw Error("RingMatcher::rotation_at: no template set");
-  check_image(grey, "RingMatcher::rotation_at");
-  check_fits(grey, top_left, impl_->layout.size(), "RingMatcher::rotation_at");
-  impl_->prepare(grey, cv::Rect(top_left, cv::Size(1, 1)));
+  prepare_square(*impl_, grey, top_left, "RingMatcher::rotation_at");
   return impl_->rotation(0, 0).first;
 }
 
 double RingMatcher::coherence_at(const cv::Mat& grey, cv::Point top_left) {
-  if (!impl_->has_template) throw Error("RingMatcher::coherence_at: no template set");
-  check_image(grey, "RingMatcher::coherence_at");
-  check_fits(grey, top_left, impl_->layout.size(), "RingMatcher::coherence_at");
-  impl_->prepare(grey, cv::Rect(top_left, cv::Size(1, 1)));
+  prepare_square(*impl_, grey, top_left, "RingMatcher::coherence_at");
   return impl_->rotation(0, 0).second;
 }
 
