@@ -222,13 +222,22 @@ std::string_view to_string(SceneCondition condition) {
   return kConditionNames.at(static_cast<std::size_t>(condition));
 }
 
-SceneCondition parse_scene_condition(std::string_view name) {
-  for (std::size_t i = 0; i < kConditionNames.size(); ++i) {
-    if (kConditionNames[i] == name) return static_cast<SceneCondition>(i);
+namespace {
+/// The enumerator whose name in `names` is `name`; an `Error` listing the known names otherwise.
+template <typename E, std::size_t N>
+E parse_named(const std::array<std::string_view, N>& names, std::string_view name, const std::string& what,
+              const std::string& plural) {
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (names[i] == name) return static_cast<E>(i);
   }
   std::string known;
-  for (auto n : kConditionNames) known += (known.empty() ? "" : ", ") + std::string(n);
-  throw Error("unknown scene condition '" + std::string(name) + "'; known conditions: " + known);
+  for (auto n : names) known += (known.empty() ? "" : ", ") + std::string(n);
+  throw Error("unknown " + what + " '" + std::string(name) + "'; known " + plural + ": " + known);
+}
+}  // namespace
+
+SceneCondition parse_scene_condition(std::string_view name) {
+  return parse_named<SceneCondition>(kConditionNames, name, "scene condition", "conditions");
 }
 
 void apply_condition(SatelliteSceneParams& p, SceneCondition condition) {
@@ -260,12 +269,7 @@ void apply_condition(SatelliteSceneParams& p, SceneCondition condition) {
 }
 
 SceneKind parse_scene_kind(std::string_view name) {
-  for (std::size_t i = 0; i < kSceneNames.size(); ++i) {
-    if (kSceneNames[i] == name) return static_cast<SceneKind>(i);
-  }
-  std::string known;
-  for (auto n : kSceneNames) known += (known.empty() ? "" : ", ") + std::string(n);
-  throw Error("unknown scene '" + std::string(name) + "'; known scenes: " + known);
+  return parse_named<SceneKind>(kSceneNames, name, "scene", "scenes");
 }
 
 void SceneOptions::validate() const {
