@@ -5,7 +5,7 @@ JOBS ?= $(shell nproc)
 TMTRACK := $(BUILD_DIR)/apps/tmtrack/tmtrack
 DEMO_DIR ?= out/demo
 
-.PHONY: all deps configure build test demo bench clean
+.PHONY: all deps configure build test soak demo bench clean
 
 all: build
 
@@ -18,8 +18,13 @@ configure: deps
 build: configure
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
 
+# The whole suite except the CTest label `soak` (tests/soak: the 100 000-frame stream, many minutes on a loaded
+# machine); `make soak` runs those alone, each with an hour's limit.
 test: build
-	@ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS)
+	@ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS) -LE soak
+
+soak: build
+	@ctest --test-dir $(BUILD_DIR) --output-on-failure -L soak
 
 demo: build
 	@bash scripts/demo.sh $(TMTRACK) $(DEMO_DIR)
@@ -36,23 +41,25 @@ DATASETS ?= ../shared/datasets
 eval: build
 	@$(TMTRACK) eval $(DATASETS) --out $(EVAL_DIR) --jobs 1
 
-# AddressSanitizer + UndefinedBehaviorSanitizer build (GCC, the compiler of `make test`) running the whole test suite
-# except the long runs named in SANITIZE_EXCLUDE, which stay in `make test`: the 100 000-frame soak (HundredThousand,
-# an hour under ASan) and the three closed-loop servo approaches of tests/synthetic/test_tsr_servo.cpp (401 render,
-# track, control steps each, 2.5 min apiece under ASan; the same loop runs sanitized through CliServo), and the four
-# rtm rover loops of tests/synthetic/test_rover_loop.cpp (RoverLoopSeed, 300–800 rendered steps each; the loop code
-# runs sanitized through RoverFollow/RoverAvoid and CliRover with truth perception). -O2 -g1:
-# sanitizer reports keep file:line, and the build is far cheaper than with -g.
+# AddressSanitizer + UndefinedBehaviorSanitizer build (GCC, the compiler of `make test`) running the suite of `make
+# test` except the long runs named in SANITIZE_EXCLUDE, which stay in `make test`: the 5 000-frame stream
+# (FiveThousand: minutes under ASan, whose quarantine of freed memory also inflates the resident memory it bounds;
+# the soak label, its 100 000-frame version, is not run here either) and the three closed-loop servo
+# approaches of tests/synthetic/test_tsr_servo.cpp (401 render, track, control steps each, 2.5 min apiece under ASan;
+# the same loop runs sanitized through CliServo), and the four rtm rover loops of tests/synthetic/test_rover_loop.cpp
+# (RoverLoopSeed, 300–800 rendered steps each; the loop code runs sanitized through RoverFollow/RoverAvoid and
+# CliRover with truth perception). -O2 -g1: sanitizer reports keep file:line, and the build is far cheaper than
+# with -g.
 .PHONY: test-sanitize
 SANITIZE_DIR ?= build-sanitize
-SANITIZE_EXCLUDE ?= HundredThousand|TsrServo\.ControllerOn|TsrServo\.ControllerOff|TsrServo\.DeadZone|RoverLoopSeed
+SANITIZE_EXCLUDE ?= FiveThousand|TsrServo\.ControllerOn|TsrServo\.ControllerOff|TsrServo\.DeadZone|RoverLoopSeed
 test-sanitize: deps
 	@cmake -S . -B $(SANITIZE_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DTMTRACK_SANITIZE=ON -DTMTRACK_BUILD_BENCH=OFF >/dev/null
 	@cmake --build $(SANITIZE_DIR) -j $(JOBS)
 	@ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --test-dir $(SANITIZE_DIR) --output-on-failure -j $(JOBS) \
-	  -E '$(SANITIZE_EXCLUDE)'
+	  -LE soak -E '$(SANITIZE_EXCLUDE)'
 
 # libFuzzer targets (clang, ASan + UBSan, the library instrumented for coverage), each run for FUZZ_SECONDS on its
 # seed corpus; a finding fails the target. Line tables only, as above.

@@ -1,5 +1,5 @@
 // The CLI under faults and long runs: SIGINT mid-run, starting from the detector, a one-frame sequence, NaN and
-// infinity in numeric inputs, a 100 000-frame stream with bounded memory and identical output on every run.
+// infinity in numeric inputs, a 5 000-frame stream with bounded memory and identical output on every run.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.hpp"
+#include "long_stream.hpp"
 #include "tmtrack/io/files.hpp"
 #include "tmtrack/io/otb.hpp"
 #include "tmtrack/sim/scenes.hpp"
@@ -117,24 +118,8 @@ TEST(CliRobustness, NanAndInfinityInNumericInputsAreErrors) {
   EXPECT_FALSE(boxes[2].has_value());
 }
 
-TEST(CliRobustness, HundredThousandFrameStreamHasBoundedMemoryAndIsReproducible) {
-  const fs::path dir = fresh_dir("soak");
-  const std::string source = "'synth:satellite?frames=100000&size=96x72'";
-  auto run = [&](const std::string& tag) {
-    const CliResult r = run_cli("track " + source + " -t tm -q -o " + (dir / (tag + ".txt")).string() + " --json " +
-                                (dir / (tag + ".json")).string());
-    EXPECT_EQ(r.exit_code, 0) << r.output;
-    return json_of(dir / (tag + ".json"));
-  };
-  const nlohmann::json a = run("a");
-  const nlohmann::json b = run("b");
-  EXPECT_EQ(a["frames"], 100000);
-  const double start = a["resident_mib"]["start"], end = a["resident_mib"]["end"];
-  std::cout << "[ soak     ] resident memory " << start << " MiB at start, " << end << " MiB after 100000 frames\n";
-  EXPECT_LT(end - start, 16.0);  // 8 bytes of timing per frame (0.8 MB) plus ground truth; no frames kept
-  EXPECT_EQ(read_text_file(dir / "a.txt"), read_text_file(dir / "b.txt"));  // identical output on every run
-  EXPECT_EQ(a["auc"], b["auc"]);
-}
+// The 100 000-frame version is the soak (tests/soak, `make soak`).
+TEST(CliRobustness, FiveThousandFrameStreamHasBoundedMemoryAndIsReproducible) { check_long_stream(5000, 16.0); }
 
 }  // namespace
 }  // namespace tmtrack::test
