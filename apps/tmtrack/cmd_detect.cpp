@@ -74,7 +74,9 @@ void run_detect(const DetectOptions& o) {
                            objects.size());
   if (!o.output.empty()) std::cout << fmt::format("  detections {}\n", o.output);
   if (!o.templates.empty()) std::cout << fmt::format("  templates  {}/\n", o.templates);
-  if (interrupt_flag().load()) std::exit(kInterrupted);
+  if (interrupt_flag().load()) {
+    throw Interrupted(fmt::format("interrupted after {} frames; the outputs hold every frame so far", frames));
+  }
 }
 
 }  // namespace

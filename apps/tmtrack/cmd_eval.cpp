@@ -102,8 +102,7 @@ void run_eval(const EvalOptions& o) {
   std::cout << markdown << "\n";
   std::cout << fmt::format("wrote {0}/summary.json, {0}/summary.md, {0}/report.html and {0}/plots/\n", out.string());
   if (interrupt_flag().load()) {
-    std::cerr << "tmtrack: interrupted; finished pairs are kept and the next run resumes\n";
-    std::exit(kInterrupted);
+    throw Interrupted("interrupted; finished pairs are kept and the next run resumes");
   }
   if (failed > 0) throw Error(std::to_string(failed) + " tracker runs failed (see the messages above)");
 }

@@ -39,24 +39,22 @@ struct RoverOptions {
 
 std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : "nan"; }
 
-std::string rover_csv(const RoverLoopResult& r) {
-  std::string csv =
-      "step,t_s,rover_x_m,rover_y_m,rover_heading_rad,object_x_m,object_y_m,measured_x_m,measured_y_m,"
-      "estimate_x_m,estimate_y_m,estimate_vx_m_s,estimate_vy_m_s,status,score,visible_fraction,box_x,box_y,box_w,"
-      "box_h,avoiding,wheel_left_m_s,wheel_right_m_s,speed_m_s,turn_rate_rad_s,distance_m,clearance_m\n";
+constexpr const char* kRoverCsvHeader =
+    "step,t_s,rover_x_m,rover_y_m,rover_heading_rad,object_x_m,object_y_m,measured_x_m,measured_y_m,"
+    "estimate_x_m,estimate_y_m,estimate_vx_m_s,estimate_vy_m_s,status,score,visible_fraction,box_x,box_y,box_w,"
+    "box_h,avoiding,wheel_left_m_s,wheel_right_m_s,speed_m_s,turn_rate_rad_s,distance_m,clearance_m\n";
+
+std::string rover_csv_row(const RoverStep& s) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (const RoverStep& s : r.steps) {
-    const Box b = s.box.value_or(Box{nan, nan, nan, nan});
-    const Vec2 e = s.has_estimate ? s.estimate : Vec2{nan, nan};
-    const Vec2 ev = s.has_estimate ? s.estimate_velocity : Vec2{nan, nan};
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", s.index,
-                       num(s.t_s), num(s.rover.x_m), num(s.rover.y_m), num(s.rover.heading_rad), num(s.object.x),
-                       num(s.object.y), num(s.measured.x), num(s.measured.y), num(e.x), num(e.y), num(ev.x),
-                       num(ev.y), to_string(s.status), num(s.score), num(s.visible_fraction), num(b.x), num(b.y),
-                       num(b.width), num(b.height), s.avoiding ? 1 : 0, num(s.wheels.left), num(s.wheels.right),
-                       num(s.speed_m_s), num(s.turn_rate_rad_s), num(s.distance_m), num(s.clearance_m));
-  }
-  return csv;
+  const Box b = s.box.value_or(Box{nan, nan, nan, nan});
+  const Vec2 e = s.has_estimate ? s.estimate : Vec2{nan, nan};
+  const Vec2 ev = s.has_estimate ? s.estimate_velocity : Vec2{nan, nan};
+  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", s.index,
+                     num(s.t_s), num(s.rover.x_m), num(s.rover.y_m), num(s.rover.heading_rad), num(s.object.x),
+                     num(s.object.y), num(s.measured.x), num(s.measured.y), num(e.x), num(e.y), num(ev.x), num(ev.y),
+                     to_string(s.status), num(s.score), num(s.visible_fraction), num(b.x), num(b.y), num(b.width),
+                     num(b.height), s.avoiding ? 1 : 0, num(s.wheels.left), num(s.wheels.right), num(s.speed_m_s),
+                     num(s.turn_rate_rad_s), num(s.distance_m), num(s.clearance_m));
 }
 
 // Axis ranges with the same metres per pixel on both axes (the plot area is about width × height pixels).
@@ -176,9 +174,16 @@ void run_rover(const RoverOptions& o) {
     video.emplace(o.video, 1.0 / p.dt_s);
   }
 
+  // The CSV is streamed step by step (BEHAVIOUR.csv.partial, renamed at the end), so an interrupt or a crash keeps
+  // a complete line for every step done.
+  StreamingFile csv(dir / (o.behaviour + ".csv"));
+  csv.write(kRoverCsvHeader);
+  install_interrupt_handler();
   Progress progress("rover " + o.behaviour, static_cast<std::size_t>(std::floor(p.duration_s / p.dt_s + 1e-9)));
-  const RoverLoopResult r =
-      run_rover_loop(behaviour, p, config.section(p.tracker), [&](const RoverStep& s, const cv::Mat& image) {
+  const RoverLoopResult r = run_rover_loop(
+      behaviour, p, config.section(p.tracker),
+      [&](const RoverStep& s, const cv::Mat& image) {
+        csv.write(rover_csv_row(s));
         progress.update(s.index + 1);
         if (video && !image.empty()) {
           TrackResult tr;
@@ -187,8 +192,11 @@ void run_rover(const RoverOptions& o) {
           tr.score = s.score;
           video->write(image, s.index + 1, tr, s.true_box);
         }
-      });
+      },
+      &interrupt_flag());
   progress.finish();
+  csv.commit();
+  if (video) video->close();
   std::optional<RoverLoopResult> straight;
   if (behaviour == RoverBehaviour::avoid) {
     RoverLoopParams reference = p;
@@ -197,7 +205,6 @@ void run_rover(const RoverOptions& o) {
     straight = run_rover_loop(behaviour, reference);
   }
 
-  write_file_atomic(dir / (o.behaviour + ".csv"), rover_csv(r));
   const bool plots = plotting_available();
   if (plots) write_plots(r, straight, p, dir, o.behaviour);
   else spdlog::warn("gnuplot not found: no plots written");
@@ -207,6 +214,7 @@ void run_rover(const RoverOptions& o) {
       {"perception", std::string(enum_names<RoverPerception>()[static_cast<std::size_t>(p.perception)])},
       {"tracker", r.tracker.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(r.tracker)},
       {"frames", r.frames},
+      {"interrupted", r.interrupted},
       {"frames_tracked", r.frames_tracked},
       {"frames_visible", r.frames_visible},
       {"max_position_error_m", r.max_position_error_m},
@@ -218,9 +226,10 @@ void run_rover(const RoverOptions& o) {
     summary["settle_s"] = p.settle_s;
     summary["min_distance_m"] = r.min_distance_m;
     summary["max_distance_m"] = r.max_distance_m;
-    line = fmt::format("rover follow ({}): {} frames, tracked {}, distance {:.3f}–{:.3f} m after {:g} s, {} band "
+    line = fmt::format("rover follow ({}): {} frames{}, tracked {}, distance {:.3f}–{:.3f} m after {:g} s, {} band "
                        "violations ({} over the whole run)",
-                       summary["perception"].get<std::string>(), r.frames, r.frames_tracked, r.min_distance_m,
+                       summary["perception"].get<std::string>(), r.frames, r.interrupted ? " (interrupted)" : "",
+                       r.frames_tracked, r.min_distance_m,
                        r.max_distance_m, p.settle_s, r.distance_band_violations, r.distance_band_violations_total);
   } else {
     summary["min_clearance_m"] = r.min_clearance_m;
@@ -228,9 +237,10 @@ void run_rover(const RoverOptions& o) {
     summary["reached_goal"] = r.reached_goal;
     summary["engaged_step"] = r.engaged_step ? nlohmann::ordered_json(*r.engaged_step) : nullptr;
     summary["obstacle_radius_m"] = r.obstacle_radius_m;
-    line = fmt::format("rover avoid ({}): {} frames, tracked {}, min clearance {:.3f} m (driving straight: {:.3f} m), "
+    line = fmt::format("rover avoid ({}): {} frames{}, tracked {}, min clearance {:.3f} m (driving straight: {:.3f} m), "
                        "goal {}",
-                       summary["perception"].get<std::string>(), r.frames, r.frames_tracked, r.min_clearance_m,
+                       summary["perception"].get<std::string>(), r.frames, r.interrupted ? " (interrupted)" : "",
+                       r.frames_tracked, r.min_clearance_m,
                        straight->min_clearance_m, r.reached_goal ? "reached" : "not reached");
   }
   summary["params"] = {{"rover", to_json(param_entries(p))},
@@ -248,6 +258,10 @@ void run_rover(const RoverOptions& o) {
                                                                                      : "avoid_clearance.png")
                                    : "",
                              video ? ", " + o.video : "");
+  }
+  if (r.interrupted) {
+    throw Interrupted(fmt::format("interrupted after {} steps; {}.csv and {}.json hold every step so far", r.frames,
+                                  o.behaviour, o.behaviour));
   }
 }
 

@@ -205,8 +205,7 @@ void run_scenes(const ScenesArgs& a) {
   }
   if (!a.csv.empty()) write_file_atomic(a.csv, csv_text(kind, condition, runs));
   if (interrupt_flag()) {
-    std::cerr << "tmtrack: interrupted; the summary and --csv hold the runs that finished\n";
-    std::exit(kInterrupted);
+    throw Interrupted("interrupted; the summary and --csv hold the runs that finished");
   }
 }
 

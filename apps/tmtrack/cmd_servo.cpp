@@ -32,19 +32,17 @@ struct ServoOptions {
 
 std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : "nan"; }
 
-std::string servo_csv(const TsrApproachResult& r) {
-  std::string csv =
-      "step,t_s,range_m,y_m,z_m,vy_m_s,vz_m_s,alpha_true_deg,beta_true_deg,alpha_measured_deg,beta_measured_deg,"
-      "u_true,v_true,u_measured,v_measured,in_view,status,score,force_y_n,force_z_n,rescaled\n";
-  for (const TsrStep& s : r.steps) {
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", s.index, num(s.t_s),
-                       num(s.range_m), num(s.y_m), num(s.z_m), num(s.vy_m_s), num(s.vz_m_s),
-                       num(s.truth.alpha * kDeg), num(s.truth.beta * kDeg), num(s.measured.alpha * kDeg),
-                       num(s.measured.beta * kDeg), num(s.true_centre.x), num(s.true_centre.y),
-                       num(s.measured_centre.x), num(s.measured_centre.y), s.in_view ? 1 : 0, to_string(s.status),
-                       num(s.score), num(s.force_y_n), num(s.force_z_n), s.rescaled ? 1 : 0);
-  }
-  return csv;
+constexpr const char* kServoCsvHeader =
+    "step,t_s,range_m,y_m,z_m,vy_m_s,vz_m_s,alpha_true_deg,beta_true_deg,alpha_measured_deg,beta_measured_deg,"
+    "u_true,v_true,u_measured,v_measured,in_view,status,score,force_y_n,force_z_n,rescaled\n";
+
+std::string servo_csv_row(const TsrStep& s) {
+  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", s.index, num(s.t_s),
+                     num(s.range_m), num(s.y_m), num(s.z_m), num(s.vy_m_s), num(s.vz_m_s), num(s.truth.alpha * kDeg),
+                     num(s.truth.beta * kDeg), num(s.measured.alpha * kDeg), num(s.measured.beta * kDeg),
+                     num(s.true_centre.x), num(s.true_centre.y), num(s.measured_centre.x), num(s.measured_centre.y),
+                     s.in_view ? 1 : 0, to_string(s.status), num(s.score), num(s.force_y_n), num(s.force_z_n),
+                     s.rescaled ? 1 : 0);
 }
 
 void write_plots(const TsrApproachResult& r, const TsrApproachParams& p, const std::filesystem::path& dir) {
@@ -106,12 +104,22 @@ void run_servo(const ServoOptions& o) {
   std::filesystem::create_directories(dir);
   if (!o.json.empty()) check_writable(o.json);
 
+  // The CSV is streamed step by step (servo.csv.partial, renamed at the end), so an interrupt or a crash keeps
+  // a complete line for every step done.
+  StreamingFile csv(dir / "servo.csv");
+  csv.write(kServoCsvHeader);
+  install_interrupt_handler();
   Progress progress("servo", std::nullopt);
-  const TsrApproachResult r = run_tsr_approach(params, scene, config.section(params.tracker),
-                                               [&](const TsrStep& s) { progress.update(s.index + 1); });
+  const TsrApproachResult r = run_tsr_approach(
+      params, scene, config.section(params.tracker),
+      [&](const TsrStep& s) {
+        csv.write(servo_csv_row(s));
+        progress.update(s.index + 1);
+      },
+      &interrupt_flag());
   progress.finish();
+  csv.commit();
 
-  write_file_atomic(dir / "servo.csv", servo_csv(r));
   const bool plots = plotting_available();
   if (plots) write_plots(r, params, dir);
   else spdlog::warn("gnuplot not found: no plots written");
@@ -120,6 +128,7 @@ void run_servo(const ServoOptions& o) {
       {"controller", params.controller ? "on" : "off"},
       {"tracker", r.tracker},
       {"frames", r.frames},
+      {"interrupted", r.interrupted},
       {"frames_target_in_view", r.frames_target_in_view},
       {"first_frame_out_of_view", r.first_frame_out_of_view},
       {"frames_tracked", r.frames_tracked},
@@ -141,8 +150,9 @@ void run_servo(const ServoOptions& o) {
   if (!o.json.empty()) write_file_atomic(o.json, text);
 
   if (!o.quiet) {
-    std::cout << fmt::format("servo ({}, controller {}): {} frames, target in view {}, tracked {}\n", r.tracker,
-                             params.controller ? "on" : "off", r.frames, r.frames_target_in_view, r.frames_tracked);
+    std::cout << fmt::format("servo ({}, controller {}): {} frames{}, target in view {}, tracked {}\n", r.tracker,
+                             params.controller ? "on" : "off", r.frames, r.interrupted ? " (interrupted)" : "",
+                             r.frames_target_in_view, r.frames_tracked);
     std::cout << fmt::format("  final      range {:.1f} m, lateral offset {:.3f} m\n", r.final_range_m,
                              r.final_lateral_offset_m);
     std::cout << fmt::format("  angles     max |alpha| {:.2f} deg, max |beta| {:.2f} deg, max error {:.3f} deg\n",
@@ -151,6 +161,10 @@ void run_servo(const ServoOptions& o) {
                              r.thruster_active_steps, r.impulse_n_s);
     std::cout << fmt::format("  outputs    {}/servo.csv, summary.json{}\n", dir.string(),
                              plots ? ", angles.png, path.png, forces.png" : "");
+  }
+  if (r.interrupted) {
+    throw Interrupted(fmt::format("interrupted after {} steps; servo.csv and summary.json hold every step so far",
+                                  r.frames));
   }
 }
 

@@ -1,5 +1,4 @@
 // `tmtrack track SOURCE`: run one tracker over a sequence and write what it saw.
-#include <cstdio>
 #include <iostream>
 #include <memory>
 #include <numbers>
@@ -135,6 +134,7 @@ void run_track(const TrackOptions& o) {
   progress.finish();
   if (results_file) results_file->commit();
   if (csv_file) csv_file->commit();
+  if (video) video->close();  // index and trailer written: the file opens with every frame, also when interrupted
 
   const TimingStats timing = stats.update_timing();
   std::map<std::string, std::size_t> status_counts;
@@ -184,8 +184,7 @@ void run_track(const TrackOptions& o) {
     }
   }
   if (run.interrupted) {
-    std::cerr << "tmtrack: interrupted after " << stats.frames() << " frames; outputs hold every frame so far\n";
-    std::exit(kInterrupted);
+    throw Interrupted(fmt::format("interrupted after {} frames; outputs hold every frame so far", stats.frames()));
   }
 }
 

@@ -3,6 +3,8 @@
 // A subcommand's callback throws `tmtrack::Error` (or CLI11's errors) on bad input; main() turns that into a
 // one-line message and an exit code (see exit_codes below).
 
+#include <stdexcept>
+
 #include <CLI/CLI.hpp>
 
 namespace tmtrack::cli {
@@ -13,6 +15,13 @@ enum ExitCode : int {
   kFailure = 1,      ///< the run failed (bad input, unreadable file, invalid parameter)
   kUsage = 2,        ///< the command line is wrong (unknown option, missing argument)
   kInterrupted = 3,  ///< interrupted by SIGINT/SIGTERM; outputs hold every frame processed so far
+};
+
+/// Thrown by a subcommand stopped by SIGINT/SIGTERM once it has written and closed every output; main() prints
+/// `what()` and exits with kInterrupted. Unwinding (not std::exit) lets every writer's destructor run.
+class Interrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 void add_track_command(CLI::App& app);

@@ -33,6 +33,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? tmtrack::cli::kOk : tmtrack::cli::kUsage;
+  } catch (const tmtrack::cli::Interrupted& e) {
+    std::cerr << "tmtrack: " << e.what() << "\n";
+    return tmtrack::cli::kInterrupted;
   } catch (const tmtrack::Error& e) {
     std::cerr << "tmtrack: error: " << e.what() << "\n";
     return tmtrack::cli::kFailure;

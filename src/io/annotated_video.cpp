@@ -81,4 +81,6 @@ void AnnotatedVideo::write(const cv::Mat& frame, std::size_t frame_index, const 
   ++frames_;
 }
 
+void AnnotatedVideo::close() { writer_.release(); }
+
 }  // namespace tmtrack

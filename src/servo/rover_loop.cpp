@@ -320,7 +320,8 @@ GroundSceneParams rover_scene_defaults() {
 
 RoverLoopResult run_rover_loop(RoverBehaviour behaviour, const RoverLoopParams& params,
                                const ParamMap& tracker_overrides,
-                               const std::function<void(const RoverStep&, const cv::Mat&)>& on_step) {
+                               const std::function<void(const RoverStep&, const cv::Mat&)>& on_step,
+                               const std::atomic<bool>* stop) {
   params.validate();
   RoverLoopResult result;
   result.behaviour = behaviour;
@@ -411,6 +412,10 @@ RoverLoopResult run_rover_loop(RoverBehaviour behaviour, const RoverLoopParams& 
     rover.heading_rad += done.turn_rate_rad_s * dt;
     if (!follow && norm(sub(goal, {rover.x_m, rover.y_m})) < kGoalReachedM) {
       result.reached_goal = true;
+      break;
+    }
+    if (stop && stop->load() && k + 1 < step_count) {
+      result.interrupted = true;
       break;
     }
   }

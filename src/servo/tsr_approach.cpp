@@ -62,7 +62,8 @@ BearingCamera TsrApproachParams::camera() const {
 
 TsrApproachResult run_tsr_approach(const TsrApproachParams& params, const SatelliteSceneParams& scene,
                                    const ParamMap& tracker_overrides,
-                                   const std::function<void(const TsrStep&)>& on_step) {
+                                   const std::function<void(const TsrStep&)>& on_step,
+                                   const std::atomic<bool>* stop) {
   params.validate();
   scene.validate();
   TsrApproachResult result;
@@ -164,6 +165,10 @@ TsrApproachResult run_tsr_approach(const TsrApproachParams& params, const Satell
     z += vz * t_step + 0.5 * az * t_step * t_step;
     vy += ay * t_step;
     vz += az * t_step;
+    if (stop && stop->load() && k + 1 < frame_count) {
+      result.interrupted = true;
+      break;
+    }
   }
   result.thruster_firings = control_y.firings() + control_z.firings();
   result.thruster_active_steps = control_y.active_steps() + control_z.active_steps();

@@ -28,6 +28,9 @@ class AnnotatedVideo {
   /// Draws and appends one frame. Throws `Error` when the file cannot be opened for writing.
   void write(const cv::Mat& frame, std::size_t frame_index, const TrackResult& result,
              const std::optional<Box>& truth = std::nullopt);
+  /// Finishes the file (index, trailer) so that it opens with every frame written. Idempotent; the destructor
+  /// calls it too.
+  void close();
   [[nodiscard]] std::size_t frames_written() const { return frames_; }
 
  private:

@@ -20,6 +20,7 @@
 /// - `truth`: the object's true position and velocity (pure geometry, nothing rendered): separates the controller's
 ///   effects from the tracker's.
 
+#include <atomic>
 #include <cstddef>
 #include <functional>
 #include <limits>
@@ -174,13 +175,16 @@ struct RoverLoopResult {
   double obstacle_radius_m = 0.0;            ///< avoid: the crate's footprint half-diagonal
   bool reached_goal = false;                 ///< avoid
   std::optional<std::size_t> engaged_step;   ///< avoid: the first step with VO engaged
+  bool interrupted = false;                  ///< stopped by `stop` before the end; the figures cover `steps`
 };
 
 /// Runs one loop (see the file comment). `tracker_overrides` are passed to `create_tracker` on top of the loop's
 /// rtm defaults. `on_step` (optional) sees each step as it completes, with the rendered image (empty for `truth`).
+/// When `stop` is set and becomes true (e.g. from a SIGINT handler), the loop ends after the current step.
 /// Throws `Error` for invalid parameters or an unknown tracker.
 RoverLoopResult run_rover_loop(RoverBehaviour behaviour, const RoverLoopParams& params,
                                const ParamMap& tracker_overrides = {},
-                               const std::function<void(const RoverStep&, const cv::Mat&)>& on_step = {});
+                               const std::function<void(const RoverStep&, const cv::Mat&)>& on_step = {},
+                               const std::atomic<bool>* stop = nullptr);
 
 }  // namespace tmtrack

@@ -19,6 +19,7 @@
 ///   satellite's scale is f·body_size_m/(x·body_size_px) (∝ 1/range); it spins in the image plane at
 ///   `spin_rate_deg_s` (the tumble).
 
+#include <atomic>
 #include <cstddef>
 #include <functional>
 #include <string>
@@ -156,14 +157,17 @@ struct TsrApproachResult {
   std::size_t thruster_firings = 0;        ///< both axes (see PdController::firings)
   std::size_t thruster_active_steps = 0;   ///< both axes
   double impulse_n_s = 0.0;                ///< both axes, Σ|F|·T
+  bool interrupted = false;                ///< stopped by `stop` before `end_range_m`; the figures cover `steps`
 };
 
 /// Runs the approach: render → track → Eq. (18) → Eq. (19) → dynamics, once per sample until the range reaches
 /// `end_range_m`. `scene` sets the satellite's appearance (its motion fields are unused). `tracker_overrides` are
-/// passed to `create_tracker` (an unknown name throws). `on_step` (optional) sees each step as it completes.
+/// passed to `create_tracker` (an unknown name throws). `on_step` (optional) sees each step as it completes. When
+/// `stop` is set and becomes true (e.g. from a SIGINT handler), the approach ends after the current step.
 /// Throws `Error` for invalid parameters.
 TsrApproachResult run_tsr_approach(const TsrApproachParams& params, const SatelliteSceneParams& scene,
                                    const ParamMap& tracker_overrides = {},
-                                   const std::function<void(const TsrStep&)>& on_step = {});
+                                   const std::function<void(const TsrStep&)>& on_step = {},
+                                   const std::atomic<bool>* stop = nullptr);
 
 }  // namespace tmtrack

@@ -1,0 +1,98 @@
+// The interrupt contract (README, exit code 3) of every long-running subcommand: SIGINT mid-run stops the run,
+// exit 3, every output closed with a complete line (or frame) for every step done, the JSON says so.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "cli_runner.hpp"
+
+namespace tmtrack::test {
+namespace {
+namespace fs = std::filesystem;
+
+std::vector<std::string> lines_of(const fs::path& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// The frames a video file holds, counted by decoding them (0 when it does not open).
+std::size_t decoded_frames(const fs::path& path) {
+  cv::VideoCapture capture(path.string(), cv::CAP_FFMPEG);
+  if (!capture.isOpened()) return 0;
+  std::size_t n = 0;
+  for (cv::Mat frame; capture.read(frame) && !frame.empty();) ++n;
+  return n;
+}
+
+void expect_interrupted_video_is_complete(const std::string& extension) {
+  const fs::path dir = fresh_dir("interrupt_video" + extension);
+  const fs::path video = dir / ("v" + extension);
+  const CliResult r = interrupt_cli("track 'synth:satellite?frames=100000' -t tm -q --csv " + (dir / "f.csv").string() +
+                                        " --json " + (dir / "s.json").string() + " --video " + video.string(),
+                                    dir / "f.csv.partial", 20, 0.5, dir);
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  const auto csv = lines_of(dir / "f.csv");
+  ASSERT_GT(csv.size(), 20u) << r.output;
+  const std::size_t frames = csv.size() - 1;  // header
+  const auto summary = nlohmann::json::parse(std::ifstream(dir / "s.json"));
+  EXPECT_TRUE(summary["interrupted"].get<bool>());
+  EXPECT_EQ(summary["frames"], frames);
+  // The file opens, and every frame the CSV says was processed is in it.
+  EXPECT_EQ(decoded_frames(video), frames) << extension;
+  fs::remove_all(dir);
+}
+
+TEST(CliInterrupt, TrackClosesAnAviVideoWithEveryFrame) { expect_interrupted_video_is_complete(".avi"); }
+TEST(CliInterrupt, TrackClosesAnMp4VideoWithEveryFrame) { expect_interrupted_video_is_complete(".mp4"); }
+
+// `csv` holds a header and one complete line (`columns` fields, the first the step index 0, 1, ...) per step done,
+// as many as the JSON summary's `frames`, which says `"interrupted": true`.
+void expect_complete_steps(const fs::path& csv_path, const fs::path& json_path, std::size_t max_steps) {
+  const auto csv = lines_of(csv_path);
+  ASSERT_GE(csv.size(), 2u) << csv_path;
+  const auto columns = std::count(csv[0].begin(), csv[0].end(), ',');
+  for (std::size_t i = 1; i < csv.size(); ++i) {
+    EXPECT_EQ(std::count(csv[i].begin(), csv[i].end(), ','), columns) << "line " << i + 1 << ": " << csv[i];
+    EXPECT_EQ(csv[i].substr(0, csv[i].find(',')), std::to_string(i - 1)) << "line " << i + 1;
+  }
+  const auto summary = nlohmann::json::parse(std::ifstream(json_path));
+  EXPECT_TRUE(summary["interrupted"].get<bool>());
+  EXPECT_EQ(summary["frames"], csv.size() - 1);
+  EXPECT_LT(csv.size() - 1, max_steps);
+  EXPECT_FALSE(fs::exists(csv_path.string() + ".partial"));
+}
+
+TEST(CliInterrupt, ServoStopsWithEveryStepDone) {
+  const fs::path dir = fresh_dir("interrupt_servo");
+  // 0.1 m/s: 8001 steps from 100 m to 20 m, far more than run before the signal.
+  const CliResult r = interrupt_cli("servo -q --set servo.approach_speed_m_s=0.1 --out " + (dir / "out").string() +
+                                        " --json " + (dir / "s.json").string(),
+                                    dir / "out" / "servo.csv.partial", 5, 0.3, dir);
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("interrupted after"), std::string::npos) << r.output;
+  expect_complete_steps(dir / "out" / "servo.csv", dir / "s.json", 8001);
+  expect_complete_steps(dir / "out" / "servo.csv", dir / "out" / "summary.json", 8001);
+  fs::remove_all(dir);
+}
+
+TEST(CliInterrupt, RoverStopsWithEveryStepDone) {
+  const fs::path dir = fresh_dir("interrupt_rover");
+  // 400 s at 0.05 s: 8000 rendered and tracked steps.
+  const CliResult r = interrupt_cli("rover follow -q --duration 400 --out " + (dir / "out").string() + " --json " +
+                                        (dir / "s.json").string() + " --video " + (dir / "v.avi").string(),
+                                    dir / "out" / "follow.csv.partial", 5, 0.3, dir);
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("interrupted after"), std::string::npos) << r.output;
+  expect_complete_steps(dir / "out" / "follow.csv", dir / "s.json", 8000);
+  EXPECT_EQ(decoded_frames(dir / "v.avi"), lines_of(dir / "out" / "follow.csv").size() - 1);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace tmtrack::test
