@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <charconv>
 #include <csignal>
 #include <cstdio>
@@ -9,7 +10,10 @@
 #include <fstream>
 #include <iostream>
 
+#include <spdlog/spdlog.h>
+
 #include "tmtrack/core/error.hpp"
+#include "tmtrack/track/tracker.hpp"
 
 namespace tmtrack::cli {
 namespace {
@@ -83,6 +87,32 @@ ParamMap parse_assignments(const std::vector<std::string>& items, const std::str
     map[item.substr(0, eq)] = item.substr(eq + 1);
   }
   return map;
+}
+
+std::vector<std::string> known_sections() {
+  std::vector<std::string> names;
+  for (const TrackerInfo& t : available_trackers()) names.emplace_back(t.name);
+  for (const char* s : {"detector", "servo", "pd", "satellite", "rover", "follow", "avoid", "ground"}) {
+    names.emplace_back(s);
+  }
+  return names;
+}
+
+void check_set_sections(const std::vector<std::string>& sets, const std::vector<std::string>& used) {
+  const std::vector<std::string> known = known_sections();
+  for (const std::string& item : sets) {
+    const std::string section = item.substr(0, item.find('.'));
+    if (std::find(known.begin(), known.end(), section) == known.end()) {
+      std::string list;
+      for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+      throw Error("--set '" + item + "': unknown section '" + section + "'; the sections are " + list);
+    }
+    if (std::find(used.begin(), used.end(), section) == used.end()) {
+      std::string list;
+      for (const std::string& u : used) list += (list.empty() ? "" : ", ") + u;
+      spdlog::warn("--set '{}': this command does not read section '{}' (it reads {}); ignored", item, section, list);
+    }
+  }
 }
 
 const std::atomic<bool>& interrupt_flag() { return g_interrupted; }

@@ -33,6 +33,14 @@ std::vector<std::string> split_list(const std::string& text);
 /// has no `=` or no name.
 ParamMap parse_assignments(const std::vector<std::string>& items, const std::string& option);
 
+/// The configuration sections some subcommand reads: every tracker's name, then detector, servo, pd, satellite,
+/// rover, follow, avoid and ground.
+std::vector<std::string> known_sections();
+
+/// Checks the sections of `--set section.field=value` items: a section no subcommand reads (a misspelling) throws
+/// `Error` naming it and the known sections; a known section this subcommand does not read (`used`) is a warning.
+void check_set_sections(const std::vector<std::string>& sets, const std::vector<std::string>& used);
+
 /// The flag set by SIGINT / SIGTERM once `install_interrupt_handler` has run.
 const std::atomic<bool>& interrupt_flag();
 void install_interrupt_handler();

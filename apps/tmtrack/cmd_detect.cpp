@@ -29,6 +29,7 @@ struct DetectOptions {
 void run_detect(const DetectOptions& o) {
   Config config = o.config.empty() ? Config{} : load_config(o.config);
   for (const auto& s : o.sets) config.set(s);
+  check_set_sections(o.sets, {"detector"});
   DetectorParams params;
   apply_params(params, config.section("detector"), "detector");
   MovingObjectDetector detector(params);

@@ -45,6 +45,7 @@ void run_eval(const EvalOptions& o) {
   for (const auto& s : o.sets) config.set(s);
   const std::vector<std::string> trackers = o.trackers.empty() ? default_trackers() : split_list(o.trackers);
   if (trackers.empty()) throw Error("--trackers '" + o.trackers + "' names no tracker");
+  check_set_sections(o.sets, trackers);
   const std::vector<DatasetSequence> sequences = discover_sequences(o.dataset);
   const std::filesystem::path out(o.out);
 

@@ -160,6 +160,7 @@ void run_rover(const RoverOptions& o) {
   if (o.dt_s) p.dt_s = *o.dt_s;
   if (o.seed) p.seed = *o.seed;
   p.validate();
+  check_set_sections(o.sets, {"rover", "follow", "avoid", "ground", p.tracker});
   const RoverBehaviour behaviour = o.behaviour == "follow" ? RoverBehaviour::follow : RoverBehaviour::avoid;
   if (!o.video.empty() && p.perception == RoverPerception::truth) {
     throw Error("--video needs --perception tracker: with truth perception nothing is rendered");

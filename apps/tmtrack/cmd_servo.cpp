@@ -96,6 +96,7 @@ void run_servo(const ServoOptions& o) {
   if (!o.controller.empty()) params.controller = o.controller == "on";
   if (!o.tracker.empty()) params.tracker = o.tracker;
   params.validate();
+  check_set_sections(o.sets, {"servo", "pd", "satellite", params.tracker});
   SatelliteSceneParams scene;
   apply_params(scene, config.section("satellite"), "satellite");
   scene.validate();

@@ -111,6 +111,34 @@ TEST(CliBadInput, UnwritableOutput) {
   expect_clean_failure(run_cli("track " + dir.string() + " --json " + dir.string()), "it is a folder");
 }
 
+TEST(CliBadInput, SetOfAnUnknownSectionIsAnErrorNamingTheSections) {
+  const fs::path dir = make_otb("unknown_section");
+  for (const std::string& command :
+       {"track " + dir.string() + " -t tm -q", std::string("servo -q --out ") + dir.string(),
+        std::string("rover follow -q --perception truth --out ") + dir.string(), "detect " + dir.string()}) {
+    const CliResult r = run_cli(command + " --set nosuchsec.x=1");
+    EXPECT_EQ(r.exit_code, 1) << command << ": " << r.output;
+    EXPECT_NE(r.output.find("error: --set 'nosuchsec.x=1': unknown section 'nosuchsec'; the sections are "),
+              std::string::npos)
+        << command << ": " << r.output;
+    for (const char* section : {"dtm", "rtm", "kcf", "detector", "servo", "pd", "rover", "ground"}) {
+      EXPECT_NE(r.output.find(section), std::string::npos) << section << " in: " << r.output;
+    }
+  }
+}
+
+TEST(CliBadInput, SetOfASectionTheCommandDoesNotReadIsAWarning) {
+  const fs::path dir = make_otb("unused_section");
+  const CliResult r = run_cli("track " + dir.string() + " --tracker dtm -q --set rtm.colour=false");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("[warning] --set 'rtm.colour=false': this command does not read section 'rtm'"),
+            std::string::npos)
+      << r.output;
+  const CliResult used = run_cli("track " + dir.string() + " --tracker rtm -q --set rtm.colour=false");
+  EXPECT_EQ(used.exit_code, 0) << used.output;
+  EXPECT_EQ(used.output.find("does not read"), std::string::npos) << used.output;
+}
+
 TEST(CliBadInput, UsageErrorsExitWithTwo) {
   EXPECT_EQ(run_cli("track").exit_code, 2);
   EXPECT_EQ(run_cli("frobnicate").exit_code, 2);
