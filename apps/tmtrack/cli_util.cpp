@@ -42,10 +42,12 @@ std::vector<double> parse_numbers(const std::string& text, char sep) {
 
 Box parse_box(const std::string& text) {
   const auto v = parse_numbers(text, ',');
-  if (v.size() != 4) throw Error("--box '" + text + "' must be four numbers x,y,w,h (0-based pixels)");
+  if (v.size() != 4) {
+    throw UsageError("--box '" + text + "' must be four numbers x,y,w,h (0-based pixels, e.g. --box 120,80,40,40)");
+  }
   const Box box{v[0], v[1], v[2], v[3]};
   if (!box.valid()) {
-    throw Error("--box '" + text + "' must have finite values and a positive width and height");
+    throw UsageError("--box '" + text + "' must be x,y,w,h with finite values and a positive width and height");
   }
   return box;
 }

@@ -11,13 +11,22 @@
 #include <nlohmann/json.hpp>
 
 #include "tmtrack/core/box.hpp"
+#include "tmtrack/core/error.hpp"
 #include "tmtrack/core/params.hpp"
 #include "tmtrack/eval/metrics.hpp"
 #include "tmtrack/track/run.hpp"
 
 namespace tmtrack::cli {
 
-/// Parses "x,y,w,h" (0-based pixels). Throws `Error` naming the text when it is malformed.
+/// A wrong command line found by a subcommand rather than by CLI11 (e.g. a malformed `--box`): main() prints it
+/// like any error and exits with 2, as for an unknown option.
+class UsageError : public Error {
+ public:
+  using Error::Error;
+};
+
+/// Parses "x,y,w,h" (0-based pixels). Throws `UsageError` naming the text and the expected form when it is not
+/// four finite numbers with a positive width and height.
 Box parse_box(const std::string& text);
 
 /// Parses "WxH" (e.g. 640x480). Throws `Error` when malformed.

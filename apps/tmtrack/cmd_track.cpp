@@ -54,6 +54,7 @@ std::string_view kind_name(SourceKind k) {
 }
 
 void run_track(const TrackOptions& o) {
+  const std::optional<Box> given_box = o.box.empty() ? std::nullopt : std::optional<Box>(parse_box(o.box));
   Config config = o.config.empty() ? Config{} : load_config(o.config);
   for (const auto& s : o.sets) config.set(s);
   const std::string tracker_name = !o.tracker.empty() ? o.tracker : config.tracker.value_or(kDefaultTracker);
@@ -63,8 +64,8 @@ void run_track(const TrackOptions& o) {
   Sequence seq = is_scene_spec(o.source) ? open_scene_spec(o.source) : open_sequence(o.source);
   // Where the track starts: --box, else the first ground-truth box, else the first moving object the detector finds.
   std::optional<Box> initial;
-  if (!o.box.empty()) {
-    initial = parse_box(o.box);
+  if (given_box) {
+    initial = given_box;
   } else if (!seq.groundtruth.empty()) {
     initial = seq.groundtruth.front();
     if (!initial) throw Error("the first ground-truth box of '" + o.source + "' is empty; give --box x,y,w,h");

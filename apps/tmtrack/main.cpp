@@ -36,6 +36,9 @@ int main(int argc, char** argv) {
   } catch (const tmtrack::cli::Interrupted& e) {
     std::cerr << "tmtrack: " << e.what() << "\n";
     return tmtrack::cli::kInterrupted;
+  } catch (const tmtrack::cli::UsageError& e) {
+    std::cerr << "tmtrack: error: " << e.what() << "\n";
+    return tmtrack::cli::kUsage;
   } catch (const tmtrack::Error& e) {
     std::cerr << "tmtrack: error: " << e.what() << "\n";
     return tmtrack::cli::kFailure;

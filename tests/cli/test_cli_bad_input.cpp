@@ -111,6 +111,16 @@ TEST(CliBadInput, UnwritableOutput) {
   expect_clean_failure(run_cli("track " + dir.string() + " --json " + dir.string()), "it is a folder");
 }
 
+TEST(CliBadInput, MalformedBoxIsAUsageErrorNamingTheForm) {
+  const fs::path dir = make_otb("malformed_box");
+  for (const std::string box : {"1,2,3", "a,b,c,d", "1,2,3,4,5", "1;2;3;4"}) {
+    const CliResult r = run_cli("track " + dir.string() + " -t tm --box '" + box + "'");
+    EXPECT_EQ(r.exit_code, 2) << box << ": " << r.output;  // a wrong command line, as in the README
+    EXPECT_NE(r.output.find("error: --box '" + box + "' must be four numbers x,y,w,h"), std::string::npos)
+        << r.output;
+  }
+}
+
 TEST(CliBadInput, SetOfAnUnknownSectionIsAnErrorNamingTheSections) {
   const fs::path dir = make_otb("unknown_section");
   for (const std::string& command :
