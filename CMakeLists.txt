@@ -34,11 +34,15 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   target_compile_options(tmtrack_warnings INTERFACE -Wno-restrict)
 endif()
 
+# include/tmtrack/version.hpp, generated in the build tree from project(VERSION).
+configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/tmtrack/version.hpp @ONLY)
+
 # The library: every source under src/, grouped by concern (core, io, match, predict, track, sim, eval, ...).
 file(GLOB_RECURSE TMTRACK_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
 add_library(tmtrack ${TMTRACK_SOURCES})
 add_library(tmtrack::tmtrack ALIAS tmtrack)
-target_include_directories(tmtrack PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+target_include_directories(tmtrack PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                                          $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include> $<INSTALL_INTERFACE:include>
                                    PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(tmtrack PUBLIC ${OpenCV_LIBS} PRIVATE yaml-cpp nlohmann_json::nlohmann_json $<BUILD_INTERFACE:tmtrack_warnings>)
 target_compile_options(tmtrack PRIVATE $<$<CONFIG:Release>:-O3>)
@@ -57,4 +61,5 @@ endif()
 
 install(TARGETS tmtrack EXPORT tmtrackTargets ARCHIVE DESTINATION lib LIBRARY DESTINATION lib)
 install(DIRECTORY include/tmtrack DESTINATION include)
+install(FILES ${PROJECT_BINARY_DIR}/include/tmtrack/version.hpp DESTINATION include/tmtrack)
 install(EXPORT tmtrackTargets NAMESPACE tmtrack:: DESTINATION lib/cmake/tmtrack)

@@ -49,6 +49,7 @@ std::string_view kind_name(SourceKind k) {
     case SourceKind::image_folder: return "image folder";
     case SourceKind::video_file: return "video";
     case SourceKind::camera: return "camera";
+    case SourceKind::synthetic: return "synthetic scene";
   }
   return "source";
 }
@@ -210,8 +211,9 @@ void add_track_command(CLI::App& app) {
   cmd->add_option("-o,--output", o->output, "Results in OTB format: one x,y,w,h line per frame, 1-based");
   cmd->add_option("--csv", o->csv, "Per-frame CSV with every field of the track result (0-based pixels)");
   cmd->add_option("--camera", o->camera,
-                  "Camera file (YAML/XML): sensor_width_mm, sensor_height_mm, focal_mm, width, height[, u0, v0] or an "
-                  "OpenCV calibration (camera_matrix, distortion_coefficients); adds alpha_deg,beta_deg to --csv")
+                  "Camera file (plain YAML like --config, or OpenCV YAML/XML/JSON): sensor_width_mm, "
+                  "sensor_height_mm, focal_mm, width, height[, u0, v0] or an OpenCV calibration (camera_matrix, "
+                  "distortion_coefficients); adds alpha_deg,beta_deg to --csv")
       ->check(CLI::ExistingFile);
   cmd->add_option("--json", o->json, "JSON summary: tracker, params, frames, timing, status counts, accuracy");
   cmd->add_option("--video", o->video, "Annotated video (.avi or .mp4) with box, centre and status drawn");

@@ -1,15 +1,19 @@
 // tmtrack: template-matching tracking and visual servoing from the command line.
 #include <exception>
 #include <iostream>
+#include <string>
 
 #include <spdlog/spdlog.h>
 
 #include "cli_util.hpp"
 #include "commands.hpp"
 #include "tmtrack/core/error.hpp"
+#include "tmtrack/version.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"tmtrack — track one target through video by template matching, and servo on it"};
+  // Named here, so usage lines say `tmtrack`, not the path the binary was started by.
+  CLI::App app{"tmtrack — track one target through video by template matching, and servo on it", "tmtrack"};
+  app.set_version_flag("--version", std::string("tmtrack ") + tmtrack::kVersion, "Print the version and exit");
   app.require_subcommand(1);
   app.fallthrough();  // global options (-v) may follow the subcommand
   app.set_help_all_flag("--help-all", "Show the help of every subcommand");

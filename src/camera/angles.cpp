@@ -8,6 +8,7 @@
 #include <opencv2/core/persistence.hpp>
 
 #include "tmtrack/core/error.hpp"
+#include "tmtrack/io/files.hpp"
 
 namespace tmtrack {
 
@@ -77,11 +78,28 @@ double read_number(const cv::FileNode& node, const std::filesystem::path& path, 
 }  // namespace
 
 BearingCamera BearingCamera::load(const std::filesystem::path& path) {
+  // cv::FileStorage reads YAML only after a `%YAML:1.0` first line; plain YAML (as `--config` takes) gets one.
+  std::string text = read_text_file(path);
+  const std::size_t first = text.find_first_not_of(" \t\r\n");
+  const char lead = first == std::string::npos ? '\0' : text[first];
+  int format = cv::FileStorage::FORMAT_YAML;
+  if (lead == '<') {
+    format = cv::FileStorage::FORMAT_XML;
+  } else if (lead == '{') {
+    format = cv::FileStorage::FORMAT_JSON;
+  } else if (text.compare(first == std::string::npos ? 0 : first, 6, "%YAML:") != 0) {
+    if (lead == '%') text.erase(0, text.find('\n'));  // another directive (`%YAML 1.2`): replaced
+    text = "%YAML:1.0\n" + text;
+  }
   cv::FileStorage fs;
   try {
-    if (!fs.open(path.string(), cv::FileStorage::READ)) throw Error(path.string() + ": cannot open camera file");
+    if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | format)) {
+      throw Error(path.string() + ": cannot read the camera file");
+    }
   } catch (const cv::Exception& e) {
-    throw Error(path.string() + ": not a readable YAML/XML camera file (" + e.err + ")");
+    throw Error(path.string() + ": not a camera file: expected YAML `key: value` lines (sensor_width_mm, "
+                "sensor_height_mm, focal_mm, width, height) or an OpenCV calibration in YAML, XML or JSON (" +
+                e.err + ")");
   }
   const cv::FileNode root = fs.root();
   if (!root["camera_matrix"].empty()) {

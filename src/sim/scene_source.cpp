@@ -49,7 +49,7 @@ Sequence scene_sequence(std::unique_ptr<Scene> scene) {
   std::shared_ptr<const Scene> shared(std::move(scene));
   Sequence seq;
   seq.name = std::string(to_string(shared->kind()));
-  seq.kind = SourceKind::image_folder;
+  seq.kind = SourceKind::synthetic;
   const int frames = shared->options().frames;
   seq.groundtruth.reserve(static_cast<std::size_t>(frames));
   for (int f = 1; f <= frames; ++f) seq.groundtruth.push_back(shared->truth(f).box);

@@ -49,6 +49,37 @@ TEST(CliCamera, TrackAddsAlphaBetaColumns) {
   fs::remove_all(dir);
 }
 
+TEST(CliCamera, PlainYamlLikeConfigIsAccepted) {
+  const fs::path dir = fresh_dir("camera_plain");
+  // No `%YAML:1.0` line, comments, and a YAML 1.2 directive in the second file: read like `--config`.
+  write_file_atomic(dir / "cam.yaml", "# the paper's sensor at 320x240\nsensor_width_mm: 6.35\nsensor_height_mm: 4.76\n"
+                                      "focal_mm: 16\nwidth: 320\nheight: 240\n");
+  write_file_atomic(dir / "cam12.yaml", "%YAML 1.2\n---\nsensor_width_mm: 6.35\nsensor_height_mm: 4.76\n"
+                                        "focal_mm: 16\nwidth: 320\nheight: 240\n");
+  for (const char* file : {"cam.yaml", "cam12.yaml"}) {
+    const CliResult r = run_cli("track 'synth:satellite?frames=2&size=320x240' -t tm -q --camera " +
+                                (dir / file).string() + " --csv " + (dir / "f.csv").string());
+    ASSERT_EQ(r.exit_code, 0) << file << ": " << r.output;
+    std::ifstream in(dir / "f.csv");
+    std::string header;
+    std::getline(in, header);
+    EXPECT_NE(header.find(",alpha_deg,beta_deg"), std::string::npos) << header;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(CliCamera, UnparsableCameraFileSaysWhatIsExpected) {
+  const fs::path dir = fresh_dir("camera_garbage");
+  write_file_atomic(dir / "cam.yaml", "focal_mm: [16\nwidth: {320\n");
+  const CliResult r = run_cli("track 'synth:satellite?frames=2&size=320x240' -t tm -q --camera " +
+                              (dir / "cam.yaml").string());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("error: " + (dir / "cam.yaml").string() + ": not a camera file: expected YAML"),
+            std::string::npos)
+      << r.output;
+  fs::remove_all(dir);
+}
+
 TEST(CliCamera, BadCameraFileNamesTheKey) {
   const fs::path dir = fresh_dir("camera_bad");
   write_file_atomic(dir / "cam.yaml", "%YAML:1.0\nsensor_width_mm: 6.35\nwidth: 320\nheight: 240\n");

@@ -68,7 +68,8 @@ class BearingCamera {
   /// image size. Throws `Error` for a malformed matrix.
   static BearingCamera from_calibration(const cv::Mat& camera_matrix, const cv::Mat& distortion, cv::Size size);
 
-  /// Reads a camera file (cv::FileStorage YAML or XML) of either kind:
+  /// Reads a camera file of either kind, in plain YAML (as `--config`; a `%YAML:1.0` first line is optional), or
+  /// cv::FileStorage's XML or JSON:
   /// - a sensor description: `sensor_width_mm, sensor_height_mm, focal_mm, width, height` and optionally `u0, v0`;
   /// - an OpenCV calibration: `camera_matrix`, `distortion_coefficients` (optional) and `image_width`,
   ///   `image_height` (optional; default 2·cx+1 × 2·cy+1).

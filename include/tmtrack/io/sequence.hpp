@@ -36,7 +36,7 @@ class FrameSource {
 };
 
 /// What kind of source a path is.
-enum class SourceKind { otb_folder, image_folder, video_file, camera };
+enum class SourceKind { otb_folder, image_folder, video_file, camera, synthetic };
 
 /// An opened sequence: its frames and, for OTB folders, the ground truth.
 struct Sequence {
