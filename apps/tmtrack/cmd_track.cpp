@@ -26,6 +26,8 @@ namespace {
 
 /// The tracker used when neither --tracker nor the config file names one.
 constexpr const char* kDefaultTracker = "dtm";
+/// The annotated video's frame rate for sources without one (image and OTB folders, synthetic scenes).
+constexpr double kDefaultVideoFps = 25.0;
 
 struct TrackOptions {
   std::string source;
@@ -38,7 +40,7 @@ struct TrackOptions {
   std::string json;
   std::string video;
   std::string camera;
-  double video_fps = 25.0;
+  std::optional<double> video_fps;
   std::size_t max_frames = 0;
   bool quiet = false;
 };
@@ -91,7 +93,9 @@ void run_track(const TrackOptions& o) {
     csv_file->write(camera ? track_csv_header(kAngleColumns) : track_csv_header());
   }
   std::unique_ptr<AnnotatedVideo> video;
-  if (!o.video.empty()) video = std::make_unique<AnnotatedVideo>(o.video, o.video_fps);
+  if (!o.video.empty()) {
+    video = std::make_unique<AnnotatedVideo>(o.video, o.video_fps.value_or(seq.fps.value_or(kDefaultVideoFps)));
+  }
 
   install_interrupt_handler();
   std::optional<std::size_t> total = seq.frames->frame_count();
@@ -161,6 +165,13 @@ void run_track(const TrackOptions& o) {
       {"status_counts", status_counts},
       {"resident_mib", {{"start", rss_start}, {"end", rss_end}}},
   };
+  if (video) {
+    summary["video"] = {{"path", o.video},
+                        {"frames", video->frames_written()},
+                        {"fps", video->fps()},
+                        {"codec", video->codec()},
+                        {"codec_name", video->codec_name()}};
+  }
   std::optional<OnePassScores> scores;
   if (!seq.groundtruth.empty()) {
     scores = accuracy.scores();
@@ -182,8 +193,12 @@ void run_track(const TrackOptions& o) {
                                scores->auc, scores->precision20, scores->mean_iou, scores->frames_scored);
     }
     for (const auto& [label, path] : {std::pair{"results", &o.output}, std::pair{"csv", &o.csv},
-                                      std::pair{"json", &o.json}, std::pair{"video", &o.video}}) {
+                                      std::pair{"json", &o.json}}) {
       if (!path->empty()) std::cout << fmt::format("  {:<10} {}\n", label, *path);
+    }
+    if (video) {
+      std::cout << fmt::format("  {:<10} {} ({}, {}, {:g} fps, {} frames)\n", "video", o.video, video->codec_name(),
+                               video->codec(), video->fps(), video->frames_written());
     }
   }
   if (run.interrupted) {
@@ -216,8 +231,13 @@ void add_track_command(CLI::App& app) {
                   "distortion_coefficients); adds alpha_deg,beta_deg to --csv")
       ->check(CLI::ExistingFile);
   cmd->add_option("--json", o->json, "JSON summary: tracker, params, frames, timing, status counts, accuracy");
-  cmd->add_option("--video", o->video, "Annotated video (.avi or .mp4) with box, centre and status drawn");
-  cmd->add_option("--video-fps", o->video_fps, "Frame rate of the annotated video")->check(CLI::PositiveNumber);
+  cmd->add_option("--video", o->video,
+                  "Annotated video with box, centre and status drawn: .avi (Motion JPEG) or .mp4 (H.264 where the "
+                  "installed FFmpeg has an encoder, else MPEG-4 Part 2; the summary says which)");
+  cmd->add_option("--video-fps", o->video_fps,
+                  "Frame rate of the annotated video (default: the source's, as its container reports it; 25 for "
+                  "image folders, OTB folders and synthetic scenes)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("-n,--max-frames", o->max_frames, "Stop after this many frames (0 = all)");
   cmd->add_flag("-q,--quiet", o->quiet, "Do not print the summary");
   cmd->callback([o] { run_track(*o); });

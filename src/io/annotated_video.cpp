@@ -1,6 +1,8 @@
 #include "tmtrack/io/annotated_video.hpp"
 
+#include <cmath>
 #include <cstdio>
+#include <string>
 
 #include <opencv2/imgproc.hpp>
 
@@ -53,12 +55,22 @@ void draw_track(cv::Mat& image, std::size_t frame_index, const TrackResult& resu
 AnnotatedVideo::AnnotatedVideo(std::filesystem::path path, double fps) : path_(std::move(path)), fps_(fps) {
   const std::string ext = path_.extension().string();
   if (ext == ".avi") {
-    fourcc_ = cv::VideoWriter::fourcc('M', 'J', 'P', 'G');
+    fourccs_ = {"MJPG"};
   } else if (ext == ".mp4") {
-    fourcc_ = cv::VideoWriter::fourcc('m', 'p', '4', 'v');
+    fourccs_ = {"avc1", "H264", "mp4v"};  // H.264 where an encoder is installed, else MPEG-4 Part 2
   } else {
     throw Error("video output '" + path_.string() + "': use a .avi or .mp4 file name");
   }
+  if (!(fps_ > 0.0) || !std::isfinite(fps_)) {
+    throw Error("video output '" + path_.string() + "': the frame rate must be > 0, got " + std::to_string(fps_));
+  }
+}
+
+std::string AnnotatedVideo::codec_name() const {
+  if (codec_ == "avc1" || codec_ == "H264") return "H.264";
+  if (codec_ == "mp4v") return "MPEG-4 Part 2";
+  if (codec_ == "MJPG") return "Motion JPEG";
+  return codec_;
 }
 
 void AnnotatedVideo::write(const cv::Mat& frame, std::size_t frame_index, const TrackResult& result,
@@ -71,7 +83,20 @@ void AnnotatedVideo::write(const cv::Mat& frame, std::size_t frame_index, const 
   }
   if (!writer_.isOpened()) {
     size_ = canvas.size();
-    if (!writer_.open(path_.string(), fourcc_, fps_, size_, true)) {
+    for (const std::string& f : fourccs_) {
+      const int fourcc = cv::VideoWriter::fourcc(f[0], f[1], f[2], f[3]);
+      bool opened = false;
+      try {
+        opened = writer_.open(path_.string(), fourcc, fps_, size_, true);
+      } catch (const cv::Exception&) {
+        opened = false;
+      }
+      if (opened) {
+        codec_ = f;
+        break;
+      }
+    }
+    if (!writer_.isOpened()) {
       throw Error("cannot write the video '" + path_.string() + "'; check the folder exists and is writable");
     }
   }

@@ -4,6 +4,7 @@
 #include <array>
 #include <cctype>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <fstream>
 #include <iterator>
@@ -200,6 +201,17 @@ std::vector<fs::path> list_images(const fs::path& folder) {
   return files;
 }
 
+namespace {
+
+// The frame rate a capture reports, when it reports a plausible one (0 when the back end does not know it).
+std::optional<double> reported_fps(const cv::VideoCapture& capture) {
+  const double fps = capture.get(cv::CAP_PROP_FPS);
+  if (!std::isfinite(fps) || fps <= 0.0 || fps > 1000.0) return std::nullopt;
+  return fps;
+}
+
+}  // namespace
+
 Sequence open_sequence(const std::string& source) {
   Sequence seq;
   const bool all_digits = !source.empty() && source.size() < 4 &&
@@ -213,6 +225,7 @@ Sequence open_sequence(const std::string& source) {
     }
     seq.kind = SourceKind::camera;
     seq.name = "camera " + source;
+    seq.fps = reported_fps(capture);
     seq.frames = std::make_unique<VideoSource>(std::move(capture), std::nullopt);
     return seq;
   }
@@ -254,6 +267,7 @@ Sequence open_sequence(const std::string& source) {
   const double count = capture.get(cv::CAP_PROP_FRAME_COUNT);
   seq.kind = SourceKind::video_file;
   seq.name = path.stem().string();
+  seq.fps = reported_fps(capture);
   seq.frames = std::make_unique<VideoSource>(
       std::move(capture), count > 0 ? std::optional<std::size_t>(static_cast<std::size_t>(count)) : std::nullopt);
   return seq;

@@ -45,6 +45,9 @@ struct Sequence {
   std::unique_ptr<FrameSource> frames;
   BoxSequence groundtruth;              ///< 0-based; empty when the source has none
   std::vector<std::string> attributes;  ///< OTB attribute tags from SOURCE.txt, when present
+  /// Frames per second as the source reports it (video files and cameras whose container or driver gives one);
+  /// empty for image folders, OTB folders and synthetic scenes, which carry no frame rate.
+  std::optional<double> fps;
 };
 
 /// Opens `source`:
