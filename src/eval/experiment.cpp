@@ -74,7 +74,11 @@ AggregateResult aggregate(const std::string& tracker, const std::vector<const Se
   a.tracker = tracker;
   a.sequences = results.size();
   if (results.empty()) return a;
+  std::vector<double> times;
   for (const auto* r : results) {
+    times.insert(times.end(), r->update_ms.begin(), r->update_ms.end());
+    a.result_lines += r->frames;
+    a.frames_scored += r->scores.frames_scored;
     a.auc += r->scores.auc;
     a.precision20 += r->scores.precision20;
     a.normalised_precision += r->scores.normalised_precision_auc;
@@ -91,6 +95,12 @@ AggregateResult aggregate(const std::string& tracker, const std::vector<const Se
   a.fps /= n;
   for (auto& v : a.success) v /= n;
   for (auto& v : a.precision) v /= n;
+  a.timed_frames = times.size();
+  if (!times.empty()) {
+    const TimingStats t = timing_stats(std::move(times));
+    a.mean_ms = t.mean;
+    a.p99_ms = t.p99;
+  }
   return a;
 }
 
@@ -212,6 +222,8 @@ EvaluationSummary score_experiment(const fs::path& out_dir, const std::vector<Da
                                 static_cast<double>(times.size() - 1);
           r.mean_update_ms = mean_s * 1000.0;
           r.fps = mean_s > 0 ? 1.0 / mean_s : 0.0;
+          r.update_ms.reserve(times.size() - 1);
+          for (auto it = times.begin() + 1; it != times.end(); ++it) r.update_ms.push_back(*it * 1000.0);
         }
       }
       summary.per_sequence.push_back(r);

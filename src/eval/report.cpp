@@ -64,10 +64,20 @@ std::string html_escape(const std::string& s) {
 }
 
 json aggregate_json(const AggregateResult& a) {
-  return {{"sequences", a.sequences},         {"auc", a.auc},
-          {"precision20", a.precision20},     {"normalized_precision", a.normalised_precision},
-          {"mean_iou", a.mean_iou},           {"fps", a.fps},
-          {"success_curve", a.success},       {"precision_curve", a.precision}};
+  return {{"sequences", a.sequences},
+          {"auc", a.auc},
+          {"precision20", a.precision20},
+          {"normalized_precision", a.normalised_precision},
+          {"mean_iou", a.mean_iou},
+          {"fps", a.fps},  // mean of per-sequence fps, kept for compatibility; quote mean_ms_per_frame
+          {"mean_ms_per_frame", a.mean_ms},
+          {"p99_ms_per_frame", a.p99_ms},
+          {"fps_frame_weighted", a.mean_ms > 0 ? 1000.0 / a.mean_ms : 0.0},
+          {"timed_frames", a.timed_frames},
+          {"result_lines", a.result_lines},
+          {"frames_scored", a.frames_scored},
+          {"success_curve", a.success},
+          {"precision_curve", a.precision}};
 }
 
 std::vector<double> range_of(std::size_t n, double step) {
@@ -109,7 +119,10 @@ std::string summary_json(const EvaluationSummary& s, const RunContext& context) 
   j["protocol"] = "OTB one-pass (OPE): success = IoU > t for t in 0..1 step 0.05, AUC = mean; precision = centre "
                   "error <= t px, reported at 20 px; normalized precision per TrackingNet; frames without a valid "
                   "ground-truth box are not scored; a frame without a result box counts as IoU 0, error inf; "
-                  "overall figures are means over sequences";
+                  "overall accuracy figures are means over sequences; mean_ms_per_frame and p99_ms_per_frame are "
+                  "over every frame after the first of every sequence (frame-weighted, lost frames included); fps "
+                  "is the mean of per-sequence fps (kept for compatibility); result_lines counts result lines, "
+                  "frames_scored the frames with a valid ground-truth box";
   j["date"] = context.date;
   j["machine"] = context.machine;
   j["command"] = context.command;
@@ -130,6 +143,8 @@ std::string summary_json(const EvaluationSummary& s, const RunContext& context) 
     per_sequence.push_back({{"tracker", r.tracker},
                             {"sequence", r.sequence},
                             {"frames", r.frames},
+                            {"result_lines", r.frames},
+                            {"frames_scored", r.scores.frames_scored},
                             {"auc", r.scores.auc},
                             {"precision20", r.scores.precision20},
                             {"normalized_precision", r.scores.normalised_precision_auc},
@@ -145,15 +160,21 @@ std::string summary_json(const EvaluationSummary& s, const RunContext& context) 
 std::string summary_markdown(const EvaluationSummary& s, const RunContext& context) {
   std::ostringstream md;
   md << "Measured " << context.date << " on " << context.machine << " with `" << context.command << "`.\n"
-     << "OTB one-pass protocol; overall = mean over " << s.sequences.size() << " sequences.\n\n";
-  md << "| tracker | success AUC | precision@20 | norm. precision | mean IoU | fps (update) |\n"
-     << "|---|---:|---:|---:|---:|---:|\n";
+     << "OTB one-pass protocol; accuracy = mean over " << s.sequences.size() << " sequences. Speed: the tracker's "
+     << "update time per frame over every frame after the first of every sequence (frame-weighted, lost frames "
+     << "included), its mean and p99; `fps (seq. mean)` is the mean of per-sequence fps, which short, near-instant "
+     << "sequences dominate. Frames: result lines / frames scored (with a valid ground-truth box).\n\n";
+  md << "| tracker | success AUC | precision@20 | norm. precision | mean IoU | ms/frame | p99 ms | fps (seq. mean) "
+     << "| frames (results / scored) |\n"
+     << "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   std::vector<const AggregateResult*> order;
   for (const auto& a : s.overall) order.push_back(&a);
   std::sort(order.begin(), order.end(), [](const auto* a, const auto* b) { return a->auc > b->auc; });
   for (const auto* a : order) {
     md << "| " << a->tracker << " | " << fixed(a->auc) << " | " << fixed(a->precision20) << " | "
-       << fixed(a->normalised_precision) << " | " << fixed(a->mean_iou) << " | " << fixed(a->fps, 1) << " |\n";
+       << fixed(a->normalised_precision) << " | " << fixed(a->mean_iou) << " | " << fixed(a->mean_ms, 2) << " | "
+       << fixed(a->p99_ms, 2) << " | " << fixed(a->fps, 1) << " | " << a->result_lines << " / " << a->frames_scored
+       << " |\n";
   }
   md << "\nSuccess AUC per sequence:\n\n| sequence |";
   for (const auto& t : s.trackers) md << " " << t << " |";

@@ -2,7 +2,11 @@
 // an HTML report that headless Chromium renders with every plot.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
+#include <numeric>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -59,6 +63,49 @@ TEST_F(EvalReport, WritesResultFilesAndScoresThem) {
   EXPECT_NEAR(summary["overall"]["tm"]["auc"].get<double>(),
               (s.per_sequence[0].scores.auc + s.per_sequence[1].scores.auc) / 2.0, 1e-12);
   EXPECT_NE(read_text_file(root_ / "out" / "summary.md").find("| tm |"), std::string::npos);
+}
+
+// Speed per tracker is frame-weighted: the mean and p99 of every update time after the first frame of every sequence
+// (from the `_time.txt` files), beside the old mean of per-sequence fps; both frame counts are named.
+TEST_F(EvalReport, SpeedIsFrameWeightedAndBothFrameCountsAreNamed) {
+  ASSERT_EQ(first_.exit_code, 0) << first_.output;
+  nlohmann::json summary;
+  std::ifstream(root_ / "out" / "summary.json") >> summary;
+  for (const char* tracker : {"tm", "mosse"}) {
+    std::vector<double> ms;
+    std::size_t lines = 0;
+    for (const char* seq : {"sat", "ground"}) {
+      std::ifstream in(result_path(root_ / "out", tracker, seq, "_time"));
+      std::size_t n = 0;
+      for (double s = 0; in >> s; ++n) {
+        if (n > 0) ms.push_back(s * 1000.0);  // the first line is the initialisation
+      }
+      lines += n;
+    }
+    ASSERT_EQ(ms.size(), 2u * 29u);
+    std::sort(ms.begin(), ms.end());
+    const double mean = std::accumulate(ms.begin(), ms.end(), 0.0) / static_cast<double>(ms.size());
+    const double p99 = ms[static_cast<std::size_t>(std::ceil(0.99 * static_cast<double>(ms.size()))) - 1];
+    const auto& o = summary["overall"][tracker];
+    EXPECT_NEAR(o["mean_ms_per_frame"].get<double>(), mean, 1e-6 * mean + 1e-9) << tracker;
+    EXPECT_NEAR(o["p99_ms_per_frame"].get<double>(), p99, 1e-9) << tracker;
+    EXPECT_NEAR(o["fps_frame_weighted"].get<double>(), 1000.0 / mean, 1e-6 * 1000.0 / mean) << tracker;
+    EXPECT_TRUE(o.contains("fps")) << tracker;  // the old figure, kept
+    EXPECT_EQ(o["timed_frames"], 58) << tracker;
+    EXPECT_EQ(o["result_lines"], lines) << tracker;
+    EXPECT_EQ(lines, 60u);
+    EXPECT_GT(o["frames_scored"].get<std::size_t>(), 0u) << tracker;
+    EXPECT_LE(o["frames_scored"].get<std::size_t>(), 60u) << tracker;
+  }
+  for (const auto& r : summary["per_sequence"]) {
+    EXPECT_EQ(r["result_lines"], 30) << r;
+    EXPECT_TRUE(r.contains("frames_scored")) << r;
+  }
+  const std::string md = read_text_file(root_ / "out" / "summary.md");
+  EXPECT_NE(md.find("| tracker | success AUC | precision@20 | norm. precision | mean IoU | ms/frame | p99 ms | "
+                    "fps (seq. mean) | frames (results / scored) |"),
+            std::string::npos)
+      << md;
 }
 
 TEST_F(EvalReport, SecondRunSkipsPairsAlreadyDone) {

@@ -65,13 +65,15 @@ std::size_t run_experiment(const std::vector<DatasetSequence>& sequences, const 
 struct SequenceResult {
   std::string tracker;
   std::string sequence;
-  OnePassScores scores;
-  std::size_t frames = 0;
+  OnePassScores scores;      ///< `scores.frames_scored`: frames with a valid ground-truth box
+  std::size_t frames = 0;    ///< result lines (every frame run, the initial box included); not the scored frames
   double fps = 0.0;          ///< 1 / mean update time over frames 2..N
   double mean_update_ms = 0.0;
+  std::vector<double> update_ms;  ///< the update time of each of frames 2..N, ms (from `_time.txt`)
 };
 
-/// Averages over a set of sequences (mean of per-sequence figures and curves, the OTB convention).
+/// Averages over a set of sequences (mean of per-sequence figures and curves, the OTB convention), and the update
+/// time over all their frames.
 struct AggregateResult {
   std::string tracker;
   std::size_t sequences = 0;
@@ -79,7 +81,16 @@ struct AggregateResult {
   double precision20 = 0.0;
   double normalised_precision = 0.0;
   double mean_iou = 0.0;
-  double fps = 0.0;  ///< mean over sequences of per-sequence fps
+  /// Mean over sequences of per-sequence fps. Kept for compatibility; a few short, near-instant sequences dominate
+  /// it, so `mean_ms` is the speed figure to quote.
+  double fps = 0.0;
+  /// Frame-weighted mean update time per frame, ms: the total update time of frames 2..N of every sequence over
+  /// their number (`timed_frames`), lost frames included.
+  double mean_ms = 0.0;
+  double p99_ms = 0.0;             ///< 99th percentile (nearest rank) of those per-frame times, ms
+  std::size_t timed_frames = 0;    ///< frames 2..N with a time, over the sequences
+  std::size_t result_lines = 0;    ///< result lines over the sequences (`SequenceResult::frames`)
+  std::size_t frames_scored = 0;   ///< frames with a valid ground-truth box, over the sequences
   std::array<double, kSuccessPoints> success{};
   std::array<double, kPrecisionPoints> precision{};
 };
