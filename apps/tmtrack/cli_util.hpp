@@ -11,13 +11,22 @@
 #include <nlohmann/json.hpp>
 
 #include "tmtrack/core/box.hpp"
+#include "tmtrack/core/error.hpp"
 #include "tmtrack/core/params.hpp"
 #include "tmtrack/eval/metrics.hpp"
 #include "tmtrack/track/run.hpp"
 
 namespace tmtrack::cli {
 
-/// Parses "x,y,w,h" (0-based pixels). Throws `Error` naming the text when it is malformed.
+/// A wrong command line found by a subcommand rather than by CLI11 (e.g. a malformed `--box`): main() prints it
+/// like any error and exits with 2, as for an unknown option.
+class UsageError : public Error {
+ public:
+  using Error::Error;
+};
+
+/// Parses "x,y,w,h" (0-based pixels). Throws `UsageError` naming the text and the expected form when it is not
+/// four finite numbers with a positive width and height.
 Box parse_box(const std::string& text);
 
 /// Parses "WxH" (e.g. 640x480). Throws `Error` when malformed.
@@ -32,6 +41,14 @@ std::vector<std::string> split_list(const std::string& text);
 /// NAME=VALUE items (repeated `--set` options) as a map. Throws `Error` naming `option` and the item when one
 /// has no `=` or no name.
 ParamMap parse_assignments(const std::vector<std::string>& items, const std::string& option);
+
+/// The configuration sections some subcommand reads: every tracker's name, then detector, servo, pd, satellite,
+/// rover, follow, avoid and ground.
+std::vector<std::string> known_sections();
+
+/// Checks the sections of `--set section.field=value` items: a section no subcommand reads (a misspelling) throws
+/// `Error` naming it and the known sections; a known section this subcommand does not read (`used`) is a warning.
+void check_set_sections(const std::vector<std::string>& sets, const std::vector<std::string>& used);
 
 /// The flag set by SIGINT / SIGTERM once `install_interrupt_handler` has run.
 const std::atomic<bool>& interrupt_flag();

@@ -29,6 +29,7 @@ struct DetectOptions {
 void run_detect(const DetectOptions& o) {
   Config config = o.config.empty() ? Config{} : load_config(o.config);
   for (const auto& s : o.sets) config.set(s);
+  check_set_sections(o.sets, {"detector"});
   DetectorParams params;
   apply_params(params, config.section("detector"), "detector");
   MovingObjectDetector detector(params);
@@ -74,7 +75,9 @@ void run_detect(const DetectOptions& o) {
                            objects.size());
   if (!o.output.empty()) std::cout << fmt::format("  detections {}\n", o.output);
   if (!o.templates.empty()) std::cout << fmt::format("  templates  {}/\n", o.templates);
-  if (interrupt_flag().load()) std::exit(kInterrupted);
+  if (interrupt_flag().load()) {
+    throw Interrupted(fmt::format("interrupted after {} frames; the outputs hold every frame so far", frames));
+  }
 }
 
 }  // namespace

@@ -121,6 +121,7 @@ void run_scenes(const ScenesArgs& a) {
   const ParamMap scene_params = parse_assignments(a.scene_sets, "--scene-set");
   Config config = a.config.empty() ? Config{} : load_config(a.config);
   for (const auto& s : a.sets) config.set(s);
+  check_set_sections(a.sets, trackers);
   if (!a.csv.empty()) check_writable(a.csv);
 
   // Every run, and every bad name or value found now rather than after the first runs.
@@ -205,8 +206,7 @@ void run_scenes(const ScenesArgs& a) {
   }
   if (!a.csv.empty()) write_file_atomic(a.csv, csv_text(kind, condition, runs));
   if (interrupt_flag()) {
-    std::cerr << "tmtrack: interrupted; the summary and --csv hold the runs that finished\n";
-    std::exit(kInterrupted);
+    throw Interrupted("interrupted; the summary and --csv hold the runs that finished");
   }
 }
 

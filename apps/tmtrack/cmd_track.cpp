@@ -1,5 +1,4 @@
 // `tmtrack track SOURCE`: run one tracker over a sequence and write what it saw.
-#include <cstdio>
 #include <iostream>
 #include <memory>
 #include <numbers>
@@ -27,6 +26,8 @@ namespace {
 
 /// The tracker used when neither --tracker nor the config file names one.
 constexpr const char* kDefaultTracker = "dtm";
+/// The annotated video's frame rate for sources without one (image and OTB folders, synthetic scenes).
+constexpr double kDefaultVideoFps = 25.0;
 
 struct TrackOptions {
   std::string source;
@@ -39,7 +40,7 @@ struct TrackOptions {
   std::string json;
   std::string video;
   std::string camera;
-  double video_fps = 25.0;
+  std::optional<double> video_fps;
   std::size_t max_frames = 0;
   bool quiet = false;
 };
@@ -50,21 +51,24 @@ std::string_view kind_name(SourceKind k) {
     case SourceKind::image_folder: return "image folder";
     case SourceKind::video_file: return "video";
     case SourceKind::camera: return "camera";
+    case SourceKind::synthetic: return "synthetic scene";
   }
   return "source";
 }
 
 void run_track(const TrackOptions& o) {
+  const std::optional<Box> given_box = o.box.empty() ? std::nullopt : std::optional<Box>(parse_box(o.box));
   Config config = o.config.empty() ? Config{} : load_config(o.config);
   for (const auto& s : o.sets) config.set(s);
   const std::string tracker_name = !o.tracker.empty() ? o.tracker : config.tracker.value_or(kDefaultTracker);
+  check_set_sections(o.sets, {tracker_name, "detector"});
   auto tracker = create_tracker(tracker_name, config.section(tracker_name));
 
   Sequence seq = is_scene_spec(o.source) ? open_scene_spec(o.source) : open_sequence(o.source);
   // Where the track starts: --box, else the first ground-truth box, else the first moving object the detector finds.
   std::optional<Box> initial;
-  if (!o.box.empty()) {
-    initial = parse_box(o.box);
+  if (given_box) {
+    initial = given_box;
   } else if (!seq.groundtruth.empty()) {
     initial = seq.groundtruth.front();
     if (!initial) throw Error("the first ground-truth box of '" + o.source + "' is empty; give --box x,y,w,h");
@@ -89,7 +93,9 @@ void run_track(const TrackOptions& o) {
     csv_file->write(camera ? track_csv_header(kAngleColumns) : track_csv_header());
   }
   std::unique_ptr<AnnotatedVideo> video;
-  if (!o.video.empty()) video = std::make_unique<AnnotatedVideo>(o.video, o.video_fps);
+  if (!o.video.empty()) {
+    video = std::make_unique<AnnotatedVideo>(o.video, o.video_fps.value_or(seq.fps.value_or(kDefaultVideoFps)));
+  }
 
   install_interrupt_handler();
   std::optional<std::size_t> total = seq.frames->frame_count();
@@ -135,6 +141,7 @@ void run_track(const TrackOptions& o) {
   progress.finish();
   if (results_file) results_file->commit();
   if (csv_file) csv_file->commit();
+  if (video) video->close();  // index and trailer written: the file opens with every frame, also when interrupted
 
   const TimingStats timing = stats.update_timing();
   std::map<std::string, std::size_t> status_counts;
@@ -158,6 +165,13 @@ void run_track(const TrackOptions& o) {
       {"status_counts", status_counts},
       {"resident_mib", {{"start", rss_start}, {"end", rss_end}}},
   };
+  if (video) {
+    summary["video"] = {{"path", o.video},
+                        {"frames", video->frames_written()},
+                        {"fps", video->fps()},
+                        {"codec", video->codec()},
+                        {"codec_name", video->codec_name()}};
+  }
   std::optional<OnePassScores> scores;
   if (!seq.groundtruth.empty()) {
     scores = accuracy.scores();
@@ -179,13 +193,16 @@ void run_track(const TrackOptions& o) {
                                scores->auc, scores->precision20, scores->mean_iou, scores->frames_scored);
     }
     for (const auto& [label, path] : {std::pair{"results", &o.output}, std::pair{"csv", &o.csv},
-                                      std::pair{"json", &o.json}, std::pair{"video", &o.video}}) {
+                                      std::pair{"json", &o.json}}) {
       if (!path->empty()) std::cout << fmt::format("  {:<10} {}\n", label, *path);
+    }
+    if (video) {
+      std::cout << fmt::format("  {:<10} {} ({}, {}, {:g} fps, {} frames)\n", "video", o.video, video->codec_name(),
+                               video->codec(), video->fps(), video->frames_written());
     }
   }
   if (run.interrupted) {
-    std::cerr << "tmtrack: interrupted after " << stats.frames() << " frames; outputs hold every frame so far\n";
-    std::exit(kInterrupted);
+    throw Interrupted(fmt::format("interrupted after {} frames; outputs hold every frame so far", stats.frames()));
   }
 }
 
@@ -209,12 +226,18 @@ void add_track_command(CLI::App& app) {
   cmd->add_option("-o,--output", o->output, "Results in OTB format: one x,y,w,h line per frame, 1-based");
   cmd->add_option("--csv", o->csv, "Per-frame CSV with every field of the track result (0-based pixels)");
   cmd->add_option("--camera", o->camera,
-                  "Camera file (YAML/XML): sensor_width_mm, sensor_height_mm, focal_mm, width, height[, u0, v0] or an "
-                  "OpenCV calibration (camera_matrix, distortion_coefficients); adds alpha_deg,beta_deg to --csv")
+                  "Camera file (plain YAML like --config, or OpenCV YAML/XML/JSON): sensor_width_mm, "
+                  "sensor_height_mm, focal_mm, width, height[, u0, v0] or an OpenCV calibration (camera_matrix, "
+                  "distortion_coefficients); adds alpha_deg,beta_deg to --csv")
       ->check(CLI::ExistingFile);
   cmd->add_option("--json", o->json, "JSON summary: tracker, params, frames, timing, status counts, accuracy");
-  cmd->add_option("--video", o->video, "Annotated video (.avi or .mp4) with box, centre and status drawn");
-  cmd->add_option("--video-fps", o->video_fps, "Frame rate of the annotated video")->check(CLI::PositiveNumber);
+  cmd->add_option("--video", o->video,
+                  "Annotated video with box, centre and status drawn: .avi (Motion JPEG) or .mp4 (H.264 where the "
+                  "installed FFmpeg has an encoder, else MPEG-4 Part 2; the summary says which)");
+  cmd->add_option("--video-fps", o->video_fps,
+                  "Frame rate of the annotated video (default: the source's, as its container reports it; 25 for "
+                  "image folders, OTB folders and synthetic scenes)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("-n,--max-frames", o->max_frames, "Stop after this many frames (0 = all)");
   cmd->add_flag("-q,--quiet", o->quiet, "Do not print the summary");
   cmd->callback([o] { run_track(*o); });
