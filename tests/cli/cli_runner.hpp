@@ -7,9 +7,19 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <string>
+#include <vector>
 
 namespace tmtrack::test {
+
+/// The lines of a text file (none when it cannot be read).
+inline std::vector<std::string> lines_of(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
 
 struct CliResult {
   int exit_code = -1;  ///< the process's exit code; 128 + N when killed by signal N

@@ -17,13 +17,6 @@ namespace tmtrack::test {
 namespace {
 namespace fs = std::filesystem;
 
-std::vector<std::string> lines_of(const fs::path& path) {
-  std::ifstream in(path);
-  std::vector<std::string> lines;
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  return lines;
-}
-
 /// A textured 24×24 target, the same in every frame.
 cv::Mat target_patch() {
   cv::Mat target(24, 24, CV_8UC3);

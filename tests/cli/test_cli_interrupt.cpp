@@ -14,13 +14,6 @@ namespace tmtrack::test {
 namespace {
 namespace fs = std::filesystem;
 
-std::vector<std::string> lines_of(const fs::path& path) {
-  std::ifstream in(path);
-  std::vector<std::string> lines;
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  return lines;
-}
-
 // The frames a video file holds, counted by decoding them (0 when it does not open).
 std::size_t decoded_frames(const fs::path& path) {
   cv::VideoCapture capture(path.string(), cv::CAP_FFMPEG);

@@ -16,13 +16,6 @@ namespace tmtrack::test {
 namespace {
 namespace fs = std::filesystem;
 
-std::vector<std::string> lines_of(const fs::path& path) {
-  std::ifstream in(path);
-  std::vector<std::string> lines;
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  return lines;
-}
-
 nlohmann::json json_of(const fs::path& path) {
   nlohmann::json j;
   std::ifstream(path) >> j;
