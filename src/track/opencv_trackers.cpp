@@ -1,5 +1,7 @@
 #include "tmtrack/track/opencv_trackers.hpp"
 
+#include <type_traits>
+
 #include <opencv2/tracking.hpp>
 #include <opencv2/tracking/tracking_legacy.hpp>
 #include <opencv2/video/tracking.hpp>
@@ -52,13 +54,16 @@ namespace {
 constexpr int kMilMinSide = 3;
 constexpr int kMilMinArea = 20;
 
-/// Adapts a tracker of OpenCV's current API (`cv::Tracker`, integer boxes). Grey frames are passed as BGR: KCF's
-/// colour-names features fail on one channel.
+/// Adapts an OpenCV tracker: `Api` is `cv::Tracker` (current API, integer boxes) or `cv::legacy::Tracker` (sub-pixel
+/// boxes, `Rect` is then `cv::Rect2d`). Grey frames are passed as BGR: KCF's colour-names features fail on one channel.
+/// The initial box is clipped to the frame; a box smaller than `min_side` x `min_side` or `min_area` pixels inside the
+/// frame is refused with an Error (OpenCV's MIL never returns from init on a box under about 20 pixels), and so is a
+/// box OpenCV itself refuses. An OpenCV exception during update (a legacy tracker whose own box left the frame)
+/// reports the frame as lost instead of escaping.
+template <typename Api, typename Rect>
 class OpenCvTracker final : public Tracker {
  public:
-  /// `min_side` and `min_area`: the smallest box (inside the frame) the OpenCV tracker is given; smaller ones are
-  /// refused with an Error instead (OpenCV's MIL never returns from init on a box under about 20 pixels).
-  OpenCvTracker(std::string_view name, std::vector<ParamEntry> params, std::function<cv::Ptr<cv::Tracker>()> make,
+  OpenCvTracker(std::string_view name, std::vector<ParamEntry> params, std::function<cv::Ptr<Api>()> make,
                 int min_side = 1, int min_area = 1)
       : name_(name), params_(std::move(params)), make_(std::move(make)), min_side_(min_side), min_area_(min_area) {}
 
@@ -67,26 +72,38 @@ class OpenCvTracker final : public Tracker {
 
  protected:
   void do_init(const cv::Mat& frame, const Box& box) override {
-    const cv::Rect rect = box.to_rect() & cv::Rect(0, 0, frame.cols, frame.rows);
-    if (std::min(rect.width, rect.height) < min_side_ || rect.area() < min_area_) {
+    const cv::Rect pixels = box.to_rect() & cv::Rect(0, 0, frame.cols, frame.rows);
+    if (std::min(pixels.width, pixels.height) < min_side_ || pixels.area() < min_area_) {
       throw Error(std::string(name_) + ": the initial box must be at least " + std::to_string(min_side_) + "x" +
                   std::to_string(min_side_) + " pixels and " + std::to_string(min_area_) +
-                  " pixels in area inside the frame, got " + std::to_string(rect.width) + "x" +
-                  std::to_string(rect.height) + "; give a larger box");
+                  " pixels in area inside the frame, got " + std::to_string(pixels.width) + "x" +
+                  std::to_string(pixels.height) + "; give a larger box");
+    }
+    Rect rect = pixels;
+    if constexpr (std::is_same_v<Rect, cv::Rect2d>) {  // keep the sub-pixel box, clipped to the frame
+      rect = box.to_rect2d() & cv::Rect2d(0, 0, frame.cols, frame.rows);
     }
     tracker_ = make_();
     try {
       tracker_->init(to_bgr(frame), rect);
     } catch (const cv::Exception& e) {
-      throw Error(std::string(name_) + ": OpenCV refused the initial box " + std::to_string(rect.width) + "x" +
-                  std::to_string(rect.height) + " at " + std::to_string(rect.x) + "," + std::to_string(rect.y) +
-                  " in the " + std::to_string(frame.cols) + "x" + std::to_string(frame.rows) + " frame: " + e.what());
+      tracker_.reset();
+      throw Error(std::string(name_) + ": OpenCV refused the initial box " + std::to_string(pixels.width) + "x" +
+                  std::to_string(pixels.height) + " at " + std::to_string(pixels.x) + "," +
+                  std::to_string(pixels.y) + " in the " + std::to_string(frame.cols) + "x" +
+                  std::to_string(frame.rows) + " frame: " + e.what());
     }
   }
   TrackResult do_update(const cv::Mat& frame) override {
     TrackResult r;
-    cv::Rect rect;
-    if (tracker_->update(to_bgr(frame), rect) && rect.area() > 0) {
+    Rect rect;
+    bool found = false;
+    try {
+      found = tracker_->update(to_bgr(frame), rect);
+    } catch (const cv::Exception&) {
+      found = false;  // OpenCV's own state left the frame: the target is lost on this frame
+    }
+    if (found && rect.area() > 0) {
       r.box = Box{static_cast<double>(rect.x), static_cast<double>(rect.y), static_cast<double>(rect.width),
                   static_cast<double>(rect.height)};
       r.status = Status::tracking;
@@ -97,49 +114,20 @@ class OpenCvTracker final : public Tracker {
  private:
   std::string_view name_;
   std::vector<ParamEntry> params_;
-  std::function<cv::Ptr<cv::Tracker>()> make_;
+  std::function<cv::Ptr<Api>()> make_;
   int min_side_;
   int min_area_;
-  cv::Ptr<cv::Tracker> tracker_;
+  cv::Ptr<Api> tracker_;
 };
 
-/// Adapts a tracker of OpenCV's legacy API (`cv::legacy::Tracker`, sub-pixel boxes).
-class LegacyOpenCvTracker final : public Tracker {
- public:
-  LegacyOpenCvTracker(std::string_view name, std::vector<ParamEntry> params,
-                      std::function<cv::Ptr<cv::legacy::Tracker>()> make)
-      : name_(name), params_(std::move(params)), make_(std::move(make)) {}
-
-  std::string_view name() const override { return name_; }
-  std::vector<ParamEntry> params() const override { return params_; }
-
- protected:
-  void do_init(const cv::Mat& frame, const Box& box) override {
-    tracker_ = make_();
-    tracker_->init(to_bgr(frame), box.to_rect2d());
-  }
-  TrackResult do_update(const cv::Mat& frame) override {
-    TrackResult r;
-    cv::Rect2d rect;
-    if (tracker_->update(to_bgr(frame), rect) && rect.area() > 0.0) {
-      r.box = Box::from_rect(rect);
-      r.status = Status::tracking;
-    }
-    return r;
-  }
-
- private:
-  std::string_view name_;
-  std::vector<ParamEntry> params_;
-  std::function<cv::Ptr<cv::legacy::Tracker>()> make_;
-  cv::Ptr<cv::legacy::Tracker> tracker_;
-};
+using CurrentApiTracker = OpenCvTracker<cv::Tracker, cv::Rect>;
+using LegacyOpenCvTracker = OpenCvTracker<cv::legacy::Tracker, cv::Rect2d>;
 
 }  // namespace
 
 std::unique_ptr<Tracker> create_kcf_tracker(const KcfParams& p) {
   p.validate();
-  return std::make_unique<OpenCvTracker>("kcf", param_entries(p), [p] {
+  return std::make_unique<CurrentApiTracker>("kcf", param_entries(p), [p] {
     cv::TrackerKCF::Params cv_params;
     cv_params.detect_thresh = static_cast<float>(p.detect_thresh);
     cv_params.sigma = static_cast<float>(p.sigma);
@@ -156,7 +144,7 @@ std::unique_ptr<Tracker> create_kcf_tracker(const KcfParams& p) {
 
 std::unique_ptr<Tracker> create_csrt_tracker(const CsrtParams& p) {
   p.validate();
-  return std::make_unique<OpenCvTracker>("csrt", param_entries(p), [p] {
+  return std::make_unique<CurrentApiTracker>("csrt", param_entries(p), [p] {
     cv::TrackerCSRT::Params cv_params;
     cv_params.use_hog = p.use_hog;
     cv_params.use_color_names = p.use_color_names;
@@ -172,7 +160,7 @@ std::unique_ptr<Tracker> create_csrt_tracker(const CsrtParams& p) {
 
 std::unique_ptr<Tracker> create_mil_tracker(const MilParams& p) {
   p.validate();
-  return std::make_unique<OpenCvTracker>("mil", param_entries(p), [p] {
+  return std::make_unique<CurrentApiTracker>("mil", param_entries(p), [p] {
     cv::TrackerMIL::Params cv_params;
     cv_params.samplerInitInRadius = static_cast<float>(p.sampler_init_in_radius);
     cv_params.samplerInitMaxNegNum = p.sampler_init_max_neg_num;

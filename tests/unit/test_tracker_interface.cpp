@@ -208,6 +208,34 @@ TEST(Run, TimingStatsNearestRank) {
 namespace tmtrack {
 namespace {
 
+// A box partly past the frame's corner, 4.195x6 pixels once clipped, on noise (found by fuzz_update: OpenCV's TLD threw
+// cv::Exception out of init on it). Every tracker accepts it or refuses it with an Error, and never throws otherwise.
+TEST(Tracker, EveryTrackerClipsOrRefusesABoxPartlyOutsideTheFrame) {
+  cv::Mat frame(68, 120, CV_8UC3);
+  cv::RNG(2).fill(frame, cv::RNG::UNIFORM, 0, 256);
+  for (const auto& info : available_trackers()) {
+    auto t = create_tracker(info.name);
+    bool accepted = true;
+    try {
+      t->init(frame, Box{-19.8046875, 62, 24, 24});
+    } catch (const Error&) {
+      accepted = false;
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << info.name << ": init threw a non-tmtrack exception: " << e.what();
+      continue;
+    }
+    if (!accepted) continue;
+    try {
+      const TrackResult r = t->update(frame);
+      if (r.box) {
+        EXPECT_TRUE(r.box->valid()) << info.name;
+      }
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << info.name << ": update threw: " << e.what();
+    }
+  }
+}
+
 TEST(Factory, MilRefusesBoxesItWouldNeverReturnFrom) {
   // OpenCV 4.6's MIL loops forever in init on a 4×4 or a 1×100 box (found by fuzz_update); tmtrack refuses them.
   cv::Mat frame(200, 200, CV_8UC3);
