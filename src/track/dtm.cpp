@@ -38,6 +38,8 @@ void DtmParams::validate() const {
           "in (0, 1]");
   require(max_coasting_frames >= 1, "dtm.max_coasting_frames", max_coasting_frames, ">= 1");
   require(min_disagreement > 0.0 && min_disagreement <= 2.0, "dtm.min_disagreement", min_disagreement, "in (0, 2]");
+  require(scale_step > 0.0 && scale_step <= 0.5, "dtm.scale_step", scale_step, "in (0, 0.5]");
+  require(scale_rate > 0.0 && scale_rate <= 1.0, "dtm.scale_rate", scale_rate, "in (0, 1]");
   require(min_reacquire_disagreement > 0.0 && min_reacquire_disagreement <= min_disagreement,
           "dtm.min_reacquire_disagreement", min_reacquire_disagreement, "in (0, dtm.min_disagreement]");
 }
@@ -58,6 +60,7 @@ DtmParams DtmParams::effective() const {
     p.distractor_check = false;
     p.reject_static_lookalikes = false;
     p.strong_reacquire = false;
+    p.scale = false;
     p.reacquire_search = SearchStrategy::coarse_to_fine;
   }
   return p;
@@ -111,6 +114,36 @@ constexpr int kBasinReach = 8;
 /// Share of the room between a typical cost and the re-acquisition threshold a coarse grid may use up.
 constexpr double kBasinMargin = 0.6;
 
+/// The range of the scale estimate (target size over its initial size): the working image is the frame resampled
+/// by its inverse, so 4 (a target grown 4×) works at a quarter of the frame's resolution and 0.25 at 4 times it.
+constexpr double kMinScale = 0.25;
+constexpr double kMaxScale = 8.0;
+
+/// The part `rect` of the working image — the frame resampled by `k` (working pixels per frame pixel), pixel
+/// centres aligned: working pixel x covers frame position (x + ½)/k − ½ — in grey. With k = 1 it is to_grey of the
+/// frame's part, as before scale estimation existed. A reduction is smoothed first (Gaussian, σ = ½·√(1/k² − 1)
+/// frame pixels), so the working image does not alias.
+cv::Mat working_grey(const cv::Mat& frame, const cv::Rect& rect, double k) {
+  if (k == 1.0) return to_grey(frame(rect));
+  const cv::Rect source = cv::Rect(static_cast<int>(std::floor(rect.x / k)) - 3,
+                                   static_cast<int>(std::floor(rect.y / k)) - 3,
+                                   static_cast<int>(std::ceil(rect.width / k)) + 7,
+                                   static_cast<int>(std::ceil(rect.height / k)) + 7) &
+                          cv::Rect(0, 0, frame.cols, frame.rows);
+  cv::Mat grey = to_grey(frame(source));
+  if (k < 1.0) {
+    cv::Mat smooth;
+    cv::GaussianBlur(grey, smooth, cv::Size(0, 0), 0.5 * std::sqrt(1.0 / (k * k) - 1.0));
+    grey = smooth;
+  }
+  // Working pixel x of `rect` ← source pixel (x + rect.x + ½)/k − ½ − source.x.
+  const cv::Matx23d to_source(1.0 / k, 0.0, (rect.x + 0.5) / k - 0.5 - source.x, 0.0, 1.0 / k,
+                              (rect.y + 0.5) / k - 0.5 - source.y);
+  cv::Mat out;
+  cv::warpAffine(grey, out, to_source, rect.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
+  return out;
+}
+
 /// Grey values at the template's disc pixels, in the ring layout's order.
 using Disc = std::vector<float>;
 
@@ -142,6 +175,7 @@ class Dtm final : public DtmTracker {
   cv::Mat template_patch() const override { return template_.clone(); }
   double last_distance() const override { return last_distance_; }
   double last_agreement() const override { return last_agreement_; }
+  double scale() const override { return scale_; }
 
  protected:
   void do_init(const cv::Mat& frame, const Box& box) override {
@@ -168,6 +202,8 @@ class Dtm final : public DtmTracker {
       disc_dy_.push_back(static_cast<float>(p.y) - half);
     }
     refresh_template_disc();
+    first_disc_ = template_disc_;
+    scale_ = 1.0;
     predictor_.reset();
     frame_index_ = 0;
     predictor_.add(frame_index_, box.centre());
@@ -213,7 +249,7 @@ class Dtm final : public DtmTracker {
     updates_since_typical_ = 0;
     references_.clear();
     lost_greys_.clear();
-    if (params_.reject_static_lookalikes) references_.push_back({own_copy(grey, frame), square});
+    if (params_.reject_static_lookalikes) references_.push_back({own_copy(grey, frame), square, 1.0});
   }
 
   TrackResult do_update(const cv::Mat& frame) override {
@@ -225,8 +261,13 @@ class Dtm final : public DtmTracker {
     last_agreement_ = kNaN;
     const DtmThresholds t = current_thresholds();
 
+    // The working image: the frame resampled by k = 1/scale, in which the target keeps the template's size. Every
+    // position below is in its coordinates; the box's offset from the square's centre scales with the target.
+    const double k = 1.0 / scale_;
+    const cv::Rect working(0, 0, std::max(1, static_cast<int>(std::lround(frame.cols * k))),
+                           std::max(1, static_cast<int>(std::lround(frame.rows * k))));
     // Search: R_c around the prediction, or the whole frame after a loss.
-    const Point square_centre = {r.predicted.x - offset_.x, r.predicted.y - offset_.y};
+    const Point square_centre = {r.predicted.x * k - offset_.x, r.predicted.y * k - offset_.y};
     const cv::Point hint(static_cast<int>(std::lround(square_centre.x - size_ / 2.0)),
                          static_cast<int>(std::lround(square_centre.y - size_ / 2.0)));
     SearchOptions options;
@@ -246,7 +287,7 @@ class Dtm final : public DtmTracker {
       if (options.strategy == SearchStrategy::exhaustive) {
         options.max_cost = params_.verify ? strong_reacquire_cost(t) : t.reacquire;
       }
-      positions = cv::Rect(0, 0, frame.cols, frame.rows);
+      positions = working;
     } else {
       options.strategy = params_.window_search;
       // R_c: window_scale × the box, centred on the prediction; the box may move by (scale − 1)·size / 2 each way.
@@ -260,14 +301,14 @@ class Dtm final : public DtmTracker {
     const int margin = std::max(size_ / 4 + 4, kBasinReach + 2);
     const cv::Rect region = cv::Rect(positions.x - margin, positions.y - margin,
                                      positions.width + size_ - 1 + 2 * margin, positions.height + size_ - 1 + 2 * margin) &
-                            cv::Rect(0, 0, frame.cols, frame.rows);
+                            working;
     MatchResult match;
     cv::Mat grey;
     Disc sample;         // the verified match turned back, over the disc
     double angle = 0.0;  // the angle it was turned by
     double u = kNaN;  // the match's disagreement (verification; NaN without it)
     if (!region.empty()) {
-      grey = to_grey(frame(region));
+      grey = working_grey(frame, region, k);
       match = find(grey, region.tl(), positions - region.tl(), options, hint - region.tl(), t, lost_, sample, angle,
                    u);
     }
@@ -276,11 +317,12 @@ class Dtm final : public DtmTracker {
       enter_lost(frame);
       return r;
     }
-    // Frame coordinates from here on; `grey` and `local` (the match in the region) serve the template update.
+    // Working coordinates of the whole image from here on; `grey` and `local` (the match in the region) serve the
+    // template update. The measured centre is in frame coordinates.
     const MatchResult local = match;
     match.top_left += region.tl();
     match.centre = {match.centre.x + region.x, match.centre.y + region.y};
-    r.measured = {match.centre.x + offset_.x, match.centre.y + offset_.y};
+    r.measured = {(match.centre.x + offset_.x) / k, (match.centre.y + offset_.y) / k};
     r.cost = match.cost;
     r.score = 1.0 / (1.0 + match.cost / kDtmScoreScale);
     last_agreement_ = 1.0 - u;
@@ -310,8 +352,10 @@ class Dtm final : public DtmTracker {
 
     // Updating strategy (Section 2.4.1). A prediction from a single sample (the first frame after init or after a
     // re-acquisition) carries no velocity, so its distance to the match says nothing about a sudden change.
-    const double dis = distance(r.predicted, r.measured);
-    last_distance_ = dis;
+    // DIS in working pixels (template-sized units, as D_t): the same motion of a target twice as large is half as
+    // sudden. Reported in frame pixels.
+    last_distance_ = distance(r.predicted, r.measured);
+    const double dis = last_distance_ * k;
     const bool prediction_has_velocity = predictor_.size() >= 2;
     if (prediction_has_velocity && dis > t.distance) {
       r.status = Status::coasting;
@@ -330,6 +374,12 @@ class Dtm final : public DtmTracker {
     // the way from 1/S_t to T_d, and need DIS ≤ D_t / 2 and (when verifying) a typical agreement.
     const bool modest = match.cost < t.update + kUpdateBand * (t.occlusion - t.update) && dis <= 0.5 * t.distance &&
                         (!params_.verify || u <= t.update_disagreement);
+    // The scale follows on every tracking frame near the predicted track, not only on the typical ones that may
+    // update the template: a scale that is off makes the match atypical, and would never be corrected.
+    if (params_.scale && dis <= 0.5 * t.distance) {
+      estimate_scale(grey, local, params_.verify ? angle : aligned_rotation(grey, local));
+    }
+    r.box = box_at(r.measured);  // at the scale of this frame
     if (match.cost > t.update && modest && params_.blend_weight < 1.0) {
       // Turned by the angle the verification found; without verification, by the harmonic one.
       update_template(grey, local,
@@ -395,7 +445,10 @@ class Dtm final : public DtmTracker {
   void enter_lost(const cv::Mat& frame) {
     if (!lost_ && params_.reject_static_lookalikes) {
       if (references_.size() > 1) references_.pop_back();
-      references_.push_back({own_copy(to_grey(frame), frame), last_square_});
+      const double k = 1.0 / scale_;
+      const cv::Rect working(0, 0, std::max(1, static_cast<int>(std::lround(frame.cols * k))),
+                             std::max(1, static_cast<int>(std::lround(frame.rows * k))));
+      references_.push_back({own_copy(working_grey(frame, working, k), frame), last_square_, scale_});
     }
     if (!lost_ && params_.revert_on_loss && updates_since_typical_ > 0 && !typical_template_.empty()) {
       template_ = typical_template_.clone();
@@ -450,11 +503,14 @@ class Dtm final : public DtmTracker {
       if ((square & cv::Rect(0, 0, ref_grey.cols, ref_grey.rows)) != square) return false;
       return zncc(grey(cv::Rect(local, square.size())), ref_grey(square)) >= kStaticCorrelation;
     };
+    // Like is compared with like: a reference of another working scale (the first frame after the scale changed)
+    // shows each place at another size, and is not used.
     for (const Reference& ref : references_) {
-      if (shows_it(ref.grey, ref.square)) return true;
+      if (ref.scale == scale_ && shows_it(ref.grey, ref.square)) return true;
     }
-    // The lost frame kLostHistory frames back, with the target's square of the loss frame excluded.
-    return lost_greys_.size() == kLostHistory && !references_.empty() &&
+    // The lost frame kLostHistory frames back (the scale does not change while lost), with the target's square of
+    // the loss frame excluded.
+    return lost_greys_.size() == kLostHistory && !references_.empty() && references_.back().scale == scale_ &&
            shows_it(lost_greys_.front(), references_.back().square);
   }
 
@@ -632,8 +688,9 @@ class Dtm final : public DtmTracker {
 
   /// The disagreement of an aligned patch with the template over the inscribed disc (the pixels a rotation keeps
   /// inside the square): 1 − ZNCC, 0 = the same up to gain and offset, 1 when either is flat.
-  [[nodiscard]] double disagreement(const Disc& sample) const {
-    const Moments m = moments(sample);
+  [[nodiscard]] double disagreement(const Disc& sample) const { return disagreement(template_disc_, sample); }
+  [[nodiscard]] double disagreement(const Disc& reference, const Disc& sample) const {
+    const Moments m = moments(reference, sample);
     const double floor = kRingMinContrast * kRingMinContrast;
     if (!(m.var_a > floor && m.var_b > floor)) return 1.0;
     return 1.0 - m.cov / std::sqrt(m.var_a * m.var_b);
@@ -644,12 +701,13 @@ class Dtm final : public DtmTracker {
   struct Moments {
     double mean_a = 0.0, mean_b = 0.0, var_a = 0.0, var_b = 0.0, cov = 0.0;
   };
-  [[nodiscard]] Moments moments(const Disc& sample) const {
+  [[nodiscard]] Moments moments(const Disc& sample) const { return moments(template_disc_, sample); }
+  [[nodiscard]] Moments moments(const Disc& reference, const Disc& sample) const {
     const bool weighted = weights_.size() == sample.size();
     double sw = 0.0, sa = 0.0, sb = 0.0, saa = 0.0, sbb = 0.0, sab = 0.0;
     for (std::size_t i = 0; i < sample.size(); ++i) {
       const double w = weighted ? weights_[i] : 1.0;
-      const double a = template_disc_[i], b = sample[i];
+      const double a = reference[i], b = sample[i];
       sw += w;
       sa += w * a;
       sb += w * b;
@@ -668,15 +726,15 @@ class Dtm final : public DtmTracker {
 
   /// The frame around the sub-pixel match turned by −`angle` degrees, sampled bilinearly (the frame's edge repeated)
   /// at the template's disc pixels in layout order: the disc of `turned_patch` without the rest of the square.
-  void sample_disc(const cv::Mat& grey, const MatchResult& match, double angle, Disc& out) const {
+  void sample_disc(const cv::Mat& grey, const MatchResult& match, double angle, Disc& out, double zoom = 1.0) const {
     const std::size_t count = disc_dx_.size();
     out.resize(count);
     const double rad = angle * std::acos(-1.0) / 180.0;
-    const auto c = static_cast<float>(std::cos(rad)), s = static_cast<float>(std::sin(rad));
+    const auto c = static_cast<float>(zoom * std::cos(rad)), s = static_cast<float>(zoom * std::sin(rad));
     const auto cx = static_cast<float>(match.centre.x - 0.5), cy = static_cast<float>(match.centre.y - 0.5);
     const int max_x = grey.cols - 1, max_y = grey.rows - 1;
     // Inside the frame with a pixel to spare, no sample needs the edge rule (the common case).
-    const double reach = size_ / 2.0 + 2.0;
+    const double reach = zoom * size_ / 2.0 + 2.0;
     const bool inside = cx - reach >= 0 && cy - reach >= 0 && cx + reach <= max_x && cy + reach <= max_y;
     const auto step = static_cast<std::ptrdiff_t>(grey.step[0]);
     // In blocks: first the sample coordinates (a loop the compiler vectorises), then the four reads of each.
@@ -752,6 +810,36 @@ class Dtm final : public DtmTracker {
     for (std::size_t i = 0; i < sample.size(); ++i) weights_[i] = 1.0F / (residual_[i] + reliability_scale_);
   }
 
+  /// The rotation of the template at the match by the rings' first harmonics (0 when they carry no phase).
+  [[nodiscard]] double aligned_rotation(const cv::Mat& grey, const MatchResult& match) {
+    const double a = matcher_->rotation_at(grey, match.top_left);
+    return std::isfinite(a) ? a : 0.0;
+  }
+
+  /// `scale`: the disagreement of the match (turned by `angle`) sampled at 1/(1 + δ), 1 and 1 + δ times the
+  /// template's size, against the current and the first template (summed); the vertex of the parabola through the
+  /// three, in log scale and clamped to ±δ, is the frame's measurement (the current size while neither neighbour
+  /// beats it), and the scale moves `scale_rate` of the way to it.
+  void estimate_scale(const cv::Mat& grey, const MatchResult& match, double angle) {
+    const double l = std::log1p(params_.scale_step);
+    std::array<double, 3> u{};
+    Disc sample;
+    for (int i = 0; i < 3; ++i) {
+      sample_disc(grey, match, angle, sample, std::exp((i - 1) * l));
+      u[static_cast<std::size_t>(i)] = disagreement(template_disc_, sample) + disagreement(first_disc_, sample);
+    }
+    // The scale changes only when a neighbour beats the current size: a parabola's vertex is biased by any
+    // asymmetry of the basin (a still target, u = 0 at 1, would drift). Then toward the better side, by the vertex
+    // where the three bend upward (at least half a step, the point where that side starts to win), else a full step.
+    double step = 0.0;  // in units of l
+    if (std::min(u[0], u[2]) < u[1]) {
+      const double side = u[0] < u[2] ? -1.0 : 1.0;
+      const double curvature = u[0] - 2.0 * u[1] + u[2];
+      step = curvature > 1e-12 ? side * std::clamp(std::abs(0.5 * (u[0] - u[2]) / curvature), 0.5, 1.0) : side;
+    }
+    scale_ = std::clamp(scale_ * std::exp(params_.scale_rate * step * l), kMinScale, kMaxScale);
+  }
+
   /// Eq. (16): TM_t = W3·TM_{t−1} + (1 − W3)·P_t, with P_t the matched patch (turned back to the template's
   /// orientation when `align_update`), sampled at the sub-pixel match.
   void update_template(const cv::Mat& grey, const MatchResult& match, const cv::Mat& patch) {
@@ -769,7 +857,7 @@ class Dtm final : public DtmTracker {
   }
 
   [[nodiscard]] Box box_at(const Point& centre) const {
-    return Box{0.0, 0.0, box_size_.x, box_size_.y}.centred_at(centre);
+    return Box{0.0, 0.0, box_size_.x * scale_, box_size_.y * scale_}.centred_at(centre);
   }
 
   DtmParams declared_;  // as given (reported)
@@ -785,6 +873,8 @@ class Dtm final : public DtmTracker {
   int coasting_ = 0;
   std::deque<double> costs_, distances_, disagreements_;
   Disc template_disc_;                     // the template's disc pixels, see refresh_template_disc
+  Disc first_disc_;                        // the first template's (the scale estimate's anchor)
+  double scale_ = 1.0;                     // the target's size over its initial size
   std::vector<float> disc_dx_, disc_dy_;   // their offsets from the square's centre (layout order)
   std::vector<float> residual_, weights_;  // per disc pixel (layout order), see learn_reliability
   int residual_count_ = 0;
@@ -797,8 +887,9 @@ class Dtm final : public DtmTracker {
   double distractor_cost_ = std::numeric_limits<double>::infinity();
   /// A grey frame and the template square where the target was in it (see `reject_static_lookalikes`).
   struct Reference {
-    cv::Mat grey;
-    cv::Point square;
+    cv::Mat grey;       // the working image (the frame resampled by 1/scale)
+    cv::Point square;   // the target's square in it
+    double scale = 1.0;
   };
   std::vector<Reference> references_;  // the first frame, then the frame of the latest loss
   // `revert_on_loss`: the template (and its basin) in use at the last typical frame before the latest blend, and

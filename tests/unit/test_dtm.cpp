@@ -328,6 +328,7 @@ TEST(Dtm, PaperPresetTurnsEveryExtensionOffAndSearchesCoarseToFine) {
   EXPECT_FALSE(e.distractor_check);
   EXPECT_FALSE(e.reject_static_lookalikes);
   EXPECT_FALSE(e.strong_reacquire);
+  EXPECT_FALSE(e.scale);
   EXPECT_EQ(e.reacquire_search, SearchStrategy::coarse_to_fine);
   EXPECT_TRUE(DtmParams{}.effective().verify) << "the default preset changes nothing";
   // The paper's tracker loses a target that vanishes and finds it again, elsewhere, through the coarse grid
@@ -353,6 +354,61 @@ TEST(Dtm, PaperPresetTurnsEveryExtensionOffAndSearchesCoarseToFine) {
     reported |= entry.name == "preset" && entry.value == "paper";
   }
   EXPECT_TRUE(reported);
+}
+
+// A textured disc over clutter that grows from 1× to 1.6× its first size in 60 frames while it drifts and turns
+// 1° per frame: with `scale` the box follows its size and the track stays on its centre; without it the box keeps
+// its first size.
+struct GrowingRun {
+  double final_scale = 0.0;
+  double final_width = 0.0;
+  double worst_error = 0.0;  // over the last 20 frames
+};
+GrowingRun run_growing_disc(bool scale) {
+  const cv::Mat background = clutter({320, 240}, 41);
+  cv::Mat texture = clutter({160, 160}, 9);
+  texture.convertTo(texture, CV_8U, 1.4, -50.0);
+  const auto render = [&](int t, Point& centre, double& s) {
+    s = 1.0 + 0.6 * t / 60.0;
+    centre = {140.0 + 0.8 * t, 120.0 + 10.0 * std::sin(t / 10.0)};
+    const cv::Point2f tex_centre(79.5f, 79.5f);
+    cv::Mat warp = cv::getRotationMatrix2D(tex_centre, 1.0 * t, s);
+    warp.at<double>(0, 2) += centre.x - 0.5 - tex_centre.x;
+    warp.at<double>(1, 2) += centre.y - 0.5 - tex_centre.y;
+    cv::Mat disc, mask(texture.size(), CV_8U, cv::Scalar(0)), warped_mask;
+    cv::circle(mask, cv::Point(80, 80), static_cast<int>(kDiscRadius), cv::Scalar(255), -1, cv::LINE_8);
+    cv::warpAffine(texture, disc, warp, background.size(), cv::INTER_LINEAR);
+    cv::warpAffine(mask, warped_mask, warp, background.size(), cv::INTER_NEAREST);
+    cv::Mat image = background.clone();
+    disc.copyTo(image, warped_mask);
+    return with_noise(image, 2.0, t);
+  };
+  DtmParams p;
+  p.scale = scale;
+  auto tracker = create_dtm(p);
+  Point centre;
+  double s = 1.0;
+  const cv::Mat first = render(0, centre, s);
+  tracker->init(first, Box{0, 0, kSize, kSize}.centred_at(centre));
+  GrowingRun run;
+  TrackResult r;
+  for (int t = 1; t <= 60; ++t) {
+    r = tracker->update(render(t, centre, s));
+    if (t > 40) run.worst_error = std::max(run.worst_error, error(r, centre));
+  }
+  run.final_scale = tracker->scale();
+  run.final_width = r.box ? r.box->width : 0.0;
+  return run;
+}
+
+TEST(Dtm, ScaleEstimateFollowsAGrowingTarget) {
+  const GrowingRun on = run_growing_disc(true);
+  EXPECT_NEAR(on.final_scale, 1.6, 0.16);  // within 10 % (it lags by about one scale step)
+  EXPECT_NEAR(on.final_width, kSize * on.final_scale, 1e-9);
+  EXPECT_LT(on.worst_error, 4.0);
+  const GrowingRun off = run_growing_disc(false);
+  EXPECT_EQ(off.final_scale, 1.0);
+  EXPECT_TRUE(off.final_width == 0.0 || off.final_width == kSize);  // lost, or the first size
 }
 
 TEST(Dtm, CoarseStepOfTheReacquisitionFollowsTheCostBasin) {

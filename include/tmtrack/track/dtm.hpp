@@ -48,7 +48,8 @@
 /// no match was found at all.
 ///
 /// Input frames: 8-bit grey or BGR (converted to grey). The template is the largest centred square of the initial
-/// box, at least 7×7 pixels; the box keeps its initial size (no scale adaptation, as in the paper).
+/// box, at least 7×7 pixels. With `scale` the box follows the target's size (see DtmParams::scale); without it (and
+/// in the paper preset) the box keeps its initial size, as in the paper.
 
 #include <memory>
 #include <span>
@@ -127,6 +128,26 @@ struct DtmParams {
   /// then were of worse matches, and before an occlusion those are the ones that copy the occluder in as it
   /// arrives. Beyond the paper. Typical true.
   bool revert_on_loss = true;
+
+  // --- Scale (beyond the paper; Cai et al. name it future work) -------------------------------------------------
+  /// Estimate the target's scale every tracking frame: the match is verified at 1/(1 + scale_step), 1 and
+  /// 1 + scale_step times the template's size, against the current and the first template (the sum of both
+  /// disagreements; the first alone would hold to the first appearance, the blended one alone shrinks the
+  /// estimate, being smoother than any frame); when a neighbour beats the current size, a parabola through the
+  /// three gives the new scale. The frame is
+  /// then searched resampled by 1/scale, so the template keeps its N×N pixels, and the box follows the target's
+  /// size. Updated on tracking frames whose match is near the predicted track (DIS ≤ D_t/2). Needs no `verify`.
+  /// Off by default: on the 19 real sequences it raises dtm's success AUC from 0.158 to 0.210, but it breaks 3 of
+  /// the 12 `DtmOnScenes` cases (the occlusion scene, whose target keeps its size): the decision layer is not yet
+  /// robust to the small scale errors (docs/dtm.md, "Scale").
+  bool scale = false;
+  /// The relative step of the scale estimate's three samples, in (0, 0.5]. Typical 0.05.
+  double scale_step = 0.05;
+  /// How far the scale moves toward each frame's measurement, in (0, 1]: a learning rate. The measurement is noisy
+  /// (the three disagreements differ by less than the sensor noise on a small target), and one that moves the whole
+  /// way lets the noise walk the scale. Chosen among 0.3, 0.5 and 1 on the 19 real sequences (success AUC 0.214,
+  /// 0.210, 0.165) and the growing-target unit test (0.3 lags to 1.39 of 1.6, 0.5 reaches 1.50). Typical 0.5.
+  double scale_rate = 0.5;
 
   // --- Thresholds (Section 2.4); 0 = self-calibrating (see the file comment) --------------------------------------
   /// D_t in pixels, ≥ 0. Typical 0 (automatic: about a quarter of the template size).
@@ -207,6 +228,9 @@ struct DtmParams {
     v.field("blend_weight", blend_weight);
     v.field("align_update", align_update);
     v.field("revert_on_loss", revert_on_loss);
+    v.field("scale", scale);
+    v.field("scale_step", scale_step);
+    v.field("scale_rate", scale_rate);
     v.field("distance_threshold", distance_threshold);
     v.field("similarity_threshold", similarity_threshold);
     v.field("occlusion_threshold", occlusion_threshold);
@@ -229,7 +253,7 @@ struct DtmParams {
   /// Throws `Error` naming the field (as "dtm.<field>"), its value and the rule it breaks.
   void validate() const;
   /// These parameters with the preset applied. `paper`: verify, learn_reliability, align_update, revert_on_loss,
-  /// distractor_check, reject_static_lookalikes and strong_reacquire off, and the whole frame searched coarse to
+  /// distractor_check, reject_static_lookalikes, strong_reacquire and scale off, and the whole frame searched coarse to
   /// fine with the grid step `coarse_step` (0: automatic_coarse_step(N), not the self-calibrating step).
   [[nodiscard]] DtmParams effective() const;
 
@@ -260,6 +284,8 @@ class DtmTracker : public Tracker {
   [[nodiscard]] virtual cv::Mat template_patch() const = 0;
   /// DIS of the last update in pixels (NaN when there was no prediction or no match).
   [[nodiscard]] virtual double last_distance() const = 0;
+  /// The target's size over its initial size (1 without `scale`).
+  [[nodiscard]] virtual double scale() const = 0;
   /// ZNCC over the inscribed disc between the template and the last match turned back to the template's
   /// orientation (NaN when the last update found no match).
   [[nodiscard]] virtual double last_agreement() const = 0;
