@@ -61,6 +61,7 @@ DtmParams DtmParams::effective() const {
     p.reject_static_lookalikes = false;
     p.strong_reacquire = false;
     p.scale = false;
+    p.pyramid = false;
     p.reacquire_search = SearchStrategy::coarse_to_fine;
   }
   return p;
@@ -113,6 +114,10 @@ constexpr double kUpdateBand = 0.25;
 constexpr int kBasinReach = 8;
 /// Share of the room between a typical cost and the re-acquisition threshold a coarse grid may use up.
 constexpr double kBasinMargin = 0.6;
+
+/// `pyramid`: the smallest template side a pyramid level may reduce the template to, and the coarse minima refined.
+constexpr int kPyramidMinSize = 12;
+constexpr int kPyramidCandidates = 8;
 
 /// The range of the scale estimate (target size over its initial size): the working image is the frame resampled
 /// by its inverse, so 4 (a target grown 4×) works at a quarter of the frame's resolution and 0.25 at 4 times it.
@@ -176,6 +181,7 @@ class Dtm final : public DtmTracker {
   double last_distance() const override { return last_distance_; }
   double last_agreement() const override { return last_agreement_; }
   double scale() const override { return scale_; }
+  int last_search_positions() const override { return last_positions_; }
 
  protected:
   void do_init(const cv::Mat& frame, const Box& box) override {
@@ -194,6 +200,7 @@ class Dtm final : public DtmTracker {
     matcher_.emplace(size_, params_.criterion_params());
     template_ = patch_with_margin(grey, square, size_);
     matcher_->set_template(template_);
+    coarse_template_stale_ = true;
     const auto half = static_cast<float>((size_ - 1) / 2.0);  // the disc pixels' offsets from the square's centre
     disc_dx_.clear();
     disc_dy_.clear();
@@ -259,6 +266,7 @@ class Dtm final : public DtmTracker {
     r.predicted = predictor_.predict(frame_index_);
     last_distance_ = kNaN;
     last_agreement_ = kNaN;
+    last_positions_ = 0;
     const DtmThresholds t = current_thresholds();
 
     // The working image: the frame resampled by k = 1/scale, in which the target keeps the template's size. Every
@@ -453,6 +461,7 @@ class Dtm final : public DtmTracker {
     if (!lost_ && params_.revert_on_loss && updates_since_typical_ > 0 && !typical_template_.empty()) {
       template_ = typical_template_.clone();
       matcher_->set_template(template_);
+    coarse_template_stale_ = true;
       refresh_template_disc();
       basin_ = typical_basin_;
       updates_since_typical_ = 0;
@@ -537,9 +546,15 @@ class Dtm final : public DtmTracker {
   /// match. `found` is false when none passes.
   MatchResult find(const cv::Mat& grey, cv::Point origin, const cv::Rect& positions, SearchOptions options,
                    cv::Point hint, const DtmThresholds& t, bool after_loss, Disc& sample, double& angle, double& u) {
-    if (!params_.verify) return matcher_->search(grey, positions, options, hint);
+    if (!params_.verify) {
+      const MatchResult m = after_loss && pyramid_levels() ? (options.matches = 1, pyramid_search(grey, positions, options, hint).front())
+                                                           : matcher_->search(grey, positions, options, hint);
+      last_positions_ = m.positions;
+      return m;
+    }
     if (!after_loss) {
       const MatchResult best = matcher_->search(grey, positions, options, hint);
+      last_positions_ = best.positions;
       if (!best.found) return best;
       u = verify(grey, best, t.occlusion_disagreement, sample, angle);
       if (u <= t.update_disagreement) return best;
@@ -565,7 +580,10 @@ class Dtm final : public DtmTracker {
     }
     options.matches = kReacquireCandidates;
     const double ceiling = strong_reacquire_cost(t);  // the search's bound, except on a coarse grid
-    for (const MatchResult& candidate : matcher_->search_minima(grey, positions, options, hint)) {
+    const std::vector<MatchResult> candidates = pyramid_levels() ? pyramid_search(grey, positions, options, hint)
+                                                                 : matcher_->search_minima(grey, positions, options, hint);
+    last_positions_ = candidates.front().positions;
+    for (const MatchResult& candidate : candidates) {
       if (!candidate.found || candidate.cost > ceiling) break;
       // The verification tells the target from a look-alike far better than the ring statistics, whose cost for
       // the target come back can sit just above the re-acquisition threshold for many frames: up to the ceiling of
@@ -574,6 +592,72 @@ class Dtm final : public DtmTracker {
       if (u <= t.reacquire_disagreement && !static_lookalike(grey, origin, candidate.top_left)) return candidate;
     }
     return {};
+  }
+
+  /// `pyramid`: the levels of the whole-frame search's coarse stage, L with the template at N/2^L ≥ kPyramidMinSize
+  /// pixels (0: no pyramid, the template is too small for one level).
+  [[nodiscard]] int pyramid_levels() const {
+    if (!params_.pyramid) return 0;
+    int levels = 0;
+    while ((size_ >> (levels + 1)) >= kPyramidMinSize) ++levels;
+    return levels;
+  }
+
+  /// The whole-frame search through a pyramid (`pyramid`): the ring criterion with the template reduced by f = 2^L
+  /// over the frame reduced by f gives kPyramidCandidates distinct minima; each is refined at full resolution over
+  /// the positions within f + 1 pixels of it (with `options`: its bound, its sub-pixel fit), and the best
+  /// `options.matches` distinct results are returned, cheapest first (one with found = false when none is). The
+  /// cost is about 1/f² of the full search plus a few small windows.
+  std::vector<MatchResult> pyramid_search(const cv::Mat& grey, const cv::Rect& positions, const SearchOptions& options,
+                                          cv::Point hint) {
+    const int levels = pyramid_levels();
+    const int f = 1 << levels;
+    const int coarse_size = size_ >> levels;
+    if (!coarse_matcher_ || coarse_matcher_->layout().size() != coarse_size || coarse_template_stale_) {
+      coarse_matcher_.emplace(coarse_size, params_.criterion_params());
+      cv::Mat coarse_template;
+      cv::resize(template_, coarse_template, cv::Size(coarse_size + 2, coarse_size + 2), 0, 0, cv::INTER_AREA);
+      coarse_matcher_->set_template(coarse_template);
+      coarse_template_stale_ = false;
+    }
+    cv::Mat coarse;
+    cv::resize(grey, coarse, cv::Size(grey.cols / f, grey.rows / f), 0, 0, cv::INTER_AREA);
+    SearchOptions coarse_options;
+    coarse_options.strategy = SearchStrategy::exhaustive;
+    coarse_options.subpixel = false;
+    coarse_options.matches = kPyramidCandidates;
+    const cv::Rect coarse_positions(positions.x / f, positions.y / f, positions.width / f + 1, positions.height / f + 1);
+    std::vector<MatchResult> refined;
+    const std::vector<MatchResult> minima =
+        coarse_matcher_->search_minima(coarse, coarse_positions, coarse_options, cv::Point(hint.x / f, hint.y / f));
+    int visited = minima.front().positions;  // the coarse search's, then every refinement's
+    for (const MatchResult& m : minima) {
+      if (!m.found) continue;
+      // The coarse square's centre, at full resolution, and the full-size square there.
+      const double cx = f * (m.top_left.x + coarse_size / 2.0), cy = f * (m.top_left.y + coarse_size / 2.0);
+      const cv::Point at(static_cast<int>(std::lround(cx - size_ / 2.0)), static_cast<int>(std::lround(cy - size_ / 2.0)));
+      const int r = f + 1;
+      const cv::Rect window = cv::Rect(at.x - r, at.y - r, 2 * r + 1, 2 * r + 1) & positions;
+      if (window.empty()) continue;
+      SearchOptions fine = options;
+      fine.strategy = SearchStrategy::exhaustive;
+      fine.matches = 1;
+      const MatchResult best = matcher_->search(grey, window, fine, at);
+      visited += best.positions;
+      if (best.found) refined.push_back(best);
+    }
+    std::sort(refined.begin(), refined.end(), [](const MatchResult& a, const MatchResult& b) { return a.cost < b.cost; });
+    std::vector<MatchResult> out;
+    for (const MatchResult& m : refined) {
+      const bool distinct = std::all_of(out.begin(), out.end(), [&](const MatchResult& o) {
+        return std::max(std::abs(o.top_left.x - m.top_left.x), std::abs(o.top_left.y - m.top_left.y)) > size_ / 2;
+      });
+      if (distinct) out.push_back(m);
+      if (static_cast<int>(out.size()) == options.matches) break;
+    }
+    if (out.empty()) out.push_back(MatchResult{});
+    for (MatchResult& m : out) m.positions = visited;
+    return out;
   }
 
   void remember(std::deque<double>& values, double v) const {
@@ -852,6 +936,7 @@ class Dtm final : public DtmTracker {
     const double w3 = params_.blend_weight;
     cv::addWeighted(template_, w3, patch, 1.0 - w3, 0.0, template_);
     matcher_->set_template(template_);
+    coarse_template_stale_ = true;
     refresh_template_disc();
     measure_basin(grey, match.top_left);
   }
@@ -863,6 +948,9 @@ class Dtm final : public DtmTracker {
   DtmParams declared_;  // as given (reported)
   DtmParams params_;    // with the preset applied
   std::optional<RingMatcher> matcher_;
+  std::optional<RingMatcher> coarse_matcher_;  // `pyramid`: the template reduced, for the whole-frame search
+  bool coarse_template_stale_ = true;
+  int last_positions_ = 0;  // positions the last update's search visited
   LeastSquaresPredictor predictor_;
   cv::Mat template_;  // (N+2)×(N+2) CV_32F
   int size_ = 0;      // N

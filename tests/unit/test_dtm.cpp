@@ -329,6 +329,7 @@ TEST(Dtm, PaperPresetTurnsEveryExtensionOffAndSearchesCoarseToFine) {
   EXPECT_FALSE(e.reject_static_lookalikes);
   EXPECT_FALSE(e.strong_reacquire);
   EXPECT_FALSE(e.scale);
+  EXPECT_FALSE(e.pyramid);
   EXPECT_EQ(e.reacquire_search, SearchStrategy::coarse_to_fine);
   EXPECT_TRUE(DtmParams{}.effective().verify) << "the default preset changes nothing";
   // The paper's tracker loses a target that vanishes and finds it again, elsewhere, through the coarse grid
@@ -409,6 +410,39 @@ TEST(Dtm, ScaleEstimateFollowsAGrowingTarget) {
   const GrowingRun off = run_growing_disc(false);
   EXPECT_EQ(off.final_scale, 1.0);
   EXPECT_TRUE(off.final_width == 0.0 || off.final_width == kSize);  // lost, or the first size
+}
+
+// After a loss the whole frame is searched through the pyramid: the reduced template over the reduced frame, its
+// best minima refined at full resolution. It finds the target where the full-resolution search does, visiting about a
+// quarter of the positions.
+TEST(Dtm, PyramidReacquiresWhereTheFullSearchDoesAtAQuarterOfThePositions) {
+  cv::Mat scene = clutter({320, 240}, 31);
+  cv::GaussianBlur(scene, scene, {0, 0}, 1.5);
+  const Box box{100, 80, kSize, kSize};
+  const cv::Mat blank(scene.size(), CV_8U, cv::Scalar(128));
+  cv::Mat moved;
+  const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, 60, 0, 1, 45);
+  cv::warpAffine(scene, moved, shift, scene.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  const auto reacquire = [&](bool pyramid, int& positions) {
+    DtmParams p;
+    p.pyramid = pyramid;
+    auto tracker = create_dtm(p);
+    tracker->init(scene, box);
+    for (int t = 0; t < 6; ++t) tracker->update(with_noise(scene, 1.0, t));
+    EXPECT_EQ(tracker->update(with_noise(blank, 1.0, 10)).status, Status::lost);
+    const TrackResult back = tracker->update(with_noise(moved, 1.0, 11));
+    positions = tracker->last_search_positions();
+    return back;
+  };
+  int with_pyramid = 0, without = 0;
+  const TrackResult a = reacquire(true, with_pyramid);
+  const TrackResult b = reacquire(false, without);
+  EXPECT_EQ(a.status, Status::reacquired);
+  EXPECT_EQ(b.status, Status::reacquired);
+  EXPECT_LT(error(a, {box.centre().x + 60, box.centre().y + 45}), 1.0);
+  EXPECT_LT(error(b, {box.centre().x + 60, box.centre().y + 45}), 1.0);
+  EXPECT_GT(without, 50000);  // (320 − 35 + 1) × (240 − 35 + 1) positions
+  EXPECT_LT(with_pyramid, 0.35 * without);
 }
 
 TEST(Dtm, CoarseStepOfTheReacquisitionFollowsTheCostBasin) {

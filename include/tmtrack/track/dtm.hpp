@@ -105,6 +105,11 @@ struct DtmParams {
   /// measured around the target on the first frame and at template updates. It is 1 (an exhaustive search) on
   /// finely textured targets, whose cost basin is narrow, and grows on smooth or blurred ones.
   int coarse_step = SearchOptions{}.coarse_step;
+  /// Search the whole frame after a loss through an image pyramid (beyond the paper): the template and the frame
+  /// reduced by 2^L (the template at ≥ 12 px), the 8 lowest distinct minima there refined at full resolution
+  /// within 2^L + 1 px. A full-resolution search of a frame costs frame × template; the reduced one 1/4^L of it.
+  /// Replaces `reacquire_search` where the template has room for a level (N ≥ 24). Typical true.
+  bool pyramid = true;
   /// Distinct coarse minima refined by the fine search, ≥ 1. Typical 5.
   int coarse_candidates = SearchOptions{}.coarse_candidates;
   /// Sub-pixel refinement of the match (parabola fits). Typical true.
@@ -220,6 +225,7 @@ struct DtmParams {
     v.field("window_search", window_search);
     v.field("reacquire_search", reacquire_search);
     v.field("coarse_step", coarse_step);
+    v.field("pyramid", pyramid);
     v.field("coarse_candidates", coarse_candidates);
     v.field("subpixel", subpixel);
     v.field("linear_points", linear_points);
@@ -253,7 +259,7 @@ struct DtmParams {
   /// Throws `Error` naming the field (as "dtm.<field>"), its value and the rule it breaks.
   void validate() const;
   /// These parameters with the preset applied. `paper`: verify, learn_reliability, align_update, revert_on_loss,
-  /// distractor_check, reject_static_lookalikes, strong_reacquire and scale off, and the whole frame searched coarse to
+  /// distractor_check, reject_static_lookalikes, strong_reacquire, scale and pyramid off, and the whole frame searched coarse to
   /// fine with the grid step `coarse_step` (0: automatic_coarse_step(N), not the self-calibrating step).
   [[nodiscard]] DtmParams effective() const;
 
@@ -284,6 +290,8 @@ class DtmTracker : public Tracker {
   [[nodiscard]] virtual cv::Mat template_patch() const = 0;
   /// DIS of the last update in pixels (NaN when there was no prediction or no match).
   [[nodiscard]] virtual double last_distance() const = 0;
+  /// The positions the last update's search visited (coarse and fine; 0 when it searched nothing).
+  [[nodiscard]] virtual int last_search_positions() const = 0;
   /// The target's size over its initial size (1 without `scale`).
   [[nodiscard]] virtual double scale() const = 0;
   /// ZNCC over the inscribed disc between the template and the last match turned back to the template's
