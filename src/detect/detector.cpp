@@ -240,9 +240,13 @@ std::vector<Detection> detect_in_region(const cv::Mat& previous, const cv::Mat& 
   std::vector<Detection> out;
   if (r.empty()) return out;
   const cv::Mat mask = motion_mask(previous, current, warp, r, params);
-  const Point d = is_finite(displacement) ? displacement : Point{0.0, 0.0};
+  const Point v = is_finite(displacement) ? displacement : Point{0.0, 0.0};
   for (const Blob& b : blobs_of(mask, r.tl(), params)) {
-    out.push_back(make_detection(current, trim(b.box, d), b.area, frame_index));
+    // The union box is camera-compensated: the previous position it covers is warp(previous), so the trim is the
+    // object's displacement relative to the camera motion, c − warp(c − v) (v − t for a translation t).
+    const Point c = b.box.centre();
+    const Point before = apply(warp, {c.x - v.x, c.y - v.y});
+    out.push_back(make_detection(current, trim(b.box, {c.x - before.x, c.y - before.y}), b.area, frame_index));
   }
   return out;
 }

@@ -176,6 +176,22 @@ TEST(Detector, DetectInRegionFindsTheObjectOnlyInsideTheRegion) {
   EXPECT_TRUE(detect_in_region(previous, current, cv::Rect(200, 150, 80, 60), DetectorParams{}).empty());
 }
 
+TEST(Detector, DetectInRegionTrimsByTheDisplacementRelativeToTheCamera) {
+  // The camera pans by 5 px/frame, the object moves 1 px/frame in the image: relative to the (compensated)
+  // background it moved 6 px, which is what the differenced union box spans. Trimming by the image velocity alone
+  // (1 px) would leave a box 5 px too wide, shifted towards the previous position.
+  MovingScene scene;
+  scene.camera_step = {5.0, 0.0};
+  scene.object_step = {1.0, 0.0};
+  const cv::Mat previous = scene.frame(4), current = scene.frame(5);
+  const Box truth = scene.object_box(5);
+  const cv::Rect around = Box{0, 0, 2 * truth.width, 2 * truth.height}.centred_at(truth.centre()).to_rect();
+  const auto found = detect_in_region(previous, current, around, DetectorParams{}, scene.object_step, 5);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_NEAR(found[0].box.width, truth.width, 2.0);
+  EXPECT_LT(std::abs(found[0].box.centre().x - truth.centre().x), 1.5);
+}
+
 TEST(Detector, RejectsFramesOfDifferentSize) {
   MovingObjectDetector detector;
   detector.process(cv::Mat(100, 100, CV_8UC1, cv::Scalar(0)));

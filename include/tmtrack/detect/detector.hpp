@@ -125,8 +125,9 @@ cv::Mat motion_mask(const cv::Mat& previous, const cv::Mat& current, const cv::M
 
 /// One-shot detection inside `region` of `current` (Mishra et al. 2013, Section III-B: "new templates are captured
 /// by applying our object detection algorithm only around the search window"): camera motion over the whole frames,
-/// then steps 2–4 inside the region, with `displacement` (pixels/frame, e.g. a Kalman velocity) trimming the boxes.
-/// No persistence. Detections are sorted by decreasing area; `frame_index` is set to `frame_index`.
+/// then steps 2–4 inside the region. `displacement` is the object's displacement in the image since `previous`
+/// (pixels/frame, e.g. a Kalman velocity: camera motion included); the boxes are trimmed by the part of it relative
+/// to the estimated camera motion, which is what the camera-compensated difference shows. No persistence. Detections are sorted by decreasing area; `frame_index` is set to `frame_index`.
 std::vector<Detection> detect_in_region(const cv::Mat& previous, const cv::Mat& current, const cv::Rect& region,
                                         const DetectorParams& params, const Point& displacement = {0.0, 0.0},
                                         int frame_index = -1);
