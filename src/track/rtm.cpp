@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
 
@@ -119,7 +120,7 @@ class RtmTracker final : public Tracker {
     const cv::Mat image = as_mode(frame);
     capture_template(image, box);
     kalman_.reset(box.centre());
-    previous_score_ = 1.0;
+    previous_score_ = std::numeric_limits<double>::quiet_NaN();  // Eq. (8)'s drop starts from the first real score
     rejected_ = 0;
     lost_ = false;
     frame_index_ = 0;
@@ -158,7 +159,8 @@ class RtmTracker final : public Tracker {
     // the current template, a slow decay the frame-to-frame test misses.
     if (!lost_ && std::isnan(reference_score_)) reference_score_ = m.score;
     const bool decayed = params_.correction_on_decay && reference_score_ - m.score > params_.omega;
-    if (params_.correction && !lost_ && (previous_score_ - m.score > params_.omega || m.score < params_.mu || decayed)) {
+    const bool dropped = std::isfinite(previous_score_) && previous_score_ - m.score > params_.omega;
+    if (params_.correction && !lost_ && (dropped || m.score < params_.mu || decayed)) {
       const Box expected = matched ? m.box : object_box(predicted);
       if (const auto detected = detect_object(frame, m.window, expected)) {
         measurement = *detected;
@@ -257,7 +259,7 @@ class RtmTracker final : public Tracker {
   bool resize_active_ = false;
   Point size_;
   cv::Mat previous_frame_;
-  double previous_score_ = 1.0;
+  double previous_score_ = std::numeric_limits<double>::quiet_NaN();  // the previous frame's score (NaN: none yet)
   double reference_score_ = std::numeric_limits<double>::quiet_NaN();  // first score of the current template
   int rejected_ = 0;
   bool lost_ = false;

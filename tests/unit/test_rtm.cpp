@@ -157,6 +157,35 @@ TEST(Rtm, TemplateCorrectionFiresWhenAppearanceChangesAndTrackingContinues) {
   EXPECT_LT(late_score, 0.5);
 }
 
+TEST(Rtm, AModestFirstScoreDoesNotFireACorrection) {
+  // Heavy sensor noise (independent per frame) keeps every score near 0.55: above μ, and steady. Eq. (8)'s drop is
+  // measured from the first real score, not from an assumed 1.0 (which would see a drop of 0.45 > Ω on frame 1).
+  FlatScene scene(1);
+  scene.step = {2.0, 1.0};
+  const auto noisy = [&](int k) {
+    cv::Mat f = scene.frame(k), noise(f.size(), CV_16S), out;
+    cv::RNG rng(500 + k);
+    rng.fill(noise, cv::RNG::NORMAL, 0, 40);
+    cv::Mat f16;
+    f.convertTo(f16, CV_16S);
+    f16 += noise;
+    f16.convertTo(out, CV_8U);
+    return out;
+  };
+  auto tracker = create_rtm_tracker();
+  tracker->init(noisy(0), scene.box(0));
+  for (int k = 1; k <= 15; ++k) {
+    const TrackResult r = tracker->update(noisy(k));
+    if (k == 1) {
+      EXPECT_GT(r.score, 0.4);
+      EXPECT_LT(r.score, 0.7);
+    }
+    EXPECT_FALSE(r.template_updated) << "frame " << k << ", score " << r.score;
+    ASSERT_TRUE(r.box.has_value()) << "frame " << k;
+    EXPECT_LT(distance(r.centre(), scene.box(k).centre()), 3.0) << "frame " << k;
+  }
+}
+
 TEST(Rtm, CoastsThenLosesWhenTheObjectVanishes) {
   for (int channels : {1, 3}) {
     FlatScene scene(channels);
