@@ -1,6 +1,7 @@
 #include "tmtrack/track/rtm.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -44,6 +45,10 @@ void RtmParams::visit(FieldVisitor& v) {
   v.field("focal_px", focal_px);
   v.field("cx", cx);
   v.field("cy", cy);
+  v.field("scale_estimation", scale_estimation);
+  v.field("scale_step", scale_step);
+  v.field("scale_anchor_weight", scale_anchor_weight);
+  v.field("scale_min_gain", scale_min_gain);
   v.field("correction", correction);
   v.field("omega", omega);
   v.field("mu", mu);
@@ -71,6 +76,12 @@ void RtmParams::validate() const {
   require(std::isfinite(focal_px) && focal_px > 0.0, "rtm.focal_px", focal_px, "> 0");
   require(std::isfinite(cx), "rtm.cx", cx, "finite");
   require(std::isfinite(cy), "rtm.cy", cy, "finite");
+  require(std::isfinite(scale_step) && scale_step > 0.0 && scale_step <= 0.5, "rtm.scale_step", scale_step,
+          "in (0, 0.5]");
+  require(std::isfinite(scale_anchor_weight) && scale_anchor_weight >= 0.0 && scale_anchor_weight <= 1.0,
+          "rtm.scale_anchor_weight", scale_anchor_weight, "in [0, 1]");
+  require(std::isfinite(scale_min_gain) && scale_min_gain >= 0.0 && scale_min_gain <= 1.0, "rtm.scale_min_gain",
+          scale_min_gain, "in [0, 1]");
   require(std::isfinite(omega) && omega > 0.0 && omega <= 1.0, "rtm.omega", omega, "in (0, 1]");
   require(std::isfinite(mu) && mu >= 0.0 && mu <= 1.0, "rtm.mu", mu, "in [0, 1]");
   require(std::isfinite(correction_min_overlap) && correction_min_overlap > 0.0 && correction_min_overlap <= 1.0,
@@ -105,6 +116,24 @@ double iou(const Box& a, const Box& b) {
 constexpr double kMinRowsBelowHorizon = 1.0;
 /// Resized templates smaller than this (pixels, either side) are not matched.
 constexpr int kMinResizedSide = 4;
+/// The scale search looks for each candidate scale's best placement within this fraction of the object's larger
+/// side around the position match (plus one pixel): a change of scale moves the best placement by a pixel or two.
+constexpr double kScaleSearchRadius = 0.05;
+/// The scale search keeps the current scale unless its estimate is at least this many steps away: every
+/// resampling blurs the template a little, and a scale that follows the estimate's frame-to-frame noise random-walks.
+/// An object that grows slowly is followed in steps of about half a `scale_step`.
+constexpr double kScaleDeadZone = 0.5;
+/// At most this many scale searches per frame (each step at most `scale_step`).
+constexpr int kScaleIterations = 3;
+
+/// `image` resampled to `size` (area averaging when shrinking, bilinear when enlarging).
+cv::Mat resampled(const cv::Mat& image, cv::Size size) {
+  if (size == image.size()) return image;
+  cv::Mat out;
+  const bool shrink = size.area() < image.size().area();
+  cv::resize(image, out, size, 0, 0, shrink ? cv::INTER_AREA : cv::INTER_LINEAR);
+  return out;
+}
 
 class RtmTracker final : public Tracker {
  public:
@@ -119,6 +148,8 @@ class RtmTracker final : public Tracker {
     mode_ = params_.colour && has_colour(frame) ? Correlation::colour : Correlation::grey;
     const cv::Mat image = as_mode(frame);
     capture_template(image, box);
+    anchor_ = captured_;
+    anchor_is_template_ = true;
     kalman_.reset(box.centre());
     previous_score_ = std::numeric_limits<double>::quiet_NaN();  // Eq. (8)'s drop starts from the first real score
     rejected_ = 0;
@@ -152,6 +183,8 @@ class RtmTracker final : public Tracker {
     if (m.box.valid()) r.measured = m.box.centre();
     Box measurement = m.box;
     bool accepted = matched;
+    // The scale from the image: the size the match suggests, corrected by the 1-D scale search.
+    if (matched && params_.scale_estimation && !whole_frame) measurement = estimate_scale(image, m);
 
     // Template correction, Eq. (8): peak(i−1) − peak(i) > Ω or peak(i) < μ; the detector runs on the window the
     // match came from. Not while lost: there is no trustworthy region to run the detector on.
@@ -161,14 +194,16 @@ class RtmTracker final : public Tracker {
     const bool decayed = params_.correction_on_decay && reference_score_ - m.score > params_.omega;
     const bool dropped = std::isfinite(previous_score_) && previous_score_ - m.score > params_.omega;
     if (params_.correction && !lost_ && (dropped || m.score < params_.mu || decayed)) {
-      const Box expected = matched ? m.box : object_box(predicted);
+      // The expected box has the estimated size: a template re-cut at a stale size after a change of scale would
+      // hold background (a shrinking object) or part of the object only (a growing one).
+      const Box expected = matched ? measurement : object_box(predicted);
       if (const auto detected = detect_object(frame, m.window, expected)) {
         measurement = *detected;
         capture_template(image, measurement);
         accepted = true;
         r.template_updated = true;
       } else if (matched && m.score >= params_.mu) {
-        capture_template(image, m.box);  // fallback: re-cut the template at the (still trusted) matched box
+        capture_template(image, measurement);  // fallback: re-cut the template at the (still trusted) matched box
         r.template_updated = true;
       }
     }
@@ -210,7 +245,10 @@ class RtmTracker final : public Tracker {
 
   void capture_template(const cv::Mat& image, const Box& box) {
     const cv::Rect rect = box.to_rect() & cv::Rect(0, 0, image.cols, image.rows);
-    image(rect).copyTo(template_);
+    image(rect).copyTo(captured_);
+    template_ = captured_;
+    template_scale_ = 1.0;
+    anchor_is_template_ = false;
     template_bottom_ = rect.y + rect.height;
     size_ = {static_cast<double>(rect.width), static_cast<double>(rect.height)};
     resize_active_ = params_.resize && template_bottom_ > camera_.horizon_row() + kMinRowsBelowHorizon;
@@ -218,6 +256,71 @@ class RtmTracker final : public Tracker {
   }
 
   Box object_box(const Point& centre) const { return Box{0.0, 0.0, size_.x, size_.y}.centred_at(centre); }
+
+  /// Sets the working template to the captured one resampled by `scale` (never re-cut from a frame).
+  void set_template_scale(double scale) {
+    template_scale_ = scale;
+    const cv::Size size(std::max(kMinResizedSide, static_cast<int>(std::lround(captured_.cols * scale))),
+                        std::max(kMinResizedSide, static_cast<int>(std::lround(captured_.rows * scale))));
+    template_ = resampled(captured_, size);
+  }
+
+  /// The 1-D scale search (not in the paper; `scale_estimation`). The matched size B — the working template's, or
+  /// with geometry the size the geometry gives at the matched row (exactly: the band of `resize_every_rows` rows
+  /// the match came from is sized at its centre) — times f ∈ {1 − δ, 1, 1 + δ}: for each f the captured template
+  /// (and the anchor) resampled to B·f is matched in a small neighbourhood of the match, and a parabola through the
+  /// three combined scores (in steps of δ) gives f̂. When an end wins, the search repeats from there (at most
+  /// `kScaleIterations` times: an object that recedes quickly changes size by more than δ per frame). Returns the
+  /// measurement, the match's centre with size B·f̂; the working template follows. Returns the match's box unchanged
+  /// when a candidate cannot be matched (at the border, or at the minimum size).
+  Box estimate_scale(const cv::Mat& image, const WindowMatch& m) {
+    const double delta = params_.scale_step;
+    const Point centre = m.box.centre();
+    const double geometry = resize_active_
+                                ? camera_.scale_between_rows(template_bottom_, m.box.y + m.box.height)
+                                : 1.0;
+    Point base{captured_.cols * template_scale_ * geometry, captured_.rows * template_scale_ * geometry};
+    const Box unchanged = resize_active_ ? Box{0.0, 0.0, base.x, base.y}.centred_at(centre) : m.box;
+    double total = 1.0;
+    for (int iteration = 0; iteration < kScaleIterations; ++iteration) {
+      const int radius = 1 + static_cast<int>(std::ceil(kScaleSearchRadius * std::max(base.x, base.y)));
+      std::array<double, 3> y{};
+      const std::array<double, 3> factors = {1.0 - delta, 1.0, 1.0 + delta};
+      std::array<double, 3> current{}, anchor{};
+      for (std::size_t i = 0; i < factors.size(); ++i) {
+        const cv::Size size(static_cast<int>(std::lround(base.x * factors[i])),
+                            static_cast<int>(std::lround(base.y * factors[i])));
+        if (size.width < kMinResizedSide || size.height < kMinResizedSide) return unchanged;
+        const cv::Rect region = Box{0.0, 0.0, size.width + 2.0 * radius, size.height + 2.0 * radius}
+                                    .centred_at(centre)
+                                    .to_rect() & cv::Rect(0, 0, image.cols, image.rows);
+        if (region.width < size.width || region.height < size.height) return unchanged;
+        current[i] = match_in_window(image, region, resampled(captured_, size), mode_).score;
+        anchor[i] =
+            anchor_is_template_ ? current[i] : match_in_window(image, region, resampled(anchor_, size), mode_).score;
+      }
+      const double w = anchor[1] >= params_.coast_below ? params_.scale_anchor_weight : 0.0;
+      for (std::size_t i = 0; i < y.size(); ++i) y[i] = (1.0 - w) * current[i] + w * anchor[i];
+      // Parabola through (−1, y0), (0, y1), (1, y2); at an end when the middle is not the best.
+      double offset = 0.0;
+      if (y[1] >= y[0] && y[1] >= y[2]) {
+        const double curvature = y[0] - 2.0 * y[1] + y[2];
+        if (curvature < 0.0) offset = std::clamp(0.5 * (y[0] - y[2]) / curvature, -1.0, 1.0);
+      } else {
+        offset = y[2] > y[0] ? 1.0 : -1.0;
+      }
+      if (std::abs(offset) < kScaleDeadZone) break;
+      // A step to a neighbouring scale needs evidence: on real video the score is nearly flat over a few percent
+      // of scale, and following its noise lets the scale drift (mostly shrink).
+      if (std::abs(offset) >= 1.0 && std::max(y[0], y[2]) - y[1] < params_.scale_min_gain) break;
+      const double f = 1.0 + offset * delta;
+      total *= f;
+      base = {base.x * f, base.y * f};
+      if (std::abs(offset) < 1.0) break;
+    }
+    if (total != 1.0) set_template_scale(template_scale_ * total);
+    return Box{0.0, 0.0, base.x, base.y}.centred_at(centre);
+  }
 
   /// Zero-mean NCC (grey or colour), row-wise resized when resizing is active, over `window`.
   WindowMatch match(const cv::Mat& image, const cv::Rect& window) const {
@@ -254,7 +357,11 @@ class RtmTracker final : public Tracker {
   KalmanFilter kalman_;
   GroundCamera camera_;
   Correlation mode_ = Correlation::grey;
-  cv::Mat template_;
+  cv::Mat captured_;             // the template's pixels as captured (init or correction)
+  cv::Mat template_;             // the working template: captured_ resampled by template_scale_
+  double template_scale_ = 1.0;  // scale of template_ relative to captured_ (with geometry: the image's correction)
+  cv::Mat anchor_;               // the track's first template (scale search)
+  bool anchor_is_template_ = true;
   double template_bottom_ = 0.0;
   bool resize_active_ = false;
   Point size_;

@@ -47,6 +47,7 @@ RtmParams ground_params(const Scene& scene, bool resize, bool colour) {
   p.correction = false;
   p.recovery_window_scale = 0.0;
   p.reacquire_whole_frame = false;
+  p.scale_estimation = false;  // the paper's resizing alone, against none (scale from the image: RtmScale tests)
   p.camera_height_m = camera.height_m;
   p.camera_tilt_rad = camera.tilt_rad;
   p.focal_px = camera.focal_px;

@@ -306,7 +306,8 @@ RunSummary run_receding(bool resize) {
   const RecedingScene scene;
   RtmParams p;
   p.resize = resize;
-  p.correction = false;  // isolate the effect of resizing
+  p.correction = false;         // isolate the effect of resizing
+  p.scale_estimation = false;   // (the scale from the image: RtmScale tests)
   const GroundCamera& c = scene.camera;
   p.camera_height_m = c.height_m;
   p.camera_tilt_rad = c.tilt_rad;
@@ -346,6 +347,142 @@ TEST(Rtm, ResizingKeepsPeakAndAccuracyOnRecedingObject) {
   EXPECT_LT(with.mean_error, 1.5);
   EXPECT_LT(with.mean_error, without.mean_error);
   EXPECT_LT(with.worst_late_size_error, 0.1);
+}
+
+/// A textured object on a static textured background whose side goes from `side0` to `side1` (linearly) over
+/// `frames` frames while it drifts by `step` per frame; its texture switches to an unrelated one from `switch_at`.
+struct ScalingScene {
+  int channels = 3;
+  cv::Mat background, first, second;
+  double side0 = 30.0, side1 = 45.0;
+  int frames = 60;
+  Point start{100.0, 80.0};
+  Point step{1.0, 0.5};
+  int switch_at = 1 << 30;
+
+  explicit ScalingScene(int ch) : channels(ch) {
+    background = test::texture({320, 240}, ch, 31, 2.0, 40, 200);
+    first = test::texture({96, 96}, ch, 32, 3.0, 0, 255);
+    second = test::texture({96, 96}, ch, 33, 3.0, 0, 255);
+  }
+  double side(int k) const { return side0 + (side1 - side0) * std::min(k, frames) / frames; }
+  Box box(int k) const {
+    const double s = side(k);
+    return Box{0.0, 0.0, s, s}.centred_at({start.x + step.x * k, start.y + step.y * k});
+  }
+  cv::Rect rect(int k) const { return box(k).to_rect(); }
+  cv::Mat frame(int k) const {
+    cv::Mat f = background.clone();
+    test::paste(f, k >= switch_at ? second : first, rect(k));
+    return f;
+  }
+};
+
+struct ScaleRun {
+  double final_size_error = 0.0;  // relative, width
+  double worst_centre_error = 0.0;
+  double final_centre_error = 0.0;
+  int corrections = 0;
+};
+
+ScaleRun run_scaling(const ScalingScene& scene, RtmParams p, int frames) {
+  auto tracker = create_rtm_tracker(p);
+  tracker->init(scene.frame(0), test::to_box(scene.rect(0)));
+  ScaleRun s;
+  for (int k = 1; k <= frames; ++k) {
+    const TrackResult r = tracker->update(scene.frame(k));
+    const Box truth = test::to_box(scene.rect(k));
+    const double error = r.box ? distance(r.centre(), truth.centre()) : 1e9;
+    s.worst_centre_error = std::max(s.worst_centre_error, error);
+    s.final_centre_error = error;
+    s.final_size_error = r.box ? std::abs(r.box->width / truth.width - 1.0) : 1.0;
+    s.corrections += r.template_updated ? 1 : 0;
+  }
+  return s;
+}
+
+TEST(RtmScale, BoxFollowsAGrowingObject) {
+  for (int channels : {1, 3}) {
+    const ScalingScene scene(channels);  // 30 → 45 px (1.5×) over 60 frames
+    RtmParams on;
+    on.correction = false;  // isolate the scale search
+    RtmParams off = on;
+    off.scale_estimation = false;
+    const ScaleRun with = run_scaling(scene, on, 60);
+    const ScaleRun without = run_scaling(scene, off, 60);
+    RecordProperty("size_error_on_" + std::to_string(channels), std::to_string(with.final_size_error));
+    RecordProperty("size_error_off_" + std::to_string(channels), std::to_string(without.final_size_error));
+    EXPECT_LT(with.final_size_error, 0.06) << channels << " channels";
+    EXPECT_GT(without.final_size_error, 0.3) << channels << " channels";
+    EXPECT_LT(with.worst_centre_error, 2.5) << channels << " channels";
+  }
+}
+
+TEST(RtmScale, BoxFollowsAShrinkingObjectAndStaysPutOnAFixedOne) {
+  ScalingScene shrinking(3);
+  shrinking.side0 = 48.0;
+  shrinking.side1 = 32.0;
+  RtmParams p;
+  p.correction = false;
+  const ScaleRun s = run_scaling(shrinking, p, 60);
+  EXPECT_LT(s.final_size_error, 0.06);
+  EXPECT_LT(s.worst_centre_error, 2.5);
+  // No drift of the scale on an object of constant size (the anchor counters the shrink bias).
+  ScalingScene fixed(3);
+  fixed.side1 = fixed.side0;
+  const ScaleRun f = run_scaling(fixed, p, 60);
+  EXPECT_LT(f.final_size_error, 0.04);
+  EXPECT_LT(f.worst_centre_error, 1.5);
+}
+
+TEST(RtmScale, CorrectionAfterAScaleChangeCapturesTheObjectNotTheBackground) {
+  // The object shrinks from 48 to 30 px over 40 frames, then its texture changes (frame 40): correction fires
+  // and must capture the object at its new size. Afterwards it keeps moving.
+  ScalingScene scene(3);
+  scene.side0 = 48.0;
+  scene.side1 = 30.0;
+  scene.frames = 40;
+  scene.step = {1.5, 0.5};
+  scene.switch_at = 40;
+  RtmParams on;
+  const ScaleRun with = run_scaling(scene, on, 60);
+  RtmParams off;
+  off.scale_estimation = false;
+  const ScaleRun without = run_scaling(scene, off, 60);
+  RecordProperty("final_error_on", std::to_string(with.final_centre_error));
+  RecordProperty("final_error_off", std::to_string(without.final_centre_error));
+  EXPECT_GE(with.corrections, 1);
+  EXPECT_LT(with.final_centre_error, 2.5);
+  EXPECT_LT(with.final_size_error, 0.1);
+  EXPECT_GT(without.final_centre_error, 10.0);  // a template of the old size: mostly background
+}
+
+TEST(RtmScale, ImageCorrectsAWrongGeometry) {
+  // The receding object with resizing on, but a horizon 60 rows too high: geometry alone mis-predicts the size.
+  const RecedingScene scene;
+  RtmParams p;
+  p.resize = true;
+  p.correction = false;
+  const GroundCamera& c = scene.camera;
+  p.camera_height_m = c.height_m;
+  p.camera_tilt_rad = c.tilt_rad;
+  p.focal_px = c.focal_px;
+  p.cx = c.cx;
+  p.cy = c.cy - 60.0;
+  double error_on = 0.0, error_off = 0.0;
+  for (const bool scale : {true, false}) {
+    p.scale_estimation = scale;
+    auto tracker = create_rtm_tracker(p);
+    tracker->init(scene.frame(0), test::to_box(scene.rect(0)));
+    TrackResult r;
+    for (int k = 1; k <= RecedingScene::kFrames; ++k) r = tracker->update(scene.frame(k));
+    const Box truth = test::to_box(scene.rect(RecedingScene::kFrames));
+    (scale ? error_on : error_off) = r.box ? std::abs(r.box->width / truth.width - 1.0) : 1.0;
+  }
+  RecordProperty("size_error_on", std::to_string(error_on));
+  RecordProperty("size_error_off", std::to_string(error_off));
+  EXPECT_LT(error_on, 0.08);
+  EXPECT_GT(error_off, 0.15);
 }
 
 }  // namespace

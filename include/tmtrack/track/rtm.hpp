@@ -65,6 +65,26 @@ struct RtmParams {
   /// Principal point row, pixels (the image centre: 240 for 480-row video).
   double cy = 240.0;
 
+  /// Not in the paper. Estimate the object's scale from the image every frame (a 1-D scale search as in DSST,
+  /// Danelljan et al. 2014): after the position match, the template resampled to (1 − scale_step), 1 and
+  /// (1 + scale_step) times the matched size is matched around the match, a parabola through the three scores gives
+  /// the scale, and the box takes that size. The template is resampled from the pixels it was captured with, never
+  /// re-cut (only correction re-cuts it). With `resize` active the geometry predicts the size and this corrects it.
+  /// Default on; off: the box keeps the template's size (or the geometry's) as in the paper.
+  bool scale_estimation = true;
+  /// Relative step of the scale search, in (0, 0.5]. Default 0.04 (one search follows up to 4 % per frame).
+  double scale_step = 0.04;
+  /// Weight of the anchor — the track's first template — in the scale score, in [0, 1]: score = (1 − w)·current +
+  /// w·anchor, each resampled to the candidate size. A template compared only with itself drifts towards smaller
+  /// scales (a part of the object matches better than the object with a margin of background); the anchor does not
+  /// follow the drift. Used only while the anchor still matches (score ≥ coast_below). Default 0.5.
+  double scale_anchor_weight = 0.5;
+  /// A step of the whole scale_step is taken only when the neighbouring scale beats the current one by at least
+  /// this much score, in [0, 1]. On real video the score is nearly flat over a few percent of scale and following
+  /// its noise lets the scale drift (mostly shrink). Default 0.02 (chosen on the dev subset of docs/rtm.md: 0.01,
+  /// 0.02, 0.03, 0.05 gave AUC 0.303, 0.335, 0.310, 0.299 there; 0 gave 0.261).
+  double scale_min_gain = 0.02;
+
   /// Template correction (III-B, Eq. 8). Default on.
   bool correction = true;
   /// Ω of Eq. (8): capture a new template when the score drops by more than this between two frames, in (0, 1].
