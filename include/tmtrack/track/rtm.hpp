@@ -92,9 +92,11 @@ struct RtmParams {
   /// frame-to-frame jitter of the score on real video is 0.1–0.2 and the decay under scaling is slower still.
   double omega = 0.3;
   /// μ of Eq. (8): capture a new template when the score falls below this, in [0, 1]. The paper gives no value.
-  /// Default 0.35: on real video scores of 0.4–0.6 are common for a correctly tracked object, and each correction
-  /// risks a worse template (see docs/rtm.md for the sweep behind Ω, μ and the overlap below).
-  double mu = 0.35;
+  /// Default 0.4, equal to `coast_below`: a score between the two would reject the measurement without correcting
+  /// the template, and the track coasts into loss (OTB Coke). Chosen on the dev subset (docs/rtm.md): 0.345 against
+  /// 0.335 with the earlier 0.35; on real video scores of 0.4–0.6 are common for a correctly tracked object, and
+  /// each correction risks a worse template.
+  double mu = 0.4;
   /// A detection becomes the new template only when its box overlaps the expected box (the matched box, else the
   /// predicted one) by at least this intersection-over-union, in (0, 1]. Not in the paper, which takes the
   /// detector's template as it comes; frame differencing on a hand-held camera's video also finds background
