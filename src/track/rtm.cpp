@@ -123,8 +123,12 @@ constexpr double kScaleSearchRadius = 0.05;
 /// resampling blurs the template a little, and a scale that follows the estimate's frame-to-frame noise random-walks.
 /// An object that grows slowly is followed in steps of about half a `scale_step`.
 constexpr double kScaleDeadZone = 0.5;
-/// At most this many scale searches per frame (each step at most `scale_step`).
+/// At most this many scale searches per frame (each step at most `scale_step`) without geometry; with it, one.
 constexpr int kScaleIterations = 3;
+/// With geometry, the image's correction of the geometry's size stays within this fraction (either way): the
+/// geometry is the model of the scene, the image only trims its errors (a horizon a few rows off, a box that is
+/// not quite the object's).
+constexpr double kMaxGeometryCorrection = 0.3;
 
 /// `image` resampled to `size` (area averaging when shrinking, bilinear when enlarging).
 cv::Mat resampled(const cv::Mat& image, cv::Size size) {
@@ -280,9 +284,12 @@ class RtmTracker final : public Tracker {
                                 ? camera_.scale_between_rows(template_bottom_, m.box.y + m.box.height)
                                 : 1.0;
     Point base{captured_.cols * template_scale_ * geometry, captured_.rows * template_scale_ * geometry};
-    const Box unchanged = resize_active_ ? Box{0.0, 0.0, base.x, base.y}.centred_at(centre) : m.box;
+    const Box unchanged =
+        resize_active_ ? Box{centre.x - base.x / 2.0, m.box.y + m.box.height - base.y, base.x, base.y} : m.box;
     double total = 1.0;
-    for (int iteration = 0; iteration < kScaleIterations; ++iteration) {
+    // With geometry, the geometry follows the large changes: the image corrects by one step a frame at most.
+    const int iterations = resize_active_ ? 1 : kScaleIterations;
+    for (int iteration = 0; iteration < iterations; ++iteration) {
       const int radius = 1 + static_cast<int>(std::ceil(kScaleSearchRadius * std::max(base.x, base.y)));
       std::array<double, 3> y{};
       const std::array<double, 3> factors = {1.0 - delta, 1.0, 1.0 + delta};
@@ -294,6 +301,12 @@ class RtmTracker final : public Tracker {
         const cv::Rect region = Box{0.0, 0.0, size.width + 2.0 * radius, size.height + 2.0 * radius}
                                     .centred_at(centre)
                                     .to_rect() & cv::Rect(0, 0, image.cols, image.rows);
+        // Not at the border: an object leaving the view looks smaller than it is, and following it there ends
+        // with a template of background.
+        const cv::Rect placed = Box{0.0, 0.0, static_cast<double>(size.width), static_cast<double>(size.height)}
+                                    .centred_at(centre)
+                                    .to_rect();
+        if ((placed & cv::Rect(0, 0, image.cols, image.rows)) != placed) return unchanged;
         if (region.width < size.width || region.height < size.height) return unchanged;
         current[i] = match_in_window(image, region, resampled(captured_, size), mode_).score;
         anchor[i] =
@@ -318,8 +331,18 @@ class RtmTracker final : public Tracker {
       base = {base.x * f, base.y * f};
       if (std::abs(offset) < 1.0) break;
     }
+    if (resize_active_) {  // the correction stays within kMaxGeometryCorrection of the geometry's size
+      const double limited = std::clamp(template_scale_ * total, 1.0 / (1.0 + kMaxGeometryCorrection),
+                                        1.0 + kMaxGeometryCorrection);
+      total = limited / template_scale_;
+      base = {captured_.cols * limited * geometry, captured_.rows * limited * geometry};
+    }
     if (total != 1.0) set_template_scale(template_scale_ * total);
-    return Box{0.0, 0.0, base.x, base.y}.centred_at(centre);
+    if (!resize_active_) return Box{0.0, 0.0, base.x, base.y}.centred_at(centre);
+    // With geometry the matched bottom edge is the ground contact row the geometry sized the object for: the
+    // correction keeps it and changes the size upwards.
+    const double bottom = m.box.y + m.box.height;
+    return Box{centre.x - base.x / 2.0, bottom - base.y, base.x, base.y};
   }
 
   /// Zero-mean NCC (grey or colour), row-wise resized when resizing is active, over `window`.
