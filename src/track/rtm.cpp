@@ -301,12 +301,6 @@ class RtmTracker final : public Tracker {
         const cv::Rect region = Box{0.0, 0.0, size.width + 2.0 * radius, size.height + 2.0 * radius}
                                     .centred_at(centre)
                                     .to_rect() & cv::Rect(0, 0, image.cols, image.rows);
-        // Not at the border: an object leaving the view looks smaller than it is, and following it there ends
-        // with a template of background.
-        const cv::Rect placed = Box{0.0, 0.0, static_cast<double>(size.width), static_cast<double>(size.height)}
-                                    .centred_at(centre)
-                                    .to_rect();
-        if ((placed & cv::Rect(0, 0, image.cols, image.rows)) != placed) return unchanged;
         if (region.width < size.width || region.height < size.height) return unchanged;
         current[i] = match_in_window(image, region, resampled(captured_, size), mode_).score;
         anchor[i] =
