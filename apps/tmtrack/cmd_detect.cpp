@@ -9,6 +9,7 @@
 #include "cli_util.hpp"
 #include "commands.hpp"
 #include "tmtrack/detect/detector.hpp"
+#include "tmtrack/eval/metrics.hpp"
 #include "tmtrack/io/config.hpp"
 #include "tmtrack/io/files.hpp"
 #include "tmtrack/io/sequence.hpp"
@@ -16,6 +17,9 @@
 
 namespace tmtrack::cli {
 namespace {
+
+/// A detection is on the target when it overlaps the ground-truth box by at least this IoU.
+constexpr double kDetectionMinIou = 0.5;
 
 struct DetectOptions {
   std::string source;
@@ -45,9 +49,11 @@ void run_detect(const DetectOptions& o) {
   Progress progress("detect", seq.frames->frame_count());
   std::size_t frames = 0, detections = 0;
   std::set<int> objects;
+  std::vector<std::vector<Box>> per_frame;  // every frame's detections, for the score against the ground truth
   while (auto frame = seq.frames->next()) {
     if (interrupt_flag().load() || (o.max_frames > 0 && frames >= o.max_frames)) break;
     ++frames;
+    per_frame.resize(frame->index + 1);
     if (frame->image.empty()) {
       progress.finish();
       spdlog::warn("frame {} ({}): {}; skipped", frame->index + 1, frame->name, frame->error);
@@ -56,6 +62,7 @@ void run_detect(const DetectOptions& o) {
     for (const Detection& d : detector.process(frame->image)) {
       ++detections;
       objects.insert(d.id);
+      per_frame[frame->index].push_back(d.box);
       if (out) {
         out->write(fmt::format("{},{},{},{:.1f},{:.1f},{:.1f},{:.1f},{:.0f}\n", frame->index + 1, d.id, d.frames_seen,
                                d.box.x, d.box.y, d.box.width, d.box.height, d.area));
@@ -73,6 +80,13 @@ void run_detect(const DetectOptions& o) {
   if (out) out->commit();
   std::cout << fmt::format("detect on {}: {} frames, {} detections of {} objects\n", seq.name, frames, detections,
                            objects.size());
+  if (!seq.groundtruth.empty()) {
+    const DetectionScores s = score_detections(per_frame, seq.groundtruth, kDetectionMinIou);
+    std::cout << fmt::format(
+        "  against the ground truth (IoU >= {}): target found in {} of {} frames (recall {:.3f}), {} detections on "
+        "it, {} elsewhere (precision {:.3f})\n",
+        kDetectionMinIou, s.frames_found, s.frames_scored, s.recall(), s.on_target, s.false_detections, s.precision());
+  }
   if (!o.output.empty()) std::cout << fmt::format("  detections {}\n", o.output);
   if (!o.templates.empty()) std::cout << fmt::format("  templates  {}/\n", o.templates);
   if (interrupt_flag().load()) {

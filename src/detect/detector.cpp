@@ -42,6 +42,12 @@ void DetectorParams::validate() const {
   require(persistence_frames >= 1, "detector.persistence_frames", persistence_frames, ">= 1");
   require(std::isfinite(association_factor) && association_factor > 0.0, "detector.association_factor",
           association_factor, "> 0");
+  require(difference_frames >= 1 && difference_frames <= 10, "detector.difference_frames", difference_frames,
+          "in [1, 10]");
+  require(std::isfinite(min_motion_consistency) && min_motion_consistency >= 0.0 && min_motion_consistency <= 1.0,
+          "detector.min_motion_consistency", min_motion_consistency, "in [0, 1]");
+  require(std::isfinite(min_net_motion_px) && min_net_motion_px >= 0.0, "detector.min_net_motion_px",
+          min_net_motion_px, ">= 0");
 }
 
 namespace {
@@ -71,6 +77,15 @@ cv::Mat as_float(const cv::Mat& grey, double scale) {
   cv::Mat f;
   small.convertTo(f, CV_32F);
   return f;
+}
+
+/// b ∘ a: first `a`, then `b`.
+cv::Matx23d compose(const cv::Matx23d& b, const cv::Matx23d& a) {
+  cv::Matx23d out;
+  for (int r = 0; r < 2; ++r) {
+    for (int c = 0; c < 3; ++c) out(r, c) = b(r, 0) * a(0, c) + b(r, 1) * a(1, c) + (c == 2 ? b(r, 2) : 0.0);
+  }
+  return out;
 }
 
 Point apply(const cv::Matx23d& w, const Point& p) {
@@ -255,6 +270,8 @@ MovingObjectDetector::MovingObjectDetector(const DetectorParams& params) : param
 
 void MovingObjectDetector::reset() {
   previous_.release();
+  history_.clear();
+  history_warps_.clear();
   last_mask_.release();
   last_warp_ = kIdentity;
   candidates_.clear();
@@ -270,11 +287,17 @@ std::vector<Detection> MovingObjectDetector::process(const cv::Mat& frame) {
   std::vector<Detection> out;
   if (previous_.empty()) {
     previous_ = frame.clone();
+    history_.push_back(previous_);
     return out;
   }
   check_pair(previous_, frame, "MovingObjectDetector::process");
   last_warp_ = estimate_camera_motion(previous_, frame, params_);
-  last_mask_ = motion_mask(previous_, frame, last_warp_, cv::Rect(0, 0, frame.cols, frame.rows), params_);
+  history_warps_.push_back(last_warp_);
+  // Difference against the oldest kept frame (difference_frames back, fewer at the start), the warps chained.
+  cv::Matx23d warp = kIdentity;
+  for (const cv::Matx23d& w : history_warps_) warp = compose(w, warp);
+  const int span = static_cast<int>(history_warps_.size());
+  last_mask_ = motion_mask(history_.front(), frame, warp, cv::Rect(0, 0, frame.cols, frame.rows), params_);
   const std::vector<Blob> blobs = blobs_of(last_mask_, {0, 0}, params_);
 
   // Persistence: each blob continues the nearest candidate of the previous frame (moved by the camera and by its
@@ -306,11 +329,22 @@ std::vector<Detection> MovingObjectDetector::process(const cv::Mat& frame) {
       k.id = prev.id;
       k.frames_seen = prev.frames_seen + 1;
       k.displacement = {c.x - expected.x, c.y - expected.y};
+      k.net = {prev.net.x + k.displacement.x, prev.net.y + k.displacement.y};
+      k.path = prev.path + std::hypot(k.displacement.x, k.displacement.y);
     } else {
       k.id = next_id_++;
     }
-    if (k.frames_seen >= params_.persistence_frames) {
-      Detection d = make_detection(frame, trim(b.box, k.displacement), b.area, index);
+    const double travelled = std::hypot(k.net.x, k.net.y);
+    const bool consistent = params_.min_motion_consistency <= 0.0 ||
+                            (k.path > 0.0 && travelled >= params_.min_motion_consistency * k.path);
+    const bool travels = travelled >= params_.min_net_motion_px;
+    if (k.frames_seen >= params_.persistence_frames && consistent && travels) {
+      // The union spans `span` frames of motion: trim by that many displacements. Over several frames, by the mean
+      // displacement since the candidate was first seen (a slow object's moves by whole pixels only now and then).
+      const int moves = k.frames_seen - 1;
+      const Point per_frame = span > 1 && moves > 0 ? Point{k.net.x / moves, k.net.y / moves} : k.displacement;
+      const Box trimmed = trim(b.box, {per_frame.x * span, per_frame.y * span});
+      Detection d = make_detection(frame, trimmed, b.area, index);
       d.id = k.id;
       d.frames_seen = k.frames_seen;
       out.push_back(std::move(d));
@@ -319,6 +353,11 @@ std::vector<Detection> MovingObjectDetector::process(const cv::Mat& frame) {
   }
   candidates_ = std::move(next);
   previous_ = frame.clone();
+  history_.push_back(previous_);
+  while (static_cast<int>(history_.size()) > params_.difference_frames) {
+    history_.pop_front();
+    history_warps_.pop_front();
+  }
   std::sort(out.begin(), out.end(), [](const Detection& a, const Detection& b) { return a.id < b.id; });
   return out;
 }

@@ -68,3 +68,37 @@ OnePassScores score_one_pass(const std::vector<std::optional<Box>>& results,
 }
 
 }  // namespace tmtrack
+
+namespace tmtrack {
+
+double DetectionScores::recall() const {
+  return frames_scored == 0 ? 0.0 : static_cast<double>(frames_found) / static_cast<double>(frames_scored);
+}
+
+double DetectionScores::precision() const {
+  const std::size_t all = on_target + false_detections;
+  return all == 0 ? 1.0 : static_cast<double>(on_target) / static_cast<double>(all);
+}
+
+DetectionScores score_detections(const std::vector<std::vector<Box>>& detections,
+                                 const std::vector<std::optional<Box>>& truth, double min_iou) {
+  DetectionScores s;
+  const std::size_t n = std::min(detections.size(), truth.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!truth[i] || !truth[i]->valid()) continue;
+    ++s.frames_scored;
+    bool found = false;
+    for (const Box& d : detections[i]) {
+      if (iou(d, *truth[i]) >= min_iou) {
+        ++s.on_target;
+        found = true;
+      } else {
+        ++s.false_detections;
+      }
+    }
+    s.frames_found += found ? 1 : 0;
+  }
+  return s;
+}
+
+}  // namespace tmtrack

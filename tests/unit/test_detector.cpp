@@ -8,6 +8,7 @@
 #include "rtm_scenes.hpp"
 #include "tmtrack/core/error.hpp"
 #include "tmtrack/detect/detector.hpp"
+#include "tmtrack/eval/metrics.hpp"
 
 namespace tmtrack {
 namespace {
@@ -190,6 +191,80 @@ TEST(Detector, DetectInRegionTrimsByTheDisplacementRelativeToTheCamera) {
   ASSERT_EQ(found.size(), 1u);
   EXPECT_NEAR(found[0].box.width, truth.width, 2.0);
   EXPECT_LT(std::abs(found[0].box.centre().x - truth.centre().x), 1.5);
+}
+
+/// Detections of `detector` over frames [0, frames) of `frame(k)`, scored against `truth(k)` from frame `from` on.
+template <typename FrameFn, typename TruthFn>
+DetectionScores run_detector(MovingObjectDetector& detector, FrameFn frame, TruthFn truth, int frames, int from) {
+  std::vector<std::vector<Box>> found;
+  std::vector<std::optional<Box>> truths;
+  for (int k = 0; k < frames; ++k) {
+    std::vector<Box> boxes;
+    for (const Detection& d : detector.process(frame(k))) boxes.push_back(d.box);
+    found.push_back(std::move(boxes));
+    truths.push_back(k >= from ? std::optional<Box>(truth(k)) : std::nullopt);
+  }
+  return score_detections(found, truths, 0.5);
+}
+
+TEST(Detector, DifferencingOverSeveralFramesFindsASlowObject) {
+  // The camera pans by (2, 1) px/frame and the object moves with the background but for 1 px every 4 frames
+  // (whole pixels): between two consecutive frames it has mostly not moved relative to the background, and its
+  // persistence never builds up.
+  MovingScene scene;
+  scene.camera_step = {2.0, 1.0};
+  scene.object_step = {-1.75, -1.0};
+  const auto frame = [&](int k) { return scene.frame(k); };
+  const auto truth = [&](int k) { return scene.object_box(k); };
+  MovingObjectDetector two_frames;
+  const DetectionScores paper = run_detector(two_frames, frame, truth, 40, 12);
+  DetectorParams p;
+  p.difference_frames = 8;
+  MovingObjectDetector k_frames(p);
+  const DetectionScores kept = run_detector(k_frames, frame, truth, 40, 12);
+  RecordProperty("recall_two_frames", std::to_string(paper.recall()));
+  RecordProperty("recall_eight_frames", std::to_string(kept.recall()));
+  EXPECT_LT(paper.recall(), 0.2);
+  EXPECT_GT(kept.recall(), 0.8);
+  EXPECT_EQ(kept.false_detections, 0u);
+}
+
+TEST(Detector, RejectsBlobsThatDoNotMoveConsistently) {
+  // A moving object, and a patch of the background that flickers in place every other frame (a blinking sign; on
+  // real video, an edge the compensation leaves behind): both change the difference image, only one travels. The
+  // patch is fixed in the world, so it moves with the background as the camera pans.
+  MovingScene scene;
+  const cv::Mat other = test::texture({30, 30}, 1, 303, 1.5, 0, 255);
+  const auto frame = [&](int k) {
+    cv::Mat f = scene.frame(k);
+    const cv::Rect flicker(static_cast<int>(250 - scene.camera_step.x * k), static_cast<int>(170 - scene.camera_step.y * k),
+                           30, 30);
+    if (k % 2 == 1) other.copyTo(f(flicker));
+    return f;
+  };
+  const auto truth = [&](int k) { return scene.object_box(k); };
+  MovingObjectDetector plain;
+  const DetectionScores all = run_detector(plain, frame, truth, 16, 4);
+  DetectorParams p;
+  p.min_motion_consistency = 0.5;
+  p.min_net_motion_px = 3.0;
+  MovingObjectDetector consistent(p);
+  const DetectionScores kept = run_detector(consistent, frame, truth, 16, 4);
+  EXPECT_GT(all.false_detections, 5u);  // the flickering patch is reported frame after frame
+  EXPECT_EQ(kept.false_detections, 0u);
+  EXPECT_GE(kept.frames_found, all.frames_found - 1);  // the object is still found (one frame later at most)
+}
+
+TEST(Detector, ExtensionParametersAreValidated) {
+  DetectorParams p;
+  p.difference_frames = 0;
+  EXPECT_THROW(p.validate(), Error);
+  p = {};
+  p.min_motion_consistency = 1.5;
+  EXPECT_THROW(p.validate(), Error);
+  p = {};
+  p.min_net_motion_px = -1.0;
+  EXPECT_THROW(p.validate(), Error);
 }
 
 TEST(Detector, RejectsFramesOfDifferentSize) {

@@ -70,5 +70,25 @@ TEST(Metrics, NoScoredFramesGiveZeros) {
   EXPECT_DOUBLE_EQ(s.auc, 0.0);
 }
 
+TEST(DetectionScores, CountsDetectionsOnAndOffTheTarget) {
+  const std::vector<std::vector<Box>> detections = {
+      {{10, 10, 20, 20}},                    // on the target
+      {{11, 10, 20, 20}, {100, 100, 20, 20}},  // on it, and one elsewhere
+      {},                                    // missed
+      {{50, 50, 10, 10}},                    // no truth: not scored
+  };
+  const std::vector<std::optional<Box>> truth = {Box{10, 10, 20, 20}, Box{10, 10, 20, 20}, Box{10, 10, 20, 20},
+                                                 std::nullopt};
+  const DetectionScores s = score_detections(detections, truth, 0.5);
+  EXPECT_EQ(s.frames_scored, 3u);
+  EXPECT_EQ(s.frames_found, 2u);
+  EXPECT_EQ(s.on_target, 2u);
+  EXPECT_EQ(s.false_detections, 1u);
+  EXPECT_NEAR(s.recall(), 2.0 / 3.0, 1e-12);
+  EXPECT_NEAR(s.precision(), 2.0 / 3.0, 1e-12);
+  EXPECT_DOUBLE_EQ(DetectionScores{}.precision(), 1.0);
+  EXPECT_DOUBLE_EQ(DetectionScores{}.recall(), 0.0);
+}
+
 }  // namespace
 }  // namespace tmtrack

@@ -16,8 +16,14 @@
 ///     trailing side by the object's displacement since the previous frame, which leaves its current position;
 ///  5. persistence: a candidate is reported once it has been detected in `persistence_frames` consecutive frames.
 ///
+/// Two extensions for a moving camera, not in the paper (both off by default): differencing against the frame
+/// `difference_frames` back (the camera motion chained frame to frame), which lets a slowly moving object move far
+/// enough to be seen; and rejecting candidates that do not move consistently (`min_motion_consistency`,
+/// `min_net_motion_px`): a background edge left by imperfect compensation flickers in place, an object travels.
+///
 /// The same steps restricted to a region (`detect_in_region`) give `rtm` its new templates (Section III-B).
 
+#include <deque>
 #include <span>
 #include <vector>
 
@@ -75,6 +81,20 @@ struct DetectorParams {
   /// A component continues a candidate of the previous frame when their centres are closer than this factor
   /// times the larger side of the candidate's box, > 0. Default 1.
   double association_factor = 1.0;
+  /// Not in the paper. The streaming detector differences the current frame against the frame this many frames
+  /// back (the camera motion chained over the frames between), in [1, 10]. 1 = the paper's two consecutive frames.
+  /// A slow object moves k times as far in k frames and stands out from the residue of the compensation; the moving
+  /// region is the union of its positions k frames apart and is trimmed by k times its per-frame displacement.
+  /// Default 1. `detect_in_region` always differences two frames.
+  int difference_frames = 1;
+  /// Not in the paper. A candidate is reported only when its motion relative to the (compensated) background is
+  /// consistent over the frames it has been seen in: |Σ d| / Σ |d| of its per-frame displacements d is at least
+  /// this, in [0, 1]. 0 = off (default); typical 0.5. A background edge left by imperfect compensation flickers in
+  /// place (displacements that cancel); an object travels.
+  double min_motion_consistency = 0.0;
+  /// Not in the paper. A candidate is reported only once its centre has travelled at least this far relative to the
+  /// background since it was first seen, pixels, ≥ 0. 0 = off (default); typical 2–5.
+  double min_net_motion_px = 0.0;
 
   void visit(FieldVisitor& v) {
     v.field("camera_motion", camera_motion);
@@ -91,6 +111,9 @@ struct DetectorParams {
     v.field("merge_gap", merge_gap);
     v.field("persistence_frames", persistence_frames);
     v.field("association_factor", association_factor);
+    v.field("difference_frames", difference_frames);
+    v.field("min_motion_consistency", min_motion_consistency);
+    v.field("min_net_motion_px", min_net_motion_px);
   }
   /// Throws `Error` naming the field (`detector.<field>`), its value and the rule.
   void validate() const;
@@ -157,12 +180,16 @@ class MovingObjectDetector {
   struct Candidate {
     int id = 0;
     Box union_box;  ///< untrimmed component box (previous ∪ current position)
-    Point displacement{0.0, 0.0};
+    Point displacement{0.0, 0.0};  ///< per frame, relative to the background
+    Point net{0.0, 0.0};           ///< sum of the displacements since first seen
+    double path = 0.0;             ///< sum of their lengths
     int frames_seen = 1;
   };
 
   DetectorParams params_;
   cv::Mat previous_;
+  std::deque<cv::Mat> history_;        ///< up to difference_frames earlier frames, oldest first
+  std::deque<cv::Matx23d> history_warps_;  ///< warp from history_[i] to the frame after it
   cv::Matx23d last_warp_ = cv::Matx23d(1, 0, 0, 0, 1, 0);
   cv::Mat last_mask_;
   std::vector<Candidate> candidates_;

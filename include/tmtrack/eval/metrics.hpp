@@ -81,3 +81,26 @@ OnePassScores score_one_pass(const std::vector<std::optional<Box>>& results,
                              const std::vector<std::optional<Box>>& truth);
 
 }  // namespace tmtrack
+
+namespace tmtrack {
+
+/// Detections scored against one ground-truth object per frame (the detector of `detect/detector.hpp`). A detection
+/// is *on the target* when its IoU with the frame's truth box is at least the threshold given to `score_detections`;
+/// every other detection in a frame with a valid truth box is *false*. Frames without a valid truth box are skipped.
+struct DetectionScores {
+  std::size_t frames_scored = 0;     ///< frames with a valid truth box
+  std::size_t frames_found = 0;      ///< of those, frames with a detection on the target
+  std::size_t on_target = 0;         ///< detections on the target
+  std::size_t false_detections = 0;  ///< detections elsewhere
+  /// frames_found / frames_scored (0 when nothing was scored).
+  [[nodiscard]] double recall() const;
+  /// on_target / (on_target + false_detections) (1 when there was no detection: nothing false was said).
+  [[nodiscard]] double precision() const;
+};
+
+/// Scores `detections` (per frame, any number) against `truth` frame by frame, up to the shorter of the two.
+/// `min_iou` in (0, 1]; typical 0.5.
+DetectionScores score_detections(const std::vector<std::vector<Box>>& detections,
+                                 const std::vector<std::optional<Box>>& truth, double min_iou = 0.5);
+
+}  // namespace tmtrack
