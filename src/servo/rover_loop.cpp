@@ -133,16 +133,12 @@ class TruthPerception final : public Perception {
 };
 
 // The tracker's overrides: for rtm, ground-plane resizing with the rover camera's geometry and template correction
-// on a slow score decay (the crate's faces darken as it turns from the sun: docs/servo.md), the size from the
-// geometry alone (with the image's correction on, `avoid`'s minimum clearance falls from 0.315 m to 0.160 m: near
-// the crate the corrected box follows a part of it and the track slides off as the crate leaves the view;
-// docs/rtm.md), then the user's.
+// on a slow score decay (the crate's faces darken as it turns from the sun: docs/servo.md), then the user's.
 ParamMap tracker_overrides_for(const RoverLoopParams& p, const GroundCamera& camera, const ParamMap& user) {
   ParamMap map;
   if (p.tracker == "rtm") {
     map = {{"resize", "true"},
            {"correction_on_decay", "true"},
-           {"scale_estimation", "false"},
            {"camera_height_m", text(camera.height_m)},
            {"camera_tilt_rad", text(camera.tilt_rad)},
            {"focal_px", text(camera.focal_px)},

@@ -49,6 +49,7 @@ void RtmParams::visit(FieldVisitor& v) {
   v.field("scale_step", scale_step);
   v.field("scale_anchor_weight", scale_anchor_weight);
   v.field("scale_min_gain", scale_min_gain);
+  v.field("scale_with_geometry", scale_with_geometry);
   v.field("correction", correction);
   v.field("omega", omega);
   v.field("mu", mu);
@@ -188,7 +189,9 @@ class RtmTracker final : public Tracker {
     Box measurement = m.box;
     bool accepted = matched;
     // The scale from the image: the size the match suggests, corrected by the 1-D scale search.
-    if (matched && params_.scale_estimation && !whole_frame) measurement = estimate_scale(image, m);
+    if (matched && params_.scale_estimation && (!resize_active_ || params_.scale_with_geometry) && !whole_frame) {
+      measurement = estimate_scale(image, m);
+    }
 
     // Template correction, Eq. (8): peak(i−1) − peak(i) > Ω or peak(i) < μ; the detector runs on the window the
     // match came from. Not while lost: there is no trustworthy region to run the detector on.

@@ -472,6 +472,7 @@ TEST(RtmScale, ImageCorrectsAWrongGeometry) {
   double error_on = 0.0, error_off = 0.0;
   for (const bool scale : {true, false}) {
     p.scale_estimation = scale;
+    p.scale_with_geometry = true;
     auto tracker = create_rtm_tracker(p);
     tracker->init(scene.frame(0), test::to_box(scene.rect(0)));
     TrackResult r;

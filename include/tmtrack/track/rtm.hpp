@@ -69,8 +69,10 @@ struct RtmParams {
   /// Danelljan et al. 2014): after the position match, the template resampled to (1 − scale_step), 1 and
   /// (1 + scale_step) times the matched size is matched around the match, a parabola through the three scores gives
   /// the scale, and the box takes that size. The template is resampled from the pixels it was captured with, never
-  /// re-cut (only correction re-cuts it). With `resize` active the geometry predicts the size and this corrects it.
-  /// Default on; off: the box keeps the template's size (or the geometry's) as in the paper.
+  /// re-cut (only correction re-cuts it), and correction re-cuts it at the estimated size. With `resize` active the
+  /// geometry predicts the size, and this corrects it only with `scale_with_geometry`. Up to 3 steps a frame without
+  /// geometry. Default on; off: the box keeps the template's size (or the geometry's), as in the paper. On the 19
+  /// real sequences: success AUC 0.285 → 0.364 with μ = 0.4 (docs/rtm.md, dev and held-out subsets).
   bool scale_estimation = true;
   /// Relative step of the scale search, in (0, 0.5]. Default 0.04 (one search follows up to 4 % per frame).
   double scale_step = 0.04;
@@ -84,6 +86,12 @@ struct RtmParams {
   /// its noise lets the scale drift (mostly shrink). Default 0.02 (chosen on the dev subset of docs/rtm.md: 0.01,
   /// 0.02, 0.03, 0.05 gave AUC 0.303, 0.335, 0.310, 0.299 there; 0 gave 0.261).
   double scale_min_gain = 0.02;
+  /// With `resize` active, let the image correct the geometry's size (by one scale step a frame, within 30 % of
+  /// it; the matched ground-contact row is kept). Default off: with the right geometry the correction costs
+  /// accuracy — success AUC 0.841 → 0.813 on the rover scene of docs/rtm.md, 0.698 → 0.513 on `ground` seed 2, and
+  /// `rover avoid`'s minimum clearance falls from 0.315 m to 0.160 m; it pays when the geometry is wrong (a horizon
+  /// 60 rows off: final size error 27 % → 1 %, test RtmScale.ImageCorrectsAWrongGeometry).
+  bool scale_with_geometry = false;
 
   /// Template correction (III-B, Eq. 8). Default on.
   bool correction = true;
