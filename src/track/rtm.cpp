@@ -305,7 +305,10 @@ class RtmTracker final : public Tracker {
                                     .centred_at(centre)
                                     .to_rect() & cv::Rect(0, 0, image.cols, image.rows);
         if (region.width < size.width || region.height < size.height) return unchanged;
-        current[i] = match_in_window(image, region, resampled(captured_, size), mode_).score;
+        // The current scale of the first search is the position match itself (same template, same best
+        // placement): its score is known.
+        const bool known = iteration == 0 && i == 1 && !resize_active_ && size == template_.size();
+        current[i] = known ? m.score : match_in_window(image, region, resampled(captured_, size), mode_).score;
         anchor[i] =
             anchor_is_template_ ? current[i] : match_in_window(image, region, resampled(anchor_, size), mode_).score;
       }
