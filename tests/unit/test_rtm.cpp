@@ -30,6 +30,29 @@ TEST(RtmParams, InvalidFieldIsNamed) {
   EXPECT_THROW(q.validate(), Error);
 }
 
+TEST(RtmParams, ScaleFieldsAreValidatedAndNamed) {
+  const auto message = [](auto change) {
+    RtmParams p;
+    change(p);
+    try {
+      p.validate();
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message([](RtmParams& p) { p.scale_step = 0.0; }).find("rtm.scale_step"), std::string::npos);
+  EXPECT_NE(message([](RtmParams& p) { p.scale_step = 0.6; }).find("rtm.scale_step"), std::string::npos);
+  EXPECT_NE(message([](RtmParams& p) { p.scale_anchor_weight = 1.5; }).find("rtm.scale_anchor_weight"),
+            std::string::npos);
+  EXPECT_NE(message([](RtmParams& p) { p.scale_min_gain = -0.1; }).find("rtm.scale_min_gain"), std::string::npos);
+  RtmParams p;
+  apply_params(p, {{"scale_estimation", "false"}, {"scale_step", "0.05"}, {"scale_with_geometry", "true"}}, "rtm");
+  EXPECT_FALSE(p.scale_estimation);
+  EXPECT_DOUBLE_EQ(p.scale_step, 0.05);
+  EXPECT_TRUE(p.scale_with_geometry);
+}
+
 TEST(RtmParams, NestedFieldsAreFlatAndSettable) {
   RtmParams p;
   apply_params(p,

@@ -8,6 +8,10 @@
 ///     size centred on the prediction (Section III) — on BGR frames with `colour` on, by three-channel colour
 ///     correlation (III-C); with `resize` on, row-wise resized (III-A: the template rescaled to the size an object on
 ///     the ground has at each candidate row, from the camera geometry; see docs/ground-plane.md);
+///  2b. beyond the paper (`scale_estimation`, on by default): the scale from the image, a 1-D scale search around
+///     the match (1 ± `scale_step`, against the captured template and the track's first one); the box takes the
+///     size and the template is resampled, not re-cut; with `resize` the geometry gives the size and the image
+///     corrects it only with `scale_with_geometry`;
 ///  3. template correction (III-B, Eq. 8): when the score drops by more than Ω since the previous frame or falls
 ///     below μ (or, beyond the paper, has sunk by more than Ω since the template was captured: `correction_on_decay`), a new template is captured by the moving-object detector run on the search window only
 ///     (`detect/detector.hpp`); when the detector finds nothing suitable there, the template is re-cut at the matched
