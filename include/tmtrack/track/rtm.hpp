@@ -76,7 +76,7 @@ struct RtmParams {
   /// re-cut (only correction re-cuts it), and correction re-cuts it at the estimated size. With `resize` active the
   /// geometry predicts the size, and this corrects it only with `scale_with_geometry`. Up to 3 steps a frame without
   /// geometry. Default on; off: the box keeps the template's size (or the geometry's), as in the paper. On the 19
-  /// real sequences: success AUC 0.285 → 0.364 with μ = 0.4 (docs/rtm.md, dev and held-out subsets).
+  /// real sequences: success AUC 0.285 → 0.356 with μ = 0.4 (docs/rtm.md, dev and held-out subsets).
   bool scale_estimation = true;
   /// Relative step of the scale search, in (0, 0.5]. Default 0.04 (one search follows up to 4 % per frame).
   double scale_step = 0.04;
