@@ -8,6 +8,10 @@
 ///     size centred on the prediction (Section III) — on BGR frames with `colour` on, by three-channel colour
 ///     correlation (III-C); with `resize` on, row-wise resized (III-A: the template rescaled to the size an object on
 ///     the ground has at each candidate row, from the camera geometry; see docs/ground-plane.md);
+///  2b. beyond the paper (`scale_estimation`, on by default): the scale from the image, a 1-D scale search around
+///     the match (1 ± `scale_step`, against the captured template and the track's first one); the box takes the
+///     size and the template is resampled, not re-cut; with `resize` the geometry gives the size and the image
+///     corrects it only with `scale_with_geometry`;
 ///  3. template correction (III-B, Eq. 8): when the score drops by more than Ω since the previous frame or falls
 ///     below μ (or, beyond the paper, has sunk by more than Ω since the template was captured: `correction_on_decay`), a new template is captured by the moving-object detector run on the search window only
 ///     (`detect/detector.hpp`); when the detector finds nothing suitable there, the template is re-cut at the matched
@@ -65,6 +69,34 @@ struct RtmParams {
   /// Principal point row, pixels (the image centre: 240 for 480-row video).
   double cy = 240.0;
 
+  /// Not in the paper. Estimate the object's scale from the image every frame (a 1-D scale search as in DSST,
+  /// Danelljan et al. 2014): after the position match, the template resampled to (1 − scale_step), 1 and
+  /// (1 + scale_step) times the matched size is matched around the match, a parabola through the three scores gives
+  /// the scale, and the box takes that size. The template is resampled from the pixels it was captured with, never
+  /// re-cut (only correction re-cuts it), and correction re-cuts it at the estimated size. With `resize` active the
+  /// geometry predicts the size, and this corrects it only with `scale_with_geometry`. Up to 3 steps a frame without
+  /// geometry. Default on; off: the box keeps the template's size (or the geometry's), as in the paper. On the 19
+  /// real sequences: success AUC 0.285 → 0.356 with μ = 0.4 (docs/rtm.md, dev and held-out subsets).
+  bool scale_estimation = true;
+  /// Relative step of the scale search, in (0, 0.5]. Default 0.04 (one search follows up to 4 % per frame).
+  double scale_step = 0.04;
+  /// Weight of the anchor — the track's first template — in the scale score, in [0, 1]: score = (1 − w)·current +
+  /// w·anchor, each resampled to the candidate size. A template compared only with itself drifts towards smaller
+  /// scales (a part of the object matches better than the object with a margin of background); the anchor does not
+  /// follow the drift. Used only while the anchor still matches (score ≥ coast_below). Default 0.5.
+  double scale_anchor_weight = 0.5;
+  /// A step of the whole scale_step is taken only when the neighbouring scale beats the current one by at least
+  /// this much score, in [0, 1]. On real video the score is nearly flat over a few percent of scale and following
+  /// its noise lets the scale drift (mostly shrink). Default 0.02 (chosen on the dev subset of docs/rtm.md: 0.01,
+  /// 0.02, 0.03, 0.05 gave AUC 0.303, 0.335, 0.310, 0.299 there; 0 gave 0.261).
+  double scale_min_gain = 0.02;
+  /// With `resize` active, let the image correct the geometry's size (by one scale step a frame, within 30 % of
+  /// it; the matched ground-contact row is kept). Default off: with the right geometry the correction costs
+  /// accuracy — success AUC 0.841 → 0.813 on the rover scene of docs/rtm.md, 0.698 → 0.513 on `ground` seed 2, and
+  /// `rover avoid`'s minimum clearance falls from 0.315 m to 0.160 m; it pays when the geometry is wrong (a horizon
+  /// 60 rows off: final size error 27 % → 1 %, test RtmScale.ImageCorrectsAWrongGeometry).
+  bool scale_with_geometry = false;
+
   /// Template correction (III-B, Eq. 8). Default on.
   bool correction = true;
   /// Ω of Eq. (8): capture a new template when the score drops by more than this between two frames, in (0, 1].
@@ -72,9 +104,11 @@ struct RtmParams {
   /// frame-to-frame jitter of the score on real video is 0.1–0.2 and the decay under scaling is slower still.
   double omega = 0.3;
   /// μ of Eq. (8): capture a new template when the score falls below this, in [0, 1]. The paper gives no value.
-  /// Default 0.35: on real video scores of 0.4–0.6 are common for a correctly tracked object, and each correction
-  /// risks a worse template (see docs/rtm.md for the sweep behind Ω, μ and the overlap below).
-  double mu = 0.35;
+  /// Default 0.4, equal to `coast_below`: a score between the two would reject the measurement without correcting
+  /// the template, and the track coasts into loss (OTB Coke). Chosen on the dev subset (docs/rtm.md): 0.345 against
+  /// 0.335 with the earlier 0.35; on real video scores of 0.4–0.6 are common for a correctly tracked object, and
+  /// each correction risks a worse template.
+  double mu = 0.4;
   /// A detection becomes the new template only when its box overlaps the expected box (the matched box, else the
   /// predicted one) by at least this intersection-over-union, in (0, 1]. Not in the paper, which takes the
   /// detector's template as it comes; frame differencing on a hand-held camera's video also finds background
