@@ -25,7 +25,8 @@ namespace tmtrack::cli {
 namespace {
 
 /// The tracker used when neither --tracker nor the config file names one.
-constexpr const char* kDefaultTracker = "dtm";
+/// The tracker with the best measured success AUC on the real sequences among tmtrack's own (README, "Which tracker").
+constexpr const char* kDefaultTracker = "rtm";
 /// The annotated video's frame rate for sources without one (image and OTB folders, synthetic scenes).
 constexpr double kDefaultVideoFps = 25.0;
 
