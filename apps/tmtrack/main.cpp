@@ -1,14 +1,31 @@
 // tmtrack: template-matching tracking and visual servoing from the command line.
+#include <cstdlib>
 #include <exception>
 #include <iostream>
 #include <string>
 
+#include <opencv2/core/utils/logger.hpp>
 #include <spdlog/spdlog.h>
 
 #include "cli_util.hpp"
 #include "commands.hpp"
 #include "tmtrack/core/error.hpp"
 #include "tmtrack/version.hpp"
+
+namespace {
+
+/// Keeps the libraries' own messages (OpenCV's `[ WARN:0@…]`, FFmpeg's `[mov,mp4 @ 0x…] moov atom not found`,
+/// GStreamer's) off stderr, where they would come before tmtrack's one-line message; `-v` lets them through. Set
+/// before any capture is opened: OpenCV reads OPENCV_FFMPEG_LOGLEVEL when its FFmpeg back end first starts, and
+/// GStreamer reads GST_DEBUG when it initialises. A variable the user set is left alone.
+void quiet_libraries(bool verbose) {
+  if (verbose) return;  // OpenCV's default level (warnings) and the back ends' own defaults
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+  ::setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", 0);  // AV_LOG_QUIET
+  ::setenv("GST_DEBUG", "0", 0);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   // Named here, so usage lines say `tmtrack`, not the path the binary was started by.
@@ -19,7 +36,10 @@ int main(int argc, char** argv) {
   app.set_help_all_flag("--help-all", "Show the help of every subcommand");
   bool verbose = false;
   app.add_flag("-v,--verbose", verbose, "Log debug messages");
-  app.parse_complete_callback([&] { spdlog::set_level(verbose ? spdlog::level::debug : spdlog::level::info); });
+  app.parse_complete_callback([&] {
+    spdlog::set_level(verbose ? spdlog::level::debug : spdlog::level::info);
+    quiet_libraries(verbose);
+  });
   spdlog::set_pattern("%^[%l]%$ %v");
 
   tmtrack::cli::set_command_line(argc, argv);

@@ -157,3 +157,40 @@ TEST(CliBadInput, UsageErrorsExitWithTwo) {
 
 }  // namespace
 }  // namespace tmtrack::test
+
+namespace tmtrack::test {
+namespace {
+
+/// The first `bytes` bytes of `from`, written to `to` (a file cut short, as a copy interrupted mid-way).
+void write_prefix(const fs::path& from, const fs::path& to, std::size_t bytes) {
+  std::ifstream in(from, std::ios::binary);
+  std::string data(bytes, '\0');
+  in.read(data.data(), static_cast<std::streamsize>(bytes));
+  std::ofstream(to, std::ios::binary).write(data.data(), in.gcount());
+}
+
+TEST(CliBadInput, LibraryMessagesStayOffStderrUnlessVerbose) {
+  const fs::path dir = fresh_dir("library_noise");
+  for (const char* name : {"v.mp4", "v.avi"}) {
+    const CliResult r = run_cli("track 'synth:satellite?frames=30&size=320x240' -t tm -q --video " +
+                                (dir / name).string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+  }
+  // An .mp4 cut before its index (FFmpeg: "moov atom not found") and an .avi cut mid-frame (FFmpeg's MJPEG decoder:
+  // "overread"): tmtrack's own message only.
+  write_prefix(dir / "v.mp4", dir / "cut.mp4", 2000);
+  write_prefix(dir / "v.avi", dir / "cut.avi", static_cast<std::size_t>(fs::file_size(dir / "v.avi") / 2));
+  const CliResult mp4 = run_cli("track " + (dir / "cut.mp4").string() + " -t tm -q");
+  EXPECT_EQ(mp4.exit_code, 1) << mp4.output;
+  EXPECT_EQ(mp4.output, "tmtrack: error: cannot open '" + (dir / "cut.mp4").string() +
+                            "' as a video; give a video file OpenCV can read, or a folder of frames\n");
+  const CliResult avi = run_cli("track " + (dir / "cut.avi").string() + " -t tm -q --box 10,10,30,30");
+  EXPECT_EQ(avi.exit_code, 0) << avi.output;  // a truncated video ends at its last decodable frame
+  EXPECT_EQ(avi.output, "") << avi.output;
+  // With -v the libraries speak again (what the test above would have seen without the change).
+  const CliResult verbose = run_cli("track " + (dir / "cut.mp4").string() + " -t tm -q -v");
+  EXPECT_NE(verbose.output.find("moov atom not found"), std::string::npos) << verbose.output;
+}
+
+}  // namespace
+}  // namespace tmtrack::test
