@@ -40,6 +40,7 @@ struct TrackOptions {
   std::string json;
   std::string video;
   std::string camera;
+  std::string groundtruth;
   std::optional<double> video_fps;
   std::size_t max_frames = 0;
   bool quiet = false;
@@ -56,6 +57,32 @@ std::string_view kind_name(SourceKind k) {
   return "source";
 }
 
+/// `--groundtruth FILE`: OTB boxes for a source without its own (a video, an image folder), read by the same parser
+/// as an OTB folder's `groundtruth_rect.txt`. Throws `Error` naming the file (and line) when it is missing or
+/// malformed, or when it has fewer lines than the source has frames (when the source knows its frame count).
+BoxSequence read_groundtruth_option(const std::string& path, const Sequence& seq, std::size_t max_frames) {
+  BoxSequence boxes;
+  try {
+    boxes = read_otb_boxes(path);
+  } catch (const Error& e) {
+    throw Error(std::string("--groundtruth: ") + e.what());
+  }
+  if (boxes.empty()) throw Error("--groundtruth '" + path + "' holds no box; expected one x,y,w,h line per frame");
+  // Image folders know their frame count exactly; a video container's count can be an estimate, so videos are
+  // checked frame by frame as they are read.
+  if (seq.kind == SourceKind::image_folder || seq.kind == SourceKind::otb_folder) {
+    std::optional<std::size_t> frames = seq.frames->frame_count();
+    if (frames && max_frames > 0) frames = std::min(*frames, max_frames);
+    if (frames && boxes.size() < *frames) {
+      throw Error(fmt::format("--groundtruth {}:{}: missing: the file has {} lines, the source {} frames; every frame "
+                              "needs a line (nan,nan,nan,nan for a frame without a box)",
+                              path, boxes.size() + 1, boxes.size(), *frames));
+    }
+  }
+  if (seq.kind == SourceKind::otb_folder) spdlog::warn("--groundtruth '{}' replaces the OTB folder's own", path);
+  return boxes;
+}
+
 void run_track(const TrackOptions& o) {
   const std::optional<Box> given_box = o.box.empty() ? std::nullopt : std::optional<Box>(parse_box(o.box));
   Config config = o.config.empty() ? Config{} : load_config(o.config);
@@ -65,6 +92,7 @@ void run_track(const TrackOptions& o) {
   auto tracker = create_tracker(tracker_name, config.section(tracker_name));
 
   Sequence seq = is_scene_spec(o.source) ? open_scene_spec(o.source) : open_sequence(o.source);
+  if (!o.groundtruth.empty()) seq.groundtruth = read_groundtruth_option(o.groundtruth, seq, o.max_frames);
   // Where the track starts: --box, else the first ground-truth box, else the first moving object the detector finds.
   std::optional<Box> initial;
   if (given_box) {
@@ -108,6 +136,11 @@ void run_track(const TrackOptions& o) {
   RunStats stats;
   OnePassAccumulator accuracy;
   run_options.on_frame = [&](const FrameRecord& record, const Frame& frame) {
+    if (!o.groundtruth.empty() && record.index >= seq.groundtruth.size()) {
+      throw Error(fmt::format("--groundtruth {}:{}: missing: the file has {} lines, the source has more frames; every "
+                              "frame needs a line (nan,nan,nan,nan for a frame without a box)",
+                              o.groundtruth, seq.groundtruth.size() + 1, seq.groundtruth.size()));
+    }
     stats.add(record);
     if (!seq.groundtruth.empty()) {
       accuracy.add(record.result.box,
@@ -137,6 +170,11 @@ void run_track(const TrackOptions& o) {
   const RunResult run = from_detector ? run_tracker(*tracker, *seq.frames, detector_initialiser(detector_params), run_options)
                                       : run_tracker(*tracker, *seq.frames, *initial, run_options);
   const double rss_end = resident_mib();
+  if (!o.groundtruth.empty() && !run.interrupted && (o.max_frames == 0 || stats.frames() < o.max_frames) &&
+      seq.groundtruth.size() > stats.frames()) {
+    spdlog::warn("--groundtruth '{}' has {} lines, the source ended after {} frames; the last {} are not scored",
+                 o.groundtruth, seq.groundtruth.size(), stats.frames(), seq.groundtruth.size() - stats.frames());
+  }
   if (!run.initialised) spdlog::warn("no track started: no frame gave an initial box (no moving object detected)");
   progress.finish();
   if (results_file) results_file->commit();
@@ -219,12 +257,17 @@ void add_track_command(CLI::App& app) {
                   std::string("Tracker name (see `tmtrack trackers`); default: the config's `tracker:` or ") +
                       kDefaultTracker);
   cmd->add_option("-b,--box", o->box,
-                  "Initial box x,y,w,h in 0-based pixels (default: the first ground-truth box of an OTB folder)");
+                  "Initial box x,y,w,h in 0-based pixels (default: the first ground-truth box of an OTB folder or of "
+                  "--groundtruth; without either, the first moving object the detector finds)");
   cmd->add_option("-c,--config", o->config, "YAML configuration file (sections per tracker, see docs/config.md)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--set", o->sets, "Override a parameter: section.field=value (repeatable), e.g. kcf.sigma=0.3");
   cmd->add_option("-o,--output", o->output, "Results in OTB format: one x,y,w,h line per frame, 1-based");
   cmd->add_option("--csv", o->csv, "Per-frame CSV with every field of the track result (0-based pixels)");
+  cmd->add_option("--groundtruth", o->groundtruth,
+                  "Ground truth of a video or image folder in OTB format (groundtruth_rect.txt: one x,y,w,h line per "
+                  "frame, 1-based; nan,nan,nan,nan for none): the run is scored like an OTB folder, and its first box "
+                  "starts the track unless --box is given");
   cmd->add_option("--camera", o->camera,
                   "Camera file (plain YAML like --config, or OpenCV YAML/XML/JSON): sensor_width_mm, "
                   "sensor_height_mm, focal_mm, width, height[, u0, v0] or an OpenCV calibration (camera_matrix, "
