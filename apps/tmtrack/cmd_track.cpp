@@ -135,6 +135,11 @@ void run_track(const TrackOptions& o) {
   run_options.keep_frames = false;  // constant memory on streams of any length
   RunStats stats;
   OnePassAccumulator accuracy;
+  std::optional<cv::Size> frame_size;  // of the first readable frame, checked against --camera
+  // Where the track started (the first frame with a box: the initial box, clipped to the frame, or the box the
+  // detector picked), for the summary and the JSON.
+  std::optional<Box> start_box;
+  std::size_t start_frame = 0;
   run_options.on_frame = [&](const FrameRecord& record, const Frame& frame) {
     if (!o.groundtruth.empty() && record.index >= seq.groundtruth.size()) {
       throw Error(fmt::format("--groundtruth {}:{}: missing: the file has {} lines, the source has more frames; every "
@@ -142,6 +147,10 @@ void run_track(const TrackOptions& o) {
                               o.groundtruth, seq.groundtruth.size() + 1, seq.groundtruth.size()));
     }
     stats.add(record);
+    if (!start_box && record.result.box) {
+      start_box = record.result.box;
+      start_frame = record.index;
+    }
     if (!seq.groundtruth.empty()) {
       accuracy.add(record.result.box,
                    record.index < seq.groundtruth.size() ? seq.groundtruth[record.index] : std::nullopt);
@@ -149,6 +158,15 @@ void run_track(const TrackOptions& o) {
     if (!record.error.empty()) {
       progress.finish();
       spdlog::warn("frame {} ({}): {}; reported as no box", record.index + 1, record.name, record.error);
+    }
+    if (camera && !frame_size && !frame.image.empty()) {
+      frame_size = frame.image.size();
+      if (*frame_size != camera->size()) {
+        progress.finish();
+        spdlog::warn("--camera '{}' describes {}x{} images, the frames are {}x{}: its focal length and principal "
+                     "point are in other pixels, so the bearing angles are wrong; give the camera of these frames",
+                     o.camera, camera->size().width, camera->size().height, frame_size->width, frame_size->height);
+      }
     }
     if (results_file) results_file->write(format_otb_box(record.result.box) + "\n");
     if (csv_file && camera) {
@@ -203,6 +221,16 @@ void run_track(const TrackOptions& o) {
       {"status_counts", status_counts},
       {"resident_mib", {{"start", rss_start}, {"end", rss_end}}},
   };
+  if (start_box) {
+    summary["init_box"] = {{"x", start_box->x}, {"y", start_box->y}, {"width", start_box->width},
+                           {"height", start_box->height}, {"frame", start_frame + 1}};
+  }
+  if (camera) {
+    summary["camera"] = {{"path", o.camera},
+                         {"width", camera->size().width},
+                         {"height", camera->size().height},
+                         {"size_matches_frames", !frame_size || *frame_size == camera->size()}};
+  }
   if (video) {
     summary["video"] = {{"path", o.video},
                         {"frames", video->frames_written()},
@@ -220,6 +248,10 @@ void run_track(const TrackOptions& o) {
   if (!o.quiet) {
     std::cout << fmt::format("{} on {} ({}, {} frames{})\n", tracker_name, seq.name, kind_name(seq.kind),
                              stats.frames(), run.interrupted ? ", interrupted" : "");
+    if (start_box && from_detector) {
+      std::cout << fmt::format("  start      detector box {:g},{:g},{:g},{:g} (x,y,w,h, 0-based) on frame {}\n",
+                               start_box->x, start_box->y, start_box->width, start_box->height, start_frame + 1);
+    }
     std::cout << fmt::format("  update     mean {:.2f} ms, median {:.2f} ms, p99 {:.2f} ms ({:.0f} fps)\n",
                              timing.mean, timing.median, timing.p99, timing.mean > 0 ? 1000.0 / timing.mean : 0.0);
     std::cout << fmt::format("  status     tracking {}, coasting {}, lost {}, reacquired {}{}\n",

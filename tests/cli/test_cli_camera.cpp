@@ -7,6 +7,8 @@
 #include <sstream>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "cli_runner.hpp"
 #include "tmtrack/io/files.hpp"
 
@@ -65,6 +67,33 @@ TEST(CliCamera, PlainYamlLikeConfigIsAccepted) {
     std::getline(in, header);
     EXPECT_NE(header.find(",alpha_deg,beta_deg"), std::string::npos) << header;
   }
+  fs::remove_all(dir);
+}
+
+TEST(CliCamera, CameraOfAnotherImageSizeIsFlagged) {
+  const fs::path dir = fresh_dir("camera_size");
+  write_file_atomic(dir / "cam.yaml", "sensor_width_mm: 6.35\nsensor_height_mm: 4.76\nfocal_mm: 16\nwidth: 320\n"
+                                      "height: 240\n");
+  const std::string camera = (dir / "cam.yaml").string();
+  // Frames of 640x480 against a camera of 320x240: a warning naming both sizes, and a field in the JSON.
+  const CliResult other = run_cli("track 'synth:satellite?frames=3&size=640x480' -t tm -q --camera " + camera +
+                                  " --csv " + (dir / "f.csv").string() + " --json " + (dir / "s.json").string());
+  ASSERT_EQ(other.exit_code, 0) << other.output;
+  EXPECT_NE(other.output.find("[warning] --camera '" + camera + "' describes 320x240 images, the frames are 640x480"),
+            std::string::npos)
+      << other.output;
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(dir / "s.json"));
+  ASSERT_TRUE(j.contains("camera")) << j.dump(2);
+  EXPECT_EQ(j["camera"]["size_matches_frames"], false);
+  EXPECT_EQ(j["camera"]["width"], 320);
+  EXPECT_EQ(j["camera"]["height"], 240);
+  // The camera's own size: no warning, and the JSON says it matches.
+  const CliResult same = run_cli("track 'synth:satellite?frames=3&size=320x240' -t tm -q --camera " + camera +
+                                 " --csv " + (dir / "f.csv").string() + " --json " + (dir / "s.json").string());
+  ASSERT_EQ(same.exit_code, 0) << same.output;
+  EXPECT_EQ(same.output.find("describes"), std::string::npos) << same.output;
+  j = nlohmann::json::parse(std::ifstream(dir / "s.json"));
+  EXPECT_EQ(j["camera"]["size_matches_frames"], true);
   fs::remove_all(dir);
 }
 

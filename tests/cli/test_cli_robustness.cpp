@@ -83,6 +83,32 @@ TEST(CliRobustness, TrackStartsFromTheDetectorWithoutBoxOrGroundTruth) {
   EXPECT_GE(static_cast<double>(near) / static_cast<double>(counted), 0.9);
 }
 
+TEST(CliRobustness, TrackFromTheDetectorPrintsAndRecordsTheBoxItPicked) {
+  const fs::path dir = fresh_dir("detector_box");
+  SceneOptions options;
+  options.frames = 40;
+  write_scene(*make_scene(SceneKind::ground, options), dir / "seq");
+  fs::remove(dir / "seq" / "groundtruth_rect.txt");  // a plain image folder: the detector picks the start
+  const CliResult r = run_cli("track " + (dir / "seq").string() + " -t tm -o " + (dir / "r.txt").string() +
+                              " --json " + (dir / "s.json").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const BoxSequence boxes = read_otb_boxes(dir / "r.txt");
+  std::size_t first = 0;
+  while (first < boxes.size() && !boxes[first]) ++first;
+  ASSERT_LT(first, boxes.size()) << "the detector found nothing";
+  const Box& picked = *boxes[first];  // the first result line with a box is the start box
+  const nlohmann::json j = json_of(dir / "s.json");
+  EXPECT_EQ(j["init"], "detector");
+  ASSERT_TRUE(j.contains("init_box")) << j.dump(2);
+  EXPECT_EQ(j["init_box"]["frame"], first + 1);
+  EXPECT_NEAR(j["init_box"]["x"].get<double>(), picked.x, 1e-3);
+  EXPECT_NEAR(j["init_box"]["y"].get<double>(), picked.y, 1e-3);
+  EXPECT_NEAR(j["init_box"]["width"].get<double>(), picked.width, 1e-3);
+  EXPECT_NEAR(j["init_box"]["height"].get<double>(), picked.height, 1e-3);
+  EXPECT_NE(r.output.find("  start      detector box "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("on frame " + std::to_string(first + 1) + "\n"), std::string::npos) << r.output;
+}
+
 TEST(CliRobustness, OneFrameSequence) {
   const fs::path dir = fresh_dir("one_frame");
   const CliResult r = run_cli("track 'synth:satellite?frames=1' -t tm -o " + (dir / "r.txt").string() + " --json " +
