@@ -82,6 +82,7 @@ const char* style_of(Series::Style s) {
     case Series::Style::points: return "points pt 7 ps 0.6";
     case Series::Style::lines_points: return "linespoints lw 2 pt 7 ps 0.5";
     case Series::Style::steps: return "steps lw 2";
+    case Series::Style::markers: return "points pt 7 ps 1.8";
   }
   return "lines";
 }
@@ -90,11 +91,9 @@ const char* style_of(Series::Style s) {
 
 bool plotting_available() { return std::system("gnuplot --version >/dev/null 2>&1") == 0; }
 
-void write_png(const LineChart& chart, const fs::path& png) {
-  fs::path tmp = png;
-  tmp += ".partial";
+std::string gnuplot_script(const LineChart& chart, const fs::path& png) {
   std::ostringstream s;
-  s << header(chart.title, chart.width_px, chart.height_px, tmp) << "set xlabel " << quoted(chart.x_label) << "\n"
+  s << header(chart.title, chart.width_px, chart.height_px, png) << "set xlabel " << quoted(chart.x_label) << "\n"
     << "set ylabel " << quoted(chart.y_label) << "\n"
     << range("x", chart.x_range) << range("y", chart.y_range) << (chart.log_x ? "set logscale x\n" : "");
   // Series without a single finite point are left out (gnuplot rejects a plot whose every data set is empty).
@@ -116,10 +115,23 @@ void write_png(const LineChart& chart, const fs::path& png) {
     for (std::size_t i : drawable) {
       const Series& se = chart.series[i];
       s << "$d" << i << " << EOD\n";
+      bool broken = true;
       for (std::size_t k = 0; k < se.x.size() && k < se.y.size(); ++k) {
-        s << number(se.x[k]) << " " << number(se.y[k]) << "\n";
+        if (std::isfinite(se.x[k]) && std::isfinite(se.y[k])) {
+          s << number(se.x[k]) << " " << number(se.y[k]) << "\n";
+          broken = false;
+        } else if (!broken) {
+          s << "\n";  // a blank line ends the line segment: gnuplot does not join across it
+          broken = true;
+        }
       }
       s << "EOD\n";
+    }
+    for (std::size_t n = 0; n < chart.labels.size(); ++n) {
+      const PointLabel& l = chart.labels[n];
+      if (!std::isfinite(l.x) || !std::isfinite(l.y)) continue;
+      s << "set label " << (n + 2) << " " << quoted(l.text) << " at " << number(l.x) << "," << number(l.y)
+        << " offset 1.2,0.6 front\n";
     }
     s << "plot ";
     for (std::size_t n = 0; n < drawable.size(); ++n) {
@@ -129,7 +141,13 @@ void write_png(const LineChart& chart, const fs::path& png) {
     }
     s << "\n";
   }
-  run_gnuplot(s.str(), png, chart.title);
+  return s.str();
+}
+
+void write_png(const LineChart& chart, const fs::path& png) {
+  fs::path tmp = png;
+  tmp += ".partial";
+  run_gnuplot(gnuplot_script(chart, tmp), png, chart.title);
 }
 
 void write_png(const BarChart& chart, const fs::path& png) {

@@ -63,12 +63,24 @@ std::string html_escape(const std::string& s) {
   return out;
 }
 
+/// A figure of an aggregate, or "–" when no sequence went into it (an attribute no finished run has).
+std::string figure(const AggregateResult& a, double v, int digits = 3) { return a.sequences ? fixed(v, digits) : "–"; }
+
+/// The number of sequences an attribute's row averages: the most any tracker has results on.
+std::size_t attribute_sequences(const std::vector<AggregateResult>& list) {
+  std::size_t n = 0;
+  for (const auto& a : list) n = std::max(n, a.sequences);
+  return n;
+}
+
 json aggregate_json(const AggregateResult& a) {
+  // Without a sequence there is no figure: null, not a 0 that reads as a measured failure.
+  const auto value = [&](double v) { return a.sequences ? json(v) : json(nullptr); };
   return {{"sequences", a.sequences},
-          {"auc", a.auc},
-          {"precision20", a.precision20},
-          {"normalized_precision", a.normalised_precision},
-          {"mean_iou", a.mean_iou},
+          {"auc", value(a.auc)},
+          {"precision20", value(a.precision20)},
+          {"normalized_precision", value(a.normalised_precision)},
+          {"mean_iou", value(a.mean_iou)},
           {"fps", a.fps},  // mean of per-sequence fps, kept for compatibility; quote mean_ms_per_frame
           {"mean_ms_per_frame", a.mean_ms},
           {"p99_ms_per_frame", a.p99_ms},
@@ -91,6 +103,18 @@ const SequenceResult* find_result(const EvaluationSummary& s, const std::string&
     if (r.tracker == tracker && r.sequence == seq) return &r;
   }
   return nullptr;
+}
+
+/// ", 1 of 3 with results for kcf" when some tracker lacks results on some sequences (an interrupted or failed
+/// run), so a mean is never read as over sequences it does not include; empty when every tracker has them all.
+std::string sequences_note(const EvaluationSummary& s) {
+  std::string note;
+  for (const auto& a : s.overall) {
+    if (a.sequences == s.sequences.size()) continue;
+    note += (note.empty() ? "; " : ", ") + std::to_string(a.sequences) + " of " + std::to_string(s.sequences.size()) +
+            " with results for " + a.tracker;
+  }
+  return note;
 }
 
 }  // namespace
@@ -160,21 +184,23 @@ std::string summary_json(const EvaluationSummary& s, const RunContext& context) 
 std::string summary_markdown(const EvaluationSummary& s, const RunContext& context) {
   std::ostringstream md;
   md << "Measured " << context.date << " on " << context.machine << " with `" << context.command << "`.\n"
-     << "OTB one-pass protocol; accuracy = mean over " << s.sequences.size() << " sequences. Speed: the tracker's "
+     << "OTB one-pass protocol; accuracy = mean over the sequences each tracker has results on (`sequences`; "
+     << s.sequences.size() << " in the dataset" << sequences_note(s) << "). Speed: the tracker's "
      << "update time per frame over every frame after the first of every sequence (frame-weighted, lost frames "
      << "included), its mean and p99; `fps (seq. mean)` is the mean of per-sequence fps, which short, near-instant "
      << "sequences dominate. Frames: result lines / frames scored (with a valid ground-truth box).\n\n";
-  md << "| tracker | success AUC | precision@20 | norm. precision | mean IoU | ms/frame | p99 ms | fps (seq. mean) "
-     << "| frames (results / scored) |\n"
-     << "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  md << "| tracker | sequences | success AUC | precision@20 | norm. precision | mean IoU | ms/frame | p99 ms | fps "
+     << "(seq. mean) | frames (results / scored) |\n"
+     << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   std::vector<const AggregateResult*> order;
   for (const auto& a : s.overall) order.push_back(&a);
   std::sort(order.begin(), order.end(), [](const auto* a, const auto* b) { return a->auc > b->auc; });
   for (const auto* a : order) {
-    md << "| " << a->tracker << " | " << fixed(a->auc) << " | " << fixed(a->precision20) << " | "
-       << fixed(a->normalised_precision) << " | " << fixed(a->mean_iou) << " | " << fixed(a->mean_ms, 2) << " | "
-       << fixed(a->p99_ms, 2) << " | " << fixed(a->fps, 1) << " | " << a->result_lines << " / " << a->frames_scored
-       << " |\n";
+    md << "| " << a->tracker << " | " << a->sequences << " | " << figure(*a, a->auc) << " | "
+       << figure(*a, a->precision20) << " | " << figure(*a, a->normalised_precision) << " | "
+       << figure(*a, a->mean_iou) << " | " << (a->timed_frames ? fixed(a->mean_ms, 2) : "–") << " | "
+       << (a->timed_frames ? fixed(a->p99_ms, 2) : "–") << " | " << (a->timed_frames ? fixed(a->fps, 1) : "–")
+       << " | " << a->result_lines << " / " << a->frames_scored << " |\n";
   }
   md << "\nSuccess AUC per sequence:\n\n| sequence |";
   for (const auto& t : s.trackers) md << " " << t << " |";
@@ -206,8 +232,8 @@ std::string summary_markdown(const EvaluationSummary& s, const RunContext& conte
     for (std::size_t i = 0; i < s.trackers.size(); ++i) md << "---:|";
     md << "\n";
     for (const auto& [attribute, list] : s.per_attribute) {
-      md << "| " << attribute << " (" << (list.empty() ? 0 : list.front().sequences) << ") |";
-      for (const auto& a : list) md << " " << fixed(a.auc) << " |";
+      md << "| " << attribute << " (" << attribute_sequences(list) << ") |";
+      for (const auto& a : list) md << " " << figure(a, a.auc) << " |";
       md << "\n";
     }
   }
@@ -223,15 +249,22 @@ std::vector<fs::path> write_summary_plots(const EvaluationSummary& s, const fs::
   std::vector<fs::path> written;
   LineChart success{"Success plot (OPE)", "IoU threshold", "success rate", {{0, 1}}, {{0, 1}}};
   LineChart precision{"Precision plot (OPE)", "centre error threshold (px)", "precision", {{0, 50}}, {{0, 1}}};
-  LineChart speed{"Speed vs accuracy", "fps (update only, log scale)", "success AUC", std::nullopt, {{0, 1}}, true};
+  LineChart speed{"Speed vs accuracy",
+                  "update time per frame, ms (frame-weighted mean, log scale; left is faster)",
+                  "success AUC",
+                  std::nullopt,
+                  {{0, 1}},
+                  true};
   for (const auto& a : s.overall) {
     const std::vector<double> sy(a.success.begin(), a.success.end());
     const std::vector<double> py(a.precision.begin(), a.precision.end());
     success.series.push_back({a.tracker + " [" + fixed(a.auc) + "]", range_of(kSuccessPoints, 0.05), sy});
     precision.series.push_back({a.tracker + " [" + fixed(a.precision20) + "]", range_of(kPrecisionPoints, 1.0), py});
-    speed.series.push_back({a.tracker, {std::max(a.fps, 1e-3)}, {a.auc}, Series::Style::points});
+    // A tracker without a timed frame or a scored sequence has no point (NaN: not drawn, not labelled).
+    const double ms = a.timed_frames && a.sequences ? std::max(a.mean_ms, 1e-3) : NAN;
+    speed.series.push_back({a.tracker, {ms}, {a.auc}, Series::Style::markers});
+    speed.labels.push_back({a.tracker, ms, a.auc});
   }
-  for (auto& se : speed.series) se.style = Series::Style::points;
   BarChart bars{"Success AUC per sequence", "success AUC", s.sequences, {}, {{0, 1}}};
   for (const auto& t : s.trackers) {
     std::vector<double> values;
@@ -301,11 +334,13 @@ RunFigures write_run_figures(const fs::path& run_csv, const fs::path& baseline_c
   err.series = {{"x", eframe, ex}, {"y", eframe, ey}, {"distance", eframe, ed}};
   LineChart path{"Real vs predicted path (Cai et al. Fig. 11): " + tag, "x (px)", "y (px)"};
   path.series = {{"ground truth", gx, gy}, {"predicted", px, py, Series::Style::points}};
-  LineChart time{"Time per frame (Cai et al. Fig. 12): " + tracker + " vs " + baseline + " on " + sequence, "frame",
-                 "update time (ms)"};
-  time.series = {{tracker, mframe, ms}};
   std::error_code ec;
-  if (fs::exists(baseline_csv, ec)) {
+  const bool has_baseline = baseline != tracker && fs::exists(baseline_csv, ec);
+  LineChart time{"Time per frame (Cai et al. Fig. 12): " + tracker + (has_baseline ? " vs " + baseline : "") +
+                     " on " + sequence,
+                 "frame", "update time (ms)"};
+  time.series = {{tracker, mframe, ms}};
+  if (has_baseline) {
     std::vector<double> bframe, bms;
     for (const auto& r : read_track_csv(baseline_csv)) {
       if (r.frame > 1) {
@@ -313,7 +348,9 @@ RunFigures write_run_figures(const fs::path& run_csv, const fs::path& baseline_c
         bms.push_back(r.update_ms);
       }
     }
-    stats(bms, unused, f.baseline_mean_ms);
+    double baseline_mean = 0;
+    stats(bms, unused, baseline_mean);
+    f.baseline_mean_ms = baseline_mean;
     time.series.push_back({baseline, bframe, bms});
   }
   const std::string stem = "run_" + tracker + "_" + sequence;
@@ -345,15 +382,19 @@ std::string summary_html(const EvaluationSummary& s, const RunContext& context, 
     << "<h1>tmtrack evaluation</h1>\n<p>Measured " << html_escape(context.date) << " on "
     << html_escape(context.machine) << ".<br>Command: <code>" << html_escape(context.command) << "</code><br>"
     << "Protocol: OTB one-pass; success AUC over IoU thresholds 0..1 step 0.05 (IoU strictly above), precision at 20 "
-    << "px; overall figures are means over " << s.sequences.size() << " sequences.</p>\n";
-  h << "<h2>Overall</h2>\n<table id=\"overall\"><tr><th>tracker</th><th>success AUC</th><th>precision@20</th>"
-    << "<th>norm. precision</th><th>mean IoU</th><th>fps</th></tr>\n";
+    << "px; overall figures are means over the sequences each tracker has results on (column <i>sequences</i>; "
+    << s.sequences.size() << " in the dataset" << html_escape(sequences_note(s)) << ").</p>\n";
+  h << "<h2>Overall</h2>\n<table id=\"overall\"><tr><th>tracker</th><th>sequences</th><th>success AUC</th>"
+    << "<th>precision@20</th><th>norm. precision</th><th>mean IoU</th><th>ms/frame</th><th>p99 ms</th>"
+    << "<th>fps (seq. mean)</th></tr>\n";
   double best_auc = 0;
   for (const auto& a : s.overall) best_auc = std::max(best_auc, a.auc);
   for (const auto& a : s.overall) {
-    h << "<tr" << (a.auc == best_auc ? " class=\"best\"" : "") << "><td>" << html_escape(a.tracker) << "</td><td>"
-      << fixed(a.auc) << "</td><td>" << fixed(a.precision20) << "</td><td>" << fixed(a.normalised_precision)
-      << "</td><td>" << fixed(a.mean_iou) << "</td><td>" << fixed(a.fps, 1) << "</td></tr>\n";
+    h << "<tr" << (a.sequences && a.auc == best_auc ? " class=\"best\"" : "") << "><td>" << html_escape(a.tracker)
+      << "</td><td>" << a.sequences << "</td><td>" << figure(a, a.auc) << "</td><td>" << figure(a, a.precision20)
+      << "</td><td>" << figure(a, a.normalised_precision) << "</td><td>" << figure(a, a.mean_iou) << "</td><td>"
+      << (a.timed_frames ? fixed(a.mean_ms, 2) : "–") << "</td><td>" << (a.timed_frames ? fixed(a.p99_ms, 2) : "–")
+      << "</td><td>" << (a.timed_frames ? fixed(a.fps, 1) : "–") << "</td></tr>\n";
   }
   h << "</table>\n<h2>Plots</h2>\n";
   for (const auto& p : plots) h << image(p) << "\n";
@@ -374,8 +415,8 @@ std::string summary_html(const EvaluationSummary& s, const RunContext& context, 
     for (const auto& t : s.trackers) h << "<th>" << html_escape(t) << "</th>";
     h << "</tr>\n";
     for (const auto& [attribute, list] : s.per_attribute) {
-      h << "<tr><td>" << html_escape(attribute) << " (" << (list.empty() ? 0 : list.front().sequences) << ")</td>";
-      for (const auto& a : list) h << "<td>" << fixed(a.auc) << "</td>";
+      h << "<tr><td>" << html_escape(attribute) << " (" << attribute_sequences(list) << ")</td>";
+      for (const auto& a : list) h << "<td>" << figure(a, a.auc) << "</td>";
       h << "</tr>\n";
     }
     h << "</table>\n";
@@ -386,8 +427,13 @@ std::string summary_html(const EvaluationSummary& s, const RunContext& context, 
       << fixed(figures->max_err_x, 2) << " px, mean " << fixed(figures->mean_err_x, 2) << " px; y max "
       << fixed(figures->max_err_y, 2) << " px, mean " << fixed(figures->mean_err_y, 2) << " px; distance max "
       << fixed(figures->max_err_d, 2) << " px, mean " << fixed(figures->mean_err_d, 2) << " px. Mean update time "
-      << fixed(figures->mean_ms, 2) << " ms (" << html_escape(figures->tracker) << ") vs "
-      << fixed(figures->baseline_mean_ms, 2) << " ms (" << html_escape(figures->baseline) << ").</p>\n";
+      << fixed(figures->mean_ms, 2) << " ms (" << html_escape(figures->tracker) << ")";
+    if (figures->baseline_mean_ms) {
+      h << " vs " << fixed(*figures->baseline_mean_ms, 2) << " ms (" << html_escape(figures->baseline) << ")";
+    } else if (figures->baseline != figures->tracker) {
+      h << " (" << html_escape(figures->baseline) << " was not run on this sequence: no comparison)";
+    }
+    h << ".</p>\n";
     for (const auto& p : figures->pngs) h << image(p) << "\n";
   }
   // A render check a headless browser (and the test suite) can read: how many plots decoded to a real image.

@@ -102,8 +102,8 @@ TEST_F(EvalReport, SpeedIsFrameWeightedAndBothFrameCountsAreNamed) {
     EXPECT_TRUE(r.contains("frames_scored")) << r;
   }
   const std::string md = read_text_file(root_ / "out" / "summary.md");
-  EXPECT_NE(md.find("| tracker | success AUC | precision@20 | norm. precision | mean IoU | ms/frame | p99 ms | "
-                    "fps (seq. mean) | frames (results / scored) |"),
+  EXPECT_NE(md.find("| tracker | sequences | success AUC | precision@20 | norm. precision | mean IoU | ms/frame | "
+                    "p99 ms | fps (seq. mean) | frames (results / scored) |"),
             std::string::npos)
       << md;
 }

@@ -12,12 +12,20 @@
 
 namespace tmtrack {
 
-/// One curve or point set of a chart.
+/// One curve or point set of a chart. A point with a non-finite x or y (a lost frame) is not drawn and breaks
+/// the line there: the curve is not joined across it.
 struct Series {
   std::string label;
   std::vector<double> x;
   std::vector<double> y;
-  enum class Style { lines, points, lines_points, steps } style = Style::lines;
+  enum class Style { lines, points, lines_points, steps, markers } style = Style::lines;  ///< markers: large points
+};
+
+/// A text written beside the point (x, y) of a chart, e.g. a tracker's name beside its marker.
+struct PointLabel {
+  std::string text;
+  double x = 0.0;
+  double y = 0.0;
 };
 
 /// A chart with numeric axes.
@@ -29,6 +37,7 @@ struct LineChart {
   std::optional<std::pair<double, double>> y_range;
   bool log_x = false;
   std::vector<Series> series;
+  std::vector<PointLabel> labels;  ///< drawn beside their points (points outside the axes' ranges are left out)
   int width_px = 900;
   int height_px = 600;
 };
@@ -43,6 +52,9 @@ struct BarChart {
   int width_px = 1200;
   int height_px = 600;
 };
+
+/// The gnuplot script `write_png` runs for `chart`, drawing into `png` (exposed so that tests can read what is drawn).
+std::string gnuplot_script(const LineChart& chart, const std::filesystem::path& png);
 
 /// Writes `chart` to `png` (atomically). Throws `Error` when gnuplot is missing or fails, naming the file.
 void write_png(const LineChart& chart, const std::filesystem::path& png);

@@ -34,7 +34,8 @@ std::vector<std::filesystem::path> write_summary_plots(const EvaluationSummary& 
 
 /// The paper-style figures of one run (Cai et al. 2015, Figures 8, 10, 11, 12) from per-frame CSVs:
 /// centroid x and y over frames against the ground truth, prediction error per frame, real vs predicted path, and
-/// time per frame of `run_csv` beside `baseline_csv` (e.g. dtm vs tm). Returns the PNG paths written into `dir`.
+/// time per frame of `run_csv` beside `baseline_csv` (e.g. dtm vs tm; the tracker alone when `baseline_csv` does not
+/// exist). Lost frames break the centroid curves. Returns the PNG paths written into `dir`.
 struct RunFigures {
   std::string sequence;
   std::string tracker;
@@ -43,7 +44,10 @@ struct RunFigures {
   /// Prediction error statistics (Figure 10): max and mean absolute error in x, y and distance, in pixels.
   double max_err_x = 0, mean_err_x = 0, max_err_y = 0, mean_err_y = 0, max_err_d = 0, mean_err_d = 0;
   std::size_t predicted_frames = 0;
-  double mean_ms = 0, baseline_mean_ms = 0;
+  double mean_ms = 0;
+  /// The baseline's mean update time; empty when the baseline has no results on the sequence (not run), in which
+  /// case the time figure shows the tracker alone.
+  std::optional<double> baseline_mean_ms;
 };
 RunFigures write_run_figures(const std::filesystem::path& run_csv, const std::filesystem::path& baseline_csv,
                              const BoxSequence& truth, const std::string& sequence, const std::string& tracker,

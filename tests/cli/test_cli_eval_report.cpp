@@ -1,0 +1,104 @@
+// `tmtrack eval`'s report when not everything ran: the baseline not run, a sequence without results, an attribute
+// without a sequence. And what the plots draw (lost frames break a curve,
+// each tracker of the speed–accuracy plot is labelled).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_runner.hpp"
+#include "tmtrack/eval/plot.hpp"
+#include "tmtrack/io/files.hpp"
+#include "tmtrack/sim/scenes.hpp"
+
+namespace tmtrack::test {
+namespace {
+namespace fs = std::filesystem;
+
+std::size_t count_of(const std::string& text, const std::string& needle) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) ++n;
+  return n;
+}
+
+class CliEvalReport : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = fresh_dir("eval_partial");
+    SceneOptions options;
+    options.frames = 25;
+    options.size = {240, 180};
+    options.seed = 4;
+    write_scene(*make_scene(SceneKind::satellite, options), root_ / "data" / "sat");
+    write_scene(*make_scene(SceneKind::ground, options), root_ / "data" / "ground");
+    write_scene(*make_scene(SceneKind::satellite, options), root_ / "data" / "broken");
+    write_file_atomic(root_ / "data" / "sat" / "SOURCE.txt", "attributes: IV\n");
+    write_file_atomic(root_ / "data" / "ground" / "SOURCE.txt", "attributes: IV, SV\n");
+    write_file_atomic(root_ / "data" / "broken" / "SOURCE.txt", "attributes: OCC\n");
+    // Its first frame unreadable: every run on `broken` fails, so the means are over 2 of the 3 sequences and the
+    // attribute OCC has none (as after an eval interrupted before reaching it).
+    write_file_atomic(root_ / "data" / "broken" / "img" / "0001.jpg", "not a jpeg");
+    // Only mosse: the run figures' default baseline, tm, is not run.
+    eval_ = run_cli("eval " + (root_ / "data").string() + " --trackers mosse --figures-sequence sat -o " +
+                    (root_ / "out").string());
+  }
+  static fs::path root_;
+  static CliResult eval_;
+};
+fs::path CliEvalReport::root_;
+CliResult CliEvalReport::eval_;
+
+TEST_F(CliEvalReport, MeansSayOverHowManySequences) {
+  EXPECT_EQ(eval_.exit_code, 1) << eval_.output;  // one run failed
+  const std::string md = read_text_file(root_ / "out" / "summary.md");
+  EXPECT_NE(md.find("2 of 3 with results for mosse"), std::string::npos) << md;
+  EXPECT_NE(md.find("| mosse | 2 | "), std::string::npos) << md;
+  const std::string html = read_text_file(root_ / "out" / "report.html");
+  EXPECT_NE(html.find("2 of 3 with results for mosse"), std::string::npos);
+  const auto j = nlohmann::json::parse(read_text_file(root_ / "out" / "summary.json"));
+  EXPECT_EQ(j["overall"]["mosse"]["sequences"], 2);
+}
+
+TEST_F(CliEvalReport, AttributeWithoutSequenceShowsADash) {
+  const std::string md = read_text_file(root_ / "out" / "summary.md");
+  EXPECT_NE(md.find("| OCC (0) | – |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| SV (1) | "), std::string::npos) << md;
+  EXPECT_EQ(md.find("| OCC (0) | 0.000 |"), std::string::npos) << md;
+  const std::string html = read_text_file(root_ / "out" / "report.html");
+  EXPECT_NE(html.find("<tr><td>OCC (0)</td><td>–</td></tr>"), std::string::npos);
+  const auto j = nlohmann::json::parse(read_text_file(root_ / "out" / "summary.json"));
+  EXPECT_TRUE(j["per_attribute"]["OCC"]["mosse"]["auc"].is_null()) << j["per_attribute"].dump(2);
+  EXPECT_TRUE(j["per_attribute"]["SV"]["mosse"]["auc"].is_number());
+}
+
+TEST_F(CliEvalReport, NoComparisonWithABaselineThatWasNotRun) {
+  const std::string html = read_text_file(root_ / "out" / "report.html");
+  ASSERT_NE(html.find("Paper-style figures: mosse on sat"), std::string::npos);
+  EXPECT_EQ(html.find("vs tm"), std::string::npos);
+  EXPECT_EQ(html.find("0.00 ms (tm)"), std::string::npos);
+  EXPECT_NE(html.find("tm was not run on this sequence"), std::string::npos);
+}
+
+TEST(Plot, LostFramesBreakTheCurve) {
+  LineChart chart{"centroid", "frame", "x"};
+  chart.series = {{"tracker", {1, 2, 3, 4, 5, 6}, {10, 11, NAN, NAN, 14, 15}}};
+  const std::string script = gnuplot_script(chart, "c.png");
+  // Two runs of points separated by a blank line, which gnuplot does not join; no NaN row to draw across.
+  EXPECT_NE(script.find("1 10\n2 11\n\n5 14\n6 15\nEOD"), std::string::npos) << script;
+  EXPECT_EQ(count_of(script, "NaN"), 1u) << script;  // only in `set datafile missing`
+}
+
+TEST(Plot, PointLabelsAreDrawnBesideTheirPoints) {
+  LineChart chart{"speed", "ms", "AUC"};
+  chart.series = {{"kcf", {2.5}, {0.4}, Series::Style::markers}, {"tm", {12}, {0.3}, Series::Style::markers}};
+  chart.labels = {{"kcf", 2.5, 0.4}, {"tm", 12, 0.3}, {"never run", NAN, NAN}};
+  const std::string script = gnuplot_script(chart, "s.png");
+  EXPECT_NE(script.find("'kcf' at 2.5,0.4"), std::string::npos) << script;
+  EXPECT_NE(script.find("'tm' at 12,0.3"), std::string::npos) << script;
+  EXPECT_EQ(script.find("never run"), std::string::npos) << script;
+}
+
+}  // namespace
+}  // namespace tmtrack::test
