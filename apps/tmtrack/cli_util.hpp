@@ -61,6 +61,8 @@ class Progress {
   ~Progress();
   void update(std::size_t done);
   void finish();
+  /// True when the bar is drawn (stderr is a terminal); commands log progress line by line otherwise.
+  [[nodiscard]] bool enabled() const { return enabled_; }
 
  private:
   std::string label_;

@@ -65,7 +65,13 @@ void run_eval(const EvalOptions& o) {
       spdlog::error("{} on {} failed: {}", e.tracker, e.sequence, e.error);
     } else {
       (e.outcome == TaskEvent::Outcome::ran ? ran : skipped)++;
-      spdlog::debug("{} on {}: {}", e.tracker, e.sequence, e.outcome == TaskEvent::Outcome::ran ? "done" : "skipped");
+      const char* what = e.outcome == TaskEvent::Outcome::ran ? "done" : "skipped (results present)";
+      // Off a terminal (a log file, CI) there is no bar: one line per finished run says how far the eval is.
+      if (progress.enabled()) {
+        spdlog::debug("{} on {}: {}", e.tracker, e.sequence, what);
+      } else {
+        spdlog::info("eval {}/{}: {} on {} {}", e.completed, e.total, e.tracker, e.sequence, what);
+      }
     }
     progress.update(e.completed);
   };
@@ -113,6 +119,16 @@ void run_eval(const EvalOptions& o) {
 void add_eval_command(CLI::App& app) {
   auto o = std::make_shared<EvalOptions>();
   auto* cmd = app.add_subcommand("eval", "Compare trackers on every OTB sequence of a folder (results, plots, report)");
+  cmd->footer(
+      "Result layout under --out (a tracker/sequence pair whose .txt and _time.txt exist is skipped, so an\n"
+      "interrupted eval resumes):\n"
+      "  results/<tracker>/<sequence>.txt         boxes in OTB format: x,y,w,h, 1-based, one line per frame\n"
+      "                                           (the first is the initial box; nan,nan,nan,nan = no box)\n"
+      "  results/<tracker>/<sequence>_time.txt    seconds per frame, one line per frame (the first is init)\n"
+      "  results/<tracker>/<sequence>_frames.csv  every per-frame field (0-based box, status, score, prediction,\n"
+      "                                           update_ms, ...; the header names them)\n"
+      "  summary.json, summary.md, report.html    scored from the result files alone; plots/ holds the PNGs\n"
+      "On a terminal a progress bar is drawn; otherwise one line is logged per finished run.");
   cmd->add_option("DATASET_DIR", o->dataset, "Folder of OTB-layout sequences (or one sequence)")->required();
   cmd->add_option("--trackers", o->trackers, "Comma-separated tracker names (default: all but tld)");
   cmd->add_option("-o,--out", o->out, "Output folder")->capture_default_str();

@@ -1,5 +1,5 @@
 // `tmtrack eval`'s report when not everything ran: the baseline not run, a sequence without results, an attribute
-// without a sequence. And what the plots draw (lost frames break a curve,
+// without a sequence; its help and its progress off a terminal. And what the plots draw (lost frames break a curve,
 // each tracker of the speed–accuracy plot is labelled).
 #include <gtest/gtest.h>
 
@@ -79,6 +79,23 @@ TEST_F(CliEvalReport, NoComparisonWithABaselineThatWasNotRun) {
   EXPECT_EQ(html.find("vs tm"), std::string::npos);
   EXPECT_EQ(html.find("0.00 ms (tm)"), std::string::npos);
   EXPECT_NE(html.find("tm was not run on this sequence"), std::string::npos);
+}
+
+TEST_F(CliEvalReport, OffATerminalOneProgressLinePerFinishedRun) {
+  // The test's pipe is not a terminal: no bar, a line per run (two ran, one failed and says why).
+  EXPECT_EQ(count_of(eval_.output, "[info] eval "), 2u) << eval_.output;
+  EXPECT_NE(eval_.output.find("[info] eval 3/3: mosse on sat done"), std::string::npos) << eval_.output;
+  EXPECT_NE(eval_.output.find("mosse on broken failed"), std::string::npos) << eval_.output;
+  EXPECT_EQ(eval_.output.find('\r'), std::string::npos);
+}
+
+TEST(CliEvalHelp, DocumentsTheResultLayout) {
+  const CliResult r = run_cli("eval --help");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  for (const char* line : {"results/<tracker>/<sequence>.txt", "results/<tracker>/<sequence>_time.txt",
+                           "results/<tracker>/<sequence>_frames.csv", "summary.json"}) {
+    EXPECT_NE(r.output.find(line), std::string::npos) << line << "\n" << r.output;
+  }
 }
 
 TEST(Plot, LostFramesBreakTheCurve) {
