@@ -64,8 +64,11 @@ void run_eval(const EvalOptions& o) {
       progress.finish();
       spdlog::error("{} on {} failed: {}", e.tracker, e.sequence, e.error);
     } else {
-      (e.outcome == TaskEvent::Outcome::ran ? ran : skipped)++;
-      const char* what = e.outcome == TaskEvent::Outcome::ran ? "done" : "skipped (results present)";
+      if (e.outcome == TaskEvent::Outcome::ran) ++ran;
+      if (e.outcome == TaskEvent::Outcome::skipped) ++skipped;
+      const char* what = e.outcome == TaskEvent::Outcome::ran       ? "done"
+                         : e.outcome == TaskEvent::Outcome::skipped ? "skipped (results present)"
+                                                                    : "interrupted (nothing kept; it runs next time)";
       // Off a terminal (a log file, CI) there is no bar: one line per finished run says how far the eval is.
       if (progress.enabled()) {
         spdlog::debug("{} on {}: {}", e.tracker, e.sequence, what);

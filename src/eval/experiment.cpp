@@ -39,7 +39,8 @@ std::vector<double> read_times(const fs::path& path) {
   return times;
 }
 
-void run_task(const DatasetSequence& seq, const std::string& tracker_name, const ExperimentOptions& options) {
+/// Runs one pair and writes its result files. Returns false when the run was interrupted (nothing written).
+bool run_task(const DatasetSequence& seq, const std::string& tracker_name, const ExperimentOptions& options) {
   const auto it = options.params.find(tracker_name);
   auto tracker = create_tracker(tracker_name, it == options.params.end() ? ParamMap{} : it->second);
   Sequence s = open_sequence(seq.path.string());
@@ -49,7 +50,7 @@ void run_task(const DatasetSequence& seq, const std::string& tracker_name, const
   RunOptions run_options;
   run_options.stop = options.stop;
   const RunResult run = run_tracker(*tracker, *s.frames, *s.groundtruth.front(), run_options);
-  if (run.interrupted) return;  // leave no partial result: the pair runs again next time
+  if (run.interrupted) return false;  // leave no partial result: the pair runs again next time
 
   std::string times, csv = track_csv_header();
   for (const auto& f : run.frames) {
@@ -62,6 +63,7 @@ void run_task(const DatasetSequence& seq, const std::string& tracker_name, const
   write_file_atomic(result_path(options.out_dir, tracker_name, seq.name, "_frames"), csv);
   write_file_atomic(result_path(options.out_dir, tracker_name, seq.name, "_time"), times);
   write_file_atomic(result_path(options.out_dir, tracker_name, seq.name), format_otb_boxes(boxes_of(run)));
+  return true;
 }
 
 template <std::size_t N>
@@ -171,7 +173,7 @@ std::size_t run_experiment(const std::vector<DatasetSequence>& sequences, const 
         event.outcome = TaskEvent::Outcome::skipped;
       } else {
         try {
-          run_task(*task.sequence, *task.tracker, options);
+          if (!run_task(*task.sequence, *task.tracker, options)) event.outcome = TaskEvent::Outcome::interrupted;
         } catch (const std::exception& e) {
           event.outcome = TaskEvent::Outcome::failed;
           event.error = e.what();

@@ -89,6 +89,26 @@ TEST_F(CliEvalReport, OffATerminalOneProgressLinePerFinishedRun) {
   EXPECT_EQ(eval_.output.find('\r'), std::string::npos);
 }
 
+TEST(CliEvalInterrupted, MeansAreOverTheFinishedSequencesAndSaySo) {
+  const fs::path root = fresh_dir("eval_interrupted");
+  SceneOptions options;
+  options.size = {240, 180};
+  options.frames = 8;
+  write_scene(*make_scene(SceneKind::satellite, options), root / "data" / "a_short");
+  options.frames = 1500;  // csrt takes seconds on it: the signal arrives mid-run
+  write_scene(*make_scene(SceneKind::satellite, options), root / "data" / "b_long");
+  const CliResult r = interrupt_cli("eval " + (root / "data").string() + " --trackers csrt -o " +
+                                        (root / "out").string(),
+                                    root / "out" / "results" / "csrt" / "a_short.txt", 1, 0.5, root);
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("[info] eval 1/2: csrt on a_short done"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("[info] eval 2/2: csrt on b_long interrupted"), std::string::npos) << r.output;
+  const std::string md = read_text_file(root / "out" / "summary.md");
+  EXPECT_NE(md.find("2 in the dataset; 1 of 2 with results for csrt"), std::string::npos) << md;
+  EXPECT_NE(md.find("| csrt | 1 | "), std::string::npos) << md;
+  fs::remove_all(root);
+}
+
 TEST(CliEvalHelp, DocumentsTheResultLayout) {
   const CliResult r = run_cli("eval --help");
   EXPECT_EQ(r.exit_code, 0) << r.output;

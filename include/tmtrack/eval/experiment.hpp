@@ -38,7 +38,8 @@ std::vector<DatasetSequence> discover_sequences(const std::filesystem::path& dat
 struct TaskEvent {
   std::string tracker;
   std::string sequence;
-  enum class Outcome { ran, skipped, failed } outcome = Outcome::ran;
+  /// `interrupted`: stopped by `ExperimentOptions::stop` mid-run; nothing is written, the pair runs again next time.
+  enum class Outcome { ran, skipped, failed, interrupted } outcome = Outcome::ran;
   std::string error;         ///< why it failed
   std::size_t completed = 0; ///< tasks finished so far (including this one)
   std::size_t total = 0;
