@@ -74,7 +74,7 @@ BoxSequence read_groundtruth_option(const std::string& path, const Sequence& seq
     std::optional<std::size_t> frames = seq.frames->frame_count();
     if (frames && max_frames > 0) frames = std::min(*frames, max_frames);
     if (frames && boxes.size() < *frames) {
-      throw Error(fmt::format("--groundtruth {}:{}: missing: the file has {} lines, the source {} frames; every frame "
+      throw Error(fmt::format("--groundtruth {}:{}: missing: the file has {} lines, the source has {} frames; every frame "
                               "needs a line (nan,nan,nan,nan for a frame without a box)",
                               path, boxes.size() + 1, boxes.size(), *frames));
     }
@@ -142,9 +142,9 @@ void run_track(const TrackOptions& o) {
   std::size_t start_frame = 0;
   run_options.on_frame = [&](const FrameRecord& record, const Frame& frame) {
     if (!o.groundtruth.empty() && record.index >= seq.groundtruth.size()) {
-      throw Error(fmt::format("--groundtruth {}:{}: missing: the file has {} lines, the source has more frames; every "
+      throw Error(fmt::format("--groundtruth {}:{}: missing: the file has {} lines, the source has a frame {}; every "
                               "frame needs a line (nan,nan,nan,nan for a frame without a box)",
-                              o.groundtruth, seq.groundtruth.size() + 1, seq.groundtruth.size()));
+                              o.groundtruth, seq.groundtruth.size() + 1, seq.groundtruth.size(), record.index + 1));
     }
     stats.add(record);
     if (!start_box && record.result.box) {

@@ -44,6 +44,7 @@ class CliEvalReport : public ::testing::Test {
     eval_ = run_cli("eval " + (root_ / "data").string() + " --trackers mosse --figures-sequence sat -o " +
                     (root_ / "out").string());
   }
+  static void TearDownTestSuite() { fs::remove_all(root_); }
   static fs::path root_;
   static CliResult eval_;
 };

@@ -51,6 +51,7 @@ class CliGroundTruth : public ::testing::Test {
       ASSERT_EQ(cv::norm(image, cv::imread(f.string(), cv::IMREAD_COLOR), cv::NORM_INF), 0.0) << f;
     }
   }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
   static fs::path gt() { return dir_ / "otb" / "groundtruth_rect.txt"; }
 
   /// Runs `track ARGS -t tm --json J --output R` and returns the JSON summary (null when the run failed).
