@@ -74,8 +74,8 @@ BoxSequence read_groundtruth_option(const std::string& path, const Sequence& seq
     std::optional<std::size_t> frames = seq.frames->frame_count();
     if (frames && max_frames > 0) frames = std::min(*frames, max_frames);
     if (frames && boxes.size() < *frames) {
-      throw Error(fmt::format("--groundtruth {}:{}: missing: the file has {} lines, the source has {} frames; every frame "
-                              "needs a line (nan,nan,nan,nan for a frame without a box)",
+      throw Error(fmt::format("--groundtruth {}:{}: missing: the file has {} lines, the source has {} frames; every "
+                              "frame needs a line (nan,nan,nan,nan for a frame without a box)",
                               path, boxes.size() + 1, boxes.size(), *frames));
     }
   }
@@ -99,7 +99,10 @@ void run_track(const TrackOptions& o) {
     initial = given_box;
   } else if (!seq.groundtruth.empty()) {
     initial = seq.groundtruth.front();
-    if (!initial) throw Error("the first ground-truth box of '" + o.source + "' is empty; give --box x,y,w,h");
+    if (!initial) {
+      throw Error("the first ground-truth box of '" + (o.groundtruth.empty() ? o.source : o.groundtruth) +
+                  "' is empty; give --box x,y,w,h");
+    }
   }
   DetectorParams detector_params;
   apply_params(detector_params, config.section("detector"), "detector");

@@ -64,7 +64,9 @@ std::string html_escape(const std::string& s) {
 }
 
 /// A figure of an aggregate, or "–" when no sequence went into it (an attribute no finished run has).
-std::string figure(const AggregateResult& a, double v, int digits = 3) { return a.sequences ? fixed(v, digits) : "–"; }
+std::string figure(const AggregateResult& a, double v, int digits = 3) {
+  return a.sequences ? fixed(v, digits) : "–";
+}
 
 /// The number of sequences an attribute's row averages: the most any tracker has results on.
 std::size_t attribute_sequences(const std::vector<AggregateResult>& list) {

@@ -5,7 +5,6 @@
 
 #include <cmath>
 #include <fstream>
-
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.hpp"
@@ -98,9 +97,9 @@ TEST(CliEvalInterrupted, MeansAreOverTheFinishedSequencesAndSaySo) {
   write_scene(*make_scene(SceneKind::satellite, options), root / "data" / "a_short");
   options.frames = 1500;  // csrt takes seconds on it: the signal arrives mid-run
   write_scene(*make_scene(SceneKind::satellite, options), root / "data" / "b_long");
-  const CliResult r = interrupt_cli("eval " + (root / "data").string() + " --trackers csrt -o " +
-                                        (root / "out").string(),
-                                    root / "out" / "results" / "csrt" / "a_short.txt", 1, 0.5, root);
+  const CliResult r =
+      interrupt_cli("eval " + (root / "data").string() + " --trackers csrt -o " + (root / "out").string(),
+                    root / "out" / "results" / "csrt" / "a_short.txt", 1, 0.5, root);
   EXPECT_EQ(r.exit_code, 3) << r.output;
   EXPECT_NE(r.output.find("[info] eval 1/2: csrt on a_short done"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("[info] eval 2/2: csrt on b_long interrupted"), std::string::npos) << r.output;

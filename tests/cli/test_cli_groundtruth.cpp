@@ -4,7 +4,6 @@
 
 #include <cstdio>
 #include <fstream>
-
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -80,8 +79,8 @@ TEST_F(CliGroundTruth, VideoAndImageFolderScoreLikeTheOtbFolder) {
   // Same frames, same first box, same boxes: the same accuracy fields with the same values.
   EXPECT_EQ(read_text_file(dir_ / "video.txt"), read_text_file(dir_ / "otb.txt"));
   EXPECT_EQ(read_text_file(dir_ / "folder.txt"), read_text_file(dir_ / "otb.txt"));
-  for (const char* key : {"frames_scored", "auc", "precision20", "normalized_precision", "mean_iou",
-                          "success_curve", "precision_curve"}) {
+  for (const char* key : {"frames_scored", "auc", "precision20", "normalized_precision", "mean_iou", "success_curve",
+                          "precision_curve"}) {
     ASSERT_TRUE(otb.contains(key)) << key;
     EXPECT_EQ(video[key], otb[key]) << key;
     EXPECT_EQ(folder[key], otb[key]) << key;
@@ -89,8 +88,7 @@ TEST_F(CliGroundTruth, VideoAndImageFolderScoreLikeTheOtbFolder) {
   EXPECT_EQ(video["frames_scored"], kFrames);
   EXPECT_EQ(video["init"], "groundtruth");
   for (const CliResult* r : {&video_run, &folder_run}) {
-    EXPECT_NE(r->output.find("  accuracy   AUC " + fmt_auc(otb["auc"].get<double>())), std::string::npos)
-        << r->output;
+    EXPECT_NE(r->output.find("  accuracy   AUC " + fmt_auc(otb["auc"].get<double>())), std::string::npos) << r->output;
   }
 }
 
@@ -137,9 +135,8 @@ TEST_F(CliGroundTruth, FewerLinesThanFramesIsAnErrorNamingTheFirstMissingLine) {
   EXPECT_EQ(lines_of(dir_ / "short_video.txt").size(), 30u);
   // --max-frames within the file's lines is fine.
   CliResult limited;
-  const nlohmann::json j =
-      track((dir_ / "otb" / "img").string() + " -n 30 --groundtruth " + (dir_ / "short.txt").string(), "limited",
-            limited);
+  const nlohmann::json j = track(
+      (dir_ / "otb" / "img").string() + " -n 30 --groundtruth " + (dir_ / "short.txt").string(), "limited", limited);
   ASSERT_EQ(limited.exit_code, 0) << limited.output;
   EXPECT_EQ(j["frames_scored"], 30);
 }
