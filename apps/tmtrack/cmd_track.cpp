@@ -41,6 +41,7 @@ struct TrackOptions {
   std::string json;
   std::string video;
   std::string camera;
+  std::string groundtruth;
   std::optional<double> video_fps;
   std::size_t max_frames = 0;
   bool quiet = false;
@@ -57,6 +58,32 @@ std::string_view kind_name(SourceKind k) {
   return "source";
 }
 
+/// `--groundtruth FILE`: OTB boxes for a source without its own (a video, an image folder), read by the same parser
+/// as an OTB folder's `groundtruth_rect.txt`. Throws `Error` naming the file (and line) when it is missing or
+/// malformed, or when it has fewer lines than the source has frames (when the source knows its frame count).
+BoxSequence read_groundtruth_option(const std::string& path, const Sequence& seq, std::size_t max_frames) {
+  BoxSequence boxes;
+  try {
+    boxes = read_otb_boxes(path);
+  } catch (const Error& e) {
+    throw Error(std::string("--groundtruth: ") + e.what());
+  }
+  if (boxes.empty()) throw Error("--groundtruth '" + path + "' holds no box; expected one x,y,w,h line per frame");
+  // Image folders know their frame count exactly; a video container's count can be an estimate, so videos are
+  // checked frame by frame as they are read.
+  if (seq.kind == SourceKind::image_folder || seq.kind == SourceKind::otb_folder) {
+    std::optional<std::size_t> frames = seq.frames->frame_count();
+    if (frames && max_frames > 0) frames = std::min(*frames, max_frames);
+    if (frames && boxes.size() < *frames) {
+      throw Error(fmt::format("--groundtruth {}:{}: missing: the file has {} lines, the source has {} frames; every "
+                              "frame needs a line (nan,nan,nan,nan for a frame without a box)",
+                              path, boxes.size() + 1, boxes.size(), *frames));
+    }
+  }
+  if (seq.kind == SourceKind::otb_folder) spdlog::warn("--groundtruth '{}' replaces the OTB folder's own", path);
+  return boxes;
+}
+
 void run_track(const TrackOptions& o) {
   const std::optional<Box> given_box = o.box.empty() ? std::nullopt : std::optional<Box>(parse_box(o.box));
   Config config = o.config.empty() ? Config{} : load_config(o.config);
@@ -66,13 +93,17 @@ void run_track(const TrackOptions& o) {
   auto tracker = create_tracker(tracker_name, config.section(tracker_name));
 
   Sequence seq = is_scene_spec(o.source) ? open_scene_spec(o.source) : open_sequence(o.source);
+  if (!o.groundtruth.empty()) seq.groundtruth = read_groundtruth_option(o.groundtruth, seq, o.max_frames);
   // Where the track starts: --box, else the first ground-truth box, else the first moving object the detector finds.
   std::optional<Box> initial;
   if (given_box) {
     initial = given_box;
   } else if (!seq.groundtruth.empty()) {
     initial = seq.groundtruth.front();
-    if (!initial) throw Error("the first ground-truth box of '" + o.source + "' is empty; give --box x,y,w,h");
+    if (!initial) {
+      throw Error("the first ground-truth box of '" + (o.groundtruth.empty() ? o.source : o.groundtruth) +
+                  "' is empty; give --box x,y,w,h");
+    }
   }
   DetectorParams detector_params;
   apply_params(detector_params, config.section("detector"), "detector");
@@ -108,8 +139,22 @@ void run_track(const TrackOptions& o) {
   run_options.keep_frames = false;  // constant memory on streams of any length
   RunStats stats;
   OnePassAccumulator accuracy;
+  std::optional<cv::Size> frame_size;  // of the first readable frame, checked against --camera
+  // Where the track started (the first frame with a box: the initial box, clipped to the frame, or the box the
+  // detector picked), for the summary and the JSON.
+  std::optional<Box> start_box;
+  std::size_t start_frame = 0;
   run_options.on_frame = [&](const FrameRecord& record, const Frame& frame) {
+    if (!o.groundtruth.empty() && record.index >= seq.groundtruth.size()) {
+      throw Error(fmt::format("--groundtruth {}:{}: missing: the file has {} lines, the source has a frame {}; every "
+                              "frame needs a line (nan,nan,nan,nan for a frame without a box)",
+                              o.groundtruth, seq.groundtruth.size() + 1, seq.groundtruth.size(), record.index + 1));
+    }
     stats.add(record);
+    if (!start_box && record.result.box) {
+      start_box = record.result.box;
+      start_frame = record.index;
+    }
     if (!seq.groundtruth.empty()) {
       accuracy.add(record.result.box,
                    record.index < seq.groundtruth.size() ? seq.groundtruth[record.index] : std::nullopt);
@@ -117,6 +162,15 @@ void run_track(const TrackOptions& o) {
     if (!record.error.empty()) {
       progress.finish();
       spdlog::warn("frame {} ({}): {}; reported as no box", record.index + 1, record.name, record.error);
+    }
+    if (camera && !frame_size && !frame.image.empty()) {
+      frame_size = frame.image.size();
+      if (*frame_size != camera->size()) {
+        progress.finish();
+        spdlog::warn("--camera '{}' describes {}x{} images, the frames are {}x{}: its focal length and principal "
+                     "point are in other pixels, so the bearing angles are wrong; give the camera of these frames",
+                     o.camera, camera->size().width, camera->size().height, frame_size->width, frame_size->height);
+      }
     }
     if (results_file) results_file->write(format_otb_box(record.result.box) + "\n");
     if (csv_file && camera) {
@@ -138,6 +192,11 @@ void run_track(const TrackOptions& o) {
   const RunResult run = from_detector ? run_tracker(*tracker, *seq.frames, detector_initialiser(detector_params), run_options)
                                       : run_tracker(*tracker, *seq.frames, *initial, run_options);
   const double rss_end = resident_mib();
+  if (!o.groundtruth.empty() && !run.interrupted && (o.max_frames == 0 || stats.frames() < o.max_frames) &&
+      seq.groundtruth.size() > stats.frames()) {
+    spdlog::warn("--groundtruth '{}' has {} lines, the source ended after {} frames; the last {} are not scored",
+                 o.groundtruth, seq.groundtruth.size(), stats.frames(), seq.groundtruth.size() - stats.frames());
+  }
   if (!run.initialised) spdlog::warn("no track started: no frame gave an initial box (no moving object detected)");
   progress.finish();
   if (results_file) results_file->commit();
@@ -166,6 +225,16 @@ void run_track(const TrackOptions& o) {
       {"status_counts", status_counts},
       {"resident_mib", {{"start", rss_start}, {"end", rss_end}}},
   };
+  if (start_box) {
+    summary["init_box"] = {{"x", start_box->x}, {"y", start_box->y}, {"width", start_box->width},
+                           {"height", start_box->height}, {"frame", start_frame + 1}};
+  }
+  if (camera) {
+    summary["camera"] = {{"path", o.camera},
+                         {"width", camera->size().width},
+                         {"height", camera->size().height},
+                         {"size_matches_frames", !frame_size || *frame_size == camera->size()}};
+  }
   if (video) {
     summary["video"] = {{"path", o.video},
                         {"frames", video->frames_written()},
@@ -183,6 +252,10 @@ void run_track(const TrackOptions& o) {
   if (!o.quiet) {
     std::cout << fmt::format("{} on {} ({}, {} frames{})\n", tracker_name, seq.name, kind_name(seq.kind),
                              stats.frames(), run.interrupted ? ", interrupted" : "");
+    if (start_box && from_detector) {
+      std::cout << fmt::format("  start      detector box {:g},{:g},{:g},{:g} (x,y,w,h, 0-based) on frame {}\n",
+                               start_box->x, start_box->y, start_box->width, start_box->height, start_frame + 1);
+    }
     std::cout << fmt::format("  update     mean {:.2f} ms, median {:.2f} ms, p99 {:.2f} ms ({:.0f} fps)\n",
                              timing.mean, timing.median, timing.p99, timing.mean > 0 ? 1000.0 / timing.mean : 0.0);
     std::cout << fmt::format("  status     tracking {}, coasting {}, lost {}, reacquired {}{}\n",
@@ -220,12 +293,17 @@ void add_track_command(CLI::App& app) {
                   std::string("Tracker name (see `tmtrack trackers`); default: the config's `tracker:` or ") +
                       kDefaultTracker);
   cmd->add_option("-b,--box", o->box,
-                  "Initial box x,y,w,h in 0-based pixels (default: the first ground-truth box of an OTB folder)");
+                  "Initial box x,y,w,h in 0-based pixels (default: the first ground-truth box of an OTB folder or of "
+                  "--groundtruth; without either, the first moving object the detector finds)");
   cmd->add_option("-c,--config", o->config, "YAML configuration file (sections per tracker, see docs/config.md)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--set", o->sets, "Override a parameter: section.field=value (repeatable), e.g. kcf.sigma=0.3");
   cmd->add_option("-o,--output", o->output, "Results in OTB format: one x,y,w,h line per frame, 1-based");
   cmd->add_option("--csv", o->csv, "Per-frame CSV with every field of the track result (0-based pixels)");
+  cmd->add_option("--groundtruth", o->groundtruth,
+                  "Ground truth of a video or image folder in OTB format (groundtruth_rect.txt: one x,y,w,h line per "
+                  "frame, 1-based; nan,nan,nan,nan for none): the run is scored like an OTB folder, and its first box "
+                  "starts the track unless --box is given");
   cmd->add_option("--camera", o->camera,
                   "Camera file (plain YAML like --config, or OpenCV YAML/XML/JSON): sensor_width_mm, "
                   "sensor_height_mm, focal_mm, width, height[, u0, v0] or an OpenCV calibration (camera_matrix, "
