@@ -124,6 +124,12 @@ constexpr int kPyramidCandidates = 8;
 constexpr double kMinScale = 0.25;
 constexpr double kMaxScale = 8.0;
 
+/// The whole working image for a frame of `size` resampled by `k` (at least one pixel each way).
+cv::Rect working_rect(cv::Size size, double k) {
+  return {0, 0, std::max(1, static_cast<int>(std::lround(size.width * k))),
+          std::max(1, static_cast<int>(std::lround(size.height * k)))};
+}
+
 /// The part `rect` of the working image — the frame resampled by `k` (working pixels per frame pixel), pixel
 /// centres aligned: working pixel x covers frame position (x + ½)/k − ½ — in grey. With k = 1 it is to_grey of the
 /// frame's part, as before scale estimation existed. A reduction is smoothed first (Gaussian, σ = ½·√(1/k² − 1)
@@ -272,8 +278,7 @@ class Dtm final : public DtmTracker {
     // The working image: the frame resampled by k = 1/scale, in which the target keeps the template's size. Every
     // position below is in its coordinates; the box's offset from the square's centre scales with the target.
     const double k = 1.0 / scale_;
-    const cv::Rect working(0, 0, std::max(1, static_cast<int>(std::lround(frame.cols * k))),
-                           std::max(1, static_cast<int>(std::lround(frame.rows * k))));
+    const cv::Rect working = working_rect(frame.size(), k);
     // Search: R_c around the prediction, or the whole frame after a loss.
     const Point square_centre = {r.predicted.x * k - offset_.x, r.predicted.y * k - offset_.y};
     const cv::Point hint(static_cast<int>(std::lround(square_centre.x - size_ / 2.0)),
@@ -454,9 +459,8 @@ class Dtm final : public DtmTracker {
     if (!lost_ && params_.reject_static_lookalikes) {
       if (references_.size() > 1) references_.pop_back();
       const double k = 1.0 / scale_;
-      const cv::Rect working(0, 0, std::max(1, static_cast<int>(std::lround(frame.cols * k))),
-                             std::max(1, static_cast<int>(std::lround(frame.rows * k))));
-      references_.push_back({own_copy(working_grey(frame, working, k), frame), last_square_, scale_});
+      const cv::Mat grey = working_grey(frame, working_rect(frame.size(), k), k);
+      references_.push_back({own_copy(grey, frame), last_square_, scale_});
     }
     if (!lost_ && params_.revert_on_loss && updates_since_typical_ > 0 && !typical_template_.empty()) {
       template_ = typical_template_.clone();
@@ -547,7 +551,8 @@ class Dtm final : public DtmTracker {
   MatchResult find(const cv::Mat& grey, cv::Point origin, const cv::Rect& positions, SearchOptions options,
                    cv::Point hint, const DtmThresholds& t, bool after_loss, Disc& sample, double& angle, double& u) {
     if (!params_.verify) {
-      const MatchResult m = after_loss && pyramid_levels() ? (options.matches = 1, pyramid_search(grey, positions, options, hint).front())
+      options.matches = 1;
+      const MatchResult m = after_loss && pyramid_levels() ? pyramid_search(grey, positions, options, hint).front()
                                                            : matcher_->search(grey, positions, options, hint);
       last_positions_ = m.positions;
       return m;
