@@ -25,23 +25,18 @@ void DtmParams::validate() const {
   require(coarse_candidates >= 1, "dtm.coarse_candidates", coarse_candidates, ">= 1");
   predictor_params().validate();
   require(blend_weight >= 0.0 && blend_weight <= 1.0, "dtm.blend_weight", blend_weight, "in [0, 1]");
+  require(scale_step > 0.0 && scale_step <= 0.5, "dtm.scale_step", scale_step, "in (0, 0.5]");
+  require(scale_rate > 0.0 && scale_rate <= 1.0, "dtm.scale_rate", scale_rate, "in (0, 1]");
   require(distance_threshold >= 0.0, "dtm.distance_threshold", distance_threshold, ">= 0 (0 = automatic)");
   require(similarity_threshold >= 0.0, "dtm.similarity_threshold", similarity_threshold, ">= 0 (0 = automatic)");
   require(occlusion_threshold >= 0.0, "dtm.occlusion_threshold", occlusion_threshold, ">= 0 (0 = automatic)");
   require(calibration_frames >= 5, "dtm.calibration_frames", calibration_frames, ">= 5");
   require(occlusion_ratio > 1.0, "dtm.occlusion_ratio", occlusion_ratio, "> 1");
-  require(reacquire_ratio >= 1.0, "dtm.reacquire_ratio", reacquire_ratio, ">= 1");
   require(update_ratio >= 1.0, "dtm.update_ratio", update_ratio, ">= 1");
-  require(min_occlusion_cost >= 0.0, "dtm.min_occlusion_cost", min_occlusion_cost, ">= 0");
-  require(min_distance_fraction >= 0.0, "dtm.min_distance_fraction", min_distance_fraction, ">= 0");
-  require(distractor_fraction > 0.0 && distractor_fraction <= 1.0, "dtm.distractor_fraction", distractor_fraction,
-          "in (0, 1]");
   require(max_coasting_frames >= 1, "dtm.max_coasting_frames", max_coasting_frames, ">= 1");
-  require(min_disagreement > 0.0 && min_disagreement <= 2.0, "dtm.min_disagreement", min_disagreement, "in (0, 2]");
-  require(scale_step > 0.0 && scale_step <= 0.5, "dtm.scale_step", scale_step, "in (0, 0.5]");
-  require(scale_rate > 0.0 && scale_rate <= 1.0, "dtm.scale_rate", scale_rate, "in (0, 1]");
-  require(min_reacquire_disagreement > 0.0 && min_reacquire_disagreement <= min_disagreement,
-          "dtm.min_reacquire_disagreement", min_reacquire_disagreement, "in (0, dtm.min_disagreement]");
+  require(candidates >= 1 && candidates <= 16, "dtm.candidates", candidates, "in [1, 16]");
+  require(std::isfinite(coherence_weight) && coherence_weight >= 0.0, "dtm.coherence_weight", coherence_weight,
+          ">= 0 (0 = off)");
 }
 
 template <>
@@ -54,12 +49,13 @@ DtmParams DtmParams::effective() const {
   DtmParams p = *this;
   if (preset == DtmPreset::paper) {
     p.verify = false;
+    p.anchor = false;
+    p.global_check = false;
+    p.candidates = 1;
+    p.coherence_weight = 0.0;
     p.learn_reliability = false;
+    p.robust_update = false;
     p.align_update = false;
-    p.revert_on_loss = false;
-    p.distractor_check = false;
-    p.reject_static_lookalikes = false;
-    p.strong_reacquire = false;
     p.scale = false;
     p.pyramid = false;
     p.reacquire_search = SearchStrategy::coarse_to_fine;
@@ -82,13 +78,34 @@ PredictorParams DtmParams::predictor_params() const { return {linear_points, qua
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
 /// Accepted frames needed before the calibration trusts its own statistics instead of the first-frame prior.
 constexpr std::size_t kMinCalibrationSamples = 5;
 /// The scaled MAD (1.4826·MAD) estimates a standard deviation for normally distributed samples.
 constexpr double kMadToSigma = 1.4826;
-/// Bounds of the first-frame prior of the typical cost (a one-pixel misregistration).
+/// Bounds of the first-frame prior of the typical cost and disagreement (a one-pixel misregistration).
 constexpr double kMinPriorCost = 0.02;
 constexpr double kMaxPriorCost = 0.1;
+/// The paper's rules: the floor of the automatic T_d (cost units), and the automatic D_t as a fraction of N.
+constexpr double kMinOcclusionCost = 0.1;
+constexpr double kDistanceFraction = 0.25;
+/// The decision layer's thresholds on the evidence e, as m + k·s (m, s: its median and spread in this sequence):
+/// typical (template and scale update, no whole-frame check), re-acquisition, and the target's while tracking.
+constexpr double kTypicalSpreads = 2.0;
+constexpr double kReacquireSpreads = 3.0;
+constexpr double kLostSpreads = 6.0;
+/// The spread s is at least this fraction of the level m: in a calm period the MAD of e collapses (a still
+/// synthetic target gives e within ±5 % for many frames), and thresholds a hair above m would call every
+/// later frame atypical. With it the thresholds are at least 1.5, 1.75 and 2.5 × m.
+constexpr double kMinRelativeSpread = 0.25;
+/// Until kMinCalibrationSamples frames are accepted the spread of e is unknown: the target's threshold is then at
+/// least this (ZNCC 0.5), so a first frames' appearance change is not taken for a loss.
+constexpr double kUncalibratedLost = 0.5;
+/// A window search keeps distinct minima within this factor of its best cost (SearchOptions::max_ratio).
+constexpr double kRunnerUpRatio = 2.0;
+/// `robust_update`: a pixel whose standardised residual against the template is beyond this many of its learned
+/// standard deviations keeps its template value.
+constexpr double kOutlierSpreads = 3.0;
 /// Learning rate of the pixel reliability (an exponential moving average over about 10 typical frames).
 constexpr double kReliabilityRate = 0.1;
 /// Every how many learning frames the reliability weights' scale (the median residual) is re-measured. It drifts
@@ -96,24 +113,6 @@ constexpr double kReliabilityRate = 0.1;
 constexpr int kReliabilityScalePeriod = 8;
 /// The angle step (degrees) of the verification's retry over a full turn.
 constexpr double kRetryTurnDeg = 15.0;
-/// Distinct minima of the window verified when the best one agrees atypically with the template.
-constexpr int kWindowCandidates = 3;
-/// Matches a re-acquisition search verifies before it gives up for this frame.
-constexpr int kReacquireCandidates = 3;
-/// A re-acquisition candidate whose square correlates this well with the same place of a reference frame (ZNCC)
-/// is still background. Measured on 73 candidates of 71 `occlusion` runs: the target come back reached 0.77 (partly
-/// visible, the plate in both squares), 8 of 12 false acceptances (clouds) 0.81–0.98.
-constexpr double kStaticCorrelation = 0.8;
-/// Lost frames back whose grey frame is the third reference of the still look-alike check.
-constexpr std::size_t kLostHistory = 8;
-/// How far from the typical cost toward the distractor cost a re-acquisition above the threshold may go.
-constexpr double kStrongDistractorFraction = 0.75;
-/// Template updates happen for costs in (1/S_t, 1/S_t + kUpdateBand·(T_d − 1/S_t)).
-constexpr double kUpdateBand = 0.25;
-/// The misregistration (pixels along each axis) up to which the cost basin is measured: coarse steps up to 17.
-constexpr int kBasinReach = 8;
-/// Share of the room between a typical cost and the re-acquisition threshold a coarse grid may use up.
-constexpr double kBasinMargin = 0.6;
 
 /// `pyramid`: the smallest template side a pyramid level may reduce the template to, and the coarse minima refined.
 constexpr int kPyramidMinSize = 12;
@@ -175,6 +174,17 @@ Robust robust(const std::deque<double>& values) {
   return {median, kMadToSigma * *mid};
 }
 
+/// A search's minimum with its verification (see Dtm::judge).
+struct Candidate {
+  MatchResult match;      // in the coordinates of the grey image searched
+  double evidence = kInf;  // e: the lower of u against the current and (anchor) the first template, + coherence term
+  double u = kNaN;         // u against the current template
+  double angle = 0.0;      // the angle the match was turned back by
+  Disc sample;             // the match turned back, over the disc
+  double runner_up = kInf;  // the next-lowest evidence among the same search's minima
+  [[nodiscard]] bool found() const { return match.found; }
+};
+
 class Dtm final : public DtmTracker {
  public:
   explicit Dtm(const DtmParams& params)
@@ -223,15 +233,14 @@ class Dtm final : public DtmTracker {
     lost_ = false;
     coasting_ = 0;
     costs_.clear();
-    distances_.clear();
-    disagreements_.clear();
+    evidence_.clear();
     residual_.clear();
     weights_.clear();
     residual_count_ = 0;
     reliability_scale_ = 1.0F;
     last_distance_ = kNaN;
-    // Prior of the typical cost: a one-pixel misregistration of the template in its own frame.
-    double sum = 0.0;
+    // Priors of the typical cost and disagreement: a one-pixel misregistration of the template in its own frame.
+    double sum = 0.0, u_sum = 0.0;
     int count = 0;
     for (const cv::Point d : {cv::Point(1, 0), cv::Point(-1, 0), cv::Point(0, 1), cv::Point(0, -1)}) {
       const cv::Point p = square + d;
@@ -239,11 +248,6 @@ class Dtm final : public DtmTracker {
         sum += matcher_->cost_at(grey, p);
         ++count;
       }
-    }
-    prior_cost_ = std::clamp(count > 0 ? sum / count : kMaxPriorCost, kMinPriorCost, kMaxPriorCost);
-    // The same for the verification: the disagreement of the template with itself one pixel off.
-    double u_sum = 0.0;
-    for (const Point d : {Point{1, 0}, Point{-1, 0}, Point{0, 1}, Point{0, -1}}) {
       MatchResult shifted;
       shifted.top_left = square;
       shifted.centre = {square.x + size_ / 2.0 + d.x, square.y + size_ / 2.0 + d.y};
@@ -251,18 +255,10 @@ class Dtm final : public DtmTracker {
       sample_disc(grey, shifted, 0.0, sample);
       u_sum += disagreement(sample);
     }
-    prior_disagreement_ = std::clamp(u_sum / 4.0, kMinPriorCost, kMaxPriorCost);
-    measure_basin(grey, square);
-    distractor_cost_ = params_.distractor_check ? measure_distractor(grey, square)
-                                                : std::numeric_limits<double>::infinity();
-    last_square_ = square;
-    typical_template_.release();
-    typical_basin_.clear();
-    typical_since_update_ = false;
-    updates_since_typical_ = 0;
-    references_.clear();
-    lost_greys_.clear();
-    if (params_.reject_static_lookalikes) references_.push_back({own_copy(grey, frame), square, 1.0});
+    prior_cost_ = std::clamp(count > 0 ? sum / count : kMaxPriorCost, kMinPriorCost, kMaxPriorCost);
+    prior_evidence_ = std::clamp(u_sum / 4.0, kMinPriorCost, kMaxPriorCost);
+    background_.clear();
+    if (params_.verify) measure_background(frame, square);
   }
 
   TrackResult do_update(const cv::Mat& frame) override {
@@ -279,324 +275,240 @@ class Dtm final : public DtmTracker {
     // position below is in its coordinates; the box's offset from the square's centre scales with the target.
     const double k = 1.0 / scale_;
     const cv::Rect working = working_rect(frame.size(), k);
-    // Search: R_c around the prediction, or the whole frame after a loss.
     const Point square_centre = {r.predicted.x * k - offset_.x, r.predicted.y * k - offset_.y};
     const cv::Point hint(static_cast<int>(std::lround(square_centre.x - size_ / 2.0)),
                          static_cast<int>(std::lround(square_centre.y - size_ / 2.0)));
-    SearchOptions options;
-    options.coarse_step = params_.coarse_step;
-    options.coarse_candidates = params_.coarse_candidates;
-    options.subpixel = params_.subpixel;
-    options.rotation = params_.verify;  // the angle the verification turns the match by, read by the search itself
-    cv::Rect positions;
+    // Only the part of the frame the search and the template update can reach is converted to grey: inside it
+    // every cost is the one the whole frame gives (the margin covers the gradient's neighbours and the update's
+    // turned patch), and a windowed update does not pay for the whole frame.
+    const int margin = size_ / 4 + 4;
+    Frame f{frame, k, working, {}, {}};
+
+    Candidate chosen;
+    Status status = Status::tracking;
     if (lost_) {
-      options.strategy = params_.reacquire_search;
-      if (options.strategy == SearchStrategy::coarse_to_fine) {
-        options.coarse_step = t.coarse_step;
-        if (t.coarse_step <= 1) options.strategy = SearchStrategy::exhaustive;  // the basin is too narrow for a grid
+      chosen = search_whole(f, hint, t);
+      if (!params_.verify) {
+        if (chosen.found() && chosen.match.cost > t.occlusion) chosen = {};
+      } else if (chosen.evidence > t.reacquire) {
+        chosen = {};
       }
-      // Only an acceptable match is of interest: everything else is pruned early. Not on a coarse grid: its points
-      // sit up to ⌊N/2⌋ px off the target, where the cost is above the threshold, and the fine stage decides.
-      if (options.strategy == SearchStrategy::exhaustive) {
-        options.max_cost = params_.verify ? strong_reacquire_cost(t) : t.reacquire;
-      }
-      positions = working;
+      status = Status::reacquired;
     } else {
-      options.strategy = params_.window_search;
       // R_c: window_scale × the box, centred on the prediction; the box may move by (scale − 1)·size / 2 each way.
       const int reach_x = static_cast<int>(std::lround((params_.window_scale - 1.0) * box_size_.x / 2.0));
       const int reach_y = static_cast<int>(std::lround((params_.window_scale - 1.0) * box_size_.y / 2.0));
-      positions = cv::Rect(hint.x - reach_x, hint.y - reach_y, 2 * reach_x + 1, 2 * reach_y + 1);
+      const cv::Rect positions(hint.x - reach_x, hint.y - reach_y, 2 * reach_x + 1, 2 * reach_y + 1);
+      const cv::Rect region = cv::Rect(positions.x - margin, positions.y - margin,
+                                       positions.width + size_ - 1 + 2 * margin,
+                                       positions.height + size_ - 1 + 2 * margin) &
+                              working;
+      if (!region.empty()) {
+        f.region = region;
+        f.grey = working_grey(frame, region, k);
+        chosen = search_window(f.grey, positions - region.tl(), hint - region.tl(), t);
+        if (chosen.found()) shift(chosen, region.tl());
+      }
+      if (params_.verify && params_.global_check && !(chosen.evidence <= t.lost)) {
+        // An atypical window match: the target may have left the window, or the window holds a look-alike. The
+        // whole frame's best verified match replaces it when it agrees better and passes the re-acquisition bar.
+        Candidate far = search_whole(f, hint, t);
+        if (far.found() && far.evidence <= t.reacquire && far.evidence < chosen.evidence &&
+            !(chosen.found() && same_place(far.match, chosen.match))) {
+          chosen = std::move(far);
+          status = Status::reacquired;
+        }
+      }
+      if (params_.verify && chosen.evidence > t.lost) chosen = {};
+      if (!params_.verify && chosen.found() && chosen.match.cost > t.occlusion) chosen = {};
     }
-    // Only the part of the frame the search, the template update and the basin measurement can reach is converted
-    // to grey: inside it every cost is the one the whole frame gives (the margin covers the gradient's neighbours,
-    // the update's turned patch and the basin's offsets), and a windowed update does not pay for the whole frame.
-    const int margin = std::max(size_ / 4 + 4, kBasinReach + 2);
-    const cv::Rect region = cv::Rect(positions.x - margin, positions.y - margin,
-                                     positions.width + size_ - 1 + 2 * margin, positions.height + size_ - 1 + 2 * margin) &
-                            working;
-    MatchResult match;
-    cv::Mat grey;
-    Disc sample;         // the verified match turned back, over the disc
-    double angle = 0.0;  // the angle it was turned by
-    double u = kNaN;  // the match's disagreement (verification; NaN without it)
-    if (!region.empty()) {
-      grey = working_grey(frame, region, k);
-      match = find(grey, region.tl(), positions - region.tl(), options, hint - region.tl(), t, lost_, sample, angle,
-                   u);
-    }
-    if (!match.found) {  // the window left the frame, or nothing in the frame is acceptable
-      if (lost_ && params_.reject_static_lookalikes) remember_lost_frame(own_copy(grey, frame));  // a full frame
-      enter_lost(frame);
-      return r;
-    }
-    // Working coordinates of the whole image from here on; `grey` and `local` (the match in the region) serve the
-    // template update. The measured centre is in frame coordinates.
-    const MatchResult local = match;
-    match.top_left += region.tl();
-    match.centre = {match.centre.x + region.x, match.centre.y + region.y};
-    r.measured = {(match.centre.x + offset_.x) / k, (match.centre.y + offset_.y) / k};
-    r.cost = match.cost;
-    r.score = 1.0 / (1.0 + match.cost / kDtmScoreScale);
-    last_agreement_ = 1.0 - u;
-
-    // Anti-occlusion (Section 2.4.2), and the verification of the match (beyond the paper).
-    const bool was_lost = lost_;
-    // After a loss with the verification, `find` has applied the re-acquisition's rules already.
-    const bool judged = was_lost && params_.verify;
-    if (!judged && (match.cost > (was_lost ? t.reacquire : t.occlusion) ||
-                    (params_.verify && u > (was_lost ? t.reacquire_disagreement : t.occlusion_disagreement)))) {
-      enter_lost(frame);
+    if (!chosen.found()) {
+      lost_ = true;
+      coasting_ = 0;
       r.status = Status::lost;  // no box: the tracker vouches for none
       return r;
     }
-    last_square_ = match.top_left;
-    if (was_lost) {
+
+    const MatchResult& match = chosen.match;  // working coordinates of the whole image
+    r.measured = {(match.centre.x + offset_.x) / k, (match.centre.y + offset_.y) / k};
+    r.cost = match.cost;
+    r.score = 1.0 / (1.0 + match.cost / kDtmScoreScale);
+    last_agreement_ = 1.0 - chosen.u;
+    if (status == Status::reacquired) {
       lost_ = false;
       coasting_ = 0;
-      lost_greys_.clear();
       predictor_.reset();
       predictor_.add(frame_index_, r.measured);
-      calibrate(match.cost, kNaN, u, sample, t);
       r.status = Status::reacquired;
       r.box = box_at(r.measured);
       return r;
     }
 
-    // Updating strategy (Section 2.4.1). A prediction from a single sample (the first frame after init or after a
-    // re-acquisition) carries no velocity, so its distance to the match says nothing about a sudden change.
-    // DIS in working pixels (template-sized units, as D_t): the same motion of a target twice as large is half as
-    // sudden. Reported in frame pixels.
+    // Updating strategy (Section 2.4.1). DIS in working pixels (template-sized units, as D_t): the same motion of
+    // a target twice as large is half as sudden. Reported in frame pixels. Without the verification, the paper's
+    // rule: a match farther than D_t from a prediction with a velocity is a sudden change, and the tracker coasts
+    // (the verification judges such a match by what it shows instead).
     last_distance_ = distance(r.predicted, r.measured);
     const double dis = last_distance_ * k;
-    const bool prediction_has_velocity = predictor_.size() >= 2;
-    if (prediction_has_velocity && dis > t.distance) {
+    if (!params_.verify && predictor_.size() >= 2 && dis > t.distance) {
       r.status = Status::coasting;
       r.box = box_at(r.predicted);
       predictor_.add(frame_index_, r.predicted);
-      if (++coasting_ >= params_.max_coasting_frames) enter_lost(frame);  // search the whole frame next time
+      if (++coasting_ >= params_.max_coasting_frames) lost_ = true;  // search the whole frame next time
       return r;
     }
     coasting_ = 0;
     r.status = Status::tracking;
-    r.box = box_at(r.measured);
     predictor_.add(frame_index_, r.measured);
-    calibrate(match.cost, dis, u, sample, t);
-    // A match much worse than usual, or off the predicted track, is more likely the start of an occlusion than a
-    // change of appearance: blending it would copy the occluder into the template. So updates stop a quarter of
-    // the way from 1/S_t to T_d, and need DIS ≤ D_t / 2 and (when verifying) a typical agreement.
-    const bool modest = match.cost < t.update + kUpdateBand * (t.occlusion - t.update) && dis <= 0.5 * t.distance &&
-                        (!params_.verify || u <= t.update_disagreement);
-    // The scale follows on every tracking frame near the predicted track, not only on the typical ones that may
-    // update the template: a scale that is off makes the match atypical, and would never be corrected.
-    if (params_.scale && dis <= 0.5 * t.distance) {
-      estimate_scale(grey, local, params_.verify ? angle : aligned_rotation(grey, local));
+    remember(costs_, match.cost);
+    const bool typical = !params_.verify || chosen.evidence <= t.typical;
+    if (params_.verify) {
+      remember(evidence_, chosen.evidence);
+      if (std::isfinite(chosen.runner_up)) remember(background_, chosen.runner_up);
+      if (typical && params_.learn_reliability) learn_reliability(chosen.sample);
+    }
+    // The working image's part around the match, for the scale estimate and the template update.
+    const MatchResult local = in_region(f, chosen.match);
+    if (params_.scale) {
+      estimate_scale(f.grey, local, params_.verify ? chosen.angle : aligned_rotation(f.grey, local));
     }
     r.box = box_at(r.measured);  // at the scale of this frame
-    if (match.cost > t.update && modest && params_.blend_weight < 1.0) {
-      // Turned by the angle the verification found; without verification, by the harmonic one.
-      update_template(grey, local,
-                      params_.verify && params_.align_update ? turned_patch(grey, local, angle)
-                                                             : aligned_patch(grey, local, params_.align_update));
+    // Eq. (16). The paper's rule (without the verification): when S < S_t. With it: every tracking frame whose
+    // match stands out from the background as a re-acquisition must (e ≤ the re-acquisition threshold) — the
+    // update then follows a gradual change of appearance frame by frame, and `robust_update` keeps an occluder
+    // arriving over the target out of it.
+    const bool update = params_.verify ? chosen.evidence <= t.reacquire : match.cost > t.update;
+    if (update && params_.blend_weight < 1.0) {
+      update_template(params_.verify && params_.align_update ? turned_patch(f.grey, local, chosen.angle)
+                                                             : aligned_patch(f.grey, local, params_.align_update));
       r.template_updated = true;
     }
     return r;
   }
 
  private:
-  /// How the cost grows with misregistration around `top_left` in `grey`: basin_[d] = the largest cost at the four
-  /// diagonal offsets (±d, ±d), d = 1..kBasinReach. It sets the coarse step of the re-acquisition search.
-  void measure_basin(const cv::Mat& grey, cv::Point top_left) {
-    basin_.assign(kBasinReach + 1, std::numeric_limits<double>::infinity());
-    basin_[0] = 0.0;
-    for (int d = 1; d <= kBasinReach; ++d) {
-      double worst = 0.0;
-      for (const cv::Point dir : {cv::Point(1, 1), cv::Point(1, -1), cv::Point(-1, 1), cv::Point(-1, -1)}) {
-        const cv::Point p = top_left + d * dir;
-        if (p.x < 0 || p.y < 0 || p.x + size_ > grey.cols || p.y + size_ > grey.rows) return;  // keep ∞: unknown
-        worst = std::max(worst, matcher_->cost_at(grey, p));
-      }
-      basin_[static_cast<std::size_t>(d)] = worst;
-    }
+  /// A frame being processed: the frame, its working resampling k, the working image's extent, and the grey part
+  /// of the working image converted so far (`region`: the window's, or the whole working image).
+  struct Frame {
+    const cv::Mat& frame;
+    double k;
+    cv::Rect working;
+    cv::Rect region;
+    cv::Mat grey;
+  };
+
+  /// Moves a match from the coordinates of a region at `origin` to those of the whole image.
+  static void shift(Candidate& c, cv::Point origin) {
+    c.match.top_left += origin;
+    c.match.centre = {c.match.centre.x + origin.x, c.match.centre.y + origin.y};
+  }
+  /// The match (whole-image coordinates) in the coordinates of `f.region`.
+  static MatchResult in_region(const Frame& f, MatchResult m) {
+    m.top_left -= f.region.tl();
+    m.centre = {m.centre.x - f.region.x, m.centre.y - f.region.y};
+    return m;
+  }
+  /// True when two matches are the same place (at most N/2 apart along both axes).
+  [[nodiscard]] bool same_place(const MatchResult& a, const MatchResult& b) const {
+    return std::max(std::abs(a.top_left.x - b.top_left.x), std::abs(a.top_left.y - b.top_left.y)) <= size_ / 2;
   }
 
-  /// The coarse step of the re-acquisition search: the widest grid whose worst offset from the target,
-  /// (⌊s/2⌋, ⌊s/2⌋), keeps a typical match below the re-acquisition threshold with a margin, i.e.
-  /// m + basin(⌊s/2⌋) ≤ m + kBasinMargin·(T_reacquire − m). 1 means exhaustive.
-  [[nodiscard]] int coarse_step(const DtmThresholds& t) const {
-    if (params_.coarse_step > 0) return params_.coarse_step;
-    if (params_.preset == DtmPreset::paper) return automatic_coarse_step(size_);  // the paper's grid
-    const double typical = typical_cost();
-    const double allowance = kBasinMargin * (t.reacquire - typical);
-    int step = 1;
-    for (int s = 2; s <= 2 * kBasinReach + 1; ++s) {
-      if (basin_[static_cast<std::size_t>(s / 2)] <= allowance) step = s;
-      else break;
-    }
-    return step;
-  }
-
-  /// The lowest distinct minimum of the cost in `grey` away from the target square at `top_left` (more than N/2
-  /// from it along some axis): the best a look-alike in the scene achieves. +∞ when the frame has no room for one.
-  [[nodiscard]] double measure_distractor(const cv::Mat& grey, cv::Point top_left) {
-    const int r = size_ / 2;
+  SearchOptions base_options() const {
     SearchOptions options;
-    options.strategy = SearchStrategy::exhaustive;
-    options.subpixel = false;
-    options.matches = 2;  // the target itself and the best look-alike
-    for (const MatchResult& m :
-         matcher_->search_minima(grey, cv::Rect(0, 0, grey.cols, grey.rows), options, top_left)) {
-      if (m.found && std::max(std::abs(m.top_left.x - top_left.x), std::abs(m.top_left.y - top_left.y)) > r) {
-        return m.cost;
-      }
+    options.coarse_step = params_.coarse_step;
+    options.coarse_candidates = params_.coarse_candidates;
+    options.subpixel = params_.subpixel;
+    options.rotation = params_.verify;  // the angle the verification turns the match by, read by the search itself
+    return options;
+  }
+
+  /// The first background sample: the lowest evidence of the first frame's whole-frame minima away from the target.
+  void measure_background(const cv::Mat& frame, cv::Point square) {
+    const cv::Rect working(0, 0, frame.cols, frame.rows);
+    Frame f{frame, 1.0, working, {}, {}};
+    const DtmThresholds t = current_thresholds();
+    SearchOptions options = base_options();
+    options.strategy = params_.reacquire_search;
+    options.coarse_step = t.coarse_step;
+    if (options.coarse_step <= 1) options.strategy = SearchStrategy::exhaustive;
+    options.matches = std::max(params_.candidates, 3) + 1;  // the target itself and its look-alikes
+    f.region = working;
+    f.grey = to_grey(frame);
+    const std::vector<MatchResult> minima = pyramid_levels() > 0
+                                                ? pyramid_search(f.grey, working, options, square)
+                                                : matcher_->search_minima(f.grey, working, options, square);
+    MatchResult target;
+    target.top_left = square;
+    std::vector<MatchResult> others;
+    for (const MatchResult& m : minima) {
+      if (m.found && !same_place(m, target)) others.push_back(m);
     }
-    return std::numeric_limits<double>::infinity();
+    if (others.empty()) return;
+    const Candidate best = judge(f.grey, others, t);
+    if (best.found()) remember(background_, best.evidence);
   }
 
-  /// From here on the whole frame is searched. On the way from tracking to lost, the frame becomes the loss
-  /// reference of `reject_static_lookalikes`: the target was at its last accepted square then.
-  void enter_lost(const cv::Mat& frame) {
-    if (!lost_ && params_.reject_static_lookalikes) {
-      if (references_.size() > 1) references_.pop_back();
-      const double k = 1.0 / scale_;
-      const cv::Mat grey = working_grey(frame, working_rect(frame.size(), k), k);
-      references_.push_back({own_copy(grey, frame), last_square_, scale_});
+  /// The window search: its `candidates` lowest distinct minima, the best judged (without `verify`: the minimum).
+  Candidate search_window(const cv::Mat& grey, const cv::Rect& positions, cv::Point hint, const DtmThresholds& t) {
+    SearchOptions options = base_options();
+    options.strategy = params_.window_search;
+    options.matches = params_.verify ? params_.candidates : 1;
+    options.max_ratio = kRunnerUpRatio;
+    const std::vector<MatchResult> minima = matcher_->search_minima(grey, positions, options, hint);
+    last_positions_ += minima.front().positions;
+    return judge(grey, minima, t);
+  }
+
+  /// The whole working image searched (through the pyramid where the template has room for a level, else by
+  /// `reacquire_search`): its `candidates` lowest distinct minima, the best judged. Converts the whole working
+  /// image to grey in `f` (once per frame).
+  Candidate search_whole(Frame& f, cv::Point hint, const DtmThresholds& t) {
+    if (f.region != f.working) {
+      f.region = f.working;
+      f.grey = working_grey(f.frame, f.working, f.k);
     }
-    if (!lost_ && params_.revert_on_loss && updates_since_typical_ > 0 && !typical_template_.empty()) {
-      template_ = typical_template_.clone();
-      matcher_->set_template(template_);
-    coarse_template_stale_ = true;
-      refresh_template_disc();
-      basin_ = typical_basin_;
-      updates_since_typical_ = 0;
-    }
-    lost_ = true;
-    coasting_ = 0;
+    SearchOptions options = base_options();
+    options.strategy = params_.reacquire_search;
+    options.coarse_step = t.coarse_step;
+    if (options.coarse_step <= 1) options.strategy = SearchStrategy::exhaustive;
+    options.matches = params_.verify ? std::max(params_.candidates, 3) : 1;
+    const cv::Rect positions(0, 0, f.grey.cols, f.grey.rows);
+    const std::vector<MatchResult> minima = pyramid_levels() > 0
+                                                ? pyramid_search(f.grey, positions, options, hint)
+                                                : matcher_->search_minima(f.grey, positions, options, hint);
+    last_positions_ += minima.front().positions;
+    return judge(f.grey, minima, t);
   }
 
-  /// The highest ring cost a verified re-acquisition accepts (`strong_reacquire`): as far above the
-  /// re-acquisition threshold as that is above the typical cost m, but never above T_d, nor past three quarters of
-  /// the way from m to the distractor cost (a look-alike there must stay out), nor below the threshold itself.
-  [[nodiscard]] double strong_reacquire_cost(const DtmThresholds& t) const {
-    if (!params_.strong_reacquire) return t.reacquire;
-    const double m = typical_cost();
-    const double ceiling =
-        std::min({t.occlusion, 2.0 * t.reacquire - m, toward_distractor(m, kStrongDistractorFraction)});
-    return std::max(ceiling, t.reacquire);
-  }
-
-  /// The cost `fraction` of the way from the typical cost m to the distractor cost d: m + fraction·(d − m), +∞
-  /// when d is (without `distractor_check`, or when the frame has no room for a look-alike).
-  [[nodiscard]] double toward_distractor(double m, double fraction) const {
-    if (!std::isfinite(distractor_cost_)) return std::numeric_limits<double>::infinity();
-    return m + fraction * (distractor_cost_ - m);
-  }
-
-  /// `grey`, converted from `frame` by to_grey, as pixels of its own: to_grey returns a grey frame itself, which
-  /// the caller may overwrite after the update; a converted frame is already a copy.
-  [[nodiscard]] static cv::Mat own_copy(const cv::Mat& grey, const cv::Mat& frame) {
-    return grey.data == frame.data ? grey.clone() : grey;
-  }
-
-  /// Keeps the grey full frame of a lost frame that found nothing, the last kLostHistory of them: the oldest is a
-  /// reference for `static_lookalike` (what each place showed a while ago, while the target was hidden).
-  void remember_lost_frame(cv::Mat grey) {
-    lost_greys_.push_back(std::move(grey));
-    while (lost_greys_.size() > kLostHistory) lost_greys_.pop_front();
-  }
-
-  /// True when the re-acquisition candidate at `local` in `grey` (the frame's region at `origin`) shows what its
-  /// place showed in a reference frame in which the target was elsewhere (more than N/2 away): the same content,
-  /// ZNCC ≥ kStaticCorrelation over the square, so part of the still background and not the target come back.
-  [[nodiscard]] bool static_lookalike(const cv::Mat& grey, cv::Point origin, cv::Point local) const {
-    const cv::Rect square(origin + local, cv::Size(size_, size_));
-    const auto shows_it = [&](const cv::Mat& ref_grey, cv::Point ref_square) {
-      const cv::Point d = square.tl() - ref_square;
-      if (std::max(std::abs(d.x), std::abs(d.y)) <= size_ / 2) return false;  // the target's own place then
-      if ((square & cv::Rect(0, 0, ref_grey.cols, ref_grey.rows)) != square) return false;
-      return zncc(grey(cv::Rect(local, square.size())), ref_grey(square)) >= kStaticCorrelation;
-    };
-    // Like is compared with like: a reference of another working scale (the first frame after the scale changed)
-    // shows each place at another size, and is not used.
-    for (const Reference& ref : references_) {
-      if (ref.scale == scale_ && shows_it(ref.grey, ref.square)) return true;
-    }
-    // The lost frame kLostHistory frames back (the scale does not change while lost), with the target's square of
-    // the loss frame excluded.
-    return lost_greys_.size() == kLostHistory && !references_.empty() && references_.back().scale == scale_ &&
-           shows_it(lost_greys_.front(), references_.back().square);
-  }
-
-  /// Adds an accepted frame to the calibration window — only a typical one (cost not above 1/S_t) once the window
-  /// has its first samples: accepted but unusual frames (a partial occlusion, a blurred frame) must not drag the
-  /// thresholds up with them.
-  void calibrate(double cost, double dis, double u, const Disc& sample, const DtmThresholds& t) {
-    if (costs_.size() >= kMinCalibrationSamples && cost > t.update) return;
-    if (params_.verify && disagreements_.size() >= kMinCalibrationSamples && u > t.update_disagreement) return;
-    remember(costs_, cost);
-    typical_since_update_ = true;
-    updates_since_typical_ = 0;
-    if (std::isfinite(dis)) remember(distances_, dis);
-    if (!params_.verify) return;
-    remember(disagreements_, u);
-    if (params_.learn_reliability) learn_reliability(sample);
-  }
-
-  /// Searches `positions` of `grey` and, with `verify`, verifies the best match (`verify()`: u, its disc in
-  /// `sample`, its angle in `angle`); when its u is atypical, the kWindowCandidates − 1 next distinct minima below
-  /// T_d too, and the best-agreeing of them is the match. After a loss the kReacquireCandidates lowest
-  /// distinct minima (pairwise more than N/2 apart, below strong_reacquire_cost) are verified cheapest first, and
-  /// the first with u below the re-acquisition's verification threshold that is not a still look-alike is the
-  /// match. `found` is false when none passes.
-  MatchResult find(const cv::Mat& grey, cv::Point origin, const cv::Rect& positions, SearchOptions options,
-                   cv::Point hint, const DtmThresholds& t, bool after_loss, Disc& sample, double& angle, double& u) {
+  /// The best of a search's minima. With `verify`, each is verified (`verify`, the full-turn retry when its u is
+  /// above the typical level) and its evidence is e = u (with `anchor`, the lower of u and the first template's
+  /// disagreement) + coherence_weight·(1 − coherence); the lowest e wins. Without, the cheapest (the first).
+  Candidate judge(const cv::Mat& grey, const std::vector<MatchResult>& minima, const DtmThresholds& t) {
+    Candidate best;
     if (!params_.verify) {
-      options.matches = 1;
-      const MatchResult m = after_loss && pyramid_levels() ? pyramid_search(grey, positions, options, hint).front()
-                                                           : matcher_->search(grey, positions, options, hint);
-      last_positions_ = m.positions;
-      return m;
+      best.match = minima.front();
+      best.evidence = best.match.found ? best.match.cost : kInf;
+      return best;
     }
-    if (!after_loss) {
-      const MatchResult best = matcher_->search(grey, positions, options, hint);
-      last_positions_ = best.positions;
-      if (!best.found) return best;
-      u = verify(grey, best, t.occlusion_disagreement, sample, angle);
-      if (u <= t.update_disagreement) return best;
-      // An atypical agreement: the window may hold a look-alike the ring statistics prefer to the target. The
-      // window's next distinct minima below T_d are verified too, and the one that agrees best is the match.
-      options.matches = kWindowCandidates;
-      options.max_cost = t.occlusion;
-      MatchResult chosen = best;
-      Disc other;
-      double other_angle = 0.0;
-      for (const MatchResult& candidate : matcher_->search_minima(grey, positions, options, hint)) {
-        if (!candidate.found || candidate.top_left == best.top_left) continue;
-        // At the angle the rings' harmonics give, without the full-turn retry: an alternative has to agree at once.
-        const double v = verify(grey, candidate, std::numeric_limits<double>::infinity(), other, other_angle);
-        if (v < u) {
-          u = v;
-          chosen = candidate;
-          angle = other_angle;
-          std::swap(sample, other);
-        }
+    Candidate c;
+    for (const MatchResult& m : minima) {
+      if (!m.found) continue;
+      c.match = m;
+      c.u = verify(grey, m, t.typical, c.sample, c.angle);
+      c.evidence = c.u;
+      if (params_.anchor) c.evidence = std::min(c.evidence, disagreement(first_disc_, c.sample));
+      if (params_.coherence_weight > 0.0 && std::isfinite(m.coherence)) {
+        c.evidence += params_.coherence_weight * (1.0 - m.coherence);
       }
-      return chosen;
+      if (c.evidence < best.evidence) {
+        const double previous = best.evidence;
+        std::swap(best, c);
+        best.runner_up = previous;
+      } else {
+        best.runner_up = std::min(best.runner_up, c.evidence);
+      }
     }
-    options.matches = kReacquireCandidates;
-    const double ceiling = strong_reacquire_cost(t);  // the search's bound, except on a coarse grid
-    const std::vector<MatchResult> candidates = pyramid_levels() ? pyramid_search(grey, positions, options, hint)
-                                                                 : matcher_->search_minima(grey, positions, options, hint);
-    last_positions_ = candidates.front().positions;
-    for (const MatchResult& candidate : candidates) {
-      if (!candidate.found || candidate.cost > ceiling) break;
-      // The verification tells the target from a look-alike far better than the ring statistics, whose cost for
-      // the target come back can sit just above the re-acquisition threshold for many frames: up to the ceiling of
-      // strong_reacquire_cost, the verification decides.
-      u = verify(grey, candidate, t.reacquire_disagreement, sample, angle);
-      if (u <= t.reacquire_disagreement && !static_lookalike(grey, origin, candidate.top_left)) return candidate;
-    }
-    return {};
+    return best;
   }
 
   /// `pyramid`: the levels of the whole-frame search's coarse stage, L with the template at N/2^L ≥ kPyramidMinSize
@@ -670,51 +582,46 @@ class Dtm final : public DtmTracker {
     while (values.size() > static_cast<std::size_t>(params_.calibration_frames)) values.pop_front();
   }
 
-  /// Median and spread of the calibration costs (the first-frame prior until there are enough of them).
-  [[nodiscard]] Robust cost_statistics() const {
-    Robust cost = robust(costs_);
-    if (costs_.size() < kMinCalibrationSamples) {
-      cost.median = std::max(prior_cost_, costs_.empty() ? 0.0 : cost.median);
-      cost.sigma = 0.0;
+  /// Median and spread of a calibration sample, the first-frame prior until there are kMinCalibrationSamples.
+  [[nodiscard]] static Robust statistics(const std::deque<double>& values, double prior) {
+    Robust r = robust(values);
+    if (values.size() < kMinCalibrationSamples) {
+      r.median = std::max(prior, values.empty() ? 0.0 : r.median);
+      r.sigma = 0.0;
     }
-    return cost;
+    return r;
   }
-  [[nodiscard]] double typical_cost() const { return cost_statistics().median; }
 
   DtmThresholds current_thresholds() const {
-    const Robust cost = cost_statistics();
-    const double m = cost.median;
     DtmThresholds t;
+    // The paper's thresholds on the ring cost.
+    const Robust cost = statistics(costs_, prior_cost_);
     t.occlusion = params_.occlusion_threshold > 0.0
                       ? params_.occlusion_threshold
-                      : std::max({params_.occlusion_ratio * m, m + 6.0 * cost.sigma, params_.min_occlusion_cost});
-    t.reacquire = std::min(t.occlusion, std::max(params_.reacquire_ratio * m, params_.min_occlusion_cost));
-    t.update = params_.similarity_threshold > 0.0 ? 1.0 / params_.similarity_threshold
-                                                  : std::max(params_.update_ratio * m, m + 2.0 * cost.sigma);
-    t.distractor = distractor_cost_;
-    // A look-alike elsewhere in the frame matches at d: a full-frame search accepts only a match with a clear
-    // margin below it.
-    t.reacquire = std::min(t.reacquire, toward_distractor(m, params_.distractor_fraction));
-    if (params_.distance_threshold > 0.0) {
-      t.distance = params_.distance_threshold;
-    } else {
-      const Robust d = robust(distances_);
-      const double statistical = distances_.size() >= kMinCalibrationSamples ? d.median + 6.0 * d.sigma : 0.0;
-      t.distance = std::max(params_.min_distance_fraction * size_, statistical);
-    }
-    t.coarse_step = basin_.empty() ? 1 : coarse_step(t);
-    // The verification thresholds follow the same rules on the disagreement u = 1 − z.
-    Robust u = robust(disagreements_);
-    if (disagreements_.size() < kMinCalibrationSamples) {
-      u.median = std::max(prior_disagreement_, disagreements_.empty() ? 0.0 : u.median);
-      u.sigma = 0.0;
-    }
-    t.occlusion_disagreement =
-        std::max({params_.occlusion_ratio * u.median, u.median + 6.0 * u.sigma, params_.min_disagreement});
-    t.reacquire_disagreement = std::min(t.occlusion_disagreement,
-                                        std::max(params_.reacquire_ratio * u.median, params_.min_reacquire_disagreement));
-    t.update_disagreement =
-        std::max({params_.update_ratio * u.median, u.median + 2.0 * u.sigma, 0.5 * params_.min_disagreement});
+                      : std::max({params_.occlusion_ratio * cost.median, cost.median + 6.0 * cost.sigma,
+                                  kMinOcclusionCost});
+    t.update = params_.similarity_threshold > 0.0
+                   ? 1.0 / params_.similarity_threshold
+                   : std::max(params_.update_ratio * cost.median, cost.median + 2.0 * cost.sigma);
+    t.distance = params_.distance_threshold > 0.0 ? params_.distance_threshold : kDistanceFraction * size_;
+    t.coarse_step = params_.coarse_step > 0 ? params_.coarse_step : automatic_coarse_step(size_);
+    // The decision layer's, on the evidence e.
+    const Robust e = statistics(evidence_, prior_evidence_);
+    const double m = e.median;
+    const double s = std::max({e.sigma, kMinRelativeSpread * m, kMinRelativeSpread * prior_evidence_});
+    t.typical = m + kTypicalSpreads * s;
+    // b: the median evidence of the best look-alikes (the first frame's, then each window's runner-up), and the
+    // geometric midpoint of the target's and the background's levels. A match is the target's while it is nearer
+    // the target's level than the background's (or within the target's own spread, m + 6s, of it) and better than
+    // the background; one found away from the track (a re-acquisition, a jump) must also lie within m + 3s of m
+    // (or below the midpoint): a whole frame offers a look-alike many more chances than the window.
+    const double b = background_.empty() ? kInf : robust(background_).median;
+    const double mid = b > m ? std::sqrt(m * b) : m;
+    t.background = b;
+    double own = m + kLostSpreads * s;
+    if (evidence_.size() < kMinCalibrationSamples) own = std::max(own, kUncalibratedLost);
+    t.lost = std::min(std::max(own, mid), b);
+    t.reacquire = std::min(std::max(m + kReacquireSpreads * s, mid), t.lost);
     return t;
   }
 
@@ -810,6 +717,28 @@ class Dtm final : public DtmTracker {
     m.var_a = saa / sw - m.mean_a * m.mean_a;
     m.var_b = sbb / sw - m.mean_b * m.mean_b;
     m.cov = sab / sw - m.mean_a * m.mean_b;
+    return m;
+  }
+
+  /// Unweighted moments of the template's and a patch's disc pixels ((N+2)² CV_32F patches like the template).
+  [[nodiscard]] Moments plain_moments(const cv::Mat& patch) const {
+    double sa = 0.0, sb = 0.0, saa = 0.0, sbb = 0.0, sab = 0.0;
+    const auto pixels = matcher_->layout().pixels();
+    for (const cv::Point& p : pixels) {
+      const double a = template_.at<float>(p.y + 1, p.x + 1), b = patch.at<float>(p.y + 1, p.x + 1);
+      sa += a;
+      sb += b;
+      saa += a * a;
+      sbb += b * b;
+      sab += a * b;
+    }
+    const auto n = static_cast<double>(pixels.size());
+    Moments m;
+    m.mean_a = sa / n;
+    m.mean_b = sb / n;
+    m.var_a = saa / n - m.mean_a * m.mean_a;
+    m.var_b = sbb / n - m.mean_b * m.mean_b;
+    m.cov = sab / n - m.mean_a * m.mean_b;
     return m;
   }
 
@@ -930,20 +859,51 @@ class Dtm final : public DtmTracker {
   }
 
   /// Eq. (16): TM_t = W3·TM_{t−1} + (1 − W3)·P_t, with P_t the matched patch (turned back to the template's
-  /// orientation when `align_update`), sampled at the sub-pixel match.
-  void update_template(const cv::Mat& grey, const MatchResult& match, const cv::Mat& patch) {
-    if (typical_since_update_) {  // the template as the last typical frame saw it, for `revert_on_loss`
-      typical_template_ = template_.clone();
-      typical_basin_ = basin_;
-      typical_since_update_ = false;
-    }
-    ++updates_since_typical_;
+  /// orientation when `align_update`), sampled at the sub-pixel match. With `robust_update`, only where P_t agrees
+  /// with the template: P_t is fitted to the template by gain and offset (least squares over the square), and a
+  /// pixel whose residual is more than kOutlierSpreads robust standard deviations (1.4826·MAD of the residuals,
+  /// at least kMinOutlierResidual grey levels) keeps its template value. An occluder arriving over the target, a
+  /// specular glint, changes a part of the square abruptly and stays out; a change of the whole appearance
+  /// (illumination, a slow turn) moves every pixel a little and is blended.
+  void update_template(const cv::Mat& patch) {
     const double w3 = params_.blend_weight;
-    cv::addWeighted(template_, w3, patch, 1.0 - w3, 0.0, template_);
+    if (!params_.robust_update) {
+      cv::addWeighted(template_, w3, patch, 1.0 - w3, 0.0, template_);
+    } else {
+      // Standardised residual per pixel of the square: patch and template each brought to zero mean and unit
+      // spread over the disc (the verification's moments, unweighted).
+      const Moments mo = plain_moments(patch);
+      if (!(mo.var_a > 0.0 && mo.var_b > 0.0)) return;
+      const double ia = 1.0 / std::sqrt(mo.var_a), ib = 1.0 / std::sqrt(mo.var_b);
+      cv::Mat d = (template_ - mo.mean_a) * ia - (patch - mo.mean_b) * ib;
+      // The limit per pixel: kOutlierSpreads × its learned residual spread (learn_reliability; the median
+      // residual outside the disc and before it is learned, then the frame's own MAD).
+      const int side = size_ + 2;
+      cv::Mat limit2(side, side, CV_32F);
+      float base = reliability_scale_;
+      if (residual_.empty()) {
+        std::vector<float> sq(d.begin<float>(), d.end<float>());
+        for (float& v : sq) v = v * v;
+        const auto mid = sq.begin() + static_cast<std::ptrdiff_t>(sq.size() / 2);
+        std::nth_element(sq.begin(), mid, sq.end());
+        base = static_cast<float>(kMadToSigma * kMadToSigma) * *mid;
+      }
+      limit2.setTo(base);
+      if (!residual_.empty()) {
+        const auto pixels = matcher_->layout().pixels();
+        for (std::size_t i = 0; i < pixels.size(); ++i) {
+          limit2.at<float>(pixels[i].y + 1, pixels[i].x + 1) = std::max(residual_[i], reliability_scale_);
+        }
+      }
+      const auto k2 = static_cast<float>(kOutlierSpreads * kOutlierSpreads);
+      cv::Mat inlier = d.mul(d) <= limit2 * k2;
+      cv::Mat blended;
+      cv::addWeighted(template_, w3, patch, 1.0 - w3, 0.0, blended);
+      blended.copyTo(template_, inlier);
+    }
     matcher_->set_template(template_);
     coarse_template_stale_ = true;
     refresh_template_disc();
-    measure_basin(grey, match.top_left);
   }
 
   [[nodiscard]] Box box_at(const Point& centre) const {
@@ -955,7 +915,7 @@ class Dtm final : public DtmTracker {
   std::optional<RingMatcher> matcher_;
   std::optional<RingMatcher> coarse_matcher_;  // `pyramid`: the template reduced, for the whole-frame search
   bool coarse_template_stale_ = true;
-  int last_positions_ = 0;  // positions the last update's search visited
+  int last_positions_ = 0;  // positions the last update's searches visited
   LeastSquaresPredictor predictor_;
   cv::Mat template_;  // (N+2)×(N+2) CV_32F
   int size_ = 0;      // N
@@ -964,35 +924,20 @@ class Dtm final : public DtmTracker {
   int frame_index_ = 0;
   bool lost_ = false;
   int coasting_ = 0;
-  std::deque<double> costs_, distances_, disagreements_;
+  std::deque<double> costs_;               // ring costs of the accepted tracking frames (the paper's thresholds)
+  std::deque<double> evidence_;            // their evidence e (the decision layer's thresholds)
+  std::deque<double> background_;          // the evidence of the best look-alikes (see current_thresholds)
   Disc template_disc_;                     // the template's disc pixels, see refresh_template_disc
-  Disc first_disc_;                        // the first template's (the scale estimate's anchor)
+  Disc first_disc_;                        // the first template's (`anchor`, the scale estimate)
   double scale_ = 1.0;                     // the target's size over its initial size
   std::vector<float> disc_dx_, disc_dy_;   // their offsets from the square's centre (layout order)
   std::vector<float> residual_, weights_;  // per disc pixel (layout order), see learn_reliability
   int residual_count_ = 0;
   float reliability_scale_ = 1.0F;  // median residual, see learn_reliability
-  double prior_disagreement_ = kMaxPriorCost;
+  double prior_evidence_ = kMaxPriorCost;
   double prior_cost_ = kMaxPriorCost;
-  std::vector<double> basin_;  // see measure_basin
   double last_distance_ = kNaN;
   double last_agreement_ = kNaN;
-  double distractor_cost_ = std::numeric_limits<double>::infinity();
-  /// A grey frame and the template square where the target was in it (see `reject_static_lookalikes`).
-  struct Reference {
-    cv::Mat grey;       // the working image (the frame resampled by 1/scale)
-    cv::Point square;   // the target's square in it
-    double scale = 1.0;
-  };
-  std::vector<Reference> references_;  // the first frame, then the frame of the latest loss
-  // `revert_on_loss`: the template (and its basin) in use at the last typical frame before the latest blend, and
-  // the blends since the last typical frame.
-  cv::Mat typical_template_;
-  std::vector<double> typical_basin_;
-  bool typical_since_update_ = false;
-  int updates_since_typical_ = 0;
-  cv::Point last_square_;              // top-left of the last accepted match, frame coordinates
-  std::deque<cv::Mat> lost_greys_;     // see remember_lost_frame
 };
 
 }  // namespace

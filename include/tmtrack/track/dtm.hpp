@@ -97,13 +97,10 @@ struct DtmParams {
   double window_scale = 2.0;
   /// Strategy inside R_c. Typical exhaustive (exact; with early termination it is the fast choice here).
   SearchStrategy window_search = SearchStrategy::exhaustive;
-  /// Strategy over the whole frame after a loss. The paper (and the default): coarse_to_fine, with the step
-  /// calibrated below; exhaustive is exact but slower.
+  /// Strategy over the whole frame after a loss (where the pyramid does not apply). The paper (and the default):
+  /// coarse_to_fine on the grid `coarse_step`; exhaustive is exact but slower.
   SearchStrategy reacquire_search = SearchStrategy::coarse_to_fine;
-  /// Coarse step N of Section 2.2 in pixels, ≥ 0. 0 = self-calibrating: the widest grid whose worst
-  /// misregistration (⌊N/2⌋ px along both axes) still keeps a typical match below the re-acquisition threshold,
-  /// measured around the target on the first frame and at template updates. It is 1 (an exhaustive search) on
-  /// finely textured targets, whose cost basin is narrow, and grows on smooth or blurred ones.
+  /// Coarse step N of Section 2.2 in pixels, ≥ 0. 0 = automatic_coarse_step(N): max(2, round(N/8)).
   int coarse_step = SearchOptions{}.coarse_step;
   /// Search the whole frame after a loss through an image pyramid (beyond the paper): the template and the frame
   /// reduced by 2^L (the template at ≥ 12 px), the 8 lowest distinct minima there refined at full resolution
@@ -126,93 +123,75 @@ struct DtmParams {
   // --- Template update (Section 2.4.1) ----------------------------------------------------------------------------
   /// W3 of Eq. (16): weight of the previous template in the blend, in [0, 1] (1 = never change). Typical 0.85.
   double blend_weight = 0.85;
-  /// Turn the matched patch to the template's orientation (from the rings' harmonic phases) before blending, so a
-  /// rotating target does not smear the template. Beyond the paper. Typical true.
+  /// Turn the matched patch to the template's orientation (the angle the verification found, or the rings'
+  /// harmonic phase without it) before blending, so a rotating target does not smear the template. Beyond the
+  /// paper. Typical true.
   bool align_update = true;
-  /// On a loss, go back to the template of the last typical frame (one the calibration accepted): the blends since
-  /// then were of worse matches, and before an occlusion those are the ones that copy the occluder in as it
-  /// arrives. Beyond the paper. Typical true.
-  bool revert_on_loss = true;
 
   // --- Scale (beyond the paper; Cai et al. name it future work) -------------------------------------------------
-  /// Estimate the target's scale every tracking frame: the match is verified at 1/(1 + scale_step), 1 and
+  /// Estimate the target's scale every typical tracking frame: the match is verified at 1/(1 + scale_step), 1 and
   /// 1 + scale_step times the template's size, against the current and the first template (the sum of both
-  /// disagreements; the first alone would hold to the first appearance, the blended one alone shrinks the
-  /// estimate, being smoother than any frame); when a neighbour beats the current size, a parabola through the
-  /// three gives the new scale. The frame is
-  /// then searched resampled by 1/scale, so the template keeps its N×N pixels, and the box follows the target's
-  /// size. Updated on tracking frames whose match is near the predicted track (DIS ≤ D_t/2). Needs no `verify`.
-  /// Off by default: on the 19 real sequences it raises dtm's success AUC from 0.158 to 0.210, but it breaks 3 of
-  /// the 12 `DtmOnScenes` cases (the occlusion scene, whose target keeps its size): the decision layer is not yet
-  /// robust to the small scale errors (docs/dtm.md, "Scale").
-  bool scale = false;
+  /// disagreements); when a neighbour beats the current size, a parabola through the three gives the new scale.
+  /// The frame is then searched resampled by 1/scale, so the template keeps its N×N pixels, and the box follows
+  /// the target's size. Needs no `verify`. Typical true.
+  bool scale = true;
   /// The relative step of the scale estimate's three samples, in (0, 0.5]. Typical 0.05.
   double scale_step = 0.05;
-  /// How far the scale moves toward each frame's measurement, in (0, 1]: a learning rate. The measurement is noisy
-  /// (the three disagreements differ by less than the sensor noise on a small target), and one that moves the whole
-  /// way lets the noise walk the scale. Chosen among 0.3, 0.5 and 1 on the 19 real sequences (success AUC 0.214,
-  /// 0.210, 0.165) and the growing-target unit test (0.3 lags to 1.39 of 1.6, 0.5 reaches 1.50). Typical 0.5.
+  /// How far the scale moves toward each frame's measurement, in (0, 1]: a learning rate. Typical 0.5.
   double scale_rate = 0.5;
 
-  // --- Thresholds (Section 2.4); 0 = self-calibrating (see the file comment) --------------------------------------
-  /// D_t in pixels, ≥ 0. Typical 0 (automatic: about a quarter of the template size).
+  // --- The paper's thresholds (Section 2.4), used without `verify`; 0 = self-calibrating -------------------------
+  /// D_t in pixels, ≥ 0: a match farther than this from the prediction is "a sudden change" and the tracker
+  /// coasts. 0 = a quarter of the template size.
   double distance_threshold = 0.0;
-  /// S_t (similarity, S = 1/M_h), ≥ 0: update the template when S < S_t. Typical 0 (automatic).
+  /// S_t (similarity, S = 1/M_h), ≥ 0: update the template when S < S_t. Typical 0 (update_ratio × the median
+  /// recent cost).
   double similarity_threshold = 0.0;
-  /// T_d in cost units (M_h), ≥ 0: reject matches costlier than this. Typical 0 (automatic).
+  /// T_d in cost units (M_h), ≥ 0: a match costlier than this is an occlusion. Typical 0 (occlusion_ratio × the
+  /// median recent cost, at least 0.1).
   double occlusion_threshold = 0.0;
-  /// Accepted frames whose costs and distances calibrate the automatic thresholds, ≥ 5. Typical 30.
+  /// Accepted frames whose costs (and verification disagreements) calibrate the thresholds, ≥ 5. Typical 30.
   int calibration_frames = 30;
-  /// T_d = occlusion_ratio × the median recent cost (at least), > 1. Typical 3.
+  /// T_d = occlusion_ratio × the median recent cost (at least 0.1), > 1. Typical 3.
   double occlusion_ratio = 3.0;
-  /// After a loss a match is accepted only below reacquire_ratio × the median recent cost (and below T_d): a whole
-  /// frame offers clutter many more chances than R_c (its minimum over a cluttered frame is often near 2× the
-  /// typical cost). ≥ 1. Typical 1.5.
-  double reacquire_ratio = 1.5;
   /// The template is updated when the cost exceeds update_ratio × the median recent cost (S < S_t), ≥ 1.
   /// Typical 1.5.
   double update_ratio = 1.5;
-  /// Floor of the automatic T_d and of the re-acquisition threshold, cost units, ≥ 0. Typical 0.1.
-  double min_occlusion_cost = 0.1;
-  /// Floor of the automatic D_t as a fraction of the template size, ≥ 0. Typical 0.25.
-  double min_distance_fraction = 0.25;
-  /// Measure, on the first frame, the distractor cost d: the lowest cost anywhere in the frame away from the target
-  /// (its best look-alike). A re-acquisition then needs a cost below m + distractor_fraction·(d − m), m the typical
-  /// cost. Beyond the paper; costs one full-frame search at init. Typical true.
-  bool distractor_check = true;
-  /// Where the re-acquisition threshold sits between the typical cost m (0) and the distractor cost d (1), in (0, 1].
-  /// Typical 0.5.
-  double distractor_fraction = 0.5;
   /// Coasting frames in a row after which the next frame searches the whole frame, ≥ 1. Typical 5.
   int max_coasting_frames = 5;
-  /// Reject a re-acquisition candidate that is part of the still background: dtm keeps reference frames in which
-  /// it knows where the target was not (the first frame and the frame in which it lost the target, away from the
-  /// target's square there; and the lost frame 8 frames back); a candidate whose square shows what the same place
-  /// showed in a reference (ZNCC ≥ 0.8) was there already when the target was elsewhere. Beyond the paper; one copy
-  /// of the frame per loss and the last 8 lost frames' grey copies. A moving look-alike, or a moving camera, passes
-  /// the check: it only ever rejects. Typical true.
-  bool reject_static_lookalikes = true;
-  /// After a loss, also accept a candidate whose ring cost is above the re-acquisition threshold when it passes
-  /// the verification (and the still look-alike check): up to as far above the threshold as that is above the
-  /// typical cost, never above T_d nor past ¾ of the way to the distractor cost. Needs `verify`. Beyond the paper.
-  /// Typical true.
-  bool strong_reacquire = true;
 
-  // --- Verification (beyond the paper) ------------------------------------------------------------------------
-  /// Verify each match pixel by pixel: turn it back to the template's orientation (the rings' harmonic phase, with a
-  /// full-turn retry when that disagrees) and take u = 1 − ZNCC with the template over the disc, weighted by the
-  /// learned pixel reliability. A match with u above its self-calibrating threshold is rejected like one above T_d,
-  /// a re-acquisition candidate that fails is skipped for the next best, and no template update or calibration uses
-  /// an atypical u. The ring statistics alone cannot tell the target from a look-alike with similar ring profiles
-  /// (clouds, a mirror image). Typical true.
+  // --- The decision layer (beyond the paper) ----------------------------------------------------------------------
+  /// Decide by verification: each of the `candidates` lowest distinct minima of a search is turned back to the
+  /// template's orientation (the rings' harmonic phase, with a full-turn retry) and compared pixel by pixel,
+  /// u = 1 − ZNCC over the disc (weighted by the learned pixel reliability). Its evidence e is u against the
+  /// current template (with `anchor`, the lower of that and u against the first template); the lowest e is the
+  /// match. It is accepted by thresholds on e measured in this sequence (median m and spread s of e over the
+  /// accepted frames): typical up to m + 2s (the template and scale may update), the target's while tracking up
+  /// to m + 6s, after a loss up to m + 3s (a whole frame offers a look-alike many more chances). Without it:
+  /// the paper's rules (T_d, D_t, S_t on the ring cost). Typical true.
   bool verify = true;
-  /// Floor of the verification threshold while tracking (u = 1 − ZNCC), in (0, 2]. Typical 0.3.
-  double min_disagreement = 0.3;
-  /// Floor of the verification threshold after a loss, in (0, 2], at most min_disagreement. Typical 0.12.
-  double min_reacquire_disagreement = 0.12;
+  /// Distinct minima of a window search that are verified, ≥ 1 (pairwise more than N/2 apart, within twice the
+  /// best cost). Typical 3.
+  int candidates = 3;
+  /// Also verify against the first template, and take the lower disagreement: a target whose current template has
+  /// drifted (or whose appearance comes back) is still recognised, after Matthews, Ishikawa & Baker 2004.
+  /// Typical true.
+  bool anchor = true;
+  /// When the window's best match is atypical (e > m + 2s), search the whole frame as well and take its best
+  /// verified match when that has the lower evidence and passes the re-acquisition threshold: a fast motion that
+  /// left the window, or a look-alike the window holds, is corrected in the same frame. Typical true.
+  bool global_check = true;
+  /// Weight of the rings' disagreement on one rotation, 1 − coherence (MatchResult::coherence), added to e, ≥ 0:
+  /// a mirror image or a texture that only shares the rings' statistics has rings turned independently. 0 = off.
+  double coherence_weight = 0.0;
   /// Learn which template pixels are reliable (those that agree frame after frame; background ones do not) and
   /// weight the verification by it. Typical true.
   bool learn_reliability = true;
+  /// Blend only the pixels of the match that agree with the template: a pixel whose standardised residual is
+  /// more than 3 of its learned standard deviations (learn_reliability's residuals) keeps its template value.
+  /// An occluder arriving over the target changes its part of the square abruptly and stays out of the template;
+  /// a change of the whole appearance moves every pixel a little and is blended. Typical true.
+  bool robust_update = true;
 
   void visit(FieldVisitor& v) {
     v.field("preset", preset);
@@ -233,7 +212,6 @@ struct DtmParams {
     v.field("linear_weight", linear_weight);
     v.field("blend_weight", blend_weight);
     v.field("align_update", align_update);
-    v.field("revert_on_loss", revert_on_loss);
     v.field("scale", scale);
     v.field("scale_step", scale_step);
     v.field("scale_rate", scale_rate);
@@ -242,25 +220,21 @@ struct DtmParams {
     v.field("occlusion_threshold", occlusion_threshold);
     v.field("calibration_frames", calibration_frames);
     v.field("occlusion_ratio", occlusion_ratio);
-    v.field("reacquire_ratio", reacquire_ratio);
     v.field("update_ratio", update_ratio);
-    v.field("min_occlusion_cost", min_occlusion_cost);
-    v.field("min_distance_fraction", min_distance_fraction);
-    v.field("distractor_check", distractor_check);
-    v.field("distractor_fraction", distractor_fraction);
     v.field("max_coasting_frames", max_coasting_frames);
-    v.field("reject_static_lookalikes", reject_static_lookalikes);
-    v.field("strong_reacquire", strong_reacquire);
     v.field("verify", verify);
-    v.field("min_disagreement", min_disagreement);
-    v.field("min_reacquire_disagreement", min_reacquire_disagreement);
+    v.field("candidates", candidates);
+    v.field("anchor", anchor);
+    v.field("global_check", global_check);
+    v.field("coherence_weight", coherence_weight);
     v.field("learn_reliability", learn_reliability);
+    v.field("robust_update", robust_update);
   }
   /// Throws `Error` naming the field (as "dtm.<field>"), its value and the rule it breaks.
   void validate() const;
-  /// These parameters with the preset applied. `paper`: verify, learn_reliability, align_update, revert_on_loss,
-  /// distractor_check, reject_static_lookalikes, strong_reacquire, scale and pyramid off, and the whole frame searched coarse to
-  /// fine with the grid step `coarse_step` (0: automatic_coarse_step(N), not the self-calibrating step).
+  /// These parameters with the preset applied. `paper`: verify, learn_reliability, align_update, scale and
+  /// pyramid off (with verify the decision layer's anchor, global check and candidates), and the whole frame
+  /// searched coarse to fine on the grid `coarse_step` (0: automatic_coarse_step(N)).
   [[nodiscard]] DtmParams effective() const;
 
   /// The criterion, search and predictor parts as their own parameter structs.
@@ -270,15 +244,14 @@ struct DtmParams {
 
 /// The thresholds `dtm` applies in a frame (after calibration), reported for logs and tests.
 struct DtmThresholds {
-  double occlusion = 0.0;   ///< T_d, cost units
-  double reacquire = 0.0;   ///< the re-acquisition threshold, cost units
-  double update = 0.0;      ///< 1/S_t: the template is updated above this cost
-  double distractor = 0.0;  ///< the distractor cost d measured at init (+∞ when not measured)
-  double distance = 0.0;    ///< D_t, pixels
-  int coarse_step = 1;      ///< the coarse step of the re-acquisition search (1: exhaustive)
-  double occlusion_disagreement = 0.0;  ///< verification: a match with 1 − z above this is rejected
-  double reacquire_disagreement = 0.0;  ///< verification: … after a loss
-  double update_disagreement = 0.0;     ///< verification: no template update above this
+  double occlusion = 0.0;  ///< T_d, cost units (the paper's rules, without `verify`)
+  double update = 0.0;     ///< 1/S_t: the template is updated above this cost
+  double distance = 0.0;   ///< D_t, pixels (the paper's rules, without `verify`)
+  int coarse_step = 1;     ///< the coarse step of the whole-frame coarse-to-fine search (1: exhaustive)
+  double typical = 0.0;    ///< verification: evidence e up to this is typical (the template and scale may update)
+  double lost = 0.0;       ///< verification: a match with e above this is not the target
+  double reacquire = 0.0;  ///< verification: a whole-frame match is accepted up to this
+  double background = 0.0; ///< verification: the median evidence of the best look-alikes (+∞ before any)
 };
 
 /// `dtm` with its internal state exposed for tests and reports.
