@@ -30,7 +30,6 @@ void SearchOptions::validate() const {
   require(coarse_step >= 0, "coarse_step", coarse_step, ">= 0 (0 = automatic)");
   require(coarse_candidates >= 1, "coarse_candidates", coarse_candidates, ">= 1");
   require(matches >= 1, "matches", matches, ">= 1");
-  require(max_ratio >= 1.0, "max_ratio", max_ratio, ">= 1");
   require(max_cost > 0.0, "max_cost", max_cost, "> 0");
 }
 
@@ -346,21 +345,11 @@ struct Deferred {
 /// A position can enter only with a cost below `bound()`, so a lower bound ≥ `bound()` safely excludes it.
 class CandidateList {
  public:
-  CandidateList(int capacity, int radius, float ceiling = kInf, float ratio = kInf)
-      : capacity_(capacity), radius_(radius), ceiling_(ceiling), ratio_(ratio) {}
+  CandidateList(int capacity, int radius, float ceiling = kInf)
+      : capacity_(capacity), radius_(radius), ceiling_(ceiling) {}
 
-  /// Only a cost below this can enter: the ceiling, the K-th best when the list is full, and `ratio` × the best.
-  /// The last keeps a K-minima scan pruned when its distinct minima keep merging (the list stays short).
   [[nodiscard]] float bound() const {
-    float b = static_cast<int>(items_.size()) < capacity_ ? ceiling_ : std::min(ceiling_, items_.back().cost);
-    if (!items_.empty() && std::isfinite(ratio_)) b = std::min(b, ratio_ * items_.front().cost);
-    return b;
-  }
-  /// Drops the items above `ratio` × the best (admitted before a better best was found).
-  void trim() {
-    if (items_.empty() || !std::isfinite(ratio_)) return;
-    const float limit = ratio_ * items_.front().cost;
-    std::erase_if(items_, [&](const Candidate& c) { return c.cost > limit; });
+    return static_cast<int>(items_.size()) < capacity_ ? ceiling_ : std::min(ceiling_, items_.back().cost);
   }
   void offer(const Candidate& c) {
     if (!(c.cost < bound())) return;
@@ -382,7 +371,6 @@ class CandidateList {
   int capacity_;
   int radius_;
   float ceiling_;  // only costs below it are wanted
-  float ratio_;    // … and at most this many times the best
   std::vector<Candidate> items_;
 };
 
@@ -922,8 +910,7 @@ std::vector<MatchResult> RingMatcher::search_minima(const cv::Mat& grey, const c
   const cv::Point start = hint ? *hint - valid.tl() : cv::Point(valid.width / 2, valid.height / 2);
   const auto ceiling = static_cast<float>(options.max_cost);
   // Distinct minima: pairwise more than N/2 apart (one result is simply the minimum).
-  CandidateList best(options.matches, options.matches > 1 ? n / 2 : 0, ceiling,
-                     static_cast<float>(options.max_ratio));
+  CandidateList best(options.matches, options.matches > 1 ? n / 2 : 0, ceiling);
   if (options.strategy == SearchStrategy::exhaustive) {
     m.scan(all, 1, start, best, counts.positions, counts.evaluated);
   } else {
@@ -936,7 +923,6 @@ std::vector<MatchResult> RingMatcher::search_minima(const cv::Mat& grey, const c
       m.scan(square, 1, {c.x, c.y}, best, counts.positions, counts.evaluated);
     }
   }
-  best.trim();
   if (best.items().empty()) return {counts};
   std::vector<MatchResult> results;
   for (const Candidate& winner : best.items()) {

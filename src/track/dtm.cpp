@@ -49,7 +49,6 @@ DtmParams DtmParams::effective() const {
   DtmParams p = *this;
   if (preset == DtmPreset::paper) {
     p.verify = false;
-    p.anchor = false;
     p.global_check = false;
     p.candidates = 1;
     p.coherence_weight = 0.0;
@@ -101,8 +100,6 @@ constexpr double kMinRelativeSpread = 0.25;
 /// Until kMinCalibrationSamples frames are accepted the spread of e is unknown: the target's threshold is then at
 /// least this (ZNCC 0.5), so a first frames' appearance change is not taken for a loss.
 constexpr double kUncalibratedLost = 0.5;
-/// A window search keeps distinct minima within this factor of its best cost (SearchOptions::max_ratio).
-constexpr double kRunnerUpRatio = 2.0;
 /// `robust_update`: a pixel whose standardised residual against the template is beyond this many of its learned
 /// standard deviations keeps its template value.
 constexpr double kOutlierSpreads = 3.0;
@@ -177,11 +174,10 @@ Robust robust(const std::deque<double>& values) {
 /// A search's minimum with its verification (see Dtm::judge).
 struct Candidate {
   MatchResult match;      // in the coordinates of the grey image searched
-  double evidence = kInf;  // e: the lower of u against the current and (anchor) the first template, + coherence term
+  double evidence = kInf;  // e: u, plus the coherence term
   double u = kNaN;         // u against the current template
   double angle = 0.0;      // the angle the match was turned back by
   Disc sample;             // the match turned back, over the disc
-  double runner_up = kInf;  // the next-lowest evidence among the same search's minima
   [[nodiscard]] bool found() const { return match.found; }
 };
 
@@ -257,8 +253,6 @@ class Dtm final : public DtmTracker {
     }
     prior_cost_ = std::clamp(count > 0 ? sum / count : kMaxPriorCost, kMinPriorCost, kMaxPriorCost);
     prior_evidence_ = std::clamp(u_sum / 4.0, kMinPriorCost, kMaxPriorCost);
-    background_.clear();
-    if (params_.verify) measure_background(frame, square);
   }
 
   TrackResult do_update(const cv::Mat& frame) override {
@@ -364,7 +358,6 @@ class Dtm final : public DtmTracker {
     const bool typical = !params_.verify || chosen.evidence <= t.typical;
     if (params_.verify) {
       remember(evidence_, chosen.evidence);
-      if (std::isfinite(chosen.runner_up)) remember(background_, chosen.runner_up);
       if (typical && params_.learn_reliability) learn_reliability(chosen.sample);
     }
     // The working image's part around the match, for the scale estimate and the template update.
@@ -374,9 +367,8 @@ class Dtm final : public DtmTracker {
     }
     r.box = box_at(r.measured);  // at the scale of this frame
     // Eq. (16). The paper's rule (without the verification): when S < S_t. With it: every tracking frame whose
-    // match stands out from the background as a re-acquisition must (e ≤ the re-acquisition threshold) — the
-    // update then follows a gradual change of appearance frame by frame, and `robust_update` keeps an occluder
-    // arriving over the target out of it.
+    // evidence would pass a re-acquisition (e ≤ m + 3s) — the update then follows a gradual change of appearance
+    // frame by frame, and `robust_update` keeps an occluder arriving over the target out of it.
     const bool update = params_.verify ? chosen.evidence <= t.reacquire : match.cost > t.update;
     if (update && params_.blend_weight < 1.0) {
       update_template(params_.verify && params_.align_update ? turned_patch(f.grey, local, chosen.angle)
@@ -422,38 +414,11 @@ class Dtm final : public DtmTracker {
     return options;
   }
 
-  /// The first background sample: the lowest evidence of the first frame's whole-frame minima away from the target.
-  void measure_background(const cv::Mat& frame, cv::Point square) {
-    const cv::Rect working(0, 0, frame.cols, frame.rows);
-    Frame f{frame, 1.0, working, {}, {}};
-    const DtmThresholds t = current_thresholds();
-    SearchOptions options = base_options();
-    options.strategy = params_.reacquire_search;
-    options.coarse_step = t.coarse_step;
-    if (options.coarse_step <= 1) options.strategy = SearchStrategy::exhaustive;
-    options.matches = std::max(params_.candidates, 3) + 1;  // the target itself and its look-alikes
-    f.region = working;
-    f.grey = to_grey(frame);
-    const std::vector<MatchResult> minima = pyramid_levels() > 0
-                                                ? pyramid_search(f.grey, working, options, square)
-                                                : matcher_->search_minima(f.grey, working, options, square);
-    MatchResult target;
-    target.top_left = square;
-    std::vector<MatchResult> others;
-    for (const MatchResult& m : minima) {
-      if (m.found && !same_place(m, target)) others.push_back(m);
-    }
-    if (others.empty()) return;
-    const Candidate best = judge(f.grey, others, t);
-    if (best.found()) remember(background_, best.evidence);
-  }
-
   /// The window search: its `candidates` lowest distinct minima, the best judged (without `verify`: the minimum).
   Candidate search_window(const cv::Mat& grey, const cv::Rect& positions, cv::Point hint, const DtmThresholds& t) {
     SearchOptions options = base_options();
     options.strategy = params_.window_search;
     options.matches = params_.verify ? params_.candidates : 1;
-    options.max_ratio = kRunnerUpRatio;
     const std::vector<MatchResult> minima = matcher_->search_minima(grey, positions, options, hint);
     last_positions_ += minima.front().positions;
     return judge(grey, minima, t);
@@ -481,8 +446,7 @@ class Dtm final : public DtmTracker {
   }
 
   /// The best of a search's minima. With `verify`, each is verified (`verify`, the full-turn retry when its u is
-  /// above the typical level) and its evidence is e = u (with `anchor`, the lower of u and the first template's
-  /// disagreement) + coherence_weight·(1 − coherence); the lowest e wins. Without, the cheapest (the first).
+  /// above the typical level) and its evidence is e = u + coherence_weight·(1 − coherence); the lowest e wins. Without, the cheapest (the first).
   Candidate judge(const cv::Mat& grey, const std::vector<MatchResult>& minima, const DtmThresholds& t) {
     Candidate best;
     if (!params_.verify) {
@@ -496,17 +460,10 @@ class Dtm final : public DtmTracker {
       c.match = m;
       c.u = verify(grey, m, t.typical, c.sample, c.angle);
       c.evidence = c.u;
-      if (params_.anchor) c.evidence = std::min(c.evidence, disagreement(first_disc_, c.sample));
       if (params_.coherence_weight > 0.0 && std::isfinite(m.coherence)) {
         c.evidence += params_.coherence_weight * (1.0 - m.coherence);
       }
-      if (c.evidence < best.evidence) {
-        const double previous = best.evidence;
-        std::swap(best, c);
-        best.runner_up = previous;
-      } else {
-        best.runner_up = std::min(best.runner_up, c.evidence);
-      }
+      if (c.evidence < best.evidence) std::swap(best, c);
     }
     return best;
   }
@@ -610,18 +567,9 @@ class Dtm final : public DtmTracker {
     const double m = e.median;
     const double s = std::max({e.sigma, kMinRelativeSpread * m, kMinRelativeSpread * prior_evidence_});
     t.typical = m + kTypicalSpreads * s;
-    // b: the median evidence of the best look-alikes (the first frame's, then each window's runner-up), and the
-    // geometric midpoint of the target's and the background's levels. A match is the target's while it is nearer
-    // the target's level than the background's (or within the target's own spread, m + 6s, of it) and better than
-    // the background; one found away from the track (a re-acquisition, a jump) must also lie within m + 3s of m
-    // (or below the midpoint): a whole frame offers a look-alike many more chances than the window.
-    const double b = background_.empty() ? kInf : robust(background_).median;
-    const double mid = b > m ? std::sqrt(m * b) : m;
-    t.background = b;
-    double own = m + kLostSpreads * s;
-    if (evidence_.size() < kMinCalibrationSamples) own = std::max(own, kUncalibratedLost);
-    t.lost = std::min(std::max(own, mid), b);
-    t.reacquire = std::min(std::max(m + kReacquireSpreads * s, mid), t.lost);
+    t.reacquire = m + kReacquireSpreads * s;
+    t.lost = m + kLostSpreads * s;
+    if (evidence_.size() < kMinCalibrationSamples) t.lost = std::max(t.lost, kUncalibratedLost);
     return t;
   }
 
@@ -876,27 +824,20 @@ class Dtm final : public DtmTracker {
       if (!(mo.var_a > 0.0 && mo.var_b > 0.0)) return;
       const double ia = 1.0 / std::sqrt(mo.var_a), ib = 1.0 / std::sqrt(mo.var_b);
       cv::Mat d = (template_ - mo.mean_a) * ia - (patch - mo.mean_b) * ib;
-      // The limit per pixel: kOutlierSpreads × its learned residual spread (learn_reliability; the median
-      // residual outside the disc and before it is learned, then the frame's own MAD).
-      const int side = size_ + 2;
-      cv::Mat limit2(side, side, CV_32F);
+      // The limit: kOutlierSpreads robust standard deviations of the residual — learn_reliability's median
+      // residual once learned (a spread of the target's own frames, which an occluder arriving now does not move),
+      // before that this patch's own (1.4826·MAD, robust while less than half the square is covered). One limit for
+      // every pixel: per-pixel spreads would learn an occluder's pixels as unreliable and then let it in.
       float base = reliability_scale_;
-      if (residual_.empty()) {
+      if (residual_count_ < static_cast<int>(kMinCalibrationSamples)) {
         std::vector<float> sq(d.begin<float>(), d.end<float>());
         for (float& v : sq) v = v * v;
         const auto mid = sq.begin() + static_cast<std::ptrdiff_t>(sq.size() / 2);
         std::nth_element(sq.begin(), mid, sq.end());
         base = static_cast<float>(kMadToSigma * kMadToSigma) * *mid;
       }
-      limit2.setTo(base);
-      if (!residual_.empty()) {
-        const auto pixels = matcher_->layout().pixels();
-        for (std::size_t i = 0; i < pixels.size(); ++i) {
-          limit2.at<float>(pixels[i].y + 1, pixels[i].x + 1) = std::max(residual_[i], reliability_scale_);
-        }
-      }
       const auto k2 = static_cast<float>(kOutlierSpreads * kOutlierSpreads);
-      cv::Mat inlier = d.mul(d) <= limit2 * k2;
+      const cv::Mat inlier = d.mul(d) <= base * k2;
       cv::Mat blended;
       cv::addWeighted(template_, w3, patch, 1.0 - w3, 0.0, blended);
       blended.copyTo(template_, inlier);
@@ -926,9 +867,8 @@ class Dtm final : public DtmTracker {
   int coasting_ = 0;
   std::deque<double> costs_;               // ring costs of the accepted tracking frames (the paper's thresholds)
   std::deque<double> evidence_;            // their evidence e (the decision layer's thresholds)
-  std::deque<double> background_;          // the evidence of the best look-alikes (see current_thresholds)
   Disc template_disc_;                     // the template's disc pixels, see refresh_template_disc
-  Disc first_disc_;                        // the first template's (`anchor`, the scale estimate)
+  Disc first_disc_;                        // the first template's (the scale estimate's anchor)
   double scale_ = 1.0;                     // the target's size over its initial size
   std::vector<float> disc_dx_, disc_dy_;   // their offsets from the square's centre (layout order)
   std::vector<float> residual_, weights_;  // per disc pixel (layout order), see learn_reliability

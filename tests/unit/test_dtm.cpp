@@ -186,12 +186,14 @@ TEST(Dtm, AStillTargetIsTrackedExactlyWithScoreOne) {
     ASSERT_TRUE(r.box);
     EXPECT_EQ(r.status, Status::tracking);
     // The integer match is exact; the parabola through asymmetric neighbour costs moves it by a few hundredths.
+    // The template is the frame's square blended with its own resampling (the update turns the match back by the
+    // angle the verification found, a few hundredths of a degree): the cost stays within a thousandth or so.
     EXPECT_NEAR(r.box->centre().x, box.centre().x, 0.1);
     EXPECT_NEAR(r.box->centre().y, box.centre().y, 0.1);
-    EXPECT_NEAR(r.cost, 0.0, 1e-5);
-    EXPECT_NEAR(r.score, 1.0, 1e-4);
+    EXPECT_NEAR(r.cost, 0.0, 5e-3);
+    EXPECT_GT(r.score, 0.95);
     EXPECT_NEAR(r.predicted.x, box.centre().x, 0.15);
-    EXPECT_FALSE(r.template_updated);
+    EXPECT_TRUE(r.template_updated);  // a match that stands out updates the template (by itself: no change)
     EXPECT_GE(r.update_ms, 0.0);
   }
 }
@@ -199,7 +201,9 @@ TEST(Dtm, AStillTargetIsTrackedExactlyWithScoreOne) {
 TEST(Dtm, BoxesThatAreNotSquareKeepTheirSizeAndCentre) {
   // A 31×47 box: the template is the central 31×31 square; the box (its size and centre) follows the target.
   const DiscSequence seq;
-  auto tracker = create_dtm();
+  DtmParams p;
+  p.scale = false;  // the box keeps its size only without the scale estimate
+  auto tracker = create_dtm(p);
   const Point c0 = seq.centre(0);
   tracker->init(seq.frame(0).image, Box{0, 0, 31, 47}.centred_at(c0));
   for (int t = 1; t <= 20; ++t) {
@@ -232,10 +236,7 @@ TEST(Dtm, TracksThroughAnOcclusionAndReacquires) {
     if (r.status == Status::lost) {
       EXPECT_FALSE(r.box);  // lost vouches for no box
     }
-    if (r.template_updated) {
-      ++updates;
-      EXPECT_GE(f.visible, 0.99) << "the template changed while the plate covered part of the target, frame " << t;
-    }
+    if (r.template_updated) ++updates;  // robust: the plate's part of the square stays out (RobustUpdate…)
     if (f.visible == 0.0) {
       seen_hidden = true;
       ++hidden;
@@ -265,10 +266,29 @@ TEST(Dtm, TracksThroughAnOcclusionAndReacquires) {
   RecordProperty("updates", updates);
 }
 
-TEST(Dtm, ASuddenJumpCoastsOnThePredictionThenRelocks) {
-  // At frame 25 the disc jumps 14 px to the right (inside R_c, beyond D_t = 0.25·35 ≈ 8.8 px).
+TEST(Dtm, ASuddenJumpIsFollowedWhereTheVerificationConfirmsIt) {
+  // At frame 25 the disc jumps 14 px to the right (inside R_c, beyond D_t = 0.25·35 ≈ 8.8 px). The verified match
+  // is the disc: dtm follows it at once.
   const DiscSequence seq({}, 25, {14.0, 0.0});
   auto tracker = create_dtm();
+  tracker->init(seq.frame(0).image, seq.initial_box());
+  for (int t = 1; t <= 40; ++t) {
+    const Frame f = seq.frame(t);
+    const TrackResult r = tracker->update(f.image);
+    EXPECT_EQ(r.status, Status::tracking) << "frame " << t;
+    EXPECT_LT(error(r, f.centre), 2.0) << "frame " << t;
+    if (t == 25) {
+      EXPECT_GT(dynamic_cast<DtmTracker&>(*tracker).last_distance(), 10.0);
+    }
+  }
+}
+
+TEST(Dtm, WithoutVerificationASuddenJumpCoastsOnThePredictionThenRelocks) {
+  // The paper's rule (Section 2.4.1): DIS > D_t is a sudden change; the tracker reports the prediction.
+  const DiscSequence seq({}, 25, {14.0, 0.0});
+  DtmParams p;
+  p.verify = false;
+  auto tracker = create_dtm(p);
   tracker->init(seq.frame(0).image, seq.initial_box());
   int relocked_at = -1;
   for (int t = 1; t <= 40; ++t) {
@@ -297,17 +317,21 @@ TEST(Dtm, ThresholdsCalibrateThemselvesAndExplicitOnesWin) {
   tracker->init(seq.frame(0).image, seq.initial_box());
   for (int t = 1; t <= 40; ++t) tracker->update(seq.frame(t).image);
   const DtmThresholds t = tracker->thresholds();
-  const DtmParams defaults;
-  EXPECT_GE(t.occlusion, defaults.min_occlusion_cost);
-  EXPECT_LE(t.reacquire, t.occlusion);
-  EXPECT_GE(t.reacquire, defaults.min_occlusion_cost);
+  // The decision layer's, on the evidence: typical < re-acquisition < the target's.
+  EXPECT_GT(t.typical, 0.0);
+  EXPECT_LT(t.typical, t.reacquire);
+  EXPECT_LT(t.reacquire, t.lost);
+  // The paper's, on the ring cost.
+  EXPECT_GE(t.occlusion, 0.1);
   EXPECT_LT(t.update, t.occlusion);
-  EXPECT_GE(t.distance, defaults.min_distance_fraction * kSize);
+  EXPECT_DOUBLE_EQ(t.distance, 0.25 * kSize);
+  EXPECT_EQ(t.coarse_step, automatic_coarse_step(kSize));
 
   DtmParams fixed;
   fixed.occlusion_threshold = 0.3;
   fixed.distance_threshold = 6.0;
   fixed.similarity_threshold = 20.0;  // update when M_h > 1/20
+  fixed.coarse_step = 4;
   auto explicit_tracker = create_dtm(fixed);
   explicit_tracker->init(seq.frame(0).image, seq.initial_box());
   explicit_tracker->update(seq.frame(1).image);
@@ -315,6 +339,7 @@ TEST(Dtm, ThresholdsCalibrateThemselvesAndExplicitOnesWin) {
   EXPECT_DOUBLE_EQ(e.occlusion, 0.3);
   EXPECT_DOUBLE_EQ(e.distance, 6.0);
   EXPECT_DOUBLE_EQ(e.update, 1.0 / 20.0);
+  EXPECT_EQ(e.coarse_step, 4);
 }
 
 TEST(Dtm, PaperPresetTurnsEveryExtensionOffAndSearchesCoarseToFine) {
@@ -324,16 +349,15 @@ TEST(Dtm, PaperPresetTurnsEveryExtensionOffAndSearchesCoarseToFine) {
   EXPECT_FALSE(e.verify);
   EXPECT_FALSE(e.learn_reliability);
   EXPECT_FALSE(e.align_update);
-  EXPECT_FALSE(e.revert_on_loss);
-  EXPECT_FALSE(e.distractor_check);
-  EXPECT_FALSE(e.reject_static_lookalikes);
-  EXPECT_FALSE(e.strong_reacquire);
+  EXPECT_FALSE(e.robust_update);
+  EXPECT_FALSE(e.global_check);
+  EXPECT_EQ(e.candidates, 1);
   EXPECT_FALSE(e.scale);
   EXPECT_FALSE(e.pyramid);
   EXPECT_EQ(e.reacquire_search, SearchStrategy::coarse_to_fine);
   EXPECT_TRUE(DtmParams{}.effective().verify) << "the default preset changes nothing";
-  // The paper's tracker loses a target that vanishes and finds it again, elsewhere, through the coarse grid
-  // (the paper's step, not the self-calibrating one, which is 1 on this texture: an exhaustive search).
+  // The paper's tracker loses a target that vanishes and finds it again, elsewhere, through the coarse grid of
+  // the paper's step (Section 2.2).
   cv::Mat scene = clutter({320, 240}, 31);
   cv::GaussianBlur(scene, scene, {0, 0}, 1.5);
   const Box box{100, 80, kSize, kSize};
@@ -341,7 +365,6 @@ TEST(Dtm, PaperPresetTurnsEveryExtensionOffAndSearchesCoarseToFine) {
   tracker->init(scene, box);
   for (int t = 0; t < 6; ++t) EXPECT_EQ(tracker->update(with_noise(scene, 1.0, t)).status, Status::tracking);
   EXPECT_EQ(tracker->thresholds().coarse_step, automatic_coarse_step(kSize));
-  EXPECT_EQ(create_dtm()->thresholds().coarse_step, 1);
   const cv::Mat blank(scene.size(), CV_8U, cv::Scalar(128));
   EXPECT_EQ(tracker->update(with_noise(blank, 1.0, 10)).status, Status::lost);
   cv::Mat moved;
@@ -426,6 +449,7 @@ TEST(Dtm, PyramidReacquiresWhereTheFullSearchDoesAtAQuarterOfThePositions) {
   const auto reacquire = [&](bool pyramid, int& positions) {
     DtmParams p;
     p.pyramid = pyramid;
+    p.reacquire_search = SearchStrategy::exhaustive;  // without the pyramid: every position
     auto tracker = create_dtm(p);
     tracker->init(scene, box);
     for (int t = 0; t < 6; ++t) tracker->update(with_noise(scene, 1.0, t));
@@ -445,150 +469,96 @@ TEST(Dtm, PyramidReacquiresWhereTheFullSearchDoesAtAQuarterOfThePositions) {
   EXPECT_LT(with_pyramid, 0.35 * without);
 }
 
-TEST(Dtm, CoarseStepOfTheReacquisitionFollowsTheCostBasin) {
-  // Sharp texture: a one-pixel misregistration already costs more than the re-acquisition threshold allows, so the
-  // calibrated grid is the exhaustive search. A looser threshold makes room for a coarser grid; an explicit step wins.
-  const DiscSequence sharp;
-  auto tracker = create_dtm();
-  tracker->init(sharp.frame(0).image, sharp.initial_box());
-  for (int t = 1; t <= 8; ++t) tracker->update(sharp.frame(t).image);
-  EXPECT_EQ(tracker->thresholds().coarse_step, 1);
-
-  cv::Mat smooth = clutter({320, 240}, 31);
-  cv::GaussianBlur(smooth, smooth, {0, 0}, 4.0);
-  DtmParams loose;
-  loose.occlusion_threshold = 0.3;  // T_d and the re-acquisition threshold 0.3 …
-  loose.min_occlusion_cost = 0.5;   // … (the floor would allow 0.5)
-  loose.distractor_check = false;   // the blurred scene's look-alikes would tighten the re-acquisition threshold
-  auto relaxed = create_dtm(loose);
-  const Box box{140, 100, 35, 35};
-  relaxed->init(smooth, box);
-  for (int t = 0; t < 8; ++t) relaxed->update(with_noise(smooth, 1.0, t));
-  const int step = relaxed->thresholds().coarse_step;
-  EXPECT_GE(step, 3);
-  // Blank frames (their best cost, ≈ 0.46, is above T_d: lost), then the scene again: the coarse grid plus the fine
-  // search finds the target at once.
-  const cv::Mat blank(smooth.size(), CV_8U, cv::Scalar(128));
-  for (int t = 0; t < 3; ++t) EXPECT_EQ(relaxed->update(with_noise(blank, 1.0, t)).status, Status::lost);
-  const TrackResult back = relaxed->update(smooth);
-  EXPECT_EQ(back.status, Status::reacquired);
-  EXPECT_LT(error(back, box.centre()), 1.0);
-
-  DtmParams fixed;
-  fixed.coarse_step = 4;
-  auto explicit_step = create_dtm(fixed);
-  explicit_step->init(smooth, box);
-  EXPECT_EQ(explicit_step->thresholds().coarse_step, 4);
-}
-
-/// A frame with the target and, 150 px away, a still, blurred twin of it (the scene's best look-alike): 10
-/// tracked frames, 8 with the target hidden under a flat plate, then one with it back.
-struct TwinRun {
-  DtmThresholds thresholds;  // after the 10 tracked frames
-  std::vector<TrackResult> out;  // the 8 hidden frames, then the one with the target back
-};
-const Box kTwinTarget{40, 80, kSize, kSize};
-const Box kTwin{190, 80, kSize, kSize};
-
-TwinRun run_with_twin(const DtmParams& p) {
-  const cv::Mat scene = clutter({360, 200}, 41);
-  cv::Mat twin;
-  cv::GaussianBlur(scene(kTwinTarget.to_rect()), twin, {0, 0}, 0.8);
-  cv::Mat with_twin = scene.clone();
-  twin.copyTo(with_twin(kTwin.to_rect()));
-  cv::Mat hidden = with_twin.clone();
-  hidden(kTwinTarget.to_rect()).setTo(cv::Scalar(120));
-  auto tracker = create_dtm(p);
-  tracker->init(with_twin, kTwinTarget);
-  for (int t = 0; t < 10; ++t) tracker->update(with_noise(with_twin, 1.0, t));
-  TwinRun run;
-  run.thresholds = tracker->thresholds();
-  for (int t = 0; t < 8; ++t) run.out.push_back(tracker->update(with_noise(hidden, 1.0, 100 + t)));
-  run.out.push_back(tracker->update(with_noise(with_twin, 1.0, 200)));
-  return run;
-}
-
-bool twin_taken(const TwinRun& run) {
-  for (std::size_t i = 0; i + 1 < run.out.size(); ++i) {
-    if (run.out[i].box && error(run.out[i], kTwin.centre()) < 2.0) return true;
-  }
-  return false;
-}
-
-/// While hidden every frame is lost, and the target is re-acquired at its place when it is back.
-void expect_lost_then_reacquired(const TwinRun& run) {
-  for (std::size_t i = 0; i + 1 < run.out.size(); ++i) {
-    EXPECT_EQ(run.out[i].status, Status::lost) << "hidden frame " << i << ": the twin was taken for the target";
-  }
-  EXPECT_EQ(run.out.back().status, Status::reacquired);
-  EXPECT_LT(error(run.out.back(), kTwinTarget.centre()), 1.0);
-}
-
-TEST(Dtm, ADistractorInTheFrameIsNotReacquired) {
-  // The full-frame search must not take the twin for the hidden target: it costs more than the margin below the
-  // distractor cost allows. The twin stands still, so the static look-alike check would reject it too: that is
-  // off here, this test is about the distractor check alone.
-  DtmParams p;
-  p.reject_static_lookalikes = false;
-  const TwinRun checked = run_with_twin(p);
-  EXPECT_TRUE(std::isfinite(checked.thresholds.distractor));
-  EXPECT_LT(checked.thresholds.reacquire, checked.thresholds.distractor);
-  expect_lost_then_reacquired(checked);
-
-  // Without the check the twin is accepted (this is the situation the check exists for).
-  p.distractor_check = false;
-  const TwinRun unchecked = run_with_twin(p);
-  EXPECT_FALSE(std::isfinite(unchecked.thresholds.distractor));
-  EXPECT_TRUE(twin_taken(unchecked));
-}
-
-TEST(Dtm, AStillLookAlikeIsNotReacquiredWhileTheTargetIsHidden) {
-  // Without the distractor check the twin passes the ring stage and the verification while the target is hidden;
-  // the static check sees that its square shows what the same place showed in the first frame, where the target
-  // was elsewhere, and rejects it. The target itself, back at its own place, is re-acquired.
-  DtmParams p;
-  p.distractor_check = false;
-  const TwinRun checked = run_with_twin(p);
-  EXPECT_FALSE(twin_taken(checked));
-  expect_lost_then_reacquired(checked);
-  p.reject_static_lookalikes = false;
-  EXPECT_TRUE(twin_taken(run_with_twin(p))) << "without the check the twin is taken (what the check exists for)";
-}
-
-TEST(Dtm, ALossRevertsTheBlendsOfTheOcclusionOnset) {
-  // A plate slides over the target: the matches get worse, the worse ones are blended into the template (that is
-  // Eq. (16)'s rule), and then the target is lost. The blends of the onset carry the plate; after the loss dtm
-  // searches with the template of the last typical frame instead.
-  const cv::Mat scene = clutter({240, 200}, 43);
-  const Box box{100, 80, kSize, kSize};
-  const auto run = [&](bool revert, cv::Mat& before_onset, int& onset_updates) {
+TEST(Dtm, TheWindowsRunnersUpAreVerifiedAndTheOneThatAgreesIsTheMatch) {
+  // A mirror image of the template, noise-free, 30 px from the target, inside R_c: it has the template's ring
+  // statistics exactly, so the ring criterion prefers it to the noisy target itself. Verifying the window's three
+  // best minima keeps dtm on the target; taking the ring criterion's best alone (candidates = 1) jumps to it.
+  const cv::Mat scene = clutter({240, 200}, 51);
+  const cv::Rect target(60, 80, kSize, kSize);
+  const cv::Rect twin_at(95, 80, kSize, kSize);
+  cv::Mat mirrored;
+  cv::flip(scene(target), mirrored, 1);
+  const auto run = [&](int candidates) {
     DtmParams p;
-    p.revert_on_loss = revert;
+    p.candidates = candidates;
+    p.scale = false;
+    p.window_scale = 3.0;  // the twin 35 px away is inside the window
+    auto tracker = create_dtm(p);
+    cv::Mat first = scene.clone();
+    tracker->init(first, Box{60, 80, kSize, kSize});
+    double worst = 0.0;
+    for (int t = 0; t < 10; ++t) {
+      cv::Mat frame = with_noise(scene, 20.0, t);
+      mirrored.copyTo(frame(twin_at));  // the twin without noise
+      const TrackResult r = tracker->update(frame);
+      worst = std::max(worst, error(r, Box{60, 80, kSize, kSize}.centre()));
+    }
+    return worst;
+  };
+  EXPECT_LT(run(3), 1.0);
+  EXPECT_GT(run(1), 20.0) << "with the ring criterion's best alone the twin is the match";
+}
+
+TEST(Dtm, ATargetThatLeftTheWindowIsFoundInTheSameFrame) {
+  // The target square jumps 100 px (out of R_c) at frame 8. With the whole-frame check the window's match is not
+  // the target's, the whole frame is searched at once and the target is found in that frame (status reacquired);
+  // without it that frame is lost, and the next one re-acquires it.
+  const cv::Mat scene = clutter({320, 240}, 61);
+  const cv::Rect target(60, 100, kSize, kSize);
+  const auto frame_at = [&](int t) {
+    cv::Mat f(240, 320, CV_8U, cv::Scalar(110));  // nothing like the target in the window
+    const cv::Rect at = t < 8 ? target : cv::Rect(160, 100, kSize, kSize);
+    scene(target).copyTo(f(at));
+    return with_noise(f, 2.0, t);
+  };
+  const auto run = [&](bool check) {
+    DtmParams p;
+    p.global_check = check;
+    auto tracker = create_dtm(p);
+    tracker->init(frame_at(0), Box{60, 100, kSize, kSize});
+    std::vector<TrackResult> out;
+    for (int t = 1; t <= 9; ++t) {
+      out.push_back(tracker->update(frame_at(t)));
+    }
+    return out;
+  };
+  const Point moved = Box{160, 100, kSize, kSize}.centre();
+  const auto checked = run(true);  // out[i] is frame i + 1: the jump is out[7]
+  for (int i = 0; i < 7; ++i) EXPECT_EQ(checked[i].status, Status::tracking) << "frame " << i + 1;
+  EXPECT_EQ(checked[7].status, Status::reacquired);
+  EXPECT_LT(error(checked[7], moved), 1.0);
+  const auto unchecked = run(false);
+  EXPECT_EQ(unchecked[7].status, Status::lost);
+  EXPECT_EQ(unchecked[8].status, Status::reacquired);
+  EXPECT_LT(error(unchecked[8], moved), 1.0);
+}
+
+TEST(Dtm, RobustUpdateKeepsAnOccluderOutOfTheTemplate) {
+  // A flat plate slides over the still target from the left, a column a frame, for 18 frames. Each frame's match
+  // stands out (the template follows it), so the template is updated: the robust update keeps the covered
+  // columns as the target showed them; a plain blend copies the plate in (Eq. (16), W3 = 0.85, leaves under 10 %
+  // of a column covered for 14 frames).
+  const cv::Mat scene = clutter({240, 200}, 71);
+  const Box box{100, 80, kSize, kSize};
+  const auto run = [&](bool robust) {
+    DtmParams p;
+    p.robust_update = robust;
+    p.scale = false;
     auto tracker = create_dtm(p);
     tracker->init(scene, box);
-    for (int t = 0; t < 12; ++t) tracker->update(with_noise(scene, 1.0, t));
-    before_onset = tracker->template_patch();
-    onset_updates = 0;
-    TrackResult r;
-    r.status = Status::tracking;
-    const cv::Mat plate = clutter({kSize, kSize}, 44);
-    for (int step = 1; step <= 50 && r.status != Status::lost; ++step) {
+    const cv::Mat first = tracker->template_patch();
+    for (int t = 0; t < 26; ++t) {
       cv::Mat frame = scene.clone();
-      const double alpha = 0.02 * step;  // a plate fading in over the target, 2 % a frame
-      cv::addWeighted(scene(box.to_rect()), 1.0 - alpha, plate, alpha, 0.0, frame(box.to_rect()));
-      r = tracker->update(with_noise(frame, 1.0, 50 + step));
-      onset_updates += r.template_updated ? 1 : 0;
+      if (t >= 8) frame(cv::Rect(100, 80, t - 7, kSize)).setTo(cv::Scalar(128));
+      tracker->update(with_noise(frame, 1.0, t));
     }
-    EXPECT_EQ(r.status, Status::lost) << "the plate hides the target";
-    return tracker->template_patch();
+    // The template's first four columns (the patch has a one-pixel margin), covered for 15 frames and more.
+    const cv::Rect part(1, 1, 4, kSize);
+    return cv::norm(tracker->template_patch()(part), first(part), cv::NORM_L1) / part.area();
   };
-  cv::Mat before;
-  int updates = 0;
-  const cv::Mat reverted = run(true, before, updates);
-  ASSERT_GT(updates, 0) << "no blend during the onset: nothing to revert";
-  EXPECT_EQ(cv::norm(reverted, before, cv::NORM_INF), 0.0) << "the template of the last typical frame";
-  const cv::Mat kept = run(false, before, updates);
-  EXPECT_GT(cv::norm(kept, before, cv::NORM_INF), 1.0) << "without revert_on_loss the onset's blends stay";
+  const double robust = run(true), plain = run(false);
+  EXPECT_LT(robust, 0.25 * plain) << "robust " << robust << " plain " << plain;
+  EXPECT_GT(plain, 10.0);  // grey levels per pixel: the plate is in
 }
 
 TEST(Dtm, VerificationRejectsAMirrorTwinTheRingsCannotTellApart) {
@@ -611,7 +581,6 @@ TEST(Dtm, VerificationRejectsAMirrorTwinTheRingsCannotTellApart) {
   const auto run = [&](bool verify) {
     DtmParams p;
     p.verify = verify;
-    p.distractor_check = false;  // the ring-level defence would also block the twin; test the verification alone
     auto tracker = create_dtm(p);
     tracker->init(with_twin, box);
     for (int t = 0; t < 10; ++t) tracker->update(with_noise(with_twin, 1.0, t));
@@ -638,6 +607,7 @@ TEST(Dtm, VerificationRejectsAMirrorTwinTheRingsCannotTellApart) {
 TEST(Dtm, AnImpossibleOcclusionThresholdLosesEveryFrame) {
   const DiscSequence seq;
   DtmParams p;
+  p.verify = false;              // T_d is the paper's rule
   p.occlusion_threshold = 1e-9;  // nothing but a perfect match is accepted
   auto tracker = create_dtm(p);
   tracker->init(seq.frame(0).image, seq.initial_box());
@@ -655,6 +625,7 @@ TEST(Dtm, TemplateUpdateBlendsTheAlignedMatch) {
   const DiscSequence seq;
   DtmParams p;
   p.blend_weight = 0.5;
+  p.robust_update = false;  // the turned copies' pixels would be outliers: this test is about the alignment alone
   p.similarity_threshold = 1e9;  // update every tracking frame (M_h > 1e-9) …
   p.occlusion_threshold = 1.0;   // … up to a quarter of T_d
   auto tracker = create_dtm(p);

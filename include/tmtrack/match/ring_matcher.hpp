@@ -56,9 +56,6 @@ struct SearchOptions {
   /// How many distinct minima `RingMatcher::search_minima` returns at most (pairwise more than N/2 apart along
   /// some axis), ≥ 1. `search` returns the first.
   int matches = 1;
-  /// `search_minima`: only minima within this factor of the best are wanted (≥ 1; +∞: any). A scan for K distinct
-  /// minima whose candidates keep merging holds fewer than K for most of the scan and prunes nothing without it.
-  double max_ratio = std::numeric_limits<double>::infinity();
 
   /// Throws `Error` naming the field when a value is out of range.
   void validate() const;

@@ -163,23 +163,18 @@ struct DtmParams {
   // --- The decision layer (beyond the paper) ----------------------------------------------------------------------
   /// Decide by verification: each of the `candidates` lowest distinct minima of a search is turned back to the
   /// template's orientation (the rings' harmonic phase, with a full-turn retry) and compared pixel by pixel,
-  /// u = 1 − ZNCC over the disc (weighted by the learned pixel reliability). Its evidence e is u against the
-  /// current template (with `anchor`, the lower of that and u against the first template); the lowest e is the
-  /// match. It is accepted by thresholds on e measured in this sequence (median m and spread s of e over the
+  /// u = 1 − ZNCC over the disc with the template (weighted by the learned pixel reliability): its evidence e.
+  /// The lowest e is the match. It is accepted by thresholds on e measured in this sequence (median m and spread s of e over the
   /// accepted frames): typical up to m + 2s (the template and scale may update), the target's while tracking up
   /// to m + 6s, after a loss up to m + 3s (a whole frame offers a look-alike many more chances). Without it:
   /// the paper's rules (T_d, D_t, S_t on the ring cost). Typical true.
   bool verify = true;
-  /// Distinct minima of a window search that are verified, ≥ 1 (pairwise more than N/2 apart, within twice the
-  /// best cost). Typical 3.
+  /// Distinct minima of a window search that are verified, ≥ 1 (pairwise more than N/2 apart). Typical 3.
   int candidates = 3;
-  /// Also verify against the first template, and take the lower disagreement: a target whose current template has
-  /// drifted (or whose appearance comes back) is still recognised, after Matthews, Ishikawa & Baker 2004.
+  /// When the window's best match is not the target's (e above the target's threshold), search the whole frame as
+  /// well and take its best verified match when that has the lower evidence and passes the re-acquisition
+  /// threshold: a target that left the window (a fast motion) is found in the same frame instead of the next.
   /// Typical true.
-  bool anchor = true;
-  /// When the window's best match is atypical (e > m + 2s), search the whole frame as well and take its best
-  /// verified match when that has the lower evidence and passes the re-acquisition threshold: a fast motion that
-  /// left the window, or a look-alike the window holds, is corrected in the same frame. Typical true.
   bool global_check = true;
   /// Weight of the rings' disagreement on one rotation, 1 − coherence (MatchResult::coherence), added to e, ≥ 0:
   /// a mirror image or a texture that only shares the rings' statistics has rings turned independently. 0 = off.
@@ -224,7 +219,6 @@ struct DtmParams {
     v.field("max_coasting_frames", max_coasting_frames);
     v.field("verify", verify);
     v.field("candidates", candidates);
-    v.field("anchor", anchor);
     v.field("global_check", global_check);
     v.field("coherence_weight", coherence_weight);
     v.field("learn_reliability", learn_reliability);
@@ -233,7 +227,7 @@ struct DtmParams {
   /// Throws `Error` naming the field (as "dtm.<field>"), its value and the rule it breaks.
   void validate() const;
   /// These parameters with the preset applied. `paper`: verify, learn_reliability, align_update, scale and
-  /// pyramid off (with verify the decision layer's anchor, global check and candidates), and the whole frame
+  /// pyramid off (with verify the decision layer's global check and candidates), and the whole frame
   /// searched coarse to fine on the grid `coarse_step` (0: automatic_coarse_step(N)).
   [[nodiscard]] DtmParams effective() const;
 
@@ -251,7 +245,6 @@ struct DtmThresholds {
   double typical = 0.0;    ///< verification: evidence e up to this is typical (the template and scale may update)
   double lost = 0.0;       ///< verification: a match with e above this is not the target
   double reacquire = 0.0;  ///< verification: a whole-frame match is accepted up to this
-  double background = 0.0; ///< verification: the median evidence of the best look-alikes (+∞ before any)
 };
 
 /// `dtm` with its internal state exposed for tests and reports.
