@@ -27,6 +27,7 @@ class Interrupted : public std::runtime_error {
 void add_track_command(CLI::App& app);
 void add_synth_command(CLI::App& app);
 void add_trackers_command(CLI::App& app);
+void add_params_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
 void add_detect_command(CLI::App& app);
 void add_servo_command(CLI::App& app);

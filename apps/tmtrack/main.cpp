@@ -49,6 +49,7 @@ int main(int argc, char** argv) {
   tmtrack::cli::add_detect_command(app);
   tmtrack::cli::add_eval_command(app);
   tmtrack::cli::add_trackers_command(app);
+  tmtrack::cli::add_params_command(app);
   tmtrack::cli::add_servo_command(app);
   tmtrack::cli::add_rover_command(app);
 

@@ -16,21 +16,36 @@ std::string format_double(double v) {
 class EntryCollector final : public FieldVisitor {
  public:
   std::vector<ParamEntry> entries;
-  void field(std::string_view name, double& value) override {
-    entries.push_back({std::string(name), format_double(value), "number"});
+
+ protected:
+  void on_field(std::string_view name, double& value, const FieldDoc& doc) override {
+    add(name, format_double(value), "number", doc);
   }
-  void field(std::string_view name, int& value) override {
-    entries.push_back({std::string(name), std::to_string(value), "integer"});
+  void on_field(std::string_view name, int& value, const FieldDoc& doc) override {
+    add(name, std::to_string(value), "integer", doc);
   }
-  void field(std::string_view name, bool& value) override {
-    entries.push_back({std::string(name), value ? "true" : "false", "bool"});
+  void on_field(std::string_view name, bool& value, const FieldDoc& doc) override {
+    add(name, value ? "true" : "false", "bool", doc);
   }
-  void field(std::string_view name, std::string& value) override {
-    entries.push_back({std::string(name), value, "string"});
+  void on_field(std::string_view name, std::string& value, const FieldDoc& doc) override {
+    add(name, value, "string", doc);
   }
-  void choice(std::string_view name, int& index, std::span<const std::string_view> choices) override {
+  void on_choice(std::string_view name, int& index, std::span<const std::string_view> choices,
+                 const FieldDoc& doc) override {
     const bool known = index >= 0 && static_cast<std::size_t>(index) < choices.size();
-    entries.push_back({std::string(name), known ? std::string(choices[index]) : std::to_string(index), "string"});
+    add(name, known ? std::string(choices[index]) : std::to_string(index), "string", doc);
+    for (auto c : choices) entries.back().choices.emplace_back(c);
+  }
+
+ private:
+  void add(std::string_view name, std::string value, const char* kind, const FieldDoc& doc) {
+    entries.push_back({std::string(name),
+                       std::move(value),
+                       kind,
+                       std::string(doc.meaning),
+                       std::string(doc.unit),
+                       std::string(doc.range),
+                       {}});
   }
 };
 
@@ -38,7 +53,11 @@ class MapApplier final : public FieldVisitor {
  public:
   MapApplier(const ParamMap& values, std::string_view section) : values_(values), section_(section) {}
 
-  void field(std::string_view name, double& value) override {
+  /// Throws for any key of the map that no field consumed.
+  void check_all_used() const;
+
+ protected:
+  void on_field(std::string_view name, double& value, const FieldDoc& /*doc*/) override {
     if (const auto* text = find(name)) {
       double parsed = 0.0;
       const auto* first = text->data();
@@ -48,7 +67,7 @@ class MapApplier final : public FieldVisitor {
       value = parsed;
     }
   }
-  void field(std::string_view name, int& value) override {
+  void on_field(std::string_view name, int& value, const FieldDoc& /*doc*/) override {
     if (const auto* text = find(name)) {
       int parsed = 0;
       const auto* first = text->data();
@@ -58,7 +77,7 @@ class MapApplier final : public FieldVisitor {
       value = parsed;
     }
   }
-  void field(std::string_view name, bool& value) override {
+  void on_field(std::string_view name, bool& value, const FieldDoc& /*doc*/) override {
     if (const auto* text = find(name)) {
       if (*text == "true" || *text == "1" || *text == "on" || *text == "yes") {
         value = true;
@@ -69,10 +88,11 @@ class MapApplier final : public FieldVisitor {
       }
     }
   }
-  void field(std::string_view name, std::string& value) override {
+  void on_field(std::string_view name, std::string& value, const FieldDoc& /*doc*/) override {
     if (const auto* text = find(name)) value = *text;
   }
-  void choice(std::string_view name, int& index, std::span<const std::string_view> choices) override {
+  void on_choice(std::string_view name, int& index, std::span<const std::string_view> choices,
+                 const FieldDoc& /*doc*/) override {
     if (const auto* text = find(name)) {
       for (std::size_t i = 0; i < choices.size(); ++i) {
         if (choices[i] == *text) {
@@ -86,20 +106,6 @@ class MapApplier final : public FieldVisitor {
     }
   }
 
-  /// Throws for any key of the map that no field consumed.
-  void check_all_used() const {
-    for (const auto& [key, text] : values_) {
-      bool used = false;
-      for (const auto& n : seen_) used = used || n == key;
-      if (!used) {
-        std::ostringstream msg;
-        msg << "unknown parameter '" << section_ << "." << key << "'; known parameters of " << section_ << ":";
-        for (const auto& n : seen_) msg << " " << n;
-        throw Error(msg.str());
-      }
-    }
-  }
-
  private:
   const std::string* find(std::string_view name) {
     seen_.emplace_back(name);
@@ -108,13 +114,27 @@ class MapApplier final : public FieldVisitor {
   }
   [[noreturn]] void fail(std::string_view name, const std::string& text, std::string_view rule) const {
     throw Error("parameter " + std::string(section_) + "." + std::string(name) + " must be " + std::string(rule) +
-                ", got '" + text + "'");
+                    ", got '" + text + "'",
+                ErrorKind::invalid_value);
   }
 
   const ParamMap& values_;
   std::string_view section_;
   std::vector<std::string> seen_;
 };
+
+void MapApplier::check_all_used() const {
+  for (const auto& [key, text] : values_) {
+    bool used = false;
+    for (const auto& n : seen_) used = used || n == key;
+    if (!used) {
+      std::ostringstream msg;
+      msg << "unknown parameter '" << section_ << "." << key << "'; known parameters of " << section_ << ":";
+      for (const auto& n : seen_) msg << " " << n;
+      throw Error(msg.str(), ErrorKind::unknown_name);
+    }
+  }
+}
 
 }  // namespace
 
@@ -135,7 +155,10 @@ void apply_map(const std::function<void(FieldVisitor&)>& visit, const ParamMap& 
 }  // namespace detail
 
 void require(bool ok, std::string_view field, double value, std::string_view rule) {
-  if (!ok) throw Error(std::string(field) + " must be " + std::string(rule) + ", got " + format_double(value));
+  if (!ok) {
+    throw Error(std::string(field) + " must be " + std::string(rule) + ", got " + format_double(value),
+                ErrorKind::invalid_value);
+  }
 }
 
 }  // namespace tmtrack

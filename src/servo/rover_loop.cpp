@@ -241,31 +241,84 @@ std::span<const std::string_view> enum_names<RoverPerception>() {
 }
 
 void RoverLoopParams::visit(FieldVisitor& v) {
-  v.field("perception", perception);
-  v.field("tracker", tracker);
-  v.field("dt_s", dt_s);
-  v.field("duration_s", duration_s);
-  v.field("image_width", image_width);
-  v.field("image_height", image_height);
-  v.field("seed", seed);
-  v.field("clutter_box_count", clutter_box_count);
-  v.field("clutter_disc_count", clutter_disc_count);
-  v.field("clutter_clearance_m", clutter_clearance_m);
-  v.field("kalman_acceleration_m_s2", kalman_acceleration_m_s2);
-  v.field("kalman_measurement_m", kalman_measurement_m);
-  v.field("kalman_initial_velocity_m_s", kalman_initial_velocity_m_s);
-  v.field("object_speed_m_s", object_speed_m_s);
-  v.field("straight_m", straight_m);
-  v.field("turn_radius_m", turn_radius_m);
-  v.field("settle_s", settle_s);
-  v.field("goal_x_m", goal_x_m);
-  v.field("goal_y_m", goal_y_m);
-  v.field("obstacle_start_x_m", obstacle_start_x_m);
-  v.field("obstacle_start_y_m", obstacle_start_y_m);
-  v.field("obstacle_velocity_x_m_s", obstacle_velocity_x_m_s);
-  v.field("obstacle_velocity_y_m_s", obstacle_velocity_y_m_s);
-  v.field("avoidance", avoidance);
-  v.field("stable_after_frames", stable_after_frames);
+  v.field("perception", perception, {"Perception strategy. Default `tracker`.", "", "tracker or truth"});
+  v.field("tracker", tracker,
+          {"Tracker (factory name) for `tracker` perception. Default rtm: for rtm the ground-plane resizing is "
+           "switched on with the rover camera's geometry unless the tracker's own section says otherwise.",
+           "", ""});
+  v.field("dt_s", dt_s,
+          {"Control and camera period, s, in [0.01, 1]. Typical 0.05 (20 frames/s).", "s", "in [0.01, 1]"});
+  v.field(
+      "duration_s", duration_s,
+      {"Simulated time, s, in (0, 600]. Follow runs this long; avoid stops earlier at the goal.", "s", "in (0, 600]"});
+  v.field("image_width", image_width,
+          {"Image size of the rover camera, pixels, each in [64, 4096]. The focal length scales with the width "
+           "(`ground_camera`), so every size shows the same view.",
+           "px", "in [64, 4096]"});
+  v.field("image_height", image_height,
+          {"Image size of the rover camera, pixels, each in [64, 4096]. The focal length scales with the width "
+           "(`ground_camera`), so every size shows the same view.",
+           "px", "in [64, 4096]"});
+  v.field("seed", seed, {"Seed of the ground texture, the clutter and the sensor noise, ≥ 0.", "", ">= 0"});
+  v.field("clutter_box_count", clutter_box_count,
+          {"Static clutter crates placed from the seed beside the routes (≥ `clutter_clearance_m` from the object's "
+           "and the rover's nominal paths), [0, 20]. Default 3.",
+           "", "in [0, 20]"});
+  v.field("clutter_disc_count", clutter_disc_count,
+          {"Flat coloured discs on the ground around the routes, [0, 1000]. Default 60: texture that moves in the "
+           "image as the rover drives and turns.",
+           "", "in [0, 1000]"});
+  v.field("clutter_clearance_m", clutter_clearance_m,
+          {"Least distance of a clutter crate from the nominal paths, m, ≥ 0. Default 1.5.", "m", "in [0, 100]"});
+  v.field("kalman_acceleration_m_s2", kalman_acceleration_m_s2,
+          {"Standard deviation of the object's acceleration in the Kalman filter on the ground, m/s², > 0. Default 1.",
+           "m/s²", "> 0"});
+  v.field("kalman_measurement_m", kalman_measurement_m,
+          {"Standard deviation of a measured ground position, m, > 0. Default 0.05 (a pixel row is 1.6 cm of ground at "
+           "2 m, 10 cm at 5 m).",
+           "m", "> 0"});
+  v.field(
+      "kalman_initial_velocity_m_s", kalman_initial_velocity_m_s,
+      {"Standard deviation of the initial velocity (the filter starts at rest), m/s, > 0. Default 1.", "m/s", "> 0"});
+  v.field("object_speed_m_s", object_speed_m_s,
+          {"The object's speed, m/s, in (0, 5]. It starts `follow.following_distance_m` ahead of the rover, drives "
+           "`straight_m` along +y, then a left circle of radius `turn_radius_m`.",
+           "m/s", "in (0, 5]"});
+  v.field("straight_m", straight_m, {"m, ≥ 0", "m", "in [0, 1000]"});
+  v.field("turn_radius_m", turn_radius_m, {"m, > 0", "m", "in (0, 1000]"});
+  v.field("settle_s", settle_s,
+          {"Band violations are counted from this time on, s, ≥ 0 (the Kalman velocity starts at rest, so the object "
+           "pulls away at first). Default 3.",
+           "s", "in [0, 600]"});
+  v.field("goal_x_m", goal_x_m,
+          {"Goal, world frame, m. The rover drives toward it at `avoid.max_speed_m_s` and stops within 0.2 m.", "m",
+           "in [-1000, 1000]"});
+  v.field(
+      "goal_y_m", goal_y_m,
+      {"Goal, world frame, m. The rover drives toward it at `avoid.max_speed_m_s` and stops within 0.2 m.", "m", ""});
+  v.field("obstacle_start_x_m", obstacle_start_x_m,
+          {"The obstacle's start and constant velocity, m and m/s. The defaults cross the rover's straight route at "
+           "(0, 6) at t = 6 s: a collision when driving straight; it is seen 20° left, 8.6 m away, at the start.",
+           "m", ""});
+  v.field("obstacle_start_y_m", obstacle_start_y_m,
+          {"The obstacle's start and constant velocity, m and m/s. The defaults cross the rover's straight route at "
+           "(0, 6) at t = 6 s: a collision when driving straight; it is seen 20° left, 8.6 m away, at the start.",
+           "m", ""});
+  v.field("obstacle_velocity_x_m_s", obstacle_velocity_x_m_s,
+          {"The obstacle's start and constant velocity, m and m/s. The defaults cross the rover's straight route at "
+           "(0, 6) at t = 6 s: a collision when driving straight; it is seen 20° left, 8.6 m away, at the start.",
+           "m/s", ""});
+  v.field("obstacle_velocity_y_m_s", obstacle_velocity_y_m_s,
+          {"The obstacle's start and constant velocity, m and m/s. The defaults cross the rover's straight route at "
+           "(0, 6) at t = 6 s: a collision when driving straight; it is seen 20° left, 8.6 m away, at the start.",
+           "m/s", ""});
+  v.field("avoidance", avoidance,
+          {"Velocity obstacles on (true) or drive straight to the goal (false: the reference run).", "", ""});
+  v.field(
+      "stable_after_frames", stable_after_frames,
+      {"VO engages after this many consecutive frames with a measurement (`tracking` or `reacquired`), ≥ 1 — Mishra et "
+       "al.: \"once the tracker has stabilized\". Before that the rover drives straight. Default 10 (0.5 s).",
+       "", ">= 1"});
 }
 
 void RoverLoopParams::validate() const {

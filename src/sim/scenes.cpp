@@ -232,7 +232,8 @@ E parse_named(const std::array<std::string_view, N>& names, std::string_view nam
   }
   std::string known;
   for (auto n : names) known += (known.empty() ? "" : ", ") + std::string(n);
-  throw Error("unknown " + what + " '" + std::string(name) + "'; known " + plural + ": " + known);
+  throw Error("unknown " + what + " '" + std::string(name) + "'; known " + plural + ": " + known,
+              ErrorKind::unknown_name);
 }
 }  // namespace
 

@@ -13,59 +13,6 @@
 #include "tmtrack/match/ncc.hpp"
 
 namespace tmtrack {
-namespace {
-
-/// Forwards every field to `inner` with `prefix` prepended to its name (nested parameter structs, flat names).
-class PrefixedVisitor final : public FieldVisitor {
- public:
-  PrefixedVisitor(FieldVisitor& inner, std::string_view prefix) : inner_(inner), prefix_(prefix) {}
-  void field(std::string_view name, double& value) override { inner_.field(key(name), value); }
-  void field(std::string_view name, int& value) override { inner_.field(key(name), value); }
-  void field(std::string_view name, bool& value) override { inner_.field(key(name), value); }
-  void field(std::string_view name, std::string& value) override { inner_.field(key(name), value); }
-  void choice(std::string_view name, int& index, std::span<const std::string_view> choices) override {
-    inner_.choice(key(name), index, choices);
-  }
-
- private:
-  std::string key(std::string_view name) const { return prefix_ + std::string(name); }
-  FieldVisitor& inner_;
-  std::string prefix_;
-};
-
-}  // namespace
-
-void RtmParams::visit(FieldVisitor& v) {
-  v.field("colour", colour);
-  v.field("window_scale", window_scale);
-  v.field("resize", resize);
-  v.field("resize_every_rows", resize_every_rows);
-  v.field("camera_height_m", camera_height_m);
-  v.field("camera_tilt_rad", camera_tilt_rad);
-  v.field("focal_px", focal_px);
-  v.field("cx", cx);
-  v.field("cy", cy);
-  v.field("scale_estimation", scale_estimation);
-  v.field("scale_step", scale_step);
-  v.field("scale_anchor_weight", scale_anchor_weight);
-  v.field("scale_min_gain", scale_min_gain);
-  v.field("scale_with_geometry", scale_with_geometry);
-  v.field("correction", correction);
-  v.field("omega", omega);
-  v.field("mu", mu);
-  v.field("correction_min_overlap", correction_min_overlap);
-  v.field("correction_on_decay", correction_on_decay);
-  v.field("coast_below", coast_below);
-  v.field("lost_after_frames", lost_after_frames);
-  v.field("recovery_window_scale", recovery_window_scale);
-  v.field("recovery_below", recovery_below);
-  v.field("reacquire_whole_frame", reacquire_whole_frame);
-  v.field("reacquire_above", reacquire_above);
-  PrefixedVisitor kalman_visitor(v, "kalman_");
-  kalman.visit(kalman_visitor);
-  PrefixedVisitor detector_visitor(v, "detector_");
-  detector.visit(detector_visitor);
-}
 
 void RtmParams::validate() const {
   require(std::isfinite(window_scale) && window_scale >= 1.0 && window_scale <= 10.0, "rtm.window_scale", window_scale,

@@ -14,10 +14,11 @@ namespace tmtrack {
 namespace {
 
 void check_frame(const cv::Mat& frame, std::string_view what) {
-  if (frame.empty()) throw Error(std::string(what) + ": the frame is empty");
+  if (frame.empty()) throw Error(std::string(what) + ": the frame is empty", ErrorKind::invalid_value);
   if (frame.depth() != CV_8U || (frame.channels() != 1 && frame.channels() != 3)) {
     throw Error(std::string(what) + ": expected an 8-bit grey or BGR frame, got depth " +
-                std::to_string(frame.depth()) + " with " + std::to_string(frame.channels()) + " channels");
+                std::to_string(frame.depth()) + " with " + std::to_string(frame.channels()) + " channels",
+                ErrorKind::invalid_value);
   }
 }
 
@@ -33,16 +34,19 @@ void Tracker::init(const cv::Mat& frame, const Box& box) {
   check_frame(frame, "init");
   if (!box.valid()) {
     throw Error("init: the initial box " + describe(box) + " (x,y,w,h, 0-based) must have finite values and a "
-                "positive width and height");
+                "positive width and height",
+                ErrorKind::invalid_value);
   }
   if (box.width > frame.cols || box.height > frame.rows) {
     throw Error("init: the initial box " + describe(box) + " is larger than the " + std::to_string(frame.cols) +
-                "x" + std::to_string(frame.rows) + " frame; give a box inside the frame");
+                "x" + std::to_string(frame.rows) + " frame; give a box inside the frame",
+                ErrorKind::invalid_value);
   }
   const Box clipped = clip(box, frame.size());
   if (!clipped.valid() || clipped.width < 1.0 || clipped.height < 1.0) {
     throw Error("init: the initial box " + describe(box) + " lies outside the " + std::to_string(frame.cols) + "x" +
-                std::to_string(frame.rows) + " frame; give a box inside the frame");
+                std::to_string(frame.rows) + " frame; give a box inside the frame",
+                ErrorKind::invalid_value);
   }
   do_init(frame, clipped);
   initialised_ = true;
@@ -56,7 +60,8 @@ TrackResult Tracker::update(const cv::Mat& frame) {
     throw Error("update: the frame is " + std::to_string(frame.cols) + "x" + std::to_string(frame.rows) +
                 " but the tracker '" + std::string(name()) + "' was initialised on a " +
                 std::to_string(frame_size_.width) + "x" + std::to_string(frame_size_.height) +
-                " frame; call init again after a change of frame size");
+                " frame; call init again after a change of frame size",
+                ErrorKind::invalid_value);
   }
   const auto start = std::chrono::steady_clock::now();
   TrackResult result = do_update(frame);
@@ -111,7 +116,7 @@ const Entry& find_entry(std::string_view name) {
   }
   std::string known;
   for (const auto& e : registry()) known += (known.empty() ? "" : ", ") + std::string(e.info.name);
-  throw Error("unknown tracker '" + std::string(name) + "'; available trackers: " + known);
+  throw Error("unknown tracker '" + std::string(name) + "'; available trackers: " + known, ErrorKind::unknown_name);
 }
 
 }  // namespace

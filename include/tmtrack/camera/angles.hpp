@@ -22,29 +22,27 @@ namespace tmtrack {
 /// A camera described by its sensor (the paper's way, Cai et al. 2015, Section 4.3.2: dx = 6.35/1280 mm,
 /// dy = 4.76/960 mm, f = 16 mm). Defaults are that camera.
 struct SensorSpec {
-  /// Sensor width, millimetres, > 0. The paper's 1/3.2" CMOS: 6.35.
   double sensor_width_mm = 6.35;
-  /// Sensor height, millimetres, > 0. The paper's: 4.76.
   double sensor_height_mm = 4.76;
-  /// Focal length, millimetres, > 0. The paper's Computar M1614: 16.
   double focal_mm = 16.0;
-  /// Image width, pixels, ≥ 1. The paper's: 1280.
   int width = 1280;
-  /// Image height, pixels, ≥ 1. The paper's: 960.
   int height = 960;
-  /// Principal point column, pixels (0-based, continuous); NaN (the default) = the image centre width/2.
   double u0 = std::numeric_limits<double>::quiet_NaN();
-  /// Principal point row, pixels; NaN (the default) = the image centre height/2.
   double v0 = std::numeric_limits<double>::quiet_NaN();
 
   void visit(FieldVisitor& v) {
-    v.field("sensor_width_mm", sensor_width_mm);
-    v.field("sensor_height_mm", sensor_height_mm);
-    v.field("focal_mm", focal_mm);
-    v.field("width", width);
-    v.field("height", height);
-    v.field("u0", u0);
-    v.field("v0", v0);
+    v.field("sensor_width_mm", sensor_width_mm,
+            {"Sensor width, millimetres, > 0. The paper's 1/3.2\" CMOS: 6.35.", "mm", "> 0"});
+    v.field("sensor_height_mm", sensor_height_mm, {"Sensor height, millimetres, > 0. The paper's: 4.76.", "mm", "> 0"});
+    v.field("focal_mm", focal_mm, {"Focal length, millimetres, > 0. The paper's Computar M1614: 16.", "mm", "> 0"});
+    v.field("width", width, {"Image width, pixels, ≥ 1. The paper's: 1280.", "px", ">= 1"});
+    v.field("height", height, {"Image height, pixels, ≥ 1. The paper's: 960.", "px", ">= 1"});
+    v.field("u0", u0,
+            {"Principal point column, pixels (0-based, continuous); NaN (the default) = the image centre width/2.",
+             "px", "finite or NaN (image centre)"});
+    v.field("v0", v0,
+            {"Principal point row, pixels; NaN (the default) = the image centre height/2.", "px",
+             "finite or NaN (image centre)"});
   }
   /// Throws `Error` naming the field, its value and the rule.
   void validate() const;

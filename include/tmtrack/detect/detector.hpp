@@ -50,70 +50,82 @@ std::span<const std::string_view> enum_names<CameraMotion>();
 
 /// Parameters of `MovingObjectDetector`. Defaults suit 320×240 to 1280×960 video with objects of 15 px or more.
 struct DetectorParams {
-  /// Camera-motion model. Typical: ecc_translation (a rover translating or panning slowly); ecc_euclidean when the
-  /// camera also rolls; none for a static camera.
   CameraMotion camera_motion = CameraMotion::ecc_translation;
-  /// Images are downscaled by this factor before motion estimation, in (0, 1]. Typical 0.25–1; default 0.5.
   double motion_scale = 0.5;
-  /// ECC iterations (ecc_* models only), ≥ 1. Default 50.
   int ecc_iterations = 50;
-  /// ECC convergence threshold on the correlation increment, > 0. Default 1e-4.
   double ecc_epsilon = 1e-4;
-  /// Gaussian blur applied to both frames before differencing, pixels (σ), ≥ 0 (0 = none). Suppresses residual
-  /// misalignment of fine texture; it also widens the moving regions by about 2σ. Default 0.5.
   double blur_sigma = 0.5;
-  /// A pixel is moving when the aligned frames differ by more than this, grey levels, in [1, 254]. Default 25.
   int difference_threshold = 25;
-  /// Pixels this close to the border of the two frames' overlap are ignored, pixels, ≥ 0. Default 3.
   int border_margin = 3;
-  /// Radius of the opening that removes isolated moving pixels, pixels, ≥ 0 (0 = none). Default 1 (3×3).
   int opening_radius = 1;
-  /// Radius of the closing that joins the parts of one object, pixels, ≥ 0 (0 = none). Default 3 (7×7).
   int closing_radius = 3;
-  /// Components with fewer moving pixels than this are dropped, pixels, ≥ 1. Default 80.
   int min_area = 80;
-  /// Components whose box is narrower or lower than this are dropped, pixels, ≥ 1. Default 6.
   int min_side = 6;
-  /// Boxes of components separated by at most this gap are merged into one object, pixels, ≥ 0. Default 4.
   int merge_gap = 4;
-  /// A candidate is reported once detected in this many consecutive frames, ≥ 1. Default 3.
   int persistence_frames = 3;
-  /// A component continues a candidate of the previous frame when their centres are closer than this factor
-  /// times the larger side of the candidate's box, > 0. Default 1.
   double association_factor = 1.0;
-  /// Not in the paper. The streaming detector differences the current frame against the frame this many frames
-  /// back (the camera motion chained over the frames between), in [1, 10]. 1 = the paper's two consecutive frames.
-  /// A slow object moves k times as far in k frames and stands out from the residue of the compensation; the moving
-  /// region is the union of its positions k frames apart and is trimmed by k times its per-frame displacement.
-  /// Default 1. `detect_in_region` always differences two frames.
   int difference_frames = 1;
-  /// Not in the paper. A candidate is reported only when its motion relative to the (compensated) background is
-  /// consistent over the frames it has been seen in: |Σ d| / Σ |d| of its per-frame displacements d is at least
-  /// this, in [0, 1]. 0 = off (default); typical 0.5. A background edge left by imperfect compensation flickers in
-  /// place (displacements that cancel); an object travels.
   double min_motion_consistency = 0.0;
-  /// Not in the paper. A candidate is reported only once its centre has travelled at least this far relative to the
-  /// background since it was first seen, pixels, ≥ 0. 0 = off (default); typical 2–5.
   double min_net_motion_px = 0.0;
 
   void visit(FieldVisitor& v) {
-    v.field("camera_motion", camera_motion);
-    v.field("motion_scale", motion_scale);
-    v.field("ecc_iterations", ecc_iterations);
-    v.field("ecc_epsilon", ecc_epsilon);
-    v.field("blur_sigma", blur_sigma);
-    v.field("difference_threshold", difference_threshold);
-    v.field("border_margin", border_margin);
-    v.field("opening_radius", opening_radius);
-    v.field("closing_radius", closing_radius);
-    v.field("min_area", min_area);
-    v.field("min_side", min_side);
-    v.field("merge_gap", merge_gap);
-    v.field("persistence_frames", persistence_frames);
-    v.field("association_factor", association_factor);
-    v.field("difference_frames", difference_frames);
-    v.field("min_motion_consistency", min_motion_consistency);
-    v.field("min_net_motion_px", min_net_motion_px);
+    v.field("camera_motion", camera_motion,
+            {"Camera-motion model. Typical: ecc_translation (a rover translating or panning slowly); ecc_euclidean "
+             "when the camera also rolls; none for a static camera.",
+             "", "a CameraMotion value"});
+    v.field("motion_scale", motion_scale,
+            {"Images are downscaled by this factor before motion estimation, in (0, 1]. Typical 0.25–1; default 0.5.",
+             "", "in (0, 1]"});
+    v.field("ecc_iterations", ecc_iterations, {"ECC iterations (ecc_* models only), ≥ 1. Default 50.", "", ">= 1"});
+    v.field("ecc_epsilon", ecc_epsilon,
+            {"ECC convergence threshold on the correlation increment, > 0. Default 1e-4.", "", "> 0"});
+    v.field("blur_sigma", blur_sigma,
+            {"Gaussian blur applied to both frames before differencing, pixels (σ), ≥ 0 (0 = none). Suppresses "
+             "residual misalignment of fine texture; it also widens the moving regions by about 2σ. Default 0.5.",
+             "px", ">= 0"});
+    v.field(
+        "difference_threshold", difference_threshold,
+        {"A pixel is moving when the aligned frames differ by more than this, grey levels, in [1, 254]. Default 25.",
+         "grey levels", "in [1, 254]"});
+    v.field("border_margin", border_margin,
+            {"Pixels this close to the border of the two frames' overlap are ignored, pixels, ≥ 0. Default 3.", "px",
+             ">= 0"});
+    v.field("opening_radius", opening_radius,
+            {"Radius of the opening that removes isolated moving pixels, pixels, ≥ 0 (0 = none). Default 1 (3×3).",
+             "px", ">= 0"});
+    v.field("closing_radius", closing_radius,
+            {"Radius of the closing that joins the parts of one object, pixels, ≥ 0 (0 = none). Default 3 (7×7).", "px",
+             ">= 0"});
+    v.field("min_area", min_area,
+            {"Components with fewer moving pixels than this are dropped, pixels, ≥ 1. Default 80.", "px", ">= 1"});
+    v.field("min_side", min_side,
+            {"Components whose box is narrower or lower than this are dropped, pixels, ≥ 1. Default 6.", "px", ">= 1"});
+    v.field("merge_gap", merge_gap,
+            {"Boxes of components separated by at most this gap are merged into one object, pixels, ≥ 0. Default 4.",
+             "px", ">= 0"});
+    v.field("persistence_frames", persistence_frames,
+            {"A candidate is reported once detected in this many consecutive frames, ≥ 1. Default 3.", "", ">= 1"});
+    v.field("association_factor", association_factor,
+            {"A component continues a candidate of the previous frame when their centres are closer than this factor "
+             "times the larger side of the candidate's box, > 0. Default 1.",
+             "", "> 0"});
+    v.field("difference_frames", difference_frames,
+            {"Not in the paper. The streaming detector differences the current frame against the frame this many "
+             "frames back (the camera motion chained over the frames between), in [1, 10]. 1 = the paper's two "
+             "consecutive frames. A slow object moves k times as far in k frames and stands out from the residue of "
+             "the compensation; the moving region is the union of its positions k frames apart and is trimmed by k "
+             "times its per-frame displacement. Default 1. `detect_in_region` always differences two frames.",
+             "", "in [1, 10]"});
+    v.field("min_motion_consistency", min_motion_consistency,
+            {"Not in the paper. A candidate is reported only when its motion relative to the (compensated) background "
+             "is consistent over the frames it has been seen in: |Σ d| / Σ |d| of its per-frame displacements d is at "
+             "least this, in [0, 1]. 0 = off (default); typical 0.5. A background edge left by imperfect compensation "
+             "flickers in place (displacements that cancel); an object travels.",
+             "", "in [0, 1]"});
+    v.field("min_net_motion_px", min_net_motion_px,
+            {"Not in the paper. A candidate is reported only once its centre has travelled at least this far relative "
+             "to the background since it was first seen, pixels, ≥ 0. 0 = off (default); typical 2–5.",
+             "px", ">= 0"});
   }
   /// Throws `Error` naming the field (`detector.<field>`), its value and the rule.
   void validate() const;

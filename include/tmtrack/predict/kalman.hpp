@@ -21,19 +21,23 @@ namespace tmtrack {
 /// Noise model of `KalmanFilter`. The defaults suit template matching on 320×240 to 1280×960 video of objects
 /// that change speed smoothly.
 struct KalmanParams {
-  /// Standard deviation of the object's acceleration, pixels/frame², > 0. Larger follows manoeuvres faster but
-  /// smooths less. Typical: 0.5–3; default 1.
   double process_noise = 1.0;
-  /// Standard deviation of a measured position, pixels, > 0. Integer-pixel template matching: about 1–3; default 2.
   double measurement_noise = 2.0;
-  /// Standard deviation of the initial velocity (the filter starts at rest), pixels/frame, > 0. Default 10: the
-  /// first measurements set the velocity.
   double initial_velocity_std = 10.0;
 
   void visit(FieldVisitor& v) {
-    v.field("process_noise", process_noise);
-    v.field("measurement_noise", measurement_noise);
-    v.field("initial_velocity_std", initial_velocity_std);
+    v.field("process_noise", process_noise,
+            {"Standard deviation of the object's acceleration, pixels/frame², > 0. Larger follows manoeuvres faster "
+             "but smooths less. Typical: 0.5–3; default 1.",
+             "px/frame²", "> 0"});
+    v.field("measurement_noise", measurement_noise,
+            {"Standard deviation of a measured position, pixels, > 0. Integer-pixel template matching: about 1–3; "
+             "default 2.",
+             "px", "> 0"});
+    v.field("initial_velocity_std", initial_velocity_std,
+            {"Standard deviation of the initial velocity (the filter starts at rest), pixels/frame, > 0. Default 10: "
+             "the first measurements set the velocity.",
+             "px/frame", "> 0"});
   }
   /// Throws `Error` naming the field (`kalman.<field>`) when a value is not finite and positive.
   void validate() const;

@@ -25,29 +25,33 @@ namespace tmtrack {
 /// Parameters of one PD axis. Angles in radians, forces in newtons, times in seconds. The defaults suit the
 /// simulated TSR approach (tsr_approach.hpp): a 20 kg robot, a 0.1 s control period.
 struct PdParams {
-  /// Proportional gain Kp, N/rad, ≥ 0. Typical 50–500: 200 N/rad = 3.5 N per degree.
   double kp = 200.0;
-  /// Damping (derivative) gain Kd, N·s/rad, ≥ 0. Typical 3–10 × Kp·s. With the default Kp, a 20 kg robot and
-  /// the bearing α ≈ y/x, the lateral loop has damping ratio Kd/(2·√(Kp·m·x)) = 1.2 at 100 m and 2.7 at 20 m.
   double kd = 1500.0;
-  /// Dead zone α0, radians, ≥ 0: no force while |α| < α0. 0 disables it. Typical 0.005–0.02 (0.3°–1.1°); Cai et
-  /// al. choose it from the position tolerance, the propellant budget and the camera's FOV.
   double dead_zone_rad = 0.01;
-  /// Time constant τ of the derivative's first-order low-pass, seconds, ≥ 0. 0 = unfiltered. Typical 1–3 T; it
-  /// smooths the tracker's pixel noise, which the derivative would otherwise amplify by 1/T.
   double derivative_time_constant_s = 0.3;
-  /// Saturation |F| ≤ F_max, newtons, > 0. Typical: the thrust of one cold-gas thruster, 1–20 N.
   double max_force_n = 5.0;
-  /// Sample (control) period T, seconds, > 0. Typical: the camera's frame period, 0.04–0.2.
   double sample_time_s = 0.1;
 
   void visit(FieldVisitor& v) {
-    v.field("kp", kp);
-    v.field("kd", kd);
-    v.field("dead_zone_rad", dead_zone_rad);
-    v.field("derivative_time_constant_s", derivative_time_constant_s);
-    v.field("max_force_n", max_force_n);
-    v.field("sample_time_s", sample_time_s);
+    v.field("kp", kp,
+            {"Proportional gain Kp, N/rad, ≥ 0. Typical 50–500: 200 N/rad = 3.5 N per degree.", "N/rad", ">= 0"});
+    v.field("kd", kd,
+            {"Damping (derivative) gain Kd, N·s/rad, ≥ 0. Typical 3–10 × Kp·s. With the default Kp, a 20 kg robot and "
+             "the bearing α ≈ y/x, the lateral loop has damping ratio Kd/(2·√(Kp·m·x)) = 1.2 at 100 m and 2.7 at 20 m.",
+             "N·s/rad", ">= 0"});
+    v.field("dead_zone_rad", dead_zone_rad,
+            {"Dead zone α0, radians, ≥ 0: no force while |α| < α0. 0 disables it. Typical 0.005–0.02 (0.3°–1.1°); Cai "
+             "et al. choose it from the position tolerance, the propellant budget and the camera's FOV.",
+             "rad", ">= 0"});
+    v.field("derivative_time_constant_s", derivative_time_constant_s,
+            {"Time constant τ of the derivative's first-order low-pass, seconds, ≥ 0. 0 = unfiltered. Typical 1–3 T; "
+             "it smooths the tracker's pixel noise, which the derivative would otherwise amplify by 1/T.",
+             "s", ">= 0"});
+    v.field(
+        "max_force_n", max_force_n,
+        {"Saturation |F| ≤ F_max, newtons, > 0. Typical: the thrust of one cold-gas thruster, 1–20 N.", "N", "> 0"});
+    v.field("sample_time_s", sample_time_s,
+            {"Sample (control) period T, seconds, > 0. Typical: the camera's frame period, 0.04–0.2.", "s", "> 0"});
   }
   /// Throws `Error` naming the field (prefixed "pd."), its value and the rule.
   void validate() const;

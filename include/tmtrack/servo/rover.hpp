@@ -30,30 +30,28 @@ struct WheelSpeeds {
 /// projected on the line of sight), turn rate from the bearing.
 ///     v = k_d·(d − d_follow) + v_radial,   ω = k_θ·bearing,   left/right = v ∓ ω·b/2 (then scaled to the limit).
 struct FollowerParams {
-  /// Following distance d_follow, m, > 0. Typical 1–3.
   double following_distance_m = 2.0;
-  /// Half-width of the distance band the follower should stay in, m, > 0. Typical 0.3–1.
   double distance_band_m = 0.5;
-  /// Range gain k_d, 1/s, > 0. Typical 0.5–2.
   double distance_gain = 1.0;
-  /// Heading gain k_θ, 1/s, > 0. Typical 1–4.
   double heading_gain = 2.5;
-  /// Distance between the wheels b, m, > 0. Typical 0.2–0.6.
   double wheel_base_m = 0.3;
-  /// Largest wheel speed magnitude, m/s, > 0. Typical 0.5–2. Both wheels are scaled together so the turn radius
-  /// is kept when a wheel saturates.
   double max_wheel_speed_m_s = 1.5;
-  /// No reversing: the forward speed is clamped at ≥ 0 (true) or may go negative (false).
   bool forward_only = false;
 
   void visit(FieldVisitor& v) {
-    v.field("following_distance_m", following_distance_m);
-    v.field("distance_band_m", distance_band_m);
-    v.field("distance_gain", distance_gain);
-    v.field("heading_gain", heading_gain);
-    v.field("wheel_base_m", wheel_base_m);
-    v.field("max_wheel_speed_m_s", max_wheel_speed_m_s);
-    v.field("forward_only", forward_only);
+    v.field("following_distance_m", following_distance_m,
+            {"Following distance d_follow, m, > 0. Typical 1–3.", "m", "> 0"});
+    v.field("distance_band_m", distance_band_m,
+            {"Half-width of the distance band the follower should stay in, m, > 0. Typical 0.3–1.", "m", "> 0"});
+    v.field("distance_gain", distance_gain, {"Range gain k_d, 1/s, > 0. Typical 0.5–2.", "1/s", "> 0"});
+    v.field("heading_gain", heading_gain, {"Heading gain k_θ, 1/s, > 0. Typical 1–4.", "1/s", "> 0"});
+    v.field("wheel_base_m", wheel_base_m, {"Distance between the wheels b, m, > 0. Typical 0.2–0.6.", "m", "> 0"});
+    v.field("max_wheel_speed_m_s", max_wheel_speed_m_s,
+            {"Largest wheel speed magnitude, m/s, > 0. Typical 0.5–2. Both wheels are scaled together so the turn "
+             "radius is kept when a wheel saturates.",
+             "m/s", "> 0"});
+    v.field("forward_only", forward_only,
+            {"No reversing: the forward speed is clamped at ≥ 0 (true) or may go negative (false).", "", ""});
   }
   /// Throws `Error` naming the field (prefixed "follow."), its value and the rule.
   void validate() const;
@@ -67,36 +65,33 @@ WheelSpeeds follow_command(const FollowerParams& params, double bearing_rad, dou
 /// to the preferred velocity whose relative velocity to the obstacle does not bring the two discs closer than
 /// `robot_radius_m + obstacle_radius + safety_margin_m` within `time_horizon_s`.
 struct AvoidParams {
-  /// Rover radius, m, > 0.
   double robot_radius_m = 0.3;
-  /// Extra clearance, m, ≥ 0. Typical 0.1–0.3.
   double safety_margin_m = 0.2;
-  /// Look-ahead time of the velocity obstacle, s, > 0. Typical 3–10.
   double time_horizon_s = 6.0;
-  /// Largest speed, m/s, > 0.
   double max_speed_m_s = 1.0;
-  /// Number of speed samples in (0, max_speed], ≥ 1. Typical 5–10.
   int speed_samples = 8;
-  /// Number of heading samples over the full circle, ≥ 4. Typical 36–72.
   int heading_samples = 72;
-  /// Turn-rate gain k_θ of the differential drive steering toward the chosen velocity (`drive_command`), 1/s, > 0.
-  /// Typical 2–5.
   double heading_gain = 3.0;
-  /// Distance between the wheels b, m, > 0. Typical 0.2–0.6.
   double wheel_base_m = 0.3;
-  /// Largest wheel speed magnitude, m/s, ≥ max_speed_m_s. Typical 1–2.
   double max_wheel_speed_m_s = 1.5;
 
   void visit(FieldVisitor& v) {
-    v.field("robot_radius_m", robot_radius_m);
-    v.field("safety_margin_m", safety_margin_m);
-    v.field("time_horizon_s", time_horizon_s);
-    v.field("max_speed_m_s", max_speed_m_s);
-    v.field("speed_samples", speed_samples);
-    v.field("heading_samples", heading_samples);
-    v.field("heading_gain", heading_gain);
-    v.field("wheel_base_m", wheel_base_m);
-    v.field("max_wheel_speed_m_s", max_wheel_speed_m_s);
+    v.field("robot_radius_m", robot_radius_m, {"Rover radius, m, > 0.", "m", "> 0"});
+    v.field("safety_margin_m", safety_margin_m, {"Extra clearance, m, ≥ 0. Typical 0.1–0.3.", "m", ">= 0"});
+    v.field("time_horizon_s", time_horizon_s,
+            {"Look-ahead time of the velocity obstacle, s, > 0. Typical 3–10.", "s", "> 0"});
+    v.field("max_speed_m_s", max_speed_m_s, {"Largest speed, m/s, > 0.", "m/s", "> 0"});
+    v.field("speed_samples", speed_samples,
+            {"Number of speed samples in (0, max_speed], ≥ 1. Typical 5–10.", "", ">= 1"});
+    v.field("heading_samples", heading_samples,
+            {"Number of heading samples over the full circle, ≥ 4. Typical 36–72.", "", ">= 4"});
+    v.field("heading_gain", heading_gain,
+            {"Turn-rate gain k_θ of the differential drive steering toward the chosen velocity (`drive_command`), 1/s, "
+             "> 0. Typical 2–5.",
+             "1/s", "> 0"});
+    v.field("wheel_base_m", wheel_base_m, {"Distance between the wheels b, m, > 0. Typical 0.2–0.6.", "m", "> 0"});
+    v.field("max_wheel_speed_m_s", max_wheel_speed_m_s,
+            {"Largest wheel speed magnitude, m/s, ≥ max_speed_m_s. Typical 1–2.", "m/s", ">= avoid.max_speed_m_s"});
   }
   /// Throws `Error` naming the field (prefixed "avoid."), its value and the rule.
   void validate() const;

@@ -62,66 +62,38 @@ GroundSceneParams rover_scene_defaults();
 /// scene) are not visited here: sections `follow`, `avoid` and `ground`.
 struct RoverLoopParams {
   // --- Loop ---
-  /// Perception strategy. Default `tracker`.
   RoverPerception perception = RoverPerception::tracker;
-  /// Tracker (factory name) for `tracker` perception. Default rtm: for rtm the ground-plane resizing is switched on
-  /// with the rover camera's geometry unless the tracker's own section says otherwise.
   std::string tracker = "rtm";
-  /// Control and camera period, s, in [0.01, 1]. Typical 0.05 (20 frames/s).
   double dt_s = 0.05;
-  /// Simulated time, s, in (0, 600]. Follow runs this long; avoid stops earlier at the goal.
   double duration_s = 40.0;
-  /// Image size of the rover camera, pixels, each in [64, 4096]. The focal length scales with the width
-  /// (`ground_camera`), so every size shows the same view.
   int image_width = 640;
   int image_height = 480;
-  /// Seed of the ground texture, the clutter and the sensor noise, ≥ 0.
   int seed = 1;
-  /// Static clutter crates placed from the seed beside the routes (≥ `clutter_clearance_m` from the object's and the
-  /// rover's nominal paths), [0, 20]. Default 3.
   int clutter_box_count = 3;
-  /// Flat coloured discs on the ground around the routes, [0, 1000]. Default 60: texture that moves in the image as
-  /// the rover drives and turns.
   int clutter_disc_count = 60;
-  /// Least distance of a clutter crate from the nominal paths, m, ≥ 0. Default 1.5.
   double clutter_clearance_m = 1.5;
 
   // --- Perception ---
-  /// Standard deviation of the object's acceleration in the Kalman filter on the ground, m/s², > 0. Default 1.
   double kalman_acceleration_m_s2 = 1.0;
-  /// Standard deviation of a measured ground position, m, > 0. Default 0.05 (a pixel row is 1.6 cm of ground at 2 m,
-  /// 10 cm at 5 m).
   double kalman_measurement_m = 0.05;
-  /// Standard deviation of the initial velocity (the filter starts at rest), m/s, > 0. Default 1.
   double kalman_initial_velocity_m_s = 1.0;
 
   // --- Follow scenario ---
-  /// The object's speed, m/s, in (0, 5]. It starts `follow.following_distance_m` ahead of the rover, drives
-  /// `straight_m` along +y, then a left circle of radius `turn_radius_m`.
   double object_speed_m_s = 0.5;
-  double straight_m = 4.0;      ///< m, ≥ 0
-  double turn_radius_m = 4.0;   ///< m, > 0
-  /// Band violations are counted from this time on, s, ≥ 0 (the Kalman velocity starts at rest, so the object pulls
-  /// away at first). Default 3.
+  double straight_m = 4.0;
+  double turn_radius_m = 4.0;
   double settle_s = 3.0;
 
   // --- Avoid scenario ---
-  /// Goal, world frame, m. The rover drives toward it at `avoid.max_speed_m_s` and stops within 0.2 m.
   double goal_x_m = 0.0;
   double goal_y_m = 14.0;
-  /// The obstacle's start and constant velocity, m and m/s. The defaults cross the rover's straight route at
-  /// (0, 6) at t = 6 s: a collision when driving straight; it is seen 20° left, 8.6 m away, at the start.
   double obstacle_start_x_m = -3.0;
   double obstacle_start_y_m = 8.1;
   double obstacle_velocity_x_m_s = 0.5;
   double obstacle_velocity_y_m_s = -0.35;
-  /// Velocity obstacles on (true) or drive straight to the goal (false: the reference run).
   bool avoidance = true;
-  /// VO engages after this many consecutive frames with a measurement (`tracking` or `reacquired`), ≥ 1 — Mishra
-  /// et al.: "once the tracker has stabilized". Before that the rover drives straight. Default 10 (0.5 s).
   int stable_after_frames = 10;
 
-  /// Behaviour parameters (sections `follow`, `avoid`) and the scene (section `ground`); not visited here.
   FollowerParams follow;
   AvoidParams avoid;
   GroundSceneParams scene = rover_scene_defaults();

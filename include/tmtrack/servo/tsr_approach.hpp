@@ -36,80 +36,78 @@ namespace tmtrack {
 /// Parameters of the simulated approach. Lengths in metres, times in seconds, angles in degrees.
 struct TsrApproachParams {
   // --- Camera (the paper's sensor and lens at a reduced resolution: same FOV, 22.4° × 16.9°) ---
-  /// Sensor width, mm, > 0. Paper: 6.35.
   double sensor_width_mm = 6.35;
-  /// Sensor height, mm, > 0. Paper: 4.76.
   double sensor_height_mm = 4.76;
-  /// Focal length, mm, > 0. Paper: 16.
   double focal_mm = 16.0;
-  /// Image width, pixels, [32, 4096]. Paper 1280; 320 keeps the simulation fast (806 px focal length).
   int image_width = 320;
-  /// Image height, pixels, [32, 4096]. Paper 960.
   int image_height = 240;
 
   // --- Target ---
-  /// Side of the satellite's body, metres, > 0. Typical 1–3. 1.6 m gives a 13 px body at 100 m, 64 px at 20 m.
   double body_size_m = 1.6;
-  /// Tumble: in-plane spin rate of the target as seen by the camera, degrees per second, [−90, 90]. Typical 1–10.
   double spin_rate_deg_s = 3.0;
 
   // --- Approach ---
-  /// Range at the start, metres, > end_range_m. Paper: 100.
   double start_range_m = 100.0;
-  /// Range at which the approach ends, metres, > 0. Paper: 20.
   double end_range_m = 20.0;
-  /// Closing speed along the tether direction, m/s, > 0. Typical 0.2–2.
   double approach_speed_m_s = 1.0;
-  /// Initial lateral offset of the target, to the right, metres, finite. 3 m at 100 m is α = 1.7°.
   double initial_offset_y_m = 3.0;
-  /// Initial vertical offset of the target, downwards, metres, finite.
   double initial_offset_z_m = -2.0;
-  /// Initial lateral drift (relative velocity), m/s, finite. Typical 0.02–0.2.
   double drift_y_m_s = 0.08;
-  /// Initial vertical drift, m/s, finite.
   double drift_z_m_s = -0.06;
-  /// Mass of the Operational Robot, kg, > 0. Typical 10–100.
   double robot_mass_kg = 20.0;
-  /// Control and camera period T, seconds, > 0; must equal `pd.sample_time_s`. Typical 0.04–0.2.
   double sample_time_s = 0.1;
 
   // --- Control ---
-  /// Closed loop (true) or free drift with the tracker running (false).
   bool controller = true;
-  /// The tracker (factory name). Default dtm, the paper's.
   std::string tracker = "dtm";
-  /// Template rescaling from the tether range: over the approach the target grows 5×, and a template of fixed size
-  /// (dtm's, as in the paper) loses it. The range is known in a TSR (the tether's released length), so each time the
-  /// apparent size 1/range has grown by this fraction since the last template was cut, and the tracker is
-  /// tracking, the tracker is re-initialised at its tracked centre with the box scaled by the range ratio (the same
-  /// idea as Mishra et al.'s template resizing from the ground-plane geometry). In [0, 1]; 0 = never. Typical 0.05.
   double rescale_step = 0.05;
-  /// Seed of the star field and the sensor noise, ≥ 0.
   int seed = 1;
-  /// PD parameters of both axes (Eq. (19): Kpα = Kpβ, Kdα = Kdβ, α0 = β0). Not visited here: config section `pd`.
   PdParams pd;
 
   void visit(FieldVisitor& v) {
-    v.field("sensor_width_mm", sensor_width_mm);
-    v.field("sensor_height_mm", sensor_height_mm);
-    v.field("focal_mm", focal_mm);
-    v.field("image_width", image_width);
-    v.field("image_height", image_height);
-    v.field("body_size_m", body_size_m);
-    v.field("spin_rate_deg_s", spin_rate_deg_s);
-    v.field("start_range_m", start_range_m);
-    v.field("end_range_m", end_range_m);
-    v.field("approach_speed_m_s", approach_speed_m_s);
-    v.field("initial_offset_y_m", initial_offset_y_m);
-    v.field("initial_offset_z_m", initial_offset_z_m);
-    v.field("drift_y_m_s", drift_y_m_s);
-    v.field("drift_z_m_s", drift_z_m_s);
-    v.field("robot_mass_kg", robot_mass_kg);
-    v.field("sample_time_s", sample_time_s);
-    v.field("controller", controller);
-    v.field("tracker", tracker);
-    v.field("rescale_step", rescale_step);
-    v.field("seed", seed);
+    v.field("sensor_width_mm", sensor_width_mm, {"Sensor width, mm, > 0. Paper: 6.35.", "mm", "> 0"});
+    v.field("sensor_height_mm", sensor_height_mm, {"Sensor height, mm, > 0. Paper: 4.76.", "mm", "> 0"});
+    v.field("focal_mm", focal_mm, {"Focal length, mm, > 0. Paper: 16.", "mm", "> 0"});
+    v.field("image_width", image_width,
+            {"Image width, pixels, [32, 4096]. Paper 1280; 320 keeps the simulation fast (806 px focal length).", "px",
+             "in [32, 4096]"});
+    v.field("image_height", image_height, {"Image height, pixels, [32, 4096]. Paper 960.", "px", "in [32, 4096]"});
+    v.field(
+        "body_size_m", body_size_m,
+        {"Side of the satellite's body, metres, > 0. Typical 1–3. 1.6 m gives a 13 px body at 100 m, 64 px at 20 m.",
+         "m", "> 0"});
+    v.field(
+        "spin_rate_deg_s", spin_rate_deg_s,
+        {"Tumble: in-plane spin rate of the target as seen by the camera, degrees per second, [−90, 90]. Typical 1–10.",
+         "deg/s", "in [-90, 90]"});
+    v.field("start_range_m", start_range_m,
+            {"Range at the start, metres, > end_range_m. Paper: 100.", "m", "> servo.end_range_m"});
+    v.field("end_range_m", end_range_m, {"Range at which the approach ends, metres, > 0. Paper: 20.", "m", "> 0"});
+    v.field("approach_speed_m_s", approach_speed_m_s,
+            {"Closing speed along the tether direction, m/s, > 0. Typical 0.2–2.", "m/s", "> 0"});
+    v.field("initial_offset_y_m", initial_offset_y_m,
+            {"Initial lateral offset of the target, to the right, metres, finite. 3 m at 100 m is α = 1.7°.", "m",
+             "finite"});
+    v.field("initial_offset_z_m", initial_offset_z_m,
+            {"Initial vertical offset of the target, downwards, metres, finite.", "m", "finite"});
+    v.field("drift_y_m_s", drift_y_m_s,
+            {"Initial lateral drift (relative velocity), m/s, finite. Typical 0.02–0.2.", "m/s", "finite"});
+    v.field("drift_z_m_s", drift_z_m_s, {"Initial vertical drift, m/s, finite.", "m/s", "finite"});
+    v.field("robot_mass_kg", robot_mass_kg, {"Mass of the Operational Robot, kg, > 0. Typical 10–100.", "kg", "> 0"});
+    v.field(
+        "sample_time_s", sample_time_s,
+        {"Control and camera period T, seconds, > 0; must equal `pd.sample_time_s`. Typical 0.04–0.2.", "s", "> 0"});
+    v.field("controller", controller, {"Closed loop (true) or free drift with the tracker running (false).", "", ""});
+    v.field("tracker", tracker, {"The tracker (factory name). Default dtm, the paper's.", "", ""});
+    v.field("rescale_step", rescale_step,
+            {"Template rescaling from the tether range: over the approach the target grows 5×, and a template of fixed "
+             "size (dtm's, as in the paper) loses it. The range is known in a TSR (the tether's released length), so "
+             "each time the apparent size 1/range has grown by this fraction since the last template was cut, and the "
+             "tracker is tracking, the tracker is re-initialised at its tracked centre with the box scaled by the "
+             "range ratio (the same idea as Mishra et al.'s template resizing from the ground-plane geometry). In [0, "
+             "1]; 0 = never. Typical 0.05.",
+             "", "in [0, 1] (0 = never)"});
+    v.field("seed", seed, {"Seed of the star field and the sensor noise, ≥ 0.", "", ">= 0"});
   }
   /// Throws `Error` naming the field (prefixed "servo." or "pd."), its value and the rule.
   void validate() const;

@@ -27,71 +27,81 @@ namespace tmtrack {
 /// z up, camera foot at the origin).
 struct GroundSceneParams {
   // --- Camera ---
-  /// Camera height above the ground, metres, (0, 10]. A small rover: 0.3–1.5.
   double camera_height_m = 0.5;
-  /// Downward pitch of the optical axis, radians, [0, 1.5]. Typical 0.1–0.4.
   double camera_tilt_rad = 0.2;
-  /// Focal length in pixels *of a 640-pixel-wide image*, (0, 1e5]. An image of width W uses focal_px·W/640, so
-  /// every size shows the same view (500 → 65.2° horizontal field of view). Principal point: the image centre.
   double focal_px = 500.0;
 
   // --- The target: a box standing on the ground, faces parallel to the ground axes ---
-  /// Width of the target (along x), metres, (0, 10]. Typical 0.2–0.5.
   double object_width_m = 0.30;
-  /// Height of the target, metres, (0, camera_height_m): the whole object stays below the camera, hence below the
-  /// horizon. Typical 0.2–0.4.
   double object_height_m = 0.30;
-  /// Depth of the target (along y), metres, (0, 10]. Kept small by default (a crate seen face-on) so the box height
-  /// follows the front face's scale law to within about 1 % over 2–10 m; a cube of depth 0.3 m deviates by up to 5 %.
   double object_depth_m = 0.12;
-  /// Forward distance (y of the footprint centre) at frame 1, metres, [object_depth_m/2 + 0.05, 1000]. Typical 2.
   double distance_start_m = 2.0;
-  /// Forward distance at the turning point, metres, same range. Typical 10.
   double distance_far_m = 10.0;
-  /// Forward distance at the last frame, metres, same range. Typical 3.
   double distance_end_m = 3.0;
-  /// Where in the sequence the target turns back, as a fraction of the sequence, (0, 1]. Each leg is a
-  /// half-cosine (smooth start and stop).
   double turn_at_fraction = 0.5;
-  /// Mean lateral position (x of the footprint centre), metres, [-10, 10]. Typical 0.
   double lateral_offset_m = 0.0;
-  /// Amplitude of a sinusoidal sideways sway, metres, [0, 10]. Typical 0.2–0.3.
   double lateral_amplitude_m = 0.25;
-  /// Period of the sway, frames, [1, 1e6]. Typical 100–200.
   double lateral_period_frames = 150.0;
 
   // --- Clutter and sensor ---
-  /// Static boxes standing beside the path: same size and texture as the target, other hues with the target's
-  /// grey level (they fool grey correlation, not colour correlation), [0, 20]. Typical 3.
   int clutter_box_count = 3;
-  /// Flat coloured discs painted on the ground, [0, 200]. Typical 10–20.
   int clutter_patch_count = 14;
-  /// Relative contrast of the ground texture, [0, 1]. Typical 0.3–0.4.
   double ground_contrast = 0.35;
-  /// Standard deviation of the additive Gaussian sensor noise per channel, grey levels, [0, 100]. Typical 2.
   double noise_sigma = 2.0;
-  /// Samples per pixel side for anti-aliasing, [1, 8]. Typical 2.
   int supersampling = 2;
 
   void visit(FieldVisitor& v) {
-    v.field("camera_height_m", camera_height_m);
-    v.field("camera_tilt_rad", camera_tilt_rad);
-    v.field("focal_px", focal_px);
-    v.field("object_width_m", object_width_m);
-    v.field("object_height_m", object_height_m);
-    v.field("object_depth_m", object_depth_m);
-    v.field("distance_start_m", distance_start_m);
-    v.field("distance_far_m", distance_far_m);
-    v.field("distance_end_m", distance_end_m);
-    v.field("turn_at_fraction", turn_at_fraction);
-    v.field("lateral_offset_m", lateral_offset_m);
-    v.field("lateral_amplitude_m", lateral_amplitude_m);
-    v.field("lateral_period_frames", lateral_period_frames);
-    v.field("clutter_box_count", clutter_box_count);
-    v.field("clutter_patch_count", clutter_patch_count);
-    v.field("ground_contrast", ground_contrast);
-    v.field("noise_sigma", noise_sigma);
-    v.field("supersampling", supersampling);
+    v.field("camera_height_m", camera_height_m,
+            {"Camera height above the ground, metres, (0, 10]. A small rover: 0.3–1.5.", "m", "in (0, 10]"});
+    v.field("camera_tilt_rad", camera_tilt_rad,
+            {"Downward pitch of the optical axis, radians, [0, 1.5]. Typical 0.1–0.4.", "rad", "in [0, 1.5]"});
+    v.field(
+        "focal_px", focal_px,
+        {"Focal length in pixels *of a 640-pixel-wide image*, (0, 1e5]. An image of width W uses focal_px·W/640, so "
+         "every size shows the same view (500 → 65.2° horizontal field of view). Principal point: the image centre.",
+         "px", "in (0, 1e5]"});
+    v.field("object_width_m", object_width_m,
+            {"Width of the target (along x), metres, (0, 10]. Typical 0.2–0.5.", "m", "in (0, 10]"});
+    v.field("object_height_m", object_height_m,
+            {"Height of the target, metres, (0, camera_height_m): the whole object stays below the camera, hence below "
+             "the horizon. Typical 0.2–0.4.",
+             "m", ""});
+    v.field("object_depth_m", object_depth_m,
+            {"Depth of the target (along y), metres, (0, 10]. Kept small by default (a crate seen face-on) so the box "
+             "height follows the front face's scale law to within about 1 % over 2–10 m; a cube of depth 0.3 m "
+             "deviates by up to 5 %.",
+             "m", "in (0, 10]"});
+    v.field(
+        "distance_start_m", distance_start_m,
+        {"Forward distance (y of the footprint centre) at frame 1, metres, [object_depth_m/2 + 0.05, 1000]. Typical 2.",
+         "m", ""});
+    v.field("distance_far_m", distance_far_m,
+            {"Forward distance at the turning point, metres, same range. Typical 10.", "m", ""});
+    v.field("distance_end_m", distance_end_m,
+            {"Forward distance at the last frame, metres, same range. Typical 3.", "m", ""});
+    v.field("turn_at_fraction", turn_at_fraction,
+            {"Where in the sequence the target turns back, as a fraction of the sequence, (0, 1]. Each leg is a "
+             "half-cosine (smooth start and stop).",
+             "", "in (0, 1]"});
+    v.field("lateral_offset_m", lateral_offset_m,
+            {"Mean lateral position (x of the footprint centre), metres, [-10, 10]. Typical 0.", "m", "in [-10, 10]"});
+    v.field("lateral_amplitude_m", lateral_amplitude_m,
+            {"Amplitude of a sinusoidal sideways sway, metres, [0, 10]. Typical 0.2–0.3.", "m", "in [0, 10]"});
+    v.field("lateral_period_frames", lateral_period_frames,
+            {"Period of the sway, frames, [1, 1e6]. Typical 100–200.", "frames", "in [1, 1e6]"});
+    v.field("clutter_box_count", clutter_box_count,
+            {"Static boxes standing beside the path: same size and texture as the target, other hues with the target's "
+             "grey level (they fool grey correlation, not colour correlation), [0, 20]. Typical 3.",
+             "", "in [0, 20]"});
+    v.field("clutter_patch_count", clutter_patch_count,
+            {"Flat coloured discs painted on the ground, [0, 200]. Typical 10–20.", "", "in [0, 200]"});
+    v.field("ground_contrast", ground_contrast,
+            {"Relative contrast of the ground texture, [0, 1]. Typical 0.3–0.4.", "", "in [0, 1]"});
+    v.field("noise_sigma", noise_sigma,
+            {"Standard deviation of the additive Gaussian sensor noise per channel, grey levels, [0, 100]. Typical 2.",
+             "grey levels", "in [0, 100]"});
+    v.field("supersampling", supersampling,
+            {"Samples per pixel side for anti-aliasing, [1, 8]. Typical 2.", "", "in [1, 8]"});
   }
   /// Throws `Error` naming the field, its value and the rule when a value is out of range.
   void validate() const;

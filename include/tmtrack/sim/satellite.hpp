@@ -34,214 +34,259 @@ namespace tmtrack {
 /// fields only by `satellite_view_at`. Radiances are fractions of full scale (1 = grey level 255 at illumination 1).
 struct SatelliteSceneParams {
   // --- The satellite (model sizes in pixels at scale 1) ---
-  /// Side of the square satellite body, pixels, [4, 1000]. Typical 30–60.
   double body_size_px = 44.0;
-  /// Length of the yoke of the tracked (+x) wing: the tapered bracket that joins the body face to the first panel,
-  /// pixels, [0, 1000]. Typical 6–15.
   double yoke_length_px = 10.0;
-  /// Width of the yoke where it leaves the body (at the drive housing), pixels, [0, 1000]. Typical 8–16.
   double yoke_root_width_px = 12.0;
-  /// Width of the yoke where it meets the panel, pixels, [0, 1000]. Typical 25–40.
   double yoke_width_px = 32.0;
-  /// Length of the boom of the other (−x) wing, pixels, [0, 1000]. That wing hangs on a thin boom, without a yoke
-  /// or a drive housing, so its root is not a rotated copy of the target. Typical 20–40.
   double other_boom_length_px = 30.0;
-  /// Width of that boom, pixels, [0, 1000]. Typical 2–6.
   double other_boom_width_px = 4.0;
-  /// Length of each solar panel along the span, pixels, (0, 2000]. Typical 40–100.
   double panel_length_px = 64.0;
-  /// Width of each solar panel across the span, pixels, (0, 1000]. Typical 30–50 (about the body's size).
   double panel_width_px = 40.0;
-  /// Side of the cells of the panels' grid, pixels, [1, 1000]. Typical 6–12.
   double panel_cell_px = 8.0;
-  /// Mean radiance of the body, [0, 1]. Typical 0.6–0.8: a textureless metal box (thermal blanket), the
-  /// brightest part of the scene.
   double body_radiance = 0.70;
-  /// Relative brightness change across the body (a linear shading along its diagonal), [0, 1]. Typical 0.05–0.15.
   double body_shading = 0.08;
-  /// Radiance of the yoke, [0, 1]. Typical 0.45–0.6 (bare metal, a little darker than the body).
   double yoke_radiance = 0.52;
-  /// Radiance of the other wing's boom, [0, 1]. Typical 0.4–0.6.
   double boom_radiance = 0.50;
-  /// Radiance of the panel cells, [0, 1]. Typical 0.15–0.25 (dark solar cells, far darker than the body).
   double panel_radiance = 0.18;
-  /// Radiance of the panels' grid lines and frame, [0, 1]. Typical 0.4–0.5.
   double panel_grid_radiance = 0.45;
 
   // --- The target ROI ---
-  /// Side of the square target ROI, pixels at scale 1, [4, 1000]: the ground-truth box at scale 1. Cai et al.
-  /// track a 35×35 to 60×60 ROI.
   double roi_px = 48.0;
-  /// Centre of the ROI in the model frame, along the span, pixels, [−2000, 2000]. The default 27 is the middle of
-  /// the yoke (body_size_px/2 + yoke_length_px/2): the ROI holds the body's edge with the drive housing, the yoke
-  /// and the root of the panel. Not 0: the ROI centre orbits the spin centre at this radius.
   double roi_offset_x_px = 27.0;
-  /// Centre of the ROI in the model frame, across the span, pixels, [−2000, 2000]. Typical 0.
   double roi_offset_y_px = 0.0;
 
   // --- Background: space, the Earth, debris ---
-  /// Radiance of the empty space behind the satellite, [0, 1]. Typical 0.02 (dark, never quite black; not lit).
   double background_level = 0.02;
-  /// Number of faint stars in the static background, [0, 100000]. Typical 20–60.
   int star_count = 40;
-  /// Peak radiance of the brightest star, [0, 1]. Typical 0.2–0.4 (faint, below the body).
   double star_max_radiance = 0.30;
-  /// Draw the Earth (limb, atmosphere, ocean, land and clouds) behind the satellite.
   bool earth = true;
-  /// Radius of the Earth's disc in the image, as a multiple of the image width, [0.2, 100]. Typical 1.5–3.
   double earth_radius = 2.0;
-  /// Direction from the image centre toward the Earth's centre, degrees, counter-clockwise on screen from +x,
-  /// finite. −90 = straight down.
   double earth_direction_deg = -105.0;
-  /// Where the limb crosses the line from the image centre toward the Earth's centre: signed distance from the
-  /// image centre, as a fraction of half the image height, [−2, 2]. 0 = through the centre (the Earth fills about
-  /// half the frame), 1 = at the bottom edge; negative values put the image centre over the Earth.
   double earth_limb_offset = 0.15;
-  /// Radiance of the cloud-free ocean (land is twice as bright), [0, 1]. Typical 0.04–0.1: dark, as seen by a
-  /// camera exposed for the satellite.
   double earth_radiance = 0.06;
-  /// Radiance of thick cloud, [0, 1]; thin cloud is down to 0.65 of it. Typical 0.35–0.45: between the panels
-  /// and the body, so the body stays brighter and the panels darker than any cloud.
   double cloud_radiance = 0.40;
-  /// How much the Earth follows the illumination ramp: its gain is illumination^exponent, [0, 1]. 1 (the default)
-  /// = lit like the satellite (one sun; the contrast between target and clouds keeps its sign, and the dark phase
-  /// is dark all over), 0 = a constant sunlit Earth behind a satellite whose own lighting changes.
   double earth_illumination_exponent = 1.0;
-  /// Fraction of the Earth's surface under cloud, [0, 1]. Typical 0.3–0.6.
   double cloud_cover = 0.45;
-  /// Largest wavelength of the cloud texture, pixels, [4, 10000]. The texture has octaves down to 1/8 of it
-  /// (mid-frequency structure at the target's size). Typical 100–200.
   double cloud_scale_px = 160.0;
-  /// Draw a tumbling piece of debris (a broken panel fragment with a strut and a bracket, in the satellite's grey
-  /// levels) between the Earth and the satellite.
   bool debris = true;
-  /// Length of the debris fragment, pixels at scale 1, [4, 1000]. Typical 30–45.
   double debris_length_px = 38.0;
 
   // --- Sensor ---
-  /// Standard deviation of the additive Gaussian sensor noise, grey levels (of 255), [0, 100]. Typical 2–5.
   double noise_sigma = 3.0;
-  /// Samples per pixel side for anti-aliasing (n×n per pixel), [1, 8]. Typical 3.
   int supersampling = 3;
 
   // --- Motion of the batch scene (satellite_view_at) ---
-  /// Amplitude of the horizontal sinusoid of the body centre, as a fraction of half the image width, [0, 1].
-  /// Typical 0.5–0.6.
   double path_amplitude_x = 0.55;
-  /// Amplitude of the vertical sinusoid as a fraction of half the image height, [0, 1]. Typical 0.5.
   double path_amplitude_y = 0.50;
-  /// Period of the horizontal sinusoid, frames, [1, 1e6]. With the defaults at 640×480 the body centre moves 5.4
-  /// px/frame on average (1.5–8); the ROI centre adds its orbit about the body centre.
   double path_period_x_frames = 200.0;
-  /// Period of the vertical sinusoid, frames, [1, 1e6]. Typical 100–150.
   double path_period_y_frames = 130.0;
-  /// Phase of the horizontal sinusoid at frame 1, degrees, finite.
   double path_phase_x_deg = 0.0;
-  /// Phase of the vertical sinusoid at frame 1, degrees, finite. 90 starts at the bottom of the path.
   double path_phase_y_deg = 90.0;
-  /// In-plane angle at frame 1, degrees, finite.
   double rotation_start_deg = 0.0;
-  /// Spin rate, degrees per frame (counter-clockwise on screen), [-180, 180]. 4 gives 3.3 turns in 300 frames.
   double rotation_rate_deg_per_frame = 4.0;
-  /// Scale at frame 1 (model pixels → image pixels), (0, 100]. Typical 1.
   double scale_start = 1.0;
-  /// Scale at the last frame; in between the scale changes geometrically (constant ratio per frame), (0, 100].
-  /// Equal to `scale_start` (the default) for constant size.
   double scale_end = 1.0;
-  /// Illumination gain at frame 1, [0.01, 4]. Typical 0.2–0.3 (dark: the body is then grey level 45).
   double illumination_start = 0.25;
-  /// Illumination gain at the last frame, [0.01, 4]. Typical 1 (bright).
   double illumination_end = 1.0;
-  /// Shape of the ramp: gain = start + (end − start)·u^exponent with u = 0…1 over the sequence, [0.1, 10].
-  /// 1 is linear; the default 2 stays dark longer and brightens quickly at the end (non-linear, as in the paper).
   double illumination_exponent = 2.0;
-  /// Relative amplitude of a flicker on top of the ramp, [0, 0.99]: the gain is multiplied by (1 + amplitude · w)
-  /// with w a triangle wave in [−1, 1] that starts at 0 and rises first (exposure changes, sun glints, an
-  /// auto-exposure that hunts). 0 (the default) = the ramp alone. The `illumination` condition uses 0.45 on a
-  /// constant gain of 1: 0.55–1.45, so the body clips at grey level 255 on the bright phases.
   double illumination_wave_amplitude = 0.0;
-  /// Period of that triangle wave, frames, [2, 1e6]. Typical 50–200 (the `illumination` condition: 100).
   double illumination_wave_period_frames = 100.0;
-  /// Motion-blur length as a fraction of the frame-to-frame displacement (the shutter's share of the frame time),
-  /// [0, 1]. 0 disables blur; the default 0.5 gives 1–4 px of blur.
   double exposure_fraction = 0.5;
-  /// Blur added to the satellite's motion blur, along its motion, px, [0, 200]: a camera that shakes or pans
-  /// during the exposure smears the target by more than its frame-to-frame motion. The blur length is then
-  /// exposure_fraction · displacement + this. 0 (the default) = motion blur only. Typical 5–20 px for hand-held or
-  /// arm-mounted cameras at 640×480 (a 30°/s pan with a 65° field of view and a 1/30 s shutter: 10 px). The Earth,
-  /// the stars and the debris stay sharp.
   double camera_shake_blur_px = 0.0;
-  /// Speed at which the Earth's surface (its clouds) drifts along the limb, pixels per frame at the limb,
-  /// [−100, 100]. The limb itself stays put. Typical 0.2–1.
   double earth_drift_px_per_frame = 0.5;
-  /// Position of the debris at frame 1, as fractions of the image width and height, [0, 1].
   double debris_start_x = 0.20;
   double debris_start_y = 0.30;
-  /// Direction of the debris' drift, degrees, counter-clockwise on screen from +x, finite.
   double debris_direction_deg = -15.0;
-  /// Speed of the debris' drift, pixels per frame, [0, 100]. Typical 0.2–0.6.
   double debris_speed_px_per_frame = 0.4;
-  /// Tumble rate of the debris, degrees per frame, [−180, 180]. Typical 1–3 (opposite to the satellite's spin).
   double debris_rate_deg_per_frame = -1.5;
 
   void visit(FieldVisitor& v) {
-    v.field("body_size_px", body_size_px);
-    v.field("yoke_length_px", yoke_length_px);
-    v.field("yoke_root_width_px", yoke_root_width_px);
-    v.field("yoke_width_px", yoke_width_px);
-    v.field("other_boom_length_px", other_boom_length_px);
-    v.field("other_boom_width_px", other_boom_width_px);
-    v.field("panel_length_px", panel_length_px);
-    v.field("panel_width_px", panel_width_px);
-    v.field("panel_cell_px", panel_cell_px);
-    v.field("body_radiance", body_radiance);
-    v.field("body_shading", body_shading);
-    v.field("yoke_radiance", yoke_radiance);
-    v.field("boom_radiance", boom_radiance);
-    v.field("panel_radiance", panel_radiance);
-    v.field("panel_grid_radiance", panel_grid_radiance);
-    v.field("roi_px", roi_px);
-    v.field("roi_offset_x_px", roi_offset_x_px);
-    v.field("roi_offset_y_px", roi_offset_y_px);
-    v.field("background_level", background_level);
-    v.field("star_count", star_count);
-    v.field("star_max_radiance", star_max_radiance);
-    v.field("earth", earth);
-    v.field("earth_radius", earth_radius);
-    v.field("earth_direction_deg", earth_direction_deg);
-    v.field("earth_limb_offset", earth_limb_offset);
-    v.field("earth_radiance", earth_radiance);
-    v.field("cloud_radiance", cloud_radiance);
-    v.field("earth_illumination_exponent", earth_illumination_exponent);
-    v.field("cloud_cover", cloud_cover);
-    v.field("cloud_scale_px", cloud_scale_px);
-    v.field("debris", debris);
-    v.field("debris_length_px", debris_length_px);
-    v.field("noise_sigma", noise_sigma);
-    v.field("supersampling", supersampling);
-    v.field("path_amplitude_x", path_amplitude_x);
-    v.field("path_amplitude_y", path_amplitude_y);
-    v.field("path_period_x_frames", path_period_x_frames);
-    v.field("path_period_y_frames", path_period_y_frames);
-    v.field("path_phase_x_deg", path_phase_x_deg);
-    v.field("path_phase_y_deg", path_phase_y_deg);
-    v.field("rotation_start_deg", rotation_start_deg);
-    v.field("rotation_rate_deg_per_frame", rotation_rate_deg_per_frame);
-    v.field("scale_start", scale_start);
-    v.field("scale_end", scale_end);
-    v.field("illumination_start", illumination_start);
-    v.field("illumination_end", illumination_end);
-    v.field("illumination_exponent", illumination_exponent);
-    v.field("illumination_wave_amplitude", illumination_wave_amplitude);
-    v.field("illumination_wave_period_frames", illumination_wave_period_frames);
-    v.field("exposure_fraction", exposure_fraction);
-    v.field("camera_shake_blur_px", camera_shake_blur_px);
-    v.field("earth_drift_px_per_frame", earth_drift_px_per_frame);
-    v.field("debris_start_x", debris_start_x);
-    v.field("debris_start_y", debris_start_y);
-    v.field("debris_direction_deg", debris_direction_deg);
-    v.field("debris_speed_px_per_frame", debris_speed_px_per_frame);
-    v.field("debris_rate_deg_per_frame", debris_rate_deg_per_frame);
+    v.field("body_size_px", body_size_px,
+            {"Side of the square satellite body, pixels, [4, 1000]. Typical 30–60.", "px", "in [4, 1000]"});
+    v.field("yoke_length_px", yoke_length_px,
+            {"Length of the yoke of the tracked (+x) wing: the tapered bracket that joins the body face to the first "
+             "panel, pixels, [0, 1000]. Typical 6–15.",
+             "px", "in [0, 1000]"});
+    v.field("yoke_root_width_px", yoke_root_width_px,
+            {"Width of the yoke where it leaves the body (at the drive housing), pixels, [0, 1000]. Typical 8–16.",
+             "px", "in [0, 1000]"});
+    v.field("yoke_width_px", yoke_width_px,
+            {"Width of the yoke where it meets the panel, pixels, [0, 1000]. Typical 25–40.", "px", "in [0, 1000]"});
+    v.field("other_boom_length_px", other_boom_length_px,
+            {"Length of the boom of the other (−x) wing, pixels, [0, 1000]. That wing hangs on a thin boom, without a "
+             "yoke or a drive housing, so its root is not a rotated copy of the target. Typical 20–40.",
+             "px", "in [0, 1000]"});
+    v.field("other_boom_width_px", other_boom_width_px,
+            {"Width of that boom, pixels, [0, 1000]. Typical 2–6.", "px", "in [0, 1000]"});
+    v.field("panel_length_px", panel_length_px,
+            {"Length of each solar panel along the span, pixels, (0, 2000]. Typical 40–100.", "px", "in (0, 2000]"});
+    v.field("panel_width_px", panel_width_px,
+            {"Width of each solar panel across the span, pixels, (0, 1000]. Typical 30–50 (about the body's size).",
+             "px", "in (0, 1000]"});
+    v.field("panel_cell_px", panel_cell_px,
+            {"Side of the cells of the panels' grid, pixels, [1, 1000]. Typical 6–12.", "px", "in [1, 1000]"});
+    v.field("body_radiance", body_radiance,
+            {"Mean radiance of the body, [0, 1]. Typical 0.6–0.8: a textureless metal box (thermal blanket), the "
+             "brightest part of the scene.",
+             "", "in [0, 1]"});
+    v.field(
+        "body_shading", body_shading,
+        {"Relative brightness change across the body (a linear shading along its diagonal), [0, 1]. Typical 0.05–0.15.",
+         "", "in [0, 1]"});
+    v.field("yoke_radiance", yoke_radiance,
+            {"Radiance of the yoke, [0, 1]. Typical 0.45–0.6 (bare metal, a little darker than the body).", "",
+             "in [0, 1]"});
+    v.field("boom_radiance", boom_radiance,
+            {"Radiance of the other wing's boom, [0, 1]. Typical 0.4–0.6.", "", "in [0, 1]"});
+    v.field("panel_radiance", panel_radiance,
+            {"Radiance of the panel cells, [0, 1]. Typical 0.15–0.25 (dark solar cells, far darker than the body).", "",
+             "in [0, 1]"});
+    v.field("panel_grid_radiance", panel_grid_radiance,
+            {"Radiance of the panels' grid lines and frame, [0, 1]. Typical 0.4–0.5.", "", "in [0, 1]"});
+    v.field("roi_px", roi_px,
+            {"Side of the square target ROI, pixels at scale 1, [4, 1000]: the ground-truth box at scale 1. Cai et al. "
+             "track a 35×35 to 60×60 ROI.",
+             "px", "in [4, 1000]"});
+    v.field(
+        "roi_offset_x_px", roi_offset_x_px,
+        {"Centre of the ROI in the model frame, along the span, pixels, [−2000, 2000]. The default 27 is the middle of "
+         "the yoke (body_size_px/2 + yoke_length_px/2): the ROI holds the body's edge with the drive housing, the yoke "
+         "and the root of the panel. Not 0: the ROI centre orbits the spin centre at this radius.",
+         "px", "in [-2000, 2000]"});
+    v.field("roi_offset_y_px", roi_offset_y_px,
+            {"Centre of the ROI in the model frame, across the span, pixels, [−2000, 2000]. Typical 0.", "px",
+             "in [-2000, 2000]"});
+    v.field(
+        "background_level", background_level,
+        {"Radiance of the empty space behind the satellite, [0, 1]. Typical 0.02 (dark, never quite black; not lit).",
+         "", "in [0, 1]"});
+    v.field("star_count", star_count,
+            {"Number of faint stars in the static background, [0, 100000]. Typical 20–60.", "", "in [0, 100000]"});
+    v.field("star_max_radiance", star_max_radiance,
+            {"Peak radiance of the brightest star, [0, 1]. Typical 0.2–0.4 (faint, below the body).", "", "in [0, 1]"});
+    v.field("earth", earth,
+            {"Draw the Earth (limb, atmosphere, ocean, land and clouds) behind the satellite.", "", ""});
+    v.field("earth_radius", earth_radius,
+            {"Radius of the Earth's disc in the image, as a multiple of the image width, [0.2, 100]. Typical 1.5–3.",
+             "", "in [0.2, 100]"});
+    v.field("earth_direction_deg", earth_direction_deg,
+            {"Direction from the image centre toward the Earth's centre, degrees, counter-clockwise on screen from +x, "
+             "finite. −90 = straight down.",
+             "deg", "finite"});
+    v.field(
+        "earth_limb_offset", earth_limb_offset,
+        {"Where the limb crosses the line from the image centre toward the Earth's centre: signed distance from the "
+         "image centre, as a fraction of half the image height, [−2, 2]. 0 = through the centre (the Earth fills about "
+         "half the frame), 1 = at the bottom edge; negative values put the image centre over the Earth.",
+         "", "in [-2, 2]"});
+    v.field("earth_radiance", earth_radiance,
+            {"Radiance of the cloud-free ocean (land is twice as bright), [0, 1]. Typical 0.04–0.1: dark, as seen by a "
+             "camera exposed for the satellite.",
+             "", "in [0, 1]"});
+    v.field("cloud_radiance", cloud_radiance,
+            {"Radiance of thick cloud, [0, 1]; thin cloud is down to 0.65 of it. Typical 0.35–0.45: between the panels "
+             "and the body, so the body stays brighter and the panels darker than any cloud.",
+             "", "in [0, 1]"});
+    v.field(
+        "earth_illumination_exponent", earth_illumination_exponent,
+        {"How much the Earth follows the illumination ramp: its gain is illumination^exponent, [0, 1]. 1 (the default) "
+         "= lit like the satellite (one sun; the contrast between target and clouds keeps its sign, and the dark phase "
+         "is dark all over), 0 = a constant sunlit Earth behind a satellite whose own lighting changes.",
+         "", "in [0, 1]"});
+    v.field("cloud_cover", cloud_cover,
+            {"Fraction of the Earth's surface under cloud, [0, 1]. Typical 0.3–0.6.", "", "in [0, 1]"});
+    v.field("cloud_scale_px", cloud_scale_px,
+            {"Largest wavelength of the cloud texture, pixels, [4, 10000]. The texture has octaves down to 1/8 of it "
+             "(mid-frequency structure at the target's size). Typical 100–200.",
+             "px", "in [4, 10000]"});
+    v.field("debris", debris,
+            {"Draw a tumbling piece of debris (a broken panel fragment with a strut and a bracket, in the satellite's "
+             "grey levels) between the Earth and the satellite.",
+             "", ""});
+    v.field("debris_length_px", debris_length_px,
+            {"Length of the debris fragment, pixels at scale 1, [4, 1000]. Typical 30–45.", "px", "in [4, 1000]"});
+    v.field("noise_sigma", noise_sigma,
+            {"Standard deviation of the additive Gaussian sensor noise, grey levels (of 255), [0, 100]. Typical 2–5.",
+             "grey levels", "in [0, 100]"});
+    v.field("supersampling", supersampling,
+            {"Samples per pixel side for anti-aliasing (n×n per pixel), [1, 8]. Typical 3.", "", "in [1, 8]"});
+    v.field("path_amplitude_x", path_amplitude_x,
+            {"Amplitude of the horizontal sinusoid of the body centre, as a fraction of half the image width, [0, 1]. "
+             "Typical 0.5–0.6.",
+             "", "in [0, 1]"});
+    v.field("path_amplitude_y", path_amplitude_y,
+            {"Amplitude of the vertical sinusoid as a fraction of half the image height, [0, 1]. Typical 0.5.", "",
+             "in [0, 1]"});
+    v.field("path_period_x_frames", path_period_x_frames,
+            {"Period of the horizontal sinusoid, frames, [1, 1e6]. With the defaults at 640×480 the body centre moves "
+             "5.4 px/frame on average (1.5–8); the ROI centre adds its orbit about the body centre.",
+             "frames", "in [1, 1e6]"});
+    v.field("path_period_y_frames", path_period_y_frames,
+            {"Period of the vertical sinusoid, frames, [1, 1e6]. Typical 100–150.", "frames", "in [1, 1e6]"});
+    v.field("path_phase_x_deg", path_phase_x_deg,
+            {"Phase of the horizontal sinusoid at frame 1, degrees, finite.", "deg", "finite"});
+    v.field("path_phase_y_deg", path_phase_y_deg,
+            {"Phase of the vertical sinusoid at frame 1, degrees, finite. 90 starts at the bottom of the path.", "deg",
+             "finite"});
+    v.field("rotation_start_deg", rotation_start_deg, {"In-plane angle at frame 1, degrees, finite.", "deg", "finite"});
+    v.field(
+        "rotation_rate_deg_per_frame", rotation_rate_deg_per_frame,
+        {"Spin rate, degrees per frame (counter-clockwise on screen), [-180, 180]. 4 gives 3.3 turns in 300 frames.",
+         "deg/frame", "in [-180, 180]"});
+    v.field("scale_start", scale_start,
+            {"Scale at frame 1 (model pixels → image pixels), (0, 100]. Typical 1.", "", "in (0, 100]"});
+    v.field("scale_end", scale_end,
+            {"Scale at the last frame; in between the scale changes geometrically (constant ratio per frame), (0, "
+             "100]. Equal to `scale_start` (the default) for constant size.",
+             "", "in (0, 100]"});
+    v.field("illumination_start", illumination_start,
+            {"Illumination gain at frame 1, [0.01, 4]. Typical 0.2–0.3 (dark: the body is then grey level 45).", "",
+             "in [0.01, 4]"});
+    v.field("illumination_end", illumination_end,
+            {"Illumination gain at the last frame, [0.01, 4]. Typical 1 (bright).", "", "in [0.01, 4]"});
+    v.field(
+        "illumination_exponent", illumination_exponent,
+        {"Shape of the ramp: gain = start + (end − start)·u^exponent with u = 0…1 over the sequence, [0.1, 10]. 1 is "
+         "linear; the default 2 stays dark longer and brightens quickly at the end (non-linear, as in the paper).",
+         "", "in [0.1, 10]"});
+    v.field("illumination_wave_amplitude", illumination_wave_amplitude,
+            {"Relative amplitude of a flicker on top of the ramp, [0, 0.99]: the gain is multiplied by (1 + amplitude "
+             "· w) with w a triangle wave in [−1, 1] that starts at 0 and rises first (exposure changes, sun glints, "
+             "an auto-exposure that hunts). 0 (the default) = the ramp alone. The `illumination` condition uses 0.45 "
+             "on a constant gain of 1: 0.55–1.45, so the body clips at grey level 255 on the bright phases.",
+             "", "in [0, 0.99]"});
+    v.field("illumination_wave_period_frames", illumination_wave_period_frames,
+            {"Period of that triangle wave, frames, [2, 1e6]. Typical 50–200 (the `illumination` condition: 100).",
+             "frames", "in [2, 1e6]"});
+    v.field("exposure_fraction", exposure_fraction,
+            {"Motion-blur length as a fraction of the frame-to-frame displacement (the shutter's share of the frame "
+             "time), [0, 1]. 0 disables blur; the default 0.5 gives 1–4 px of blur.",
+             "", "in [0, 1]"});
+    v.field("camera_shake_blur_px", camera_shake_blur_px,
+            {"Blur added to the satellite's motion blur, along its motion, px, [0, 200]: a camera that shakes or pans "
+             "during the exposure smears the target by more than its frame-to-frame motion. The blur length is then "
+             "exposure_fraction · displacement + this. 0 (the default) = motion blur only. Typical 5–20 px for "
+             "hand-held or arm-mounted cameras at 640×480 (a 30°/s pan with a 65° field of view and a 1/30 s shutter: "
+             "10 px). The Earth, the stars and the debris stay sharp.",
+             "px", "in [0, 200]"});
+    v.field("earth_drift_px_per_frame", earth_drift_px_per_frame,
+            {"Speed at which the Earth's surface (its clouds) drifts along the limb, pixels per frame at the limb, "
+             "[−100, 100]. The limb itself stays put. Typical 0.2–1.",
+             "px/frame", "in [-100, 100]"});
+    v.field(
+        "debris_start_x", debris_start_x,
+        {"Position of the debris at frame 1, as fractions of the image width and height, [0, 1].", "", "in [0, 1]"});
+    v.field(
+        "debris_start_y", debris_start_y,
+        {"Position of the debris at frame 1, as fractions of the image width and height, [0, 1].", "", "in [0, 1]"});
+    v.field("debris_direction_deg", debris_direction_deg,
+            {"Direction of the debris' drift, degrees, counter-clockwise on screen from +x, finite.", "deg", "finite"});
+    v.field("debris_speed_px_per_frame", debris_speed_px_per_frame,
+            {"Speed of the debris' drift, pixels per frame, [0, 100]. Typical 0.2–0.6.", "px/frame", "in [0, 100]"});
+    v.field(
+        "debris_rate_deg_per_frame", debris_rate_deg_per_frame,
+        {"Tumble rate of the debris, degrees per frame, [−180, 180]. Typical 1–3 (opposite to the satellite's spin).",
+         "deg/frame", "in [-180, 180]"});
   }
   /// Throws `Error` naming the field, its value and the rule when a value is out of range.
   void validate() const;
@@ -343,35 +388,42 @@ cv::Mat render_satellite(const SatelliteSceneParams& params, const SatelliteView
 /// passing the ROI centre half-way through the occlusion. Its length is chosen so that it covers the ROI (plus
 /// `margin_px` on each side) for exactly those frames; before and after, the visible fraction goes 1 → 0 and 0 → 1.
 struct OcclusionSceneParams {
-  SatelliteSceneParams satellite;  ///< the target, its motion and appearance
-  /// First frame (1-based) of complete occlusion, ≥ 2. Default 120.
+  SatelliteSceneParams satellite;
   int occlusion_start_frame = 120;
-  /// Last frame (1-based) of complete occlusion, ≥ occlusion_start_frame, < the frame count. Default 150 (31
-  /// frames hidden).
   int occlusion_end_frame = 150;
-  /// Speed of the plate relative to the target, pixels per frame, [0.5, 100]. Typical 3–6. It sets how long the
-  /// plate takes to slide over the ROI (ROI side / speed frames each way).
   double occluder_speed_px_per_frame = 4.0;
-  /// Direction of the plate's motion relative to the target, degrees, counter-clockwise on screen from +x, finite.
   double occluder_direction_deg = 0.0;
-  /// Extent of the plate across its motion, as a multiple of the ROI's extent in that direction, [1, 20].
-  /// Typical 2–3.
   double occluder_width_factor = 2.5;
-  /// Clearance between the ROI and the plate's edges during complete occlusion, pixels, [0, 100]. Keeps the
-  /// plate's anti-aliased edge off the ROI. Typical 2.
   double margin_px = 2.0;
-  /// Mean radiance of the plate, [0, 1]. Typical 0.2–0.3 (a dark grey, textured plate).
   double occluder_radiance = 0.22;
 
   void visit(FieldVisitor& v) {
     satellite.visit(v);
-    v.field("occlusion_start_frame", occlusion_start_frame);
-    v.field("occlusion_end_frame", occlusion_end_frame);
-    v.field("occluder_speed_px_per_frame", occluder_speed_px_per_frame);
-    v.field("occluder_direction_deg", occluder_direction_deg);
-    v.field("occluder_width_factor", occluder_width_factor);
-    v.field("margin_px", margin_px);
-    v.field("occluder_radiance", occluder_radiance);
+    v.field("occlusion_start_frame", occlusion_start_frame,
+            {"First frame (1-based) of complete occlusion, ≥ 2. Default 120.", "",
+             ">= 2 (the target must be visible in frame 1)"});
+    v.field("occlusion_end_frame", occlusion_end_frame,
+            {"Last frame (1-based) of complete occlusion, ≥ occlusion_start_frame, < the frame count. Default 150 (31 "
+             "frames hidden).",
+             "", ""});
+    v.field("occluder_speed_px_per_frame", occluder_speed_px_per_frame,
+            {"Speed of the plate relative to the target, pixels per frame, [0.5, 100]. Typical 3–6. It sets how long "
+             "the plate takes to slide over the ROI (ROI side / speed frames each way).",
+             "px/frame", "in [0.5, 100]"});
+    v.field("occluder_direction_deg", occluder_direction_deg,
+            {"Direction of the plate's motion relative to the target, degrees, counter-clockwise on screen from +x, "
+             "finite.",
+             "deg", "finite"});
+    v.field("occluder_width_factor", occluder_width_factor,
+            {"Extent of the plate across its motion, as a multiple of the ROI's extent in that direction, [1, 20]. "
+             "Typical 2–3.",
+             "", "in [1, 20]"});
+    v.field("margin_px", margin_px,
+            {"Clearance between the ROI and the plate's edges during complete occlusion, pixels, [0, 100]. Keeps the "
+             "plate's anti-aliased edge off the ROI. Typical 2.",
+             "px", "in [0, 100]"});
+    v.field("occluder_radiance", occluder_radiance,
+            {"Mean radiance of the plate, [0, 1]. Typical 0.2–0.3 (a dark grey, textured plate).", "", "in [0, 1]"});
   }
   /// Throws `Error` naming the field, its value and the rule (including the satellite fields).
   void validate() const;

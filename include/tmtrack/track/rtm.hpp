@@ -44,112 +44,162 @@
 namespace tmtrack {
 
 struct RtmParams {
-  /// Three-channel colour correlation on BGR frames (Mishra et al. 2013, III-C). Grey frames always use grey NCC:
-  /// one-channel frames, and BGR frames whose three channels are equal (grey frames read from a folder).
-  /// Default on.
   bool colour = true;
-  /// Side of the search window as a multiple of the object's size, in [1, 10]. Paper: 2 (Section III).
   double window_scale = 2.0;
 
-  /// Row-wise template resizing (III-A). Needs the camera geometry below to describe the video: a camera at a
-  /// known height and tilt over a flat ground on which the object stands. Default off, because on video that breaks
-  /// that assumption (most benchmark sequences) a wrong geometry rescales the template wrongly.
   bool resize = false;
-  /// Rescale the template once every this many candidate rows, ≥ 1. Paper: 10.
   int resize_every_rows = 10;
-  /// Camera height above the ground, metres, > 0. Typical for a small rover: 0.3–1.5.
   double camera_height_m = 0.5;
-  /// Downward pitch of the optical axis, radians, in [0, π/2). Only the horizon row v_h = cy − focal_px·tan(tilt)
-  /// matters for resizing: to use a calibrated horizon row, set tilt 0 and cy = that row.
   double camera_tilt_rad = 0.2;
-  /// Focal length, pixels, > 0. Typical: 500–1500 for 640×480 to 1280×960.
   double focal_px = 500.0;
-  /// Principal point column, pixels (the image centre: 320 for 640-pixel-wide video).
   double cx = 320.0;
-  /// Principal point row, pixels (the image centre: 240 for 480-row video).
   double cy = 240.0;
 
-  /// Not in the paper. Estimate the object's scale from the image every frame (a 1-D scale search as in DSST,
-  /// Danelljan et al. 2014): after the position match, the template resampled to (1 − scale_step), 1 and
-  /// (1 + scale_step) times the matched size is matched around the match, a parabola through the three scores gives
-  /// the scale, and the box takes that size. The template is resampled from the pixels it was captured with, never
-  /// re-cut (only correction re-cuts it), and correction re-cuts it at the estimated size. With `resize` active the
-  /// geometry predicts the size, and this corrects it only with `scale_with_geometry`. Up to 3 steps a frame without
-  /// geometry. Default on; off: the box keeps the template's size (or the geometry's), as in the paper. On the 19
-  /// real sequences: success AUC 0.285 → 0.356 with μ = 0.4 (docs/rtm.md, dev and held-out subsets).
   bool scale_estimation = true;
-  /// Relative step of the scale search, in (0, 0.5]. Default 0.04 (one search follows up to 4 % per frame).
   double scale_step = 0.04;
-  /// Weight of the anchor — the track's first template — in the scale score, in [0, 1]: score = (1 − w)·current +
-  /// w·anchor, each resampled to the candidate size. A template compared only with itself drifts towards smaller
-  /// scales (a part of the object matches better than the object with a margin of background); the anchor does not
-  /// follow the drift. Used only while the anchor still matches (score ≥ coast_below). Default 0.5.
   double scale_anchor_weight = 0.5;
-  /// A step of the whole scale_step is taken only when the neighbouring scale beats the current one by at least
-  /// this much score, in [0, 1]. On real video the score is nearly flat over a few percent of scale and following
-  /// its noise lets the scale drift (mostly shrink). Default 0.02 (chosen on the dev subset of docs/rtm.md: 0.01,
-  /// 0.02, 0.03, 0.05 gave AUC 0.303, 0.335, 0.310, 0.299 there; 0 gave 0.261).
   double scale_min_gain = 0.02;
-  /// With `resize` active, let the image correct the geometry's size (by one scale step a frame, within 30 % of
-  /// it; the matched ground-contact row is kept). Default off: with the right geometry the correction costs
-  /// accuracy — success AUC 0.841 → 0.813 on the rover scene of docs/rtm.md, 0.698 → 0.513 on `ground` seed 2, and
-  /// `rover avoid`'s minimum clearance falls from 0.315 m to 0.160 m; it pays when the geometry is wrong (a horizon
-  /// 60 rows off: final size error 27 % → 1 %, test RtmScale.ImageCorrectsAWrongGeometry).
   bool scale_with_geometry = false;
 
-  /// Template correction (III-B, Eq. 8). Default on.
   bool correction = true;
-  /// Ω of Eq. (8): capture a new template when the score drops by more than this between two frames, in (0, 1].
-  /// The paper gives no value. Default 0.3: a sudden change of appearance drops the score by far more, while the
-  /// frame-to-frame jitter of the score on real video is 0.1–0.2 and the decay under scaling is slower still.
   double omega = 0.3;
-  /// μ of Eq. (8): capture a new template when the score falls below this, in [0, 1]. The paper gives no value.
-  /// Default 0.4, equal to `coast_below`: a score between the two would reject the measurement without correcting
-  /// the template, and the track coasts into loss (OTB Coke). Chosen on the dev subset (docs/rtm.md): 0.345 against
-  /// 0.335 with the earlier 0.35; on real video scores of 0.4–0.6 are common for a correctly tracked object, and
-  /// each correction risks a worse template.
   double mu = 0.4;
-  /// A detection becomes the new template only when its box overlaps the expected box (the matched box, else the
-  /// predicted one) by at least this intersection-over-union, in (0, 1]. Not in the paper, which takes the
-  /// detector's template as it comes; frame differencing on a hand-held camera's video also finds background
-  /// edges. Default 0.7.
   double correction_min_overlap = 0.7;
-  /// Not in the paper. Correct the template also when the score has sunk by more than Ω below the first score the
-  /// current template got (a slow decay — the object turning, the light changing — that Eq. (8)'s frame-to-frame
-  /// drop never sees). Default off (the paper's Eq. (8)): on the 19 real sequences it lowers the success AUC from
-  /// 0.285 to 0.267 (more re-cut templates, each a chance to drift); the rover loops turn it on, where it keeps a
-  /// turning, darkening crate that the paper's rule loses (docs/rtm.md).
   bool correction_on_decay = false;
 
-  /// The measurement is rejected (status `coasting`) when the score is below this, in [0, 1]. Default 0.4: the best
-  /// chance match of a 30×30 template in a textured 60×60 window scores about 0.3 in grey and 0.2 in colour.
   double coast_below = 0.4;
-  /// After more than this many consecutive rejected frames the track is `lost`, ≥ 0. Default 10.
   int lost_after_frames = 10;
-  /// Not in the paper. When the best score in the search window is below `recovery_below`, the template is matched
-  /// again in a window this many times the object's size (same centre) and the better match is kept: it lets the
-  /// paper's small window survive a jump the constant-velocity prediction misses. 0 (off) or in [window_scale, 20].
-  /// Default 4.
   double recovery_window_scale = 4.0;
-  /// The wider search runs when the score in the search window is below this, in [0, 1]. Default 0.7.
   double recovery_below = 0.7;
-  /// Not in the paper. While lost, search the whole frame (as `tm` does); off: keep searching the window around the
-  /// last position. Default on.
   bool reacquire_whole_frame = true;
-  /// A lost track is reacquired by a score of at least this, in [0, 1]. Default 0.7: the best chance match of a
-  /// 30×30 template over a textured 320×240 frame scores about 0.5–0.6 in grey.
   double reacquire_above = 0.7;
 
-  /// The Kalman filter (fields prefixed `kalman_`).
   KalmanParams kalman;
-  /// The detector used for template correction (fields prefixed `detector_`; persistence is not used there).
   DetectorParams detector;
 
   /// The camera geometry as a `GroundCamera`.
   [[nodiscard]] GroundCamera camera() const { return {camera_height_m, camera_tilt_rad, focal_px, cx, cy}; }
 
   /// Lists the fields; nested `kalman` and `detector` fields are named `kalman_<field>` and `detector_<field>`.
-  void visit(FieldVisitor& v);
+  void visit(FieldVisitor& v) {
+    v.field("colour", colour,
+            {"Three-channel colour correlation on BGR frames (Mishra et al. 2013, III-C). Grey frames always use grey "
+             "NCC: one-channel frames, and BGR frames whose three channels are equal (grey frames read from a folder). "
+             "Default on.",
+             "", ""});
+    v.field("window_scale", window_scale,
+            {"Side of the search window as a multiple of the object's size, in [1, 10]. Paper: 2 (Section III).", "",
+             "in [1, 10]"});
+    v.field("resize", resize,
+            {"Row-wise template resizing (III-A). Needs the camera geometry below to describe the video: a camera at a "
+             "known height and tilt over a flat ground on which the object stands. Default off, because on video that "
+             "breaks that assumption (most benchmark sequences) a wrong geometry rescales the template wrongly.",
+             "", ""});
+    v.field("resize_every_rows", resize_every_rows,
+            {"Rescale the template once every this many candidate rows, ≥ 1. Paper: 10.", "", ">= 1"});
+    v.field("camera_height_m", camera_height_m,
+            {"Camera height above the ground, metres, > 0. Typical for a small rover: 0.3–1.5.", "m", "> 0"});
+    v.field("camera_tilt_rad", camera_tilt_rad,
+            {"Downward pitch of the optical axis, radians, in [0, π/2). Only the horizon row v_h = cy − "
+             "focal_px·tan(tilt) matters for resizing: to use a calibrated horizon row, set tilt 0 and cy = that row.",
+             "rad", "in [0, pi/2)"});
+    v.field("focal_px", focal_px,
+            {"Focal length, pixels, > 0. Typical: 500–1500 for 640×480 to 1280×960.", "px", "> 0"});
+    v.field("cx", cx,
+            {"Principal point column, pixels (the image centre: 320 for 640-pixel-wide video).", "px", "finite"});
+    v.field("cy", cy, {"Principal point row, pixels (the image centre: 240 for 480-row video).", "px", "finite"});
+    v.field("scale_estimation", scale_estimation,
+            {"Not in the paper. Estimate the object's scale from the image every frame (a 1-D scale search as in DSST, "
+             "Danelljan et al. 2014): after the position match, the template resampled to (1 − scale_step), 1 and (1 + "
+             "scale_step) times the matched size is matched around the match, a parabola through the three scores "
+             "gives the scale, and the box takes that size. The template is resampled from the pixels it was captured "
+             "with, never re-cut (only correction re-cuts it), and correction re-cuts it at the estimated size. With "
+             "`resize` active the geometry predicts the size, and this corrects it only with `scale_with_geometry`. Up "
+             "to 3 steps a frame without geometry. Default on; off: the box keeps the template's size (or the "
+             "geometry's), as in the paper. On the 19 real sequences: success AUC 0.285 → 0.356 with μ = 0.4 "
+             "(docs/rtm.md, dev and held-out subsets).",
+             "", ""});
+    v.field("scale_step", scale_step,
+            {"Relative step of the scale search, in (0, 0.5]. Default 0.04 (one search follows up to 4 % per frame).",
+             "", "in (0, 0.5]"});
+    v.field(
+        "scale_anchor_weight", scale_anchor_weight,
+        {"Weight of the anchor — the track's first template — in the scale score, in [0, 1]: score = (1 − w)·current + "
+         "w·anchor, each resampled to the candidate size. A template compared only with itself drifts towards smaller "
+         "scales (a part of the object matches better than the object with a margin of background); the anchor does "
+         "not follow the drift. Used only while the anchor still matches (score ≥ coast_below). Default 0.5.",
+         "", "in [0, 1]"});
+    v.field("scale_min_gain", scale_min_gain,
+            {"A step of the whole scale_step is taken only when the neighbouring scale beats the current one by at "
+             "least this much score, in [0, 1]. On real video the score is nearly flat over a few percent of scale and "
+             "following its noise lets the scale drift (mostly shrink). Default 0.02 (chosen on the dev subset of "
+             "docs/rtm.md: 0.01, 0.02, 0.03, 0.05 gave AUC 0.303, 0.335, 0.310, 0.299 there; 0 gave 0.261).",
+             "", "in [0, 1]"});
+    v.field(
+        "scale_with_geometry", scale_with_geometry,
+        {"With `resize` active, let the image correct the geometry's size (by one scale step a frame, within 30 % of "
+         "it; the matched ground-contact row is kept). Default off: with the right geometry the correction costs "
+         "accuracy — success AUC 0.841 → 0.813 on the rover scene of docs/rtm.md, 0.698 → 0.513 on `ground` seed 2, "
+         "and `rover avoid`'s minimum clearance falls from 0.315 m to 0.160 m; it pays when the geometry is wrong (a "
+         "horizon 60 rows off: final size error 27 % → 1 %, test RtmScale.ImageCorrectsAWrongGeometry).",
+         "", ""});
+    v.field("correction", correction, {"Template correction (III-B, Eq. 8). Default on.", "", ""});
+    v.field(
+        "omega", omega,
+        {"Ω of Eq. (8): capture a new template when the score drops by more than this between two frames, in (0, 1]. "
+         "The paper gives no value. Default 0.3: a sudden change of appearance drops the score by far more, while the "
+         "frame-to-frame jitter of the score on real video is 0.1–0.2 and the decay under scaling is slower still.",
+         "", "in (0, 1]"});
+    v.field("mu", mu,
+            {"μ of Eq. (8): capture a new template when the score falls below this, in [0, 1]. The paper gives no "
+             "value. Default 0.4, equal to `coast_below`: a score between the two would reject the measurement without "
+             "correcting the template, and the track coasts into loss (OTB Coke). Chosen on the dev subset "
+             "(docs/rtm.md): 0.345 against 0.335 with the earlier 0.35; on real video scores of 0.4–0.6 are common for "
+             "a correctly tracked object, and each correction risks a worse template.",
+             "", "in [0, 1]"});
+    v.field("correction_min_overlap", correction_min_overlap,
+            {"A detection becomes the new template only when its box overlaps the expected box (the matched box, else "
+             "the predicted one) by at least this intersection-over-union, in (0, 1]. Not in the paper, which takes "
+             "the detector's template as it comes; frame differencing on a hand-held camera's video also finds "
+             "background edges. Default 0.7.",
+             "", "in (0, 1]"});
+    v.field("correction_on_decay", correction_on_decay,
+            {"Not in the paper. Correct the template also when the score has sunk by more than Ω below the first score "
+             "the current template got (a slow decay — the object turning, the light changing — that Eq. (8)'s "
+             "frame-to-frame drop never sees). Default off (the paper's Eq. (8)): on the 19 real sequences it lowers "
+             "the success AUC from 0.285 to 0.267 (more re-cut templates, each a chance to drift); the rover loops "
+             "turn it on, where it keeps a turning, darkening crate that the paper's rule loses (docs/rtm.md).",
+             "", ""});
+    v.field(
+        "coast_below", coast_below,
+        {"The measurement is rejected (status `coasting`) when the score is below this, in [0, 1]. Default 0.4: the "
+         "best chance match of a 30×30 template in a textured 60×60 window scores about 0.3 in grey and 0.2 in colour.",
+         "", "in [0, 1]"});
+    v.field(
+        "lost_after_frames", lost_after_frames,
+        {"After more than this many consecutive rejected frames the track is `lost`, ≥ 0. Default 10.", "", ">= 0"});
+    v.field("recovery_window_scale", recovery_window_scale,
+            {"Not in the paper. When the best score in the search window is below `recovery_below`, the template is "
+             "matched again in a window this many times the object's size (same centre) and the better match is kept: "
+             "it lets the paper's small window survive a jump the constant-velocity prediction misses. 0 (off) or in "
+             "[window_scale, 20]. Default 4.",
+             "", "0 (off) or in [window_scale, 20]"});
+    v.field("recovery_below", recovery_below,
+            {"The wider search runs when the score in the search window is below this, in [0, 1]. Default 0.7.", "",
+             "in [0, 1]"});
+    v.field("reacquire_whole_frame", reacquire_whole_frame,
+            {"Not in the paper. While lost, search the whole frame (as `tm` does); off: keep searching the window "
+             "around the last position. Default on.",
+             "", ""});
+    v.field("reacquire_above", reacquire_above,
+            {"A lost track is reacquired by a score of at least this, in [0, 1]. Default 0.7: the best chance match of "
+             "a 30×30 template over a textured 320×240 frame scores about 0.5–0.6 in grey.",
+             "", "in [0, 1]"});
+    PrefixedVisitor kalman_visitor(v, "kalman_");
+    kalman.visit(kalman_visitor);
+    PrefixedVisitor detector_visitor(v, "detector_");
+    detector.visit(detector_visitor);
+  }
   /// Throws `Error` naming the field (`rtm.<field>`), its value and the rule.
   void validate() const;
 };

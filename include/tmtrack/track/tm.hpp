@@ -23,15 +23,15 @@ template <>
 std::span<const std::string_view> enum_names<TmMethod>();
 
 struct TmParams {
-  /// Similarity measure. Typical: ccoeff_normed.
   TmMethod method = TmMethod::ccoeff_normed;
-  /// Report `lost` (no box) when the best score falls below this value, in [-1, 1] (score units: 1 = perfect).
-  /// -1 disables loss detection, as in the papers' baseline.
   double lost_below = -1.0;
 
   void visit(FieldVisitor& v) {
-    v.field("method", method);
-    v.field("lost_below", lost_below);
+    v.field("method", method, {"Similarity measure. Typical: ccoeff_normed.", "", ""});
+    v.field("lost_below", lost_below,
+            {"Report `lost` (no box) when the best score falls below this value, in [-1, 1] (score units: 1 = "
+             "perfect). -1 disables loss detection, as in the papers' baseline.",
+             "", "in [-1, 1]"});
   }
   void validate() const;
 };
