@@ -13,6 +13,7 @@ option(TMTRACK_BUILD_TESTS "Build the tests" ON)
 option(TMTRACK_BUILD_BENCH "Build the benchmarks" ON)
 option(TMTRACK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TMTRACK_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+option(TMTRACK_BUILD_PYTHON "Build the Python module tmtrack (pybind11, for /usr/bin/python3)" ON)
 
 if(TMTRACK_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
@@ -46,11 +47,16 @@ target_include_directories(tmtrack PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR
                                    PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(tmtrack PUBLIC ${OpenCV_LIBS} PRIVATE yaml-cpp nlohmann_json::nlohmann_json $<BUILD_INTERFACE:tmtrack_warnings>)
 target_compile_options(tmtrack PRIVATE $<$<CONFIG:Release>:-O3>)
+# Position-independent, so the Python module (a shared object) can link the static library.
+set_target_properties(tmtrack PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_subdirectory(apps/tmtrack)
 if(TMTRACK_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(TMTRACK_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 if(TMTRACK_BUILD_BENCH)
   add_subdirectory(bench)
@@ -63,3 +69,22 @@ install(TARGETS tmtrack EXPORT tmtrackTargets ARCHIVE DESTINATION lib LIBRARY DE
 install(DIRECTORY include/tmtrack DESTINATION include)
 install(FILES ${PROJECT_BINARY_DIR}/include/tmtrack/version.hpp DESTINATION include/tmtrack)
 install(EXPORT tmtrackTargets NAMESPACE tmtrack:: DESTINATION lib/cmake/tmtrack)
+
+# The package: find_package(tmtrack CONFIG) (its Config file finds OpenCV, yaml-cpp and nlohmann_json), and
+# pkg-config's tmtrack.pc.
+include(CMakePackageConfigHelpers)
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/tmtrackConfig.cmake.in
+                              ${PROJECT_BINARY_DIR}/tmtrackConfig.cmake INSTALL_DESTINATION lib/cmake/tmtrack)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/tmtrackConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/tmtrackConfig.cmake ${PROJECT_BINARY_DIR}/tmtrackConfigVersion.cmake
+        DESTINATION lib/cmake/tmtrack)
+configure_file(${PROJECT_SOURCE_DIR}/cmake/tmtrack.pc.in ${PROJECT_BINARY_DIR}/tmtrack.pc @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/tmtrack.pc DESTINATION lib/pkgconfig)
+
+# The installed package used from outside: examples/cpp built with find_package(tmtrack) and pkg-config, and
+# examples/python, on the same video (tests/package/consumer.sh).
+if(TMTRACK_BUILD_TESTS AND TMTRACK_BUILD_PYTHON)
+  add_test(NAME PackageExamples COMMAND bash ${PROJECT_SOURCE_DIR}/tests/package/consumer.sh ${PROJECT_BINARY_DIR}
+                                        ${PROJECT_SOURCE_DIR} ${Python_EXECUTABLE})
+  set_tests_properties(PackageExamples PROPERTIES TIMEOUT 600)
+endif()

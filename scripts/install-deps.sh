@@ -15,6 +15,8 @@ packages=(
   libbenchmark-dev                      # benchmarks
   chromium                              # the HTML report test renders the page headless
   gnuplot-nox                           # plots (PNG via the pngcairo terminal)
+  pybind11-dev python3-dev              # the Python module tmtrack (built for /usr/bin/python3)
+  python3-numpy python3-pytest python3-opencv  # its tests, examples/python and bench/python_overhead.py
 )
 if [[ "${TMTRACK_EXTRA_PACKAGES:-}" != "" ]]; then
   # shellcheck disable=SC2206
