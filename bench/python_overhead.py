@@ -49,7 +49,8 @@ def main():
     print(f"  C++ update (Result.update_ms): median {med_cpp:.4f} ms, mean {statistics.fmean(cpp_ms):.4f} ms")
     print(f"  Python update (wall):          median {statistics.median(python_ms):.4f} ms, "
           f"mean {statistics.fmean(python_ms):.4f} ms")
-    print(f"  overhead per update:           median {med_over * 1e3:.1f} us, mean {statistics.fmean(overhead) * 1e3:.1f} us")
+    print(f"  overhead per update:           median {med_over * 1e3:.1f} us, "
+          f"mean {statistics.fmean(overhead) * 1e3:.1f} us")
     print(f"  overhead / C++ update:         {100 * med_over / med_cpp:.2f} % (median), "
           f"{100 * statistics.fmean(overhead) / statistics.fmean(cpp_ms):.2f} % (mean)")
     if args.cli:

@@ -9,7 +9,8 @@ find_package(pybind11 2.6 CONFIG REQUIRED)
 # NO_EXTRAS: no link-time optimisation (a slow serial link of the whole static library, and its false
 # -Wstringop-overflow reports from libstdc++), no stripping.
 pybind11_add_module(tmtrack_python NO_EXTRAS tmtrack_module.cpp)
-set_target_properties(tmtrack_python PROPERTIES OUTPUT_NAME tmtrack LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
+set_target_properties(tmtrack_python PROPERTIES OUTPUT_NAME tmtrack
+                                                LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
 target_link_libraries(tmtrack_python PRIVATE tmtrack tmtrack_warnings)
 
 # Installed beside the interpreter's own packages under the prefix (Debian: PREFIX/lib/python3.11/dist-packages,
@@ -23,7 +24,8 @@ install(TARGETS tmtrack_python LIBRARY DESTINATION ${TMTRACK_PYTHON_INSTALL_DIR}
 if(TMTRACK_BUILD_TESTS)
   foreach(name api cli_agreement)
     add_test(NAME PyTmtrack.${name}
-             COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_${name}.py)
+             COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                     ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_${name}.py)
     set_tests_properties(PyTmtrack.${name} PROPERTIES
                          ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;TMTRACK_CLI=$<TARGET_FILE:tmtrack_cli>"
                          TIMEOUT 300)

@@ -35,7 +35,9 @@ namespace {
 
 using BoxTuple = std::tuple<double, double, double, double>;
 
-[[noreturn]] void value_error(const std::string& message) { throw Error(message, ErrorKind::invalid_value); }
+[[noreturn]] void value_error(const std::string& message) {
+  throw Error(message, ErrorKind::invalid_value);
+}
 
 /// A numpy frame as a cv::Mat header over the same pixels, and the array that owns them.
 struct FrameView {
@@ -46,8 +48,10 @@ struct FrameView {
 /// Wraps `object` (a numpy uint8 array, H×W, H×W×1 or H×W×3) as a cv::Mat. Throws ValueError naming what is wrong.
 FrameView frame_view(const py::handle& object, std::string_view what) {
   if (!py::isinstance<py::array>(object)) {
-    value_error(std::string(what) + ": the frame must be a numpy uint8 array (H×W grey or H×W×3 BGR, as cv2 gives), "
-                "got " + std::string(py::str(py::type::handle_of(object).attr("__name__"))));
+    value_error(std::string(what) +
+                ": the frame must be a numpy uint8 array (H×W grey or H×W×3 BGR, as cv2 gives), "
+                "got " +
+                std::string(py::str(py::type::handle_of(object).attr("__name__"))));
   }
   auto array = py::reinterpret_borrow<py::array>(object);
   if (!array.dtype().is(py::dtype::of<std::uint8_t>())) {
@@ -131,7 +135,8 @@ ParamMap to_param_map(const std::optional<py::dict>& params) {
   ParamMap map;
   if (!params) return map;
   for (const auto& [key, value] : *params) {
-    if (!py::isinstance<py::str>(key)) value_error("parameter names must be strings, got " + std::string(py::repr(key)));
+    if (!py::isinstance<py::str>(key))
+      value_error("parameter names must be strings, got " + std::string(py::repr(key)));
     const auto name = key.cast<std::string>();
     if (py::isinstance<py::bool_>(value)) {
       map[name] = value.cast<bool>() ? "true" : "false";
@@ -182,8 +187,8 @@ struct PyResult {
   [[nodiscard]] std::string repr() const {
     std::string box = "None";
     if (r.box) {
-      box = "(" + format_double(r.box->x) + ", " + format_double(r.box->y) + ", " + format_double(r.box->width) +
-            ", " + format_double(r.box->height) + ")";
+      box = "(" + format_double(r.box->x) + ", " + format_double(r.box->y) + ", " + format_double(r.box->width) + ", " +
+            format_double(r.box->height) + ")";
     }
     return "tmtrack.Result(status='" + std::string(to_string(r.status)) + "', box=" + box +
            ", score=" + format_double(r.score) + ", update_ms=" + format_double(r.update_ms) + ")";
@@ -350,7 +355,8 @@ PYBIND11_MODULE(tmtrack, m) {
       .def("params", &PyTracker::params, "The parameters in use, name -> value.");
 
   m.def(
-      "create", [](const std::string& name, const std::optional<py::dict>& params) {
+      "create",
+      [](const std::string& name, const std::optional<py::dict>& params) {
         return std::make_unique<PyTracker>(name, params);
       },
       py::arg("name"), py::arg("params") = py::none(),
@@ -429,10 +435,13 @@ PYBIND11_MODULE(tmtrack, m) {
   py::class_<BearingCamera>(m, "Camera", "Pixels to bearing angles, Cai et al. 2015, Eq. (17)-(18).")
       .def_static(
           "from_sensor",
-          [](const std::optional<py::dict>& params) { return BearingCamera::from_sensor(configured<SensorSpec>(params, "camera")); },
+          [](const std::optional<py::dict>& params) {
+            return BearingCamera::from_sensor(configured<SensorSpec>(params, "camera"));
+          },
           py::arg("params") = py::none(), "A pinhole camera from its sensor (see params('camera')).")
-      .def_static("load", [](const std::string& path) { return BearingCamera::load(path); }, py::arg("path"),
-                  "Reads a camera file (a sensor description or an OpenCV calibration).")
+      .def_static(
+          "load", [](const std::string& path) { return BearingCamera::load(path); }, py::arg("path"),
+          "Reads a camera file (a sensor description or an OpenCV calibration).")
       .def(
           "bearing",
           [](const BearingCamera& c, double u, double v) {
@@ -454,9 +463,8 @@ PYBIND11_MODULE(tmtrack, m) {
                                const Point p = c.principal_point();
                                return std::make_pair(p.x, p.y);
                              })
-      .def_property_readonly("size", [](const BearingCamera& c) {
-        return std::make_pair(c.size().width, c.size().height);
-      });
+      .def_property_readonly("size",
+                             [](const BearingCamera& c) { return std::make_pair(c.size().width, c.size().height); });
 
   py::class_<PdController>(m, "PdController", "One axis of the PD controller with dead zone (Cai et al. 2015, Eq. 19).")
       .def(py::init([](const std::optional<py::dict>& params) {
@@ -472,9 +480,8 @@ PYBIND11_MODULE(tmtrack, m) {
   py::class_<Scene>(m, "Scene", "A synthetic scene with exact ground truth; frames are rendered on demand.")
       .def_property_readonly("kind", [](const Scene& s) { return std::string(to_string(s.kind())); })
       .def_property_readonly("frames", [](const Scene& s) { return s.options().frames; })
-      .def_property_readonly("size", [](const Scene& s) {
-        return std::make_pair(s.options().size.width, s.options().size.height);
-      })
+      .def_property_readonly(
+          "size", [](const Scene& s) { return std::make_pair(s.options().size.width, s.options().size.height); })
       .def(
           "render", [](const Scene& s, int frame) { return to_numpy(s.render(frame)); }, py::arg("frame"),
           "The image of frame (1-based): grey for the satellite scenes, BGR for ground.")

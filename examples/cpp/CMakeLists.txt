@@ -1,5 +1,6 @@
 # A project outside tmtrack's tree that uses the installed package:
-#   cmake -S examples/cpp -B build-example -DCMAKE_PREFIX_PATH=/where/tmtrack/is/installed && cmake --build build-example
+#   cmake -S examples/cpp -B build-example -DCMAKE_PREFIX_PATH=/where/tmtrack/is/installed
+#   cmake --build build-example
 cmake_minimum_required(VERSION 3.25)
 project(track_video LANGUAGES CXX)
 find_package(tmtrack 0.1 CONFIG REQUIRED)

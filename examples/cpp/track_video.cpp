@@ -1,9 +1,8 @@
 // Tracks one target through a video with tmtrack and prints one box per frame.
 // Usage: track_video VIDEO X Y W H [TRACKER]   (the box in the first frame, 0-based pixels; tracker default rtm)
 #include <cstdio>
-#include <string>
-
 #include <opencv2/videoio.hpp>
+#include <string>
 #include <tmtrack/track/tracker.hpp>
 
 int main(int argc, char** argv) {

@@ -47,9 +47,10 @@ const std::vector<Section>& sections() {
     v.push_back({{"pd", "PD controller with dead zone, one axis (Cai et al. 2015, Eq. 19; tmtrack servo)"},
                  lister<PdParams>("pd")});
     v.push_back({{"rover", "closed-loop rover simulation (tmtrack rover)"}, lister<RoverLoopParams>("rover")});
-    v.push_back({{"follow", "the rover's follower controller (tmtrack rover follow)"}, lister<FollowerParams>("follow")});
-    v.push_back({{"avoid", "the rover's velocity-obstacle avoidance (tmtrack rover avoid)"},
-                 lister<AvoidParams>("avoid")});
+    v.push_back(
+        {{"follow", "the rover's follower controller (tmtrack rover follow)"}, lister<FollowerParams>("follow")});
+    v.push_back(
+        {{"avoid", "the rover's velocity-obstacle avoidance (tmtrack rover avoid)"}, lister<AvoidParams>("avoid")});
     v.push_back({{"satellite", "synthetic scene: TSR-like satellite before the Earth (synth:satellite)"},
                  lister<SatelliteSceneParams>("satellite")});
     v.push_back({{"occlusion", "synthetic scene: the satellite scene plus an occluding plate (synth:occlusion)"},

@@ -293,25 +293,25 @@ void RoverLoopParams::visit(FieldVisitor& v) {
   v.field("goal_x_m", goal_x_m,
           {"Goal, world frame, m. The rover drives toward it at `avoid.max_speed_m_s` and stops within 0.2 m.", "m",
            "in [-1000, 1000]"});
-  v.field(
-      "goal_y_m", goal_y_m,
-      {"Goal, world frame, m. The rover drives toward it at `avoid.max_speed_m_s` and stops within 0.2 m.", "m", ""});
+  v.field("goal_y_m", goal_y_m,
+          {"Goal, world frame, m. The rover drives toward it at `avoid.max_speed_m_s` and stops within 0.2 m.", "m",
+           "in [-1000, 1000]"});
   v.field("obstacle_start_x_m", obstacle_start_x_m,
           {"The obstacle's start and constant velocity, m and m/s. The defaults cross the rover's straight route at "
            "(0, 6) at t = 6 s: a collision when driving straight; it is seen 20° left, 8.6 m away, at the start.",
-           "m", ""});
+           "m", "in [-1000, 1000]"});
   v.field("obstacle_start_y_m", obstacle_start_y_m,
           {"The obstacle's start and constant velocity, m and m/s. The defaults cross the rover's straight route at "
            "(0, 6) at t = 6 s: a collision when driving straight; it is seen 20° left, 8.6 m away, at the start.",
-           "m", ""});
+           "m", "in [-1000, 1000]"});
   v.field("obstacle_velocity_x_m_s", obstacle_velocity_x_m_s,
           {"The obstacle's start and constant velocity, m and m/s. The defaults cross the rover's straight route at "
            "(0, 6) at t = 6 s: a collision when driving straight; it is seen 20° left, 8.6 m away, at the start.",
-           "m/s", ""});
+           "m/s", "in [-1000, 1000]"});
   v.field("obstacle_velocity_y_m_s", obstacle_velocity_y_m_s,
           {"The obstacle's start and constant velocity, m and m/s. The defaults cross the rover's straight route at "
            "(0, 6) at t = 6 s: a collision when driving straight; it is seen 20° left, 8.6 m away, at the start.",
-           "m/s", ""});
+           "m/s", "in [-1000, 1000]"});
   v.field("avoidance", avoidance,
           {"Velocity obstacles on (true) or drive straight to the goal (false: the reference run).", "", ""});
   v.field(

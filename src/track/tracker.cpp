@@ -17,7 +17,7 @@ void check_frame(const cv::Mat& frame, std::string_view what) {
   if (frame.empty()) throw Error(std::string(what) + ": the frame is empty", ErrorKind::invalid_value);
   if (frame.depth() != CV_8U || (frame.channels() != 1 && frame.channels() != 3)) {
     throw Error(std::string(what) + ": expected an 8-bit grey or BGR frame, got depth " +
-                std::to_string(frame.depth()) + " with " + std::to_string(frame.channels()) + " channels",
+                    std::to_string(frame.depth()) + " with " + std::to_string(frame.channels()) + " channels",
                 ErrorKind::invalid_value);
   }
 }
@@ -33,19 +33,20 @@ std::string describe(const Box& b) {
 void Tracker::init(const cv::Mat& frame, const Box& box) {
   check_frame(frame, "init");
   if (!box.valid()) {
-    throw Error("init: the initial box " + describe(box) + " (x,y,w,h, 0-based) must have finite values and a "
-                "positive width and height",
+    throw Error("init: the initial box " + describe(box) +
+                    " (x,y,w,h, 0-based) must have finite values and a "
+                    "positive width and height",
                 ErrorKind::invalid_value);
   }
   if (box.width > frame.cols || box.height > frame.rows) {
-    throw Error("init: the initial box " + describe(box) + " is larger than the " + std::to_string(frame.cols) +
-                "x" + std::to_string(frame.rows) + " frame; give a box inside the frame",
+    throw Error("init: the initial box " + describe(box) + " is larger than the " + std::to_string(frame.cols) + "x" +
+                    std::to_string(frame.rows) + " frame; give a box inside the frame",
                 ErrorKind::invalid_value);
   }
   const Box clipped = clip(box, frame.size());
   if (!clipped.valid() || clipped.width < 1.0 || clipped.height < 1.0) {
     throw Error("init: the initial box " + describe(box) + " lies outside the " + std::to_string(frame.cols) + "x" +
-                std::to_string(frame.rows) + " frame; give a box inside the frame",
+                    std::to_string(frame.rows) + " frame; give a box inside the frame",
                 ErrorKind::invalid_value);
   }
   do_init(frame, clipped);
@@ -58,9 +59,9 @@ TrackResult Tracker::update(const cv::Mat& frame) {
   check_frame(frame, "update");
   if (frame.size() != frame_size_) {
     throw Error("update: the frame is " + std::to_string(frame.cols) + "x" + std::to_string(frame.rows) +
-                " but the tracker '" + std::string(name()) + "' was initialised on a " +
-                std::to_string(frame_size_.width) + "x" + std::to_string(frame_size_.height) +
-                " frame; call init again after a change of frame size",
+                    " but the tracker '" + std::string(name()) + "' was initialised on a " +
+                    std::to_string(frame_size_.width) + "x" + std::to_string(frame_size_.height) +
+                    " frame; call init again after a change of frame size",
                 ErrorKind::invalid_value);
   }
   const auto start = std::chrono::steady_clock::now();
@@ -96,12 +97,15 @@ Entry entry(std::string_view name, std::string_view description) {
 
 const std::vector<Entry>& registry() {
   static const std::vector<Entry> entries = {
-      entry<DtmParams, create_dtm_tracker>("dtm", "dynamic template matching (Cai et al. 2015): rotation-invariant ring "
-                                                  "criterion, least-squares predictor, template update, anti-occlusion"),
+      entry<DtmParams, create_dtm_tracker>("dtm",
+                                           "dynamic template matching (Cai et al. 2015): rotation-invariant ring "
+                                           "criterion, least-squares predictor, template update, anti-occlusion"),
       entry<TmParams, create_tm_tracker>("tm", "standard template matching: first-frame template, full-frame NCC"),
-      entry<RtmParams, create_rtm_tracker>("rtm", "robust template matching (Mishra et al. 2013): Kalman, colour NCC, resizing, correction"),
+      entry<RtmParams, create_rtm_tracker>(
+          "rtm", "robust template matching (Mishra et al. 2013): Kalman, colour NCC, resizing, correction"),
       entry<KcfParams, create_kcf_tracker>("kcf", "OpenCV KCF (kernelized correlation filter)"),
-      entry<CsrtParams, create_csrt_tracker>("csrt", "OpenCV CSRT (discriminative correlation filter, spatial reliability)"),
+      entry<CsrtParams, create_csrt_tracker>("csrt",
+                                             "OpenCV CSRT (discriminative correlation filter, spatial reliability)"),
       entry<MosseParams, create_mosse_tracker>("mosse", "OpenCV MOSSE (minimum output sum of squared error filter)"),
       entry<MilParams, create_mil_tracker>("mil", "OpenCV MIL (multiple instance learning)"),
       entry<MedianFlowParams, create_medianflow_tracker>("medianflow", "OpenCV Median Flow (forward-backward flow)"),

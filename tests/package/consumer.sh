@@ -23,7 +23,8 @@ cmake --build "$work/example" >/dev/null
 
 # The same example through pkg-config.
 pkg_flags=$(PKG_CONFIG_PATH="$prefix/lib/pkgconfig" pkg-config --cflags --libs tmtrack)
-test "$(PKG_CONFIG_PATH="$prefix/lib/pkgconfig" pkg-config --modversion tmtrack)" = "$("$prefix/bin/tmtrack" --version | cut -d' ' -f2)"
+pc_version=$(PKG_CONFIG_PATH="$prefix/lib/pkgconfig" pkg-config --modversion tmtrack)
+test "$pc_version" = "$("$prefix/bin/tmtrack" --version | cut -d' ' -f2)"
 # shellcheck disable=SC2086
 c++ -O1 -Wno-deprecated-enum-enum-conversion "$source/examples/cpp/track_video.cpp" -o "$work/track_video_pc" $pkg_flags
 

@@ -65,7 +65,7 @@ struct GroundSceneParams {
     v.field("object_height_m", object_height_m,
             {"Height of the target, metres, (0, camera_height_m): the whole object stays below the camera, hence below "
              "the horizon. Typical 0.2–0.4.",
-             "m", ""});
+             "m", "in (0, camera_height_m)"});
     v.field("object_depth_m", object_depth_m,
             {"Depth of the target (along y), metres, (0, 10]. Kept small by default (a crate seen face-on) so the box "
              "height follows the front face's scale law to within about 1 % over 2–10 m; a cube of depth 0.3 m "
@@ -74,11 +74,13 @@ struct GroundSceneParams {
     v.field(
         "distance_start_m", distance_start_m,
         {"Forward distance (y of the footprint centre) at frame 1, metres, [object_depth_m/2 + 0.05, 1000]. Typical 2.",
-         "m", ""});
+         "m", "in [object_depth_m/2 + 0.05, 1000]"});
     v.field("distance_far_m", distance_far_m,
-            {"Forward distance at the turning point, metres, same range. Typical 10.", "m", ""});
+            {"Forward distance at the turning point, metres, same range. Typical 10.", "m",
+             "in [object_depth_m/2 + 0.05, 1000]"});
     v.field("distance_end_m", distance_end_m,
-            {"Forward distance at the last frame, metres, same range. Typical 3.", "m", ""});
+            {"Forward distance at the last frame, metres, same range. Typical 3.", "m",
+             "in [object_depth_m/2 + 0.05, 1000]"});
     v.field("turn_at_fraction", turn_at_fraction,
             {"Where in the sequence the target turns back, as a fraction of the sequence, (0, 1]. Each leg is a "
              "half-cosine (smooth start and stop).",

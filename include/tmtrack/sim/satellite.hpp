@@ -405,7 +405,7 @@ struct OcclusionSceneParams {
     v.field("occlusion_end_frame", occlusion_end_frame,
             {"Last frame (1-based) of complete occlusion, ≥ occlusion_start_frame, < the frame count. Default 150 (31 "
              "frames hidden).",
-             "", ""});
+             "", ">= occlusion_start_frame"});
     v.field("occluder_speed_px_per_frame", occluder_speed_px_per_frame,
             {"Speed of the plate relative to the target, pixels per frame, [0.5, 100]. Typical 3–6. It sets how long "
              "the plate takes to slide over the ROI (ROI side / speed frames each way).",
