@@ -21,6 +21,7 @@ namespace tmtrack {
 
 /// A camera described by its sensor (the paper's way, Cai et al. 2015, Section 4.3.2: dx = 6.35/1280 mm,
 /// dy = 4.76/960 mm, f = 16 mm). Defaults are that camera.
+/// Each field's meaning, unit and valid range are in `visit` (`tmtrack params camera` prints them).
 struct SensorSpec {
   double sensor_width_mm = 6.35;
   double sensor_height_mm = 4.76;

@@ -49,6 +49,7 @@ template <>
 std::span<const std::string_view> enum_names<CameraMotion>();
 
 /// Parameters of `MovingObjectDetector`. Defaults suit 320×240 to 1280×960 video with objects of 15 px or more.
+/// Each field's meaning, unit and valid range are in `visit` (`tmtrack params detector` prints them).
 struct DetectorParams {
   CameraMotion camera_motion = CameraMotion::ecc_translation;
   double motion_scale = 0.5;

@@ -20,6 +20,7 @@ namespace tmtrack {
 
 /// Noise model of `KalmanFilter`. The defaults suit template matching on 320×240 to 1280×960 video of objects
 /// that change speed smoothly.
+/// Each field's meaning, unit and valid range are in `visit` (`tmtrack trackers rtm` prints them as `kalman_*`).
 struct KalmanParams {
   double process_noise = 1.0;
   double measurement_noise = 2.0;

@@ -24,6 +24,7 @@ namespace tmtrack {
 
 /// Parameters of one PD axis. Angles in radians, forces in newtons, times in seconds. The defaults suit the
 /// simulated TSR approach (tsr_approach.hpp): a 20 kg robot, a 0.1 s control period.
+/// Each field's meaning, unit and valid range are in `visit` (`tmtrack params pd` prints them).
 struct PdParams {
   double kp = 200.0;
   double kd = 1500.0;

@@ -29,6 +29,7 @@ struct WheelSpeeds {
 /// Object follower: forward speed from the range error plus the object's radial speed (the Kalman velocity
 /// projected on the line of sight), turn rate from the bearing.
 ///     v = k_d·(d − d_follow) + v_radial,   ω = k_θ·bearing,   left/right = v ∓ ω·b/2 (then scaled to the limit).
+/// Each field's meaning, unit and valid range are in `visit` (`tmtrack params follow` prints them).
 struct FollowerParams {
   double following_distance_m = 2.0;
   double distance_band_m = 0.5;
@@ -64,6 +65,7 @@ WheelSpeeds follow_command(const FollowerParams& params, double bearing_rad, dou
 /// Velocity-obstacle avoidance (Fiorini & Shiller 1998): among sampled velocities |v| ≤ max_speed, the one closest
 /// to the preferred velocity whose relative velocity to the obstacle does not bring the two discs closer than
 /// `robot_radius_m + obstacle_radius + safety_margin_m` within `time_horizon_s`.
+/// Each field's meaning, unit and valid range are in `visit` (`tmtrack params avoid` prints them).
 struct AvoidParams {
   double robot_radius_m = 0.3;
   double safety_margin_m = 0.2;

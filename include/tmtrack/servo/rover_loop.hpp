@@ -60,6 +60,7 @@ GroundSceneParams rover_scene_defaults();
 
 /// Parameters of the closed-loop simulations. Config section `rover`; `follow`, `avoid` and `scene` (the `ground`
 /// scene) are not visited here: sections `follow`, `avoid` and `ground`.
+/// Each field's meaning, unit and valid range are in `visit` (`tmtrack params rover` prints them).
 struct RoverLoopParams {
   // --- Loop ---
   RoverPerception perception = RoverPerception::tracker;
@@ -94,6 +95,7 @@ struct RoverLoopParams {
   bool avoidance = true;
   int stable_after_frames = 10;
 
+  /// Behaviour parameters (sections `follow`, `avoid`) and the scene (section `ground`); not visited here.
   FollowerParams follow;
   AvoidParams avoid;
   GroundSceneParams scene = rover_scene_defaults();

@@ -34,6 +34,7 @@
 namespace tmtrack {
 
 /// Parameters of the simulated approach. Lengths in metres, times in seconds, angles in degrees.
+/// Each field's meaning, unit and valid range are in `visit` (`tmtrack params servo` prints them).
 struct TsrApproachParams {
   // --- Camera (the paper's sensor and lens at a reduced resolution: same FOV, 22.4° × 16.9°) ---
   double sensor_width_mm = 6.35;
@@ -62,6 +63,7 @@ struct TsrApproachParams {
   std::string tracker = "dtm";
   double rescale_step = 0.05;
   int seed = 1;
+  /// PD parameters of both axes (Eq. (19): Kpα = Kpβ, Kdα = Kdβ, α0 = β0). Not visited here: config section `pd`.
   PdParams pd;
 
   void visit(FieldVisitor& v) {

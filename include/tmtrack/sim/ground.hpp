@@ -25,6 +25,7 @@ namespace tmtrack {
 
 /// Parameters of the ground scene. Lengths in metres on the ground frame of `GroundCamera` (x right, y forward,
 /// z up, camera foot at the origin).
+/// Each field's meaning, unit and valid range are in `visit` (`tmtrack params ground` prints them).
 struct GroundSceneParams {
   // --- Camera ---
   double camera_height_m = 0.5;

@@ -32,6 +32,7 @@ namespace tmtrack {
 
 /// Parameters of the satellite scene. Appearance and background fields are used by `SatelliteRenderer`; motion
 /// fields only by `satellite_view_at`. Radiances are fractions of full scale (1 = grey level 255 at illumination 1).
+/// Each field's meaning, unit and valid range are in `visit` (`tmtrack params satellite` prints them).
 struct SatelliteSceneParams {
   // --- The satellite (model sizes in pixels at scale 1) ---
   double body_size_px = 44.0;
@@ -387,8 +388,9 @@ cv::Mat render_satellite(const SatelliteSceneParams& params, const SatelliteView
 /// The plate moves relative to the target (the ROI centre) at a constant speed along `occluder_direction_deg`,
 /// passing the ROI centre half-way through the occlusion. Its length is chosen so that it covers the ROI (plus
 /// `margin_px` on each side) for exactly those frames; before and after, the visible fraction goes 1 → 0 and 0 → 1.
+/// Each field's meaning, unit and valid range are in `visit` (`tmtrack params occlusion` prints them).
 struct OcclusionSceneParams {
-  SatelliteSceneParams satellite;
+  SatelliteSceneParams satellite;  ///< the target, its motion and appearance
   int occlusion_start_frame = 120;
   int occlusion_end_frame = 150;
   double occluder_speed_px_per_frame = 4.0;

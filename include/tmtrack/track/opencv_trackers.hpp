@@ -13,6 +13,7 @@
 namespace tmtrack {
 
 /// KCF (Henriques et al. 2015), `cv::TrackerKCF`. Defaults are OpenCV's.
+/// Each field's meaning, unit and valid range are in `visit` (`tmtrack params kcf` prints them).
 struct KcfParams {
   double detect_thresh = 0.5;
   double sigma = 0.2;
@@ -37,6 +38,7 @@ struct KcfParams {
 };
 
 /// CSRT / CSR-DCF (Lukežič et al. 2017), `cv::TrackerCSRT`. Defaults are OpenCV's.
+/// Each field's meaning, unit and valid range are in `visit` (`tmtrack params csrt` prints them).
 struct CsrtParams {
   bool use_hog = true;
   bool use_color_names = true;
@@ -62,6 +64,7 @@ struct CsrtParams {
 };
 
 /// MIL (Babenko et al. 2009), `cv::TrackerMIL`. Defaults are OpenCV's.
+/// Each field's meaning, unit and valid range are in `visit` (`tmtrack params mil` prints them).
 struct MilParams {
   double sampler_init_in_radius = 3.0;
   int sampler_init_max_neg_num = 65;
@@ -93,6 +96,7 @@ struct MosseParams {
 };
 
 /// Median Flow (Kalal et al. 2010), `cv::legacy::TrackerMedianFlow`. Defaults are OpenCV's.
+/// Each field's meaning, unit and valid range are in `visit` (`tmtrack params medianflow` prints them).
 struct MedianFlowParams {
   int points_in_grid = 10;
   int window_size = 3;

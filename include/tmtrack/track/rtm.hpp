@@ -43,6 +43,7 @@
 
 namespace tmtrack {
 
+/// Each field's meaning, unit and valid range are in `visit` (`tmtrack params rtm` prints them).
 struct RtmParams {
   bool colour = true;
   double window_scale = 2.0;
@@ -74,7 +75,9 @@ struct RtmParams {
   bool reacquire_whole_frame = true;
   double reacquire_above = 0.7;
 
+  /// The Kalman filter (fields prefixed `kalman_`).
   KalmanParams kalman;
+  /// The detector used for template correction (fields prefixed `detector_`; persistence is not used there).
   DetectorParams detector;
 
   /// The camera geometry as a `GroundCamera`.

@@ -22,6 +22,7 @@ enum class TmMethod {
 template <>
 std::span<const std::string_view> enum_names<TmMethod>();
 
+/// Each field's meaning, unit and valid range are in `visit` (`tmtrack params tm` prints them).
 struct TmParams {
   TmMethod method = TmMethod::ccoeff_normed;
   double lost_below = -1.0;
