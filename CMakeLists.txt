@@ -13,7 +13,14 @@ option(TMTRACK_BUILD_TESTS "Build the tests" ON)
 option(TMTRACK_BUILD_BENCH "Build the benchmarks" ON)
 option(TMTRACK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TMTRACK_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
-option(TMTRACK_BUILD_PYTHON "Build the Python module tmtrack (pybind11, for /usr/bin/python3)" ON)
+# Off by default in sanitizer and fuzzing builds: an instrumented module loads only into an interpreter started with
+# the sanitizer runtime preloaded.
+if(TMTRACK_SANITIZE OR TMTRACK_FUZZ)
+  set(TMTRACK_PYTHON_DEFAULT OFF)
+else()
+  set(TMTRACK_PYTHON_DEFAULT ON)
+endif()
+option(TMTRACK_BUILD_PYTHON "Build the Python module tmtrack (pybind11, for /usr/bin/python3)" ${TMTRACK_PYTHON_DEFAULT})
 
 if(TMTRACK_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
@@ -47,8 +54,10 @@ target_include_directories(tmtrack PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR
                                    PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(tmtrack PUBLIC ${OpenCV_LIBS} PRIVATE yaml-cpp nlohmann_json::nlohmann_json $<BUILD_INTERFACE:tmtrack_warnings>)
 target_compile_options(tmtrack PRIVATE $<$<CONFIG:Release>:-O3>)
-# Position-independent, so the Python module (a shared object) can link the static library.
-set_target_properties(tmtrack PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# Position-independent when the Python module (a shared object) links the static library.
+if(TMTRACK_BUILD_PYTHON)
+  set_target_properties(tmtrack PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endif()
 
 add_subdirectory(apps/tmtrack)
 if(TMTRACK_BUILD_TESTS)

@@ -54,7 +54,7 @@ FrameView frame_view(const py::handle& object, std::string_view what) {
                 std::string(py::str(py::type::handle_of(object).attr("__name__"))));
   }
   auto array = py::reinterpret_borrow<py::array>(object);
-  if (!array.dtype().is(py::dtype::of<std::uint8_t>())) {
+  if (array.dtype().kind() != 'u' || array.dtype().itemsize() != 1) {
     value_error(std::string(what) + ": the frame must be a numpy uint8 array (H×W grey or H×W×3 BGR), got dtype " +
                 std::string(py::str(array.dtype())) + "; convert it with frame.astype(numpy.uint8) if that is meant");
   }
@@ -134,10 +134,14 @@ std::string format_double(double v) {
 ParamMap to_param_map(const std::optional<py::dict>& params) {
   ParamMap map;
   if (!params) return map;
-  for (const auto& [key, value] : *params) {
-    if (!py::isinstance<py::str>(key))
+  for (const auto& [key, item] : *params) {
+    if (!py::isinstance<py::str>(key)) {
       value_error("parameter names must be strings, got " + std::string(py::repr(key)));
+    }
     const auto name = key.cast<std::string>();
+    // numpy scalars (numpy.int64, numpy.bool_, ...) as the Python value they hold
+    const bool numpy_scalar = py::hasattr(item, "dtype") && py::hasattr(item, "item");
+    const py::object value = numpy_scalar ? item.attr("item")() : py::reinterpret_borrow<py::object>(item);
     if (py::isinstance<py::bool_>(value)) {
       map[name] = value.cast<bool>() ? "true" : "false";
     } else if (py::isinstance<py::int_>(value)) {
@@ -239,6 +243,7 @@ class PySequence {
     std::optional<Frame> f;
     {
       py::gil_scoped_release release;
+      std::lock_guard lock(mutex_);
       f = seq_.frames->next();
     }
     if (!f) return py::none();
@@ -255,6 +260,7 @@ class PySequence {
 
  private:
   Sequence seq_;
+  std::mutex mutex_;
 };
 
 std::string_view kind_name(SourceKind k) {

@@ -211,3 +211,15 @@ def test_two_threads_track_at_once_and_agree():
     for t in threads:
         t.join()
     assert results["a"] == results["b"] == boxes("dtm", frames, box)
+
+
+def test_numpy_scalars_as_parameter_values():
+    tracker = tmtrack.create("rtm", params={"window_scale": np.float32(3.0), "lost_after_frames": np.int64(4),
+                                            "colour": np.bool_(False)})
+    p = tracker.params()
+    assert p["window_scale"] == 3.0 and p["lost_after_frames"] == 4 and p["colour"] is False
+
+
+def test_a_signed_byte_array_is_not_taken_for_uint8():
+    with pytest.raises(ValueError, match="got dtype int8"):
+        tmtrack.create("tm").init(np.zeros((120, 160), np.int8), (10, 10, 20, 20))
