@@ -1,6 +1,9 @@
 // The one field list of every parameter section: values, descriptions, and the kind of error a bad entry gives.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <regex>
+
 #include "tmtrack/core/error.hpp"
 #include "tmtrack/core/params.hpp"
 #include "tmtrack/core/sections.hpp"
@@ -58,6 +61,63 @@ TEST(FieldList, EverySectionDescribesEveryField) {
       }
     }
   }
+}
+
+/// Values just outside a documented range ("in [a, b]", "in (a, b]", "> a", ">= a", ...), or none when the range
+/// is not of that form (a rule naming another field, a choice).
+std::vector<double> outside(const ParamEntry& e) {
+  static const std::regex interval(R"(in ([\[(])(-?[0-9.e]+), (-?[0-9.e]+)([\])]))");
+  static const std::regex bound(R"((>=?) (-?[0-9.e]+))");
+  const bool integer = e.kind == "integer";
+  std::smatch m;
+  std::vector<double> values;
+  if (std::regex_match(e.range, m, interval)) {
+    const double a = std::stod(m[2]), b = std::stod(m[3]);
+    const double step = integer ? 1.0 : std::max(1e-6, (b - a) * 1e-3);
+    values = {m[1] == "(" ? a : a - step, m[4] == ")" ? b : b + step};
+  } else if (std::regex_match(e.range, m, bound)) {
+    const double a = std::stod(m[2]);
+    values = {m[1] == ">" ? a : a - (integer ? 1.0 : std::max(1e-6, std::abs(a) * 1e-3))};
+  }
+  return values;
+}
+
+std::string text(double v, bool integer) {
+  if (integer) return std::to_string(static_cast<long long>(std::llround(v)));
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+// The documented range is the one validate() enforces: a value just outside it is refused, by a message that
+// names the field (and states the same rule). Every section but dtm; fields whose range names another field are
+// not checked here.
+TEST(FieldList, DocumentedRangesAreTheValidatedOnes) {
+  int checked = 0;
+  for (const SectionInfo& s : param_sections()) {
+    if (s.name == "dtm") continue;
+    for (const ParamEntry& e : section_params(s.name)) {
+      for (double v : outside(e)) {
+        if (e.kind == "integer" && std::abs(v) > 2e9) continue;
+        const std::string value = text(v, e.kind == "integer");
+        try {
+          section_params(s.name, {{e.name, value}});
+          ADD_FAILURE() << s.name << "." << e.name << " = " << value << " accepted; documented range " << e.range;
+        } catch (const Error& err) {
+          EXPECT_EQ(err.kind(), ErrorKind::invalid_value) << err.what();
+          // a nested struct's field (rtm's `kalman_q`) is named by its own section in the message (`kalman.q`)
+          std::string nested = e.name;
+          if (const auto u = nested.find('_'); u != std::string::npos) nested[u] = '.';
+          const std::string what = err.what();
+          EXPECT_TRUE(what.find(e.name) != std::string::npos || what.find(nested) != std::string::npos) << what;
+          EXPECT_NE(std::string(err.what()).find(e.range), std::string::npos)
+              << s.name << "." << e.name << ": documented " << e.range << ", validate says: " << err.what();
+        }
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 200);
 }
 
 TEST(FieldList, ChoicesListTheirNames) {
