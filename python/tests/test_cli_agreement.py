@@ -99,3 +99,12 @@ def test_frames_from_cv2_videocapture(cli, otb_folder, tmp_path):
 
     seq = tmtrack.open_sequence(str(video))
     assert seq.kind == "video" and seq.fps == pytest.approx(10.0)
+
+
+def test_image_folder_and_a_missing_source(otb_folder, tmp_path):
+    seq = tmtrack.open_sequence(str(otb_folder / "img"))
+    assert seq.kind == "image_folder" and seq.groundtruth == [] and seq.frame_count == 20
+    first = seq.read()
+    assert first.shape == (120, 160, 3) and first.dtype == np.uint8
+    with pytest.raises(RuntimeError, match=str(tmp_path / "nowhere")):
+        tmtrack.open_sequence(str(tmp_path / "nowhere"))
