@@ -25,14 +25,14 @@ struct KcfParams {
   bool use_color_names = true;
 
   void visit(FieldVisitor& v) {
-    v.field("detect_thresh", detect_thresh, {"detection confidence threshold, (0, 1]", "", "in (0, 1]"});
-    v.field("sigma", sigma, {"Gaussian kernel bandwidth, > 0", "", "> 0"});
-    v.field("lambda", lambda, {"regularisation, > 0", "", "> 0"});
-    v.field("interp_factor", interp_factor, {"model adaptation rate, [0, 1]", "", "in [0, 1]"});
-    v.field("output_sigma_factor", output_sigma_factor, {"spatial bandwidth relative to target size, > 0", "", "> 0"});
-    v.field("resize", resize, {"downscale large targets for speed", "", ""});
-    v.field("max_patch_size", max_patch_size, {"patch area above which `resize` applies, > 0", "", "> 0"});
-    v.field("use_color_names", use_color_names, {"colour-names features (CN) besides grey", "", ""});
+    v.field("detect_thresh", detect_thresh, {"Detection confidence threshold, (0, 1].", "", "in (0, 1]"});
+    v.field("sigma", sigma, {"Gaussian kernel bandwidth, > 0.", "", "> 0"});
+    v.field("lambda", lambda, {"Regularisation, > 0.", "", "> 0"});
+    v.field("interp_factor", interp_factor, {"Model adaptation rate, [0, 1].", "", "in [0, 1]"});
+    v.field("output_sigma_factor", output_sigma_factor, {"Spatial bandwidth relative to target size, > 0.", "", "> 0"});
+    v.field("resize", resize, {"Downscale large targets for speed.", "", ""});
+    v.field("max_patch_size", max_patch_size, {"Patch area above which `resize` applies, > 0.", "", "> 0"});
+    v.field("use_color_names", use_color_names, {"Colour-names features (CN) besides grey.", "", ""});
   }
   void validate() const;
 };
@@ -50,15 +50,15 @@ struct CsrtParams {
   double psr_threshold = 0.035;
 
   void visit(FieldVisitor& v) {
-    v.field("use_hog", use_hog, {"HOG features", "", ""});
-    v.field("use_color_names", use_color_names, {"colour-names features", "", ""});
-    v.field("use_gray", use_gray, {"grey features", "", ""});
-    v.field("use_segmentation", use_segmentation, {"spatial reliability map from colour segmentation", "", ""});
-    v.field("template_size", template_size, {"template side in pixels after scaling, > 0", "px", "> 0"});
-    v.field("filter_lr", filter_lr, {"filter learning rate, [0, 1]", "", "in [0, 1]"});
-    v.field("number_of_scales", number_of_scales, {"scale search levels, ≥ 1", "", ">= 1"});
+    v.field("use_hog", use_hog, {"HOG features.", "", ""});
+    v.field("use_color_names", use_color_names, {"Colour-names features.", "", ""});
+    v.field("use_gray", use_gray, {"Grey features.", "", ""});
+    v.field("use_segmentation", use_segmentation, {"Spatial reliability map from colour segmentation.", "", ""});
+    v.field("template_size", template_size, {"Template side in pixels after scaling, > 0.", "px", "> 0"});
+    v.field("filter_lr", filter_lr, {"Filter learning rate, [0, 1].", "", "in [0, 1]"});
+    v.field("number_of_scales", number_of_scales, {"Scale search levels, ≥ 1.", "", ">= 1"});
     v.field("psr_threshold", psr_threshold,
-            {"peak-to-sidelobe ratio below which the update is rejected, ≥ 0", "", ">= 0"});
+            {"Peak-to-sidelobe ratio below which the update is rejected, ≥ 0.", "", ">= 0"});
   }
   void validate() const;
 };
@@ -75,16 +75,16 @@ struct MilParams {
   int feature_set_num_features = 250;
 
   void visit(FieldVisitor& v) {
-    v.field("sampler_init_in_radius", sampler_init_in_radius, {"radius of positive samples at init, > 0", "", "> 0"});
-    v.field("sampler_init_max_neg_num", sampler_init_max_neg_num, {"negative samples at init, ≥ 1", "", ">= 1"});
-    v.field("sampler_search_win_size", sampler_search_win_size, {"search window size, > 0", "", "> 0"});
+    v.field("sampler_init_in_radius", sampler_init_in_radius, {"Radius of positive samples at init, > 0.", "", "> 0"});
+    v.field("sampler_init_max_neg_num", sampler_init_max_neg_num, {"Negative samples at init, ≥ 1.", "", ">= 1"});
+    v.field("sampler_search_win_size", sampler_search_win_size, {"Search window size, > 0.", "", "> 0"});
     v.field("sampler_track_in_radius", sampler_track_in_radius,
-            {"radius of positive samples while tracking, > 0", "", "> 0"});
+            {"Radius of positive samples while tracking, > 0.", "", "> 0"});
     v.field("sampler_track_max_pos_num", sampler_track_max_pos_num,
-            {"positive samples while tracking, ≥ 1", "", ">= 1"});
+            {"Positive samples while tracking, ≥ 1.", "", ">= 1"});
     v.field("sampler_track_max_neg_num", sampler_track_max_neg_num,
-            {"negative samples while tracking, ≥ 1", "", ">= 1"});
-    v.field("feature_set_num_features", feature_set_num_features, {"Haar features, ≥ 1", "", ">= 1"});
+            {"Negative samples while tracking, ≥ 1.", "", ">= 1"});
+    v.field("feature_set_num_features", feature_set_num_features, {"Haar features, ≥ 1.", "", ">= 1"});
   }
   void validate() const;
 };
@@ -104,11 +104,11 @@ struct MedianFlowParams {
   double max_median_length_of_displacement_difference = 10.0;
 
   void visit(FieldVisitor& v) {
-    v.field("points_in_grid", points_in_grid, {"grid side of tracked points, ≥ 2", "", ">= 2"});
-    v.field("window_size", window_size, {"Lucas–Kanade window side, ≥ 3", "", ">= 3"});
-    v.field("max_level", max_level, {"pyramid levels, ≥ 0", "", ">= 0"});
+    v.field("points_in_grid", points_in_grid, {"Grid side of tracked points, ≥ 2.", "", ">= 2"});
+    v.field("window_size", window_size, {"Lucas–Kanade window side, ≥ 3.", "", ">= 3"});
+    v.field("max_level", max_level, {"Pyramid levels, ≥ 0.", "", ">= 0"});
     v.field("max_median_length_of_displacement_difference", max_median_length_of_displacement_difference,
-            {"failure threshold in pixels, > 0", "px", "> 0"});
+            {"Failure threshold in pixels, > 0.", "px", "> 0"});
   }
   void validate() const;
 };
