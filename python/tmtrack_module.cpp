@@ -358,7 +358,8 @@ PYBIND11_MODULE(tmtrack, m) {
       .def("update", &PyTracker::update, py::arg("frame"),
            "Tracks into the next frame (same size as init's) and returns a Result. Releases the GIL.")
       .def_property_readonly("name", &PyTracker::name)
-      .def("params", &PyTracker::params, "The parameters in use, name -> value.");
+      .def("params", &PyTracker::params, "The parameters in use, name -> value.")
+      .def("__repr__", [](const PyTracker& t) { return "tmtrack.Tracker('" + t.name() + "')"; });
 
   m.def(
       "create",
@@ -385,8 +386,13 @@ PYBIND11_MODULE(tmtrack, m) {
       },
       "Every parameter section (trackers, detector, servo, pd, rover, follow, avoid, scenes, camera).");
   m.def(
-      "params", [](const std::string& section) { return field_list(section_params(section)); }, py::arg("section"),
-      "The fields of a parameter section: dicts with name, default, kind, meaning, unit, range and choices.");
+      "params",
+      [](const std::string& section, const std::optional<py::dict>& overrides) {
+        return field_list(section_params(section, to_param_map(overrides)));
+      },
+      py::arg("section"), py::arg("overrides") = py::none(),
+      "The fields of a parameter section (see sections()) with their defaults, or the values after overrides "
+      "(validated): dicts with name, default, kind, meaning, unit, range and choices.");
 
   py::class_<PySequence>(m, "Sequence",
                          "Frames of an OTB folder, an image folder, a video file or a synth: scene; iterate for "

@@ -223,3 +223,11 @@ def test_numpy_scalars_as_parameter_values():
 def test_a_signed_byte_array_is_not_taken_for_uint8():
     with pytest.raises(ValueError, match="got dtype int8"):
         tmtrack.create("tm").init(np.zeros((120, 160), np.int8), (10, 10, 20, 20))
+
+
+def test_params_with_overrides_are_validated():
+    fields = {f["name"]: f["default"] for f in tmtrack.params("pd", {"kp": 50})}
+    assert fields["kp"] == 50.0
+    with pytest.raises(ValueError, match="pd.kp must be >= 0, got -1"):
+        tmtrack.params("pd", {"kp": -1})
+    assert repr(tmtrack.create("tm")) == "tmtrack.Tracker('tm')"

@@ -23,7 +23,8 @@ std::vector<std::pair<std::string, std::string>> fields_of(const CliResult& r, c
   return fields;
 }
 
-/// Every field of `section` is printed, each with a description (dtm's are still to come: see the README).
+/// Every field of `section` is printed, each with a description. dtm is left out: its parameters are being
+/// redesigned, and described with the new design.
 void expect_described(const std::string& command, const std::string& section) {
   const CliResult r = run_cli(command);
   ASSERT_EQ(r.exit_code, 0) << command << ": " << r.output;
