@@ -5,7 +5,8 @@ result object) minus the C++ tracker's own time for the same call (`Result.updat
 tmtrack::Tracker::update around the algorithm) is the overhead; both come from the same run. With --cli, the CLI
 tracks the same scene and its per-frame CSV gives a second, independent C++ figure.
 
-Usage: PYTHONPATH=build/python /usr/bin/python3 bench/python_overhead.py [--frames 300] [--repeats 3] [--cli PATH]
+Usage: PYTHONPATH=build/python /usr/bin/python3 bench/python_overhead.py [--frames 300] [--repeats 3] [--bgr]
+       [--cli PATH]
 """
 import argparse
 import csv
@@ -24,11 +25,14 @@ def main():
     ap.add_argument("--frames", type=int, default=300)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--cli", help="the tmtrack binary, for the CLI's per-frame update times on the same scene")
+    ap.add_argument("--bgr", action="store_true", help="BGR frames (H×W×3, as cv2 reads video) instead of grey")
     args = ap.parse_args()
 
     source = f"synth:satellite?frames={args.frames}&size=640x480"
     seq = tmtrack.open_sequence(source)
     frames = list(seq)  # grey 640x480, as the scene renders
+    if args.bgr:
+        frames = [np.ascontiguousarray(np.repeat(f[:, :, None], 3, axis=2)) for f in frames]
     cx = seq.groundtruth[0][0] + seq.groundtruth[0][2] / 2
     cy = seq.groundtruth[0][1] + seq.groundtruth[0][3] / 2
     box = (cx - 17.5, cy - 17.5, 35.0, 35.0)
@@ -45,7 +49,8 @@ def main():
     overhead = [p - c for p, c in zip(python_ms, cpp_ms)]
     med_cpp = statistics.median(cpp_ms)
     med_over = statistics.median(overhead)
-    print(f"dtm 35x35 on 640x480, {len(cpp_ms)} updates ({args.repeats} x {args.frames - 1})")
+    kind = "BGR" if args.bgr else "grey"
+    print(f"dtm 35x35 on 640x480 {kind} frames, {len(cpp_ms)} updates ({args.repeats} x {args.frames - 1})")
     print(f"  C++ update (Result.update_ms): median {med_cpp:.4f} ms, mean {statistics.fmean(cpp_ms):.4f} ms")
     print(f"  Python update (wall):          median {statistics.median(python_ms):.4f} ms, "
           f"mean {statistics.fmean(python_ms):.4f} ms")
