@@ -34,8 +34,7 @@ void Tracker::init(const cv::Mat& frame, const Box& box) {
   check_frame(frame, "init");
   if (!box.valid()) {
     throw Error("init: the initial box " + describe(box) +
-                    " (x,y,w,h, 0-based) must have finite values and a "
-                    "positive width and height",
+                    " (x,y,w,h, 0-based) must have finite values and a positive width and height",
                 ErrorKind::invalid_value);
   }
   if (box.width > frame.cols || box.height > frame.rows) {
@@ -97,15 +96,12 @@ Entry entry(std::string_view name, std::string_view description) {
 
 const std::vector<Entry>& registry() {
   static const std::vector<Entry> entries = {
-      entry<DtmParams, create_dtm_tracker>("dtm",
-                                           "dynamic template matching (Cai et al. 2015): rotation-invariant ring "
-                                           "criterion, least-squares predictor, template update, anti-occlusion"),
+      entry<DtmParams, create_dtm_tracker>("dtm", "dynamic template matching (Cai et al. 2015): rotation-invariant ring "
+                                                  "criterion, least-squares predictor, template update, anti-occlusion"),
       entry<TmParams, create_tm_tracker>("tm", "standard template matching: first-frame template, full-frame NCC"),
-      entry<RtmParams, create_rtm_tracker>(
-          "rtm", "robust template matching (Mishra et al. 2013): Kalman, colour NCC, resizing, correction"),
+      entry<RtmParams, create_rtm_tracker>("rtm", "robust template matching (Mishra et al. 2013): Kalman, colour NCC, resizing, correction"),
       entry<KcfParams, create_kcf_tracker>("kcf", "OpenCV KCF (kernelized correlation filter)"),
-      entry<CsrtParams, create_csrt_tracker>("csrt",
-                                             "OpenCV CSRT (discriminative correlation filter, spatial reliability)"),
+      entry<CsrtParams, create_csrt_tracker>("csrt", "OpenCV CSRT (discriminative correlation filter, spatial reliability)"),
       entry<MosseParams, create_mosse_tracker>("mosse", "OpenCV MOSSE (minimum output sum of squared error filter)"),
       entry<MilParams, create_mil_tracker>("mil", "OpenCV MIL (multiple instance learning)"),
       entry<MedianFlowParams, create_medianflow_tracker>("medianflow", "OpenCV Median Flow (forward-backward flow)"),
