@@ -48,10 +48,9 @@ struct FrameView {
 /// Wraps `object` (a numpy uint8 array, H×W, H×W×1 or H×W×3) as a cv::Mat. Throws ValueError naming what is wrong.
 FrameView frame_view(const py::handle& object, std::string_view what) {
   if (!py::isinstance<py::array>(object)) {
+    const std::string type = py::str(py::type::handle_of(object).attr("__name__"));
     value_error(std::string(what) +
-                ": the frame must be a numpy uint8 array (H×W grey or H×W×3 BGR, as cv2 gives), "
-                "got " +
-                std::string(py::str(py::type::handle_of(object).attr("__name__"))));
+                ": the frame must be a numpy uint8 array (H×W grey or H×W×3 BGR, as cv2 gives), got " + type);
   }
   auto array = py::reinterpret_borrow<py::array>(object);
   if (array.dtype().kind() != 'u' || array.dtype().itemsize() != 1) {
@@ -78,7 +77,8 @@ FrameView frame_view(const py::handle& object, std::string_view what) {
   const int rows = static_cast<int>(array.shape(0));
   const int cols = static_cast<int>(array.shape(1));
   const auto step = static_cast<std::size_t>(array.strides(0));
-  // cv::Mat does not write through a const header; tmtrack's trackers only read the frame.
+  // The trackers only read the frame: the const_cast lets a read-only array (a broadcast, a frombuffer view) be
+  // wrapped too.
   cv::Mat mat(rows, cols, CV_8UC(channels), const_cast<void*>(array.data()), step);
   return {std::move(array), mat};
 }
@@ -86,6 +86,7 @@ FrameView frame_view(const py::handle& object, std::string_view what) {
 /// A cv::Mat as a numpy array sharing its pixels (the array keeps a reference to them).
 py::array to_numpy(const cv::Mat& image) {
   if (image.empty()) return py::array_t<std::uint8_t>(std::vector<py::ssize_t>{0, 0});
+  if (image.depth() != CV_8U) throw Error("internal: only 8-bit images are returned to Python");
   auto* owner = new cv::Mat(image);  // shares the buffer; freed with the array
   py::capsule free_when_done(owner, [](void* p) { delete static_cast<cv::Mat*>(p); });
   const auto elem = static_cast<py::ssize_t>(image.elemSize1());
@@ -95,7 +96,6 @@ py::array to_numpy(const cv::Mat& image) {
     shape.push_back(image.channels());
     strides.push_back(elem);
   }
-  if (image.depth() != CV_8U) throw Error("internal: only 8-bit images are returned to Python");
   return py::array(py::dtype::of<std::uint8_t>(), shape, strides, owner->data, free_when_done);
 }
 

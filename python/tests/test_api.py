@@ -231,3 +231,17 @@ def test_params_with_overrides_are_validated():
     with pytest.raises(ValueError, match="pd.kp must be >= 0, got -1"):
         tmtrack.params("pd", {"kp": -1})
     assert repr(tmtrack.create("tm")) == "tmtrack.Tracker('tm')"
+
+
+def test_read_only_and_broadcast_frames():
+    scene, frames = scene_frames(frames=4)
+    box = scene.truth(1)["box"]
+    expected = boxes("dtm", frames, box)
+    read_only = [f.copy() for f in frames]
+    for f in read_only:
+        f.setflags(write=False)
+    assert boxes("dtm", read_only, box) == expected
+    flat = np.broadcast_to(np.uint8(40), (120, 160))  # zero strides: copied, then tracked like any frame
+    t = tmtrack.create("tm")
+    t.init(frames[0], box)
+    assert t.update(flat).status in ("tracking", "lost")
