@@ -38,14 +38,13 @@ void expect_described(const std::string& command, const std::string& section) {
 
 TEST(CliParams, TrackersPrintADescriptionForEveryField) {
   for (const SectionInfo& s : param_sections()) {
-    if (!s.tracker || s.name == "dtm") continue;
+    if (!s.tracker) continue;
     expect_described("trackers " + std::string(s.name), std::string(s.name));
   }
 }
 
 TEST(CliParams, ParamsPrintsADescriptionForEveryFieldOfEverySection) {
   for (const SectionInfo& s : param_sections()) {
-    if (s.name == "dtm") continue;
     expect_described("params " + std::string(s.name), std::string(s.name));
   }
 }

@@ -49,11 +49,10 @@ TEST(FieldList, NestedFieldsKeepTheirDescriptionsUnderTheirPrefix) {
   EXPECT_TRUE(found);
 }
 
-// Every section but dtm (whose parameters are being redesigned) describes every field, and every number has the
+// Every section describes every field, and every number has the
 // valid range its validate() checks.
 TEST(FieldList, EverySectionDescribesEveryField) {
   for (const SectionInfo& s : param_sections()) {
-    if (s.name == "dtm") continue;
     for (const ParamEntry& e : section_params(s.name)) {
       EXPECT_FALSE(e.meaning.empty()) << s.name << "." << e.name;
       if (e.kind == "number" || e.kind == "integer") {
@@ -90,12 +89,11 @@ std::string text(double v, bool integer) {
 }
 
 // The documented range is the one validate() enforces: a value just outside it is refused, by a message that
-// names the field (and states the same rule). Every section but dtm; fields whose range names another field are
+// names the field (and states the same rule). Every section; fields whose range names another field are
 // not checked here.
 TEST(FieldList, DocumentedRangesAreTheValidatedOnes) {
   int checked = 0;
   for (const SectionInfo& s : param_sections()) {
-    if (s.name == "dtm") continue;
     for (const ParamEntry& e : section_params(s.name)) {
       for (double v : outside(e)) {
         if (e.kind == "integer" && std::abs(v) > 2e9) continue;

@@ -74,155 +74,199 @@ enum class DtmPreset {
 template <>
 std::span<const std::string_view> enum_names<DtmPreset>();
 
-/// Parameters of `dtm`. Defaults come from the parts' own parameter structs where they exist.
+/// Parameters of `dtm`. Defaults come from the parts' own parameter structs where they exist; each field's meaning,
+/// unit and valid range are listed in `visit`.
 struct DtmParams {
-  /// tmtrack (every extension on) or paper (every extension off, the whole frame searched coarse to fine on the
-  /// paper's grid). `paper` overrides the extension switches below. Typical tmtrack.
   DtmPreset preset = DtmPreset::tmtrack;
 
   // --- Matching criterion (Section 2.1) ---------------------------------------------------------------------------
-  /// Criterion form: ring_statistics (rotation-invariant) or ring_pixel_nsad (the paper's printed Eq. (6), slower).
   RingCriterion criterion = RingCriterionParams{}.criterion;
-  /// W1 of Eq. (8), weight of the grey criterion M_o, ≥ 0. Typical 0.7.
   double grey_weight = RingCriterionParams{}.grey_weight;
-  /// W2 of Eq. (8), weight of the gradient criterion M_g, ≥ 0 (W1 + W2 > 0). Typical 0.3.
   double gradient_weight = RingCriterionParams{}.gradient_weight;
-  /// Compare the rings' first-harmonic magnitudes as well as their means. Typical true.
   bool ring_dipole = RingCriterionParams{}.ring_dipole;
-  /// Gradient of Eq. (4): central_difference (as printed) or sobel (more isotropic). Typical sobel.
   GradientOperator gradient = RingCriterionParams{}.gradient;
 
   // --- Search (Sections 2.2, 2.3) ---------------------------------------------------------------------------------
-  /// Size of the candidate window R_c relative to the template's width and height, ≥ 1. The paper: 2.
   double window_scale = 2.0;
-  /// Strategy inside R_c. Typical exhaustive (exact; with early termination it is the fast choice here).
   SearchStrategy window_search = SearchStrategy::exhaustive;
-  /// Strategy over the whole frame after a loss (where the pyramid does not apply). The paper (and the default):
-  /// coarse_to_fine on the grid `coarse_step`; exhaustive is exact but slower.
   SearchStrategy reacquire_search = SearchStrategy::coarse_to_fine;
-  /// Coarse step N of Section 2.2 in pixels, ≥ 0. 0 = automatic_coarse_step(N): max(2, round(N/8)).
   int coarse_step = SearchOptions{}.coarse_step;
-  /// Search the whole frame after a loss through an image pyramid (beyond the paper): the template and the frame
-  /// reduced by 2^L (the template at ≥ 12 px), the 8 lowest distinct minima there refined at full resolution
-  /// within 2^L + 1 px. A full-resolution search of a frame costs frame × template; the reduced one 1/4^L of it.
-  /// Replaces `reacquire_search` where the template has room for a level (N ≥ 24). Typical true.
   bool pyramid = true;
-  /// Distinct coarse minima refined by the fine search, ≥ 1. Typical 5.
   int coarse_candidates = SearchOptions{}.coarse_candidates;
-  /// Sub-pixel refinement of the match (parabola fits). Typical true.
   bool subpixel = SearchOptions{}.subpixel;
 
   // --- Least-squares integrated predictor (Section 2.3) -----------------------------------------------------------
-  /// Samples of the linear fit (Eq. (9)–(13)), ≥ 2. The paper: 3.
   int linear_points = PredictorParams{}.linear_points;
-  /// Samples of the quadratic fit (Eq. (14)), ≥ 3. The paper: 5.
   int quadratic_points = PredictorParams{}.quadratic_points;
-  /// W4 of Eq. (15), weight of the linear prediction, in [0, 1]. The paper: 0.8.
   double linear_weight = PredictorParams{}.linear_weight;
 
   // --- Template update (Section 2.4.1) ----------------------------------------------------------------------------
-  /// W3 of Eq. (16): weight of the previous template in the blend, in [0, 1] (1 = never change). Typical 0.85.
   double blend_weight = 0.85;
-  /// Turn the matched patch to the template's orientation (the angle the verification found, or the rings'
-  /// harmonic phase without it) before blending, so a rotating target does not smear the template. Beyond the
-  /// paper. Typical true.
   bool align_update = true;
 
   // --- Scale (beyond the paper; Cai et al. name it future work) -------------------------------------------------
-  /// Estimate the target's scale every typical tracking frame: the match is verified at 1/(1 + scale_step), 1 and
-  /// 1 + scale_step times the template's size, against the current and the first template (the sum of both
-  /// disagreements); when a neighbour beats the current size, a parabola through the three gives the new scale.
-  /// The frame is then searched resampled by 1/scale, so the template keeps its N×N pixels, and the box follows
-  /// the target's size. Needs no `verify`. Typical true.
   bool scale = true;
-  /// The relative step of the scale estimate's three samples, in (0, 0.5]. Typical 0.05.
   double scale_step = 0.05;
-  /// How far the scale moves toward each frame's measurement, in (0, 1]: a learning rate. Typical 0.5.
   double scale_rate = 0.5;
 
   // --- The paper's thresholds (Section 2.4), used without `verify`; 0 = self-calibrating -------------------------
-  /// D_t in pixels, ≥ 0: a match farther than this from the prediction is "a sudden change" and the tracker
-  /// coasts. 0 = a quarter of the template size.
   double distance_threshold = 0.0;
-  /// S_t (similarity, S = 1/M_h), ≥ 0: update the template when S < S_t. Typical 0 (update_ratio × the median
-  /// recent cost).
   double similarity_threshold = 0.0;
-  /// T_d in cost units (M_h), ≥ 0: a match costlier than this is an occlusion. Typical 0 (occlusion_ratio × the
-  /// median recent cost, at least 0.1).
   double occlusion_threshold = 0.0;
-  /// Accepted frames whose costs (and verification disagreements) calibrate the thresholds, ≥ 5. Typical 30.
   int calibration_frames = 30;
-  /// T_d = occlusion_ratio × the median recent cost (at least 0.1), > 1. Typical 3.
   double occlusion_ratio = 3.0;
-  /// The template is updated when the cost exceeds update_ratio × the median recent cost (S < S_t), ≥ 1.
-  /// Typical 1.5.
   double update_ratio = 1.5;
-  /// Coasting frames in a row after which the next frame searches the whole frame, ≥ 1. Typical 5.
   int max_coasting_frames = 5;
 
   // --- The decision layer (beyond the paper) ----------------------------------------------------------------------
-  /// Decide by verification: each of the `candidates` lowest distinct minima of a search is turned back to the
-  /// template's orientation (the rings' harmonic phase, with a full-turn retry) and compared pixel by pixel,
-  /// u = 1 − ZNCC over the disc with the template (weighted by the learned pixel reliability): its evidence e.
-  /// The lowest e is the match. It is accepted by thresholds on e measured in this sequence (median m and spread s of e over the
-  /// accepted frames): typical up to m + 2s (the template and scale may update), the target's while tracking up
-  /// to m + 6s, after a loss up to m + 3s (a whole frame offers a look-alike many more chances). Without it:
-  /// the paper's rules (T_d, D_t, S_t on the ring cost). Typical true.
   bool verify = true;
-  /// Distinct minima of a window search that are verified, ≥ 1 (pairwise more than N/2 apart). Typical 3.
   int candidates = 3;
-  /// When the window's best match is not the target's (e above the target's threshold), search the whole frame as
-  /// well and take its best verified match when that has the lower evidence and passes the re-acquisition
-  /// threshold: a target that left the window (a fast motion) is found in the same frame instead of the next.
-  /// Typical true.
   bool global_check = true;
-  /// Weight of the rings' disagreement on one rotation, 1 − coherence (MatchResult::coherence), added to e, ≥ 0:
-  /// a mirror image or a texture that only shares the rings' statistics has rings turned independently. 0 = off.
   double coherence_weight = 0.0;
-  /// Learn which template pixels are reliable (those that agree frame after frame; background ones do not) and
-  /// weight the verification by it. Typical true.
   bool learn_reliability = true;
-  /// Blend only the pixels of the match that agree with the template: a pixel whose standardised residual is
-  /// more than 3 of its learned standard deviations (learn_reliability's residuals) keeps its template value.
-  /// An occluder arriving over the target changes its part of the square abruptly and stays out of the template;
-  /// a change of the whole appearance moves every pixel a little and is blended. Typical true.
   bool robust_update = true;
 
+  /// Lists the fields with their meaning, unit and valid range (`tmtrack trackers dtm`, `tmtrack params dtm`).
   void visit(FieldVisitor& v) {
-    v.field("preset", preset);
-    v.field("criterion", criterion);
-    v.field("grey_weight", grey_weight);
-    v.field("gradient_weight", gradient_weight);
-    v.field("ring_dipole", ring_dipole);
-    v.field("gradient", gradient);
-    v.field("window_scale", window_scale);
-    v.field("window_search", window_search);
-    v.field("reacquire_search", reacquire_search);
-    v.field("coarse_step", coarse_step);
-    v.field("pyramid", pyramid);
-    v.field("coarse_candidates", coarse_candidates);
-    v.field("subpixel", subpixel);
-    v.field("linear_points", linear_points);
-    v.field("quadratic_points", quadratic_points);
-    v.field("linear_weight", linear_weight);
-    v.field("blend_weight", blend_weight);
-    v.field("align_update", align_update);
-    v.field("scale", scale);
-    v.field("scale_step", scale_step);
-    v.field("scale_rate", scale_rate);
-    v.field("distance_threshold", distance_threshold);
-    v.field("similarity_threshold", similarity_threshold);
-    v.field("occlusion_threshold", occlusion_threshold);
-    v.field("calibration_frames", calibration_frames);
-    v.field("occlusion_ratio", occlusion_ratio);
-    v.field("update_ratio", update_ratio);
-    v.field("max_coasting_frames", max_coasting_frames);
-    v.field("verify", verify);
-    v.field("candidates", candidates);
-    v.field("global_check", global_check);
-    v.field("coherence_weight", coherence_weight);
-    v.field("learn_reliability", learn_reliability);
-    v.field("robust_update", robust_update);
+    v.field("preset", preset,
+            {"tmtrack (every extension on) or paper (every extension off, the whole frame searched coarse to fine "
+             "on the paper's grid). `paper` overrides the extension switches below. Typical tmtrack.",
+             "", ""});
+    v.field("criterion", criterion,
+            {"Criterion form: ring_statistics (rotation-invariant) or ring_pixel_nsad (the paper's printed Eq. "
+             "(6), slower).",
+             "", ""});
+    v.field("grey_weight", grey_weight,
+            {"W1 of Eq. (8), weight of the grey criterion M_o, ≥ 0. Typical 0.7.",
+             "", ">= 0"});
+    v.field("gradient_weight", gradient_weight,
+            {"W2 of Eq. (8), weight of the gradient criterion M_g, ≥ 0 (W1 + W2 > 0). Typical 0.3.",
+             "", ">= 0"});
+    v.field("ring_dipole", ring_dipole,
+            {"Compare the rings' first-harmonic magnitudes as well as their means. Typical true.",
+             "", ""});
+    v.field("gradient", gradient,
+            {"Gradient of Eq. (4): central_difference (as printed) or sobel (more isotropic). Typical sobel.",
+             "", ""});
+    v.field("window_scale", window_scale,
+            {"Size of the candidate window R_c relative to the template's width and height, ≥ 1. The paper: 2.",
+             "", ">= 1"});
+    v.field("window_search", window_search,
+            {"Strategy inside R_c. Typical exhaustive (exact; with early termination it is the fast choice here).",
+             "", ""});
+    v.field("reacquire_search", reacquire_search,
+            {"Strategy over the whole frame after a loss (where the pyramid does not apply). The paper (and the "
+             "default): coarse_to_fine on the grid `coarse_step`; exhaustive is exact but slower.",
+             "", ""});
+    v.field("coarse_step", coarse_step,
+            {"Coarse step N of Section 2.2 in pixels, ≥ 0. 0 = automatic_coarse_step(N): max(2, round(N/8)).",
+             "px", ">= 0 (0 = automatic)"});
+    v.field("pyramid", pyramid,
+            {"Search the whole frame after a loss through an image pyramid (beyond the paper): the template and "
+             "the frame reduced by 2^L (the template at ≥ 12 px), the 8 lowest distinct minima there refined at "
+             "full resolution within 2^L + 1 px. A full-resolution search of a frame costs frame × template; the "
+             "reduced one 1/4^L of it. Replaces `reacquire_search` where the template has room for a level (N ≥ "
+             "24). Typical true.",
+             "", ""});
+    v.field("coarse_candidates", coarse_candidates,
+            {"Distinct coarse minima refined by the fine search, ≥ 1. Typical 5.",
+             "", ">= 1"});
+    v.field("subpixel", subpixel,
+            {"Sub-pixel refinement of the match (parabola fits). Typical true.",
+             "", ""});
+    v.field("linear_points", linear_points,
+            {"Samples of the linear fit (Eq. (9)–(13)), ≥ 2. The paper: 3.",
+             "", ">= 2"});
+    v.field("quadratic_points", quadratic_points,
+            {"Samples of the quadratic fit (Eq. (14)), ≥ 3. The paper: 5.",
+             "", ">= 3"});
+    v.field("linear_weight", linear_weight,
+            {"W4 of Eq. (15), weight of the linear prediction, in [0, 1]. The paper: 0.8.",
+             "", "in [0, 1]"});
+    v.field("blend_weight", blend_weight,
+            {"W3 of Eq. (16): weight of the previous template in the blend, in [0, 1] (1 = never change). Typical "
+             "0.85.",
+             "", "in [0, 1]"});
+    v.field("align_update", align_update,
+            {"Turn the matched patch to the template's orientation (the angle the verification found, or the "
+             "rings' harmonic phase without it) before blending, so a rotating target does not smear the template. "
+             "Beyond the paper. Typical true.",
+             "", ""});
+    v.field("scale", scale,
+            {"Estimate the target's scale every typical tracking frame: the match is verified at 1/(1 + "
+             "scale_step), 1 and 1 + scale_step times the template's size, against the current and the first "
+             "template (the sum of both disagreements); when a neighbour beats the current size, a parabola "
+             "through the three gives the new scale. The frame is then searched resampled by 1/scale, so the "
+             "template keeps its N×N pixels, and the box follows the target's size. Needs no `verify`. Typical "
+             "true.",
+             "", ""});
+    v.field("scale_step", scale_step,
+            {"The relative step of the scale estimate's three samples, in (0, 0.5]. Typical 0.05.",
+             "", "in (0, 0.5]"});
+    v.field("scale_rate", scale_rate,
+            {"How far the scale moves toward each frame's measurement, in (0, 1]: a learning rate. Typical 0.5.",
+             "", "in (0, 1]"});
+    v.field("distance_threshold", distance_threshold,
+            {"D_t in pixels, ≥ 0: a match farther than this from the prediction is \"a sudden change\" and the "
+             "tracker coasts. 0 = a quarter of the template size.",
+             "px", ">= 0 (0 = automatic)"});
+    v.field("similarity_threshold", similarity_threshold,
+            {"S_t (similarity, S = 1/M_h), ≥ 0: update the template when S < S_t. Typical 0 (update_ratio × the "
+             "median recent cost).",
+             "", ">= 0 (0 = automatic)"});
+    v.field("occlusion_threshold", occlusion_threshold,
+            {"T_d in cost units (M_h), ≥ 0: a match costlier than this is an occlusion. Typical 0 (occlusion_ratio "
+             "× the median recent cost, at least 0.1).",
+             "", ">= 0 (0 = automatic)"});
+    v.field("calibration_frames", calibration_frames,
+            {"Accepted frames whose costs (and verification disagreements) calibrate the thresholds, ≥ 5. Typical "
+             "30.",
+             "", ">= 5"});
+    v.field("occlusion_ratio", occlusion_ratio,
+            {"T_d = occlusion_ratio × the median recent cost (at least 0.1), > 1. Typical 3.",
+             "", "> 1"});
+    v.field("update_ratio", update_ratio,
+            {"The template is updated when the cost exceeds update_ratio × the median recent cost (S < S_t), ≥ 1. "
+             "Typical 1.5.",
+             "", ">= 1"});
+    v.field("max_coasting_frames", max_coasting_frames,
+            {"Coasting frames in a row after which the next frame searches the whole frame, ≥ 1. Typical 5.",
+             "", ">= 1"});
+    v.field("verify", verify,
+            {"Decide by verification: each of the `candidates` lowest distinct minima of a search is turned back "
+             "to the template's orientation (the rings' harmonic phase, with a full-turn retry) and compared pixel "
+             "by pixel, u = 1 − ZNCC over the disc with the template (weighted by the learned pixel reliability): "
+             "its evidence e. The lowest e is the match. It is accepted by thresholds on e measured in this "
+             "sequence (median m and spread s of e over the accepted frames): typical up to m + 2s (the template "
+             "and scale may update), the target's while tracking up to m + 6s, after a loss up to m + 3s (a whole "
+             "frame offers a look-alike many more chances). Without it: the paper's rules (T_d, D_t, S_t on the "
+             "ring cost). Typical true.",
+             "", ""});
+    v.field("candidates", candidates,
+            {"Distinct minima of a window search that are verified, ≥ 1 (pairwise more than N/2 apart). Typical 3.",
+             "", "in [1, 16]"});
+    v.field("global_check", global_check,
+            {"When the window's best match is not the target's (e above the target's threshold), search the whole "
+             "frame as well and take its best verified match when that has the lower evidence and passes the "
+             "re-acquisition threshold: a target that left the window (a fast motion) is found in the same frame "
+             "instead of the next. Typical true.",
+             "", ""});
+    v.field("coherence_weight", coherence_weight,
+            {"Weight of the rings' disagreement on one rotation, 1 − coherence (MatchResult::coherence), added to "
+             "e, ≥ 0: a mirror image or a texture that only shares the rings' statistics has rings turned "
+             "independently. 0 = off.",
+             "", ">= 0 (0 = off)"});
+    v.field("learn_reliability", learn_reliability,
+            {"Learn which template pixels are reliable (those that agree frame after frame; background ones do "
+             "not) and weight the verification by it. Typical true.",
+             "", ""});
+    v.field("robust_update", robust_update,
+            {"Blend only the pixels of the match that agree with the template: a pixel whose standardised residual "
+             "is more than 3 of its learned standard deviations (learn_reliability's residuals) keeps its template "
+             "value. An occluder arriving over the target changes its part of the square abruptly and stays out of "
+             "the template; a change of the whole appearance moves every pixel a little and is blended. Typical "
+             "true.",
+             "", ""});
   }
   /// Throws `Error` naming the field (as "dtm.<field>"), its value and the rule it breaks.
   void validate() const;
