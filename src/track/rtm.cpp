@@ -5,11 +5,11 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <opencv2/imgproc.hpp>
 #include <string>
 
-#include <opencv2/imgproc.hpp>
-
 #include "core/image.hpp"
+#include "match/prepared_ncc.hpp"
 #include "tmtrack/match/ncc.hpp"
 
 namespace tmtrack {
@@ -140,6 +140,43 @@ cv::Mat resampled(const cv::Mat& image, cv::Size size) {
   return out;
 }
 
+/// Resampled templates kept per source (the captured one, the anchor): the scale search's three sizes and the
+/// working size recur frame after frame until the scale changes.
+constexpr std::size_t kScaledTemplatesKept = 8;
+
+/// A frame in the correlation's colour space, converted only where it is read: a BGR frame tracked in grey is
+/// converted region by region (the search windows are a small part of the frame, and converting the whole frame
+/// cost more than the match); the conversion is per pixel, so a region is what the whole frame's conversion holds
+/// there.
+class ModeImage {
+ public:
+  ModeImage(const cv::Mat& frame, Correlation mode) : frame_(frame), mode_(mode) {}
+
+  [[nodiscard]] cv::Rect bounds() const { return {0, 0, frame_.cols, frame_.rows}; }
+
+  /// `rect` clipped to the frame, in the correlation's colour space: a view of the frame when it already is, else
+  /// a converted copy.
+  [[nodiscard]] cv::Mat region(const cv::Rect& rect) const {
+    const cv::Mat roi = frame_(rect & bounds());
+    if (mode_ == Correlation::grey) return to_grey(roi);
+    if (roi.channels() == 3) return roi;
+    cv::Mat bgr;
+    cv::cvtColor(roi, bgr, cv::COLOR_GRAY2BGR);
+    return bgr;
+  }
+
+  /// The whole frame in the correlation's colour space (converted once).
+  const cv::Mat& whole() {
+    if (whole_.empty()) whole_ = region(bounds());
+    return whole_;
+  }
+
+ private:
+  const cv::Mat& frame_;
+  Correlation mode_;
+  cv::Mat whole_;
+};
+
 class RtmTracker final : public Tracker {
  public:
   explicit RtmTracker(const RtmParams& params) : params_(params), kalman_(params.kalman), camera_(params.camera()) {}
@@ -151,7 +188,7 @@ class RtmTracker final : public Tracker {
   void do_init(const cv::Mat& frame, const Box& box) override {
     // A grey frame read as BGR (three equal channels) is tracked in grey, exactly like the grey frame itself.
     mode_ = params_.colour && has_colour(frame) ? Correlation::colour : Correlation::grey;
-    const cv::Mat image = as_mode(frame);
+    ModeImage image(frame, mode_);
     capture_template(image, box);
     anchor_ = captured_;
     anchor_is_template_ = true;
@@ -166,15 +203,14 @@ class RtmTracker final : public Tracker {
   TrackResult do_update(const cv::Mat& frame) override {
     ++frame_index_;
     TrackResult r;
-    const cv::Mat image = as_mode(frame);
+    ModeImage image(frame, mode_);
     const Point predicted = kalman_.predict();
     r.predicted = predicted;
 
     // Search window: window_scale × the object's size, centred on the prediction (Section III). While lost: the
     // whole frame, when reacquire_whole_frame is on.
     const bool whole_frame = lost_ && params_.reacquire_whole_frame;
-    const cv::Rect window =
-        whole_frame ? cv::Rect(0, 0, image.cols, image.rows) : search_window(predicted, params_.window_scale);
+    const cv::Rect window = whole_frame ? image.bounds() : search_window(predicted, params_.window_scale);
     WindowMatch m = match(image, window);
     if (!whole_frame && m.score < params_.recovery_below && params_.recovery_window_scale > 0.0) {
       WindowMatch wide = match(image, search_window(predicted, params_.recovery_window_scale));
@@ -241,18 +277,12 @@ class RtmTracker final : public Tracker {
   }
 
  private:
-  /// The frame in the correlation's colour space: grey, or BGR (a grey frame is expanded when tracking in colour).
-  cv::Mat as_mode(const cv::Mat& frame) const {
-    if (mode_ == Correlation::grey) return to_grey(frame);
-    if (frame.channels() == 3) return frame;
-    cv::Mat bgr;
-    cv::cvtColor(frame, bgr, cv::COLOR_GRAY2BGR);
-    return bgr;
-  }
-
-  void capture_template(const cv::Mat& image, const Box& box) {
-    const cv::Rect rect = box.to_rect() & cv::Rect(0, 0, image.cols, image.rows);
-    image(rect).copyTo(captured_);
+  void capture_template(const ModeImage& image, const Box& box) {
+    const cv::Rect rect = box.to_rect() & image.bounds();
+    // Into captured_'s buffer: at init the anchor shares it, and a correction at the same size rewrites both.
+    image.region(rect).copyTo(captured_);
+    captured_scaled_.clear();
+    anchor_scaled_.clear();
     template_ = captured_;
     template_scale_ = 1.0;
     anchor_is_template_ = false;
@@ -280,12 +310,10 @@ class RtmTracker final : public Tracker {
   /// `kScaleIterations` times: an object that recedes quickly changes size by more than δ per frame). Returns the
   /// measurement, the match's centre with size B·f̂; the working template follows. Returns the match's box unchanged
   /// when a candidate cannot be matched (at the border, or at the minimum size).
-  Box estimate_scale(const cv::Mat& image, const WindowMatch& m) {
+  Box estimate_scale(const ModeImage& image, const WindowMatch& m) {
     const double delta = params_.scale_step;
     const Point centre = m.box.centre();
-    const double geometry = resize_active_
-                                ? camera_.scale_between_rows(template_bottom_, m.box.y + m.box.height)
-                                : 1.0;
+    const double geometry = resize_active_ ? camera_.scale_between_rows(template_bottom_, m.box.y + m.box.height) : 1.0;
     Point base{captured_.cols * template_scale_ * geometry, captured_.rows * template_scale_ * geometry};
     const Box unchanged =
         resize_active_ ? Box{centre.x - base.x / 2.0, m.box.y + m.box.height - base.y, base.x, base.y} : m.box;
@@ -301,16 +329,15 @@ class RtmTracker final : public Tracker {
         const cv::Size size(static_cast<int>(std::lround(base.x * factors[i])),
                             static_cast<int>(std::lround(base.y * factors[i])));
         if (size.width < kMinResizedSide || size.height < kMinResizedSide) return unchanged;
-        const cv::Rect region = Box{0.0, 0.0, size.width + 2.0 * radius, size.height + 2.0 * radius}
-                                    .centred_at(centre)
-                                    .to_rect() & cv::Rect(0, 0, image.cols, image.rows);
+        const cv::Rect region =
+            Box{0.0, 0.0, size.width + 2.0 * radius, size.height + 2.0 * radius}.centred_at(centre).to_rect() &
+            image.bounds();
         if (region.width < size.width || region.height < size.height) return unchanged;
         // The current scale of the first search is the position match itself (same template, same best
         // placement): its score is known.
         const bool known = iteration == 0 && i == 1 && !resize_active_ && size == template_.size();
-        current[i] = known ? m.score : match_in_window(image, region, resampled(captured_, size), mode_).score;
-        anchor[i] =
-            anchor_is_template_ ? current[i] : match_in_window(image, region, resampled(anchor_, size), mode_).score;
+        current[i] = known ? m.score : score_in(image, region, scaled(captured_scaled_, captured_, size));
+        anchor[i] = anchor_is_template_ ? current[i] : score_in(image, region, scaled(anchor_scaled_, anchor_, size));
       }
       const double w = anchor[1] >= params_.coast_below ? params_.scale_anchor_weight : 0.0;
       for (std::size_t i = 0; i < y.size(); ++i) y[i] = (1.0 - w) * current[i] + w * anchor[i];
@@ -332,8 +359,8 @@ class RtmTracker final : public Tracker {
       if (std::abs(offset) < 1.0) break;
     }
     if (resize_active_) {  // the correction stays within kMaxGeometryCorrection of the geometry's size
-      const double limited = std::clamp(template_scale_ * total, 1.0 / (1.0 + kMaxGeometryCorrection),
-                                        1.0 + kMaxGeometryCorrection);
+      const double limited =
+          std::clamp(template_scale_ * total, 1.0 / (1.0 + kMaxGeometryCorrection), 1.0 + kMaxGeometryCorrection);
       total = limited / template_scale_;
       base = {captured_.cols * limited * geometry, captured_.rows * limited * geometry};
     }
@@ -346,10 +373,44 @@ class RtmTracker final : public Tracker {
   }
 
   /// Zero-mean NCC (grey or colour), row-wise resized when resizing is active, over `window`.
-  WindowMatch match(const cv::Mat& image, const cv::Rect& window) const {
-    if (!resize_active_) return match_in_window(image, window, template_, mode_);
-    return match_resized(image, window, template_, template_bottom_, camera_, mode_,
-                         {params_.resize_every_rows, kMinResizedSide});
+  WindowMatch match(ModeImage& image, const cv::Rect& window) {
+    if (resize_active_) {
+      return match_resized(image.whole(), window, template_, template_bottom_, camera_, mode_,
+                           {params_.resize_every_rows, kMinResizedSide});
+    }
+    return match_in(image, window, scaled(captured_scaled_, captured_, template_.size()));
+  }
+
+  /// `match_in_window` over `window` of the frame, converting only the window.
+  static WindowMatch match_in(const ModeImage& image, const cv::Rect& window, PreparedTemplate& templ) {
+    const cv::Rect clipped = window & image.bounds();
+    if (clipped.width < templ.size().width || clipped.height < templ.size().height) {
+      WindowMatch none;
+      none.window = clipped;
+      none.channels = templ.mode() == Correlation::colour ? 0 : 1;
+      return none;
+    }
+    WindowMatch m = match_in_window(image.region(clipped), cv::Rect({0, 0}, clipped.size()), templ);
+    m.window = clipped;
+    m.box.x += clipped.x;
+    m.box.y += clipped.y;
+    return m;
+  }
+
+  /// The best score of `templ` in `region` (clipped to the frame, at least the template's size).
+  static double score_in(const ModeImage& image, const cv::Rect& region, PreparedTemplate& templ) {
+    return match_in(image, region, templ).score;
+  }
+
+  /// `source` resampled to `size` and prepared for matching, from `cache` when it holds that size.
+  PreparedTemplate& scaled(std::vector<std::pair<cv::Size, PreparedTemplate>>& cache, const cv::Mat& source,
+                           cv::Size size) {
+    for (auto& [s, prepared] : cache) {
+      if (s == size) return prepared;
+    }
+    if (cache.size() >= kScaledTemplatesKept) cache.erase(cache.begin());
+    cache.emplace_back(size, PreparedTemplate(resampled(source, size), mode_));
+    return cache.back().second;
   }
 
   cv::Rect search_window(const Point& centre, double scale) const {
@@ -384,12 +445,14 @@ class RtmTracker final : public Tracker {
   cv::Mat template_;             // the working template: captured_ resampled by template_scale_
   double template_scale_ = 1.0;  // scale of template_ relative to captured_ (with geometry: the image's correction)
   cv::Mat anchor_;               // the track's first template (scale search)
+  // captured_ and anchor_ resampled and prepared, by size (cleared when captured_ is re-cut).
+  std::vector<std::pair<cv::Size, PreparedTemplate>> captured_scaled_, anchor_scaled_;
   bool anchor_is_template_ = true;
   double template_bottom_ = 0.0;
   bool resize_active_ = false;
   Point size_;
   cv::Mat previous_frame_;
-  double previous_score_ = std::numeric_limits<double>::quiet_NaN();  // the previous frame's score (NaN: none yet)
+  double previous_score_ = std::numeric_limits<double>::quiet_NaN();   // the previous frame's score (NaN: none yet)
   double reference_score_ = std::numeric_limits<double>::quiet_NaN();  // first score of the current template
   int rejected_ = 0;
   bool lost_ = false;
