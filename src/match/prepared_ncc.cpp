@@ -61,6 +61,40 @@ constexpr double kDirectCostPerDftCost = 0.06;
 /// Template spectra kept per channel (one per DFT size).
 constexpr std::size_t kSpectraKept = 3;
 
+/// The smallest DFT length ≥ n of the form 2^k·m, m ∈ {1, 3, 5, 9, 15, 25}, 2^k ≥ 4: cv::dft's fastest lengths.
+/// Measured for a 2-D forward and inverse pair: 13–16 ns per point at these, 17–26 ns at lengths such as 45, 75,
+/// 81, 90, 135 and 243 that cv::getOptimalDFTSize also gives (so 256 costs less than 243).
+int dft_length(int n) {
+  int best = 0;
+  for (const int m : {1, 3, 5, 9, 15, 25}) {
+    int length = 4 * m;
+    while (length < n) length *= 2;
+    if (best == 0 || length < best) best = length;
+  }
+  return best;
+}
+
+/// One row of zero-mean NCC from the cross-correlation with the zero-mean template (`raw`, whose template sums to
+/// `templ_sum` as stored), the window sums `s` and sums of squares `q` under each placement, and the template's
+/// norm; cv::matchTemplate's rules (TM_CCOEFF_NORMED) where the denominator vanishes or rounding overshoots.
+TMTRACK_SIMD_CLONES
+void normalise_row(const float* raw, const double* s, const double* q, double templ_sum, double templ_norm,
+                   double inv_area, float* out, int n) {
+  for (int x = 0; x < n; ++x) {
+    const double num = raw[x] - templ_sum * s[x] * inv_area;
+    const double variance = q[x] - s[x] * s[x] * inv_area;
+    const double t = std::sqrt(variance > 0.0 ? variance : 0.0) * templ_norm;
+    const double a = std::abs(num);
+    double v = 0.0;
+    if (a < t) {
+      v = num / t;
+    } else if (a < t * 1.125) {
+      v = num > 0.0 ? 1.0 : -1.0;
+    }
+    out[x] = static_cast<float>(v);
+  }
+}
+
 }  // namespace
 
 PreparedTemplate::PreparedTemplate(const cv::Mat& templ, Correlation mode) : mode_(mode) {
@@ -117,7 +151,7 @@ void PreparedTemplate::cross_correlate_dft(int c, cv::Size result, cv::Size dft,
     ch.spectra.emplace_back(dft, s);
     spectrum = &ch.spectra.back().second;
   }
-  cv::dft(padded_, spectrum_, 0, padded_for_.height);
+  cv::dft(padded_[c], spectrum_, 0, padded_for_.height);
   cv::mulSpectrums(spectrum_, *spectrum, product_, 0, true);  // × conj(template): correlation, not convolution
   cv::dft(product_, raw, cv::DFT_INVERSE | cv::DFT_SCALE | cv::DFT_REAL_OUTPUT, result.height);
 }
@@ -125,7 +159,7 @@ void PreparedTemplate::cross_correlate_dft(int c, cv::Size result, cv::Size dft,
 void PreparedTemplate::cross_correlate_direct(int c, cv::Size result, cv::Mat& raw) {
   const Channel& ch = channels_[static_cast<std::size_t>(c)];
   raw.create(result.height, (result.width + kLanes - 1) / kLanes * kLanes, CV_32F);
-  direct_correlation(padded_.ptr<float>(), padded_.step1(), ch.zero_mean.ptr<float>(), ch.zero_mean.cols,
+  direct_correlation(padded_[c].ptr<float>(), padded_[c].step1(), ch.zero_mean.ptr<float>(), ch.zero_mean.cols,
                      ch.zero_mean.rows, raw.ptr<float>(), raw.step1(), result.width, result.height);
 }
 
@@ -152,61 +186,84 @@ cv::Mat PreparedTemplate::correlate(const cv::Mat& image, int* channels_used) {
   }
 
   // Direct or in the frequency domain, whichever costs less.
-  const cv::Size dft(cv::getOptimalDFTSize(image.cols), cv::getOptimalDFTSize(image.rows));
+  const cv::Size dft(dft_length(image.cols), dft_length(image.rows));
   const double points = static_cast<double>(dft.area());
   const double dft_cost = points * std::log2(points);
   const double direct_cost = kDirectCostPerDftCost * static_cast<double>(result.area()) * tw * th;
   const bool direct = direct_cost < dft_cost;
   const cv::Size padded_size = direct ? cv::Size(image.cols + kLanes, image.rows) : dft;
-  if (padded_.size() != padded_size || padded_.type() != CV_32F || padded_for_ != image.size()) {
-    padded_.create(padded_size, CV_32F);
-    padded_.setTo(0.0);
+  if (padded_[0].size() != padded_size || padded_for_ != image.size()) {
+    for (int c = 0; c < channels; ++c) {
+      padded_[c].create(padded_size, CV_32F);
+      padded_[c].setTo(0.0);
+    }
     padded_for_ = image.size();
   }
-  if (channels == 1) {
-    planes_[0] = image;
-  } else {
-    cv::split(image, planes_.data());
+  // The used channels as float into the padded buffers.
+  for (int c = 0; c < channels; ++c) {
+    if (!channels_[static_cast<std::size_t>(c)].used) continue;
+    for (int y = 0; y < image.rows; ++y) {
+      const std::uint8_t* in = image.ptr<std::uint8_t>(y) + c;
+      float* out = padded_[c].ptr<float>(y);
+      for (int x = 0; x < image.cols; ++x) out[x] = static_cast<float>(in[x * channels]);
+    }
   }
-  cv::integral(image, sum_, sqsum_, CV_32S, CV_64F);
 
   const double inv_area = 1.0 / (static_cast<double>(tw) * th);
   if (mode_ == Correlation::colour) response.setTo(1.0);
-  cv::Mat pixels = padded_(cv::Rect({0, 0}, image.size()));
+  column_sums_.resize(static_cast<std::size_t>(image.cols));
+  column_squares_.resize(static_cast<std::size_t>(image.cols));
+  box_sums_.resize(static_cast<std::size_t>(result.width));
+  box_squares_.resize(static_cast<std::size_t>(result.width));
   for (int c = 0; c < channels; ++c) {
     const Channel& ch = channels_[static_cast<std::size_t>(c)];
     if (!ch.used) continue;
-    planes_[c].convertTo(pixels, CV_32F);
     if (direct) {
       cross_correlate_direct(c, result, raw_);
     } else {
       cross_correlate_dft(c, result, dft, raw_);
     }
-    // Zero-mean NCC from the window's sums, with cv::matchTemplate's own rules at the limits (TM_CCOEFF_NORMED).
+    // Zero-mean NCC from the sums of the window under each placement (sums over th rows per column, updated row
+    // by row, then over tw columns), with cv::matchTemplate's own rules at the limits (TM_CCOEFF_NORMED).
     cv::Mat& out = mode_ == Correlation::grey ? response : normalised_;
     out.create(result, CV_32F);
-    for (int y = 0; y < result.height; ++y) {
-      const int* s0 = sum_.ptr<int>(y);
-      const int* s1 = sum_.ptr<int>(y + th);
-      const double* q0 = sqsum_.ptr<double>(y);
-      const double* q1 = sqsum_.ptr<double>(y + th);
-      const float* r = raw_.ptr<float>(y);
-      float* o = out.ptr<float>(y);
-      for (int x = 0; x < result.width; ++x) {
-        const int i0 = x * channels + c, i1 = (x + tw) * channels + c;
-        const double s = static_cast<double>(s1[i1] - s1[i0] - s0[i1] + s0[i0]);
-        const double s2 = q1[i1] - q1[i0] - q0[i1] + q0[i0];
-        double num = r[x] - ch.sum * s * inv_area;
-        const double t = std::sqrt(std::max(s2 - s * s * inv_area, 0.0)) * ch.norm;
-        if (std::abs(num) < t) {
-          num /= t;
-        } else if (std::abs(num) < t * 1.125) {
-          num = num > 0 ? 1.0 : -1.0;
-        } else {
-          num = 0.0;
-        }
-        o[x] = static_cast<float>(num);
+    const float* pixels = padded_[c].ptr<float>();
+    const std::size_t step = padded_[c].step1();
+    std::fill(column_sums_.begin(), column_sums_.end(), 0);
+    std::fill(column_squares_.begin(), column_squares_.end(), 0);
+    for (int y = 0; y < th; ++y) {
+      const float* row = pixels + y * step;
+      for (int x = 0; x < image.cols; ++x) {
+        const int v = static_cast<int>(row[x]);
+        column_sums_[x] += v;
+        column_squares_[x] += v * v;
       }
+    }
+    for (int y = 0; y < result.height; ++y) {
+      if (y > 0) {
+        const float* leaving = pixels + (y - 1) * step;
+        const float* entering = pixels + (y + th - 1) * step;
+        for (int x = 0; x < image.cols; ++x) {
+          const int a = static_cast<int>(entering[x]), b = static_cast<int>(leaving[x]);
+          column_sums_[x] += a - b;
+          column_squares_[x] += a * a - b * b;
+        }
+      }
+      std::int64_t sum = 0, squares = 0;
+      for (int x = 0; x < tw; ++x) {
+        sum += column_sums_[x];
+        squares += column_squares_[x];
+      }
+      for (int x = 0; x < result.width; ++x) {
+        box_sums_[x] = static_cast<double>(sum);
+        box_squares_[x] = static_cast<double>(squares);
+        if (x + tw < image.cols) {
+          sum += column_sums_[x + tw] - column_sums_[x];
+          squares += column_squares_[x + tw] - column_squares_[x];
+        }
+      }
+      normalise_row(raw_.ptr<float>(y), box_sums_.data(), box_squares_.data(), ch.sum, ch.norm, inv_area,
+                    out.ptr<float>(y), result.width);
     }
     if (mode_ == Correlation::colour) {
       for (int y = 0; y < result.height; ++y) {

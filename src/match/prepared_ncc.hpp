@@ -51,12 +51,12 @@ class PreparedTemplate {
   bool flat_grey_ = false;  // a flat grey template: cv::matchTemplate's own convention applies (not prepared)
 
   // Per-call buffers, kept to avoid reallocations.
-  std::array<cv::Mat, 3> planes_;  // the image's channels (8-bit)
-  cv::Mat padded_;                 // one channel as float, zero-padded (DFT size, or + 8 columns for direct)
-  cv::Size padded_for_;            // the image size whose pixels padded_ last held (its padding is zero)
+  std::array<cv::Mat, 3> padded_;  // each channel as float, zero-padded (DFT size, or + 8 columns for direct)
+  cv::Size padded_for_;            // the image size whose pixels padded_ last held (their padding is zero)
   cv::Mat spectrum_, product_;     // image spectrum and its product with the template's
   cv::Mat raw_, normalised_;       // cross-correlation of one channel; its NCC
-  cv::Mat sum_, sqsum_;            // integral images of all channels
+  std::vector<int> column_sums_, column_squares_;  // one channel's sums over the template's height, per column
+  std::vector<double> box_sums_, box_squares_;     // and over its width: the window under each placement of a row
 };
 
 /// `match_in_window(image, window, templ, mode)` with a prepared template (the template's own mode).
