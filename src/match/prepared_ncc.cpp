@@ -55,6 +55,28 @@ void direct_correlation(const float* image, std::size_t image_step, const float*
   }
 }
 
+/// Σ templ(y, x) · image(y, x) over one placement, eight columns at a time.
+TMTRACK_SIMD_CLONES
+double point_correlation(const float* image, std::size_t image_step, const float* templ, int tw, int th) {
+  F8 acc = {};
+  double tail = 0.0;
+  for (int y = 0; y < th; ++y) {
+    const float* in = image + y * image_step;
+    const float* t = templ + static_cast<std::ptrdiff_t>(y) * tw;
+    int x = 0;
+    for (; x + kLanes <= tw; x += kLanes) {
+      F8 a, b;
+      simd::load(a, in + x);
+      simd::load(b, t + x);
+      acc += a * b;
+    }
+    for (; x < tw; ++x) tail += static_cast<double>(in[x]) * t[x];
+  }
+  double sum = tail;
+  for (int k = 0; k < kLanes; ++k) sum += acc[k];
+  return sum;
+}
+
 /// Relative cost of one multiply-add of the direct correlation against one point·log2(points) of a DFT (forward
 /// plus inverse, with the spectrum product); measured on this machine's cv::dft (x86-64, AVX2).
 constexpr double kDirectCostPerDftCost = 0.06;
@@ -77,9 +99,10 @@ int dft_length(int n) {
 /// One row of zero-mean NCC from the cross-correlation with the zero-mean template (`raw`, whose template sums to
 /// `templ_sum` as stored), the window sums `s` and sums of squares `q` under each placement, and the template's
 /// norm; cv::matchTemplate's rules (TM_CCOEFF_NORMED) where the denominator vanishes or rounding overshoots.
+/// `product`: multiply `out` by the clamped NCC instead of storing it.
 TMTRACK_SIMD_CLONES
 void normalise_row(const float* raw, const double* s, const double* q, double templ_sum, double templ_norm,
-                   double inv_area, float* out, int n) {
+                   double inv_area, float* out, int n, bool product) {
   for (int x = 0; x < n; ++x) {
     const double num = raw[x] - templ_sum * s[x] * inv_area;
     const double variance = q[x] - s[x] * s[x] * inv_area;
@@ -91,7 +114,8 @@ void normalise_row(const float* raw, const double* s, const double* q, double te
     } else if (a < t * 1.125) {
       v = num > 0.0 ? 1.0 : -1.0;
     }
-    out[x] = static_cast<float>(v);
+    const float f = static_cast<float>(v);
+    out[x] = product ? out[x] * std::max(f, 0.0f) : f;  // colour: the product of the clamped channel NCCs
   }
 }
 
@@ -163,35 +187,29 @@ void PreparedTemplate::cross_correlate_direct(int c, cv::Size result, cv::Mat& r
                      ch.zero_mean.rows, raw.ptr<float>(), raw.step1(), result.width, result.height);
 }
 
-cv::Mat PreparedTemplate::correlate(const cv::Mat& image, int* channels_used) {
+void PreparedTemplate::check(const cv::Mat& image, const char* what) const {
   const int channels = static_cast<int>(channels_.size());
-  if (empty()) throw Error("PreparedTemplate::correlate: no template");
+  if (empty()) throw Error(std::string(what) + ": no template");
   if (image.empty() || image.depth() != CV_8U || image.channels() != channels || image.cols < original_.cols ||
       image.rows < original_.rows) {
-    throw Error("PreparedTemplate::correlate: expected an 8-bit image with " + std::to_string(channels) +
+    throw Error(std::string(what) + ": expected an 8-bit image with " + std::to_string(channels) +
                 " channels, at least as large as the template");
   }
-  if (channels_used) *channels_used = mode_ == Correlation::grey ? 1 : used_;
-  cv::Mat response;
-  if (flat_grey_) {
-    cv::matchTemplate(image, original_, response, cv::TM_CCOEFF_NORMED);
-    return response;
-  }
-  const int tw = original_.cols, th = original_.rows;
-  const cv::Size result(image.cols - tw + 1, image.rows - th + 1);
-  response.create(result, CV_32F);
-  if (used_ == 0) {
-    response.setTo(0.0);
-    return response;
-  }
+}
 
+PreparedTemplate::Plan PreparedTemplate::prepare(const cv::Mat& image) {
+  const int channels = static_cast<int>(channels_.size());
+  const int tw = original_.cols, th = original_.rows;
+  Plan plan;
+  plan.result = {image.cols - tw + 1, image.rows - th + 1};
   // Direct or in the frequency domain, whichever costs less.
-  const cv::Size dft(dft_length(image.cols), dft_length(image.rows));
-  const double points = static_cast<double>(dft.area());
+  plan.dft = {dft_length(image.cols), dft_length(image.rows)};
+  const double points = static_cast<double>(plan.dft.area());
   const double dft_cost = points * std::log2(points);
-  const double direct_cost = kDirectCostPerDftCost * static_cast<double>(result.area()) * tw * th;
-  const bool direct = direct_cost < dft_cost;
-  const cv::Size padded_size = direct ? cv::Size(image.cols + kLanes, image.rows) : dft;
+  const double direct_cost = kDirectCostPerDftCost * static_cast<double>(plan.result.area()) * tw * th;
+  plan.direct = direct_cost < dft_cost;
+  plan.channel_cost = std::min(dft_cost, direct_cost);
+  const cv::Size padded_size = plan.direct ? cv::Size(image.cols + kLanes, image.rows) : plan.dft;
   if (padded_[0].size() != padded_size || padded_for_ != image.size()) {
     for (int c = 0; c < channels; ++c) {
       padded_[c].create(padded_size, CV_32F);
@@ -199,81 +217,174 @@ cv::Mat PreparedTemplate::correlate(const cv::Mat& image, int* channels_used) {
     }
     padded_for_ = image.size();
   }
-  // The used channels as float into the padded buffers.
-  for (int c = 0; c < channels; ++c) {
-    if (!channels_[static_cast<std::size_t>(c)].used) continue;
-    for (int y = 0; y < image.rows; ++y) {
-      const std::uint8_t* in = image.ptr<std::uint8_t>(y) + c;
-      float* out = padded_[c].ptr<float>(y);
-      for (int x = 0; x < image.cols; ++x) out[x] = static_cast<float>(in[x * channels]);
+  // The channels as float into the padded buffers, in one pass.
+  for (int y = 0; y < image.rows; ++y) {
+    const std::uint8_t* in = image.ptr<std::uint8_t>(y);
+    if (channels == 1) {
+      float* out = padded_[0].ptr<float>(y);
+      for (int x = 0; x < image.cols; ++x) out[x] = static_cast<float>(in[x]);
+    } else {
+      float* b = padded_[0].ptr<float>(y);
+      float* g = padded_[1].ptr<float>(y);
+      float* r = padded_[2].ptr<float>(y);
+      for (int x = 0; x < image.cols; ++x) {
+        b[x] = static_cast<float>(in[3 * x]);
+        g[x] = static_cast<float>(in[3 * x + 1]);
+        r[x] = static_cast<float>(in[3 * x + 2]);
+      }
     }
   }
+  return plan;
+}
 
+void PreparedTemplate::channel_ncc(int c, const cv::Mat& image, const Plan& plan, cv::Mat& out, bool product) {
+  const int channels = static_cast<int>(channels_.size());
+  const int tw = original_.cols, th = original_.rows;
+  const cv::Size result = plan.result;
+  const Channel& ch = channels_[static_cast<std::size_t>(c)];
+  if (plan.direct) {
+    cross_correlate_direct(c, result, raw_);
+  } else {
+    cross_correlate_dft(c, result, plan.dft, raw_);
+  }
+  // Zero-mean NCC from the sums of the window under each placement (sums over th rows per column, updated row
+  // by row, then over tw columns), with cv::matchTemplate's own rules at the limits (TM_CCOEFF_NORMED).
   const double inv_area = 1.0 / (static_cast<double>(tw) * th);
-  if (mode_ == Correlation::colour) response.setTo(1.0);
-  column_sums_.resize(static_cast<std::size_t>(image.cols));
-  column_squares_.resize(static_cast<std::size_t>(image.cols));
+  column_sums_.assign(static_cast<std::size_t>(image.cols), 0);
+  column_squares_.assign(static_cast<std::size_t>(image.cols), 0);
   box_sums_.resize(static_cast<std::size_t>(result.width));
   box_squares_.resize(static_cast<std::size_t>(result.width));
-  for (int c = 0; c < channels; ++c) {
-    const Channel& ch = channels_[static_cast<std::size_t>(c)];
-    if (!ch.used) continue;
-    if (direct) {
-      cross_correlate_direct(c, result, raw_);
-    } else {
-      cross_correlate_dft(c, result, dft, raw_);
-    }
-    // Zero-mean NCC from the sums of the window under each placement (sums over th rows per column, updated row
-    // by row, then over tw columns), with cv::matchTemplate's own rules at the limits (TM_CCOEFF_NORMED).
-    cv::Mat& out = mode_ == Correlation::grey ? response : normalised_;
-    out.create(result, CV_32F);
-    const float* pixels = padded_[c].ptr<float>();
-    const std::size_t step = padded_[c].step1();
-    std::fill(column_sums_.begin(), column_sums_.end(), 0);
-    std::fill(column_squares_.begin(), column_squares_.end(), 0);
-    for (int y = 0; y < th; ++y) {
-      const float* row = pixels + y * step;
-      for (int x = 0; x < image.cols; ++x) {
-        const int v = static_cast<int>(row[x]);
-        column_sums_[x] += v;
-        column_squares_[x] += v * v;
-      }
-    }
-    for (int y = 0; y < result.height; ++y) {
-      if (y > 0) {
-        const float* leaving = pixels + (y - 1) * step;
-        const float* entering = pixels + (y + th - 1) * step;
-        for (int x = 0; x < image.cols; ++x) {
-          const int a = static_cast<int>(entering[x]), b = static_cast<int>(leaving[x]);
-          column_sums_[x] += a - b;
-          column_squares_[x] += a * a - b * b;
-        }
-      }
-      std::int64_t sum = 0, squares = 0;
-      for (int x = 0; x < tw; ++x) {
-        sum += column_sums_[x];
-        squares += column_squares_[x];
-      }
-      for (int x = 0; x < result.width; ++x) {
-        box_sums_[x] = static_cast<double>(sum);
-        box_squares_[x] = static_cast<double>(squares);
-        if (x + tw < image.cols) {
-          sum += column_sums_[x + tw] - column_sums_[x];
-          squares += column_squares_[x + tw] - column_squares_[x];
-        }
-      }
-      normalise_row(raw_.ptr<float>(y), box_sums_.data(), box_squares_.data(), ch.sum, ch.norm, inv_area,
-                    out.ptr<float>(y), result.width);
-    }
-    if (mode_ == Correlation::colour) {
-      for (int y = 0; y < result.height; ++y) {
-        const float* n = normalised_.ptr<float>(y);
-        float* o = response.ptr<float>(y);
-        for (int x = 0; x < result.width; ++x) o[x] *= std::max(n[x], 0.0f);
-      }
+  for (int y = 0; y < th; ++y) {
+    const std::uint8_t* row = image.ptr<std::uint8_t>(y) + c;
+    for (int x = 0; x < image.cols; ++x) {
+      const int v = row[x * channels];
+      column_sums_[x] += v;
+      column_squares_[x] += v * v;
     }
   }
+  for (int y = 0; y < result.height; ++y) {
+    if (y > 0) {
+      const std::uint8_t* leaving = image.ptr<std::uint8_t>(y - 1) + c;
+      const std::uint8_t* entering = image.ptr<std::uint8_t>(y + th - 1) + c;
+      for (int x = 0; x < image.cols; ++x) {
+        const int a = entering[x * channels], b = leaving[x * channels];
+        column_sums_[x] += a - b;
+        column_squares_[x] += a * a - b * b;
+      }
+    }
+    std::int64_t sum = 0, squares = 0;
+    for (int x = 0; x < tw; ++x) {
+      sum += column_sums_[x];
+      squares += column_squares_[x];
+    }
+    for (int x = 0; x < result.width; ++x) {
+      box_sums_[x] = static_cast<double>(sum);
+      box_squares_[x] = static_cast<double>(squares);
+      if (x + tw < image.cols) {
+        sum += column_sums_[x + tw] - column_sums_[x];
+        squares += column_squares_[x + tw] - column_squares_[x];
+      }
+    }
+    normalise_row(raw_.ptr<float>(y), box_sums_.data(), box_squares_.data(), ch.sum, ch.norm, inv_area,
+                  out.ptr<float>(y), result.width, product);
+  }
+}
+
+float PreparedTemplate::point_ncc(int c, const cv::Mat& image, cv::Point at) const {
+  const int channels = static_cast<int>(channels_.size());
+  const Channel& ch = channels_[static_cast<std::size_t>(c)];
+  const int tw = original_.cols, th = original_.rows;
+  const double dot =
+      point_correlation(padded_[c].ptr<float>(at.y) + at.x, padded_[c].step1(), ch.zero_mean.ptr<float>(), tw, th);
+  std::int64_t sum = 0, squares = 0;
+  for (int y = 0; y < th; ++y) {
+    const std::uint8_t* row = image.ptr<std::uint8_t>(at.y + y) + at.x * channels + c;
+    int row_sum = 0, row_squares = 0;
+    for (int x = 0; x < tw; ++x) {
+      const int v = row[x * channels];
+      row_sum += v;
+      row_squares += v * v;
+    }
+    sum += row_sum;
+    squares += row_squares;
+  }
+  const float raw = static_cast<float>(dot);
+  const double s = static_cast<double>(sum), q = static_cast<double>(squares);
+  float out = 0.0f;
+  normalise_row(&raw, &s, &q, ch.sum, ch.norm, 1.0 / (static_cast<double>(tw) * th), &out, 1, false);
+  return out;
+}
+
+cv::Mat PreparedTemplate::correlate(const cv::Mat& image, int* channels_used) {
+  check(image, "PreparedTemplate::correlate");
+  if (channels_used) *channels_used = mode_ == Correlation::grey ? 1 : used_;
+  cv::Mat response;
+  if (flat_grey_) {
+    cv::matchTemplate(image, original_, response, cv::TM_CCOEFF_NORMED);
+    return response;
+  }
+  response.create(image.rows - original_.rows + 1, image.cols - original_.cols + 1, CV_32F);
+  if (used_ == 0) {
+    response.setTo(0.0);
+    return response;
+  }
+  const Plan plan = prepare(image);
+  if (mode_ == Correlation::colour) response.setTo(1.0);
+  for (int c = 0; c < static_cast<int>(channels_.size()); ++c) {
+    if (channels_[static_cast<std::size_t>(c)].used)
+      channel_ncc(c, image, plan, response, mode_ == Correlation::colour);
+  }
   return response;
+}
+
+Peak PreparedTemplate::best(const cv::Mat& image, int* channels_used) {
+  check(image, "PreparedTemplate::best");
+  if (mode_ == Correlation::grey || used_ <= 1 || flat_grey_) return best_peak(correlate(image, channels_used));
+  if (channels_used) *channels_used = used_;
+  std::vector<int> order;
+  for (int c = 0; c < static_cast<int>(channels_.size()); ++c) {
+    if (channels_[static_cast<std::size_t>(c)].used) order.push_back(c);
+  }
+  const Plan plan = prepare(image);
+  // Branch and bound over the channels of the product: each clamped NCC is at most 1, so a placement's product
+  // over the channels done so far bounds its final value. The final value at the best placement so far is a lower
+  // bound on the peak; only the placements whose bound reaches it can hold the peak, and when they are few the
+  // remaining channels are evaluated there alone, directly. The peak and its placement are those of the full
+  // product (the first maximum in row-major order, as best_peak finds it).
+  cv::Mat& product = bound_;
+  product.create(plan.result, CV_32F);
+  product.setTo(1.0);
+  const double point_cost = 3.0 * kDirectCostPerDftCost * static_cast<double>(original_.total());
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    channel_ncc(order[k], image, plan, product, true);
+    if (k + 1 == order.size()) break;
+    // The lower bound: the final value at the best placement of the product so far.
+    cv::Point at;
+    double bound_max = 0.0;
+    cv::minMaxLoc(product, nullptr, &bound_max, nullptr, &at);
+    float lower = product.at<float>(at);
+    for (std::size_t j = k + 1; j < order.size(); ++j) lower *= std::max(point_ncc(order[j], image, at), 0.0f);
+    candidates_.clear();
+    for (int y = 0; y < plan.result.height; ++y) {
+      const float* b = product.ptr<float>(y);
+      for (int x = 0; x < plan.result.width; ++x) {
+        if (b[x] >= lower) candidates_.emplace_back(x, y);
+      }
+    }
+    const auto remaining = static_cast<double>(order.size() - k - 1);
+    if (static_cast<double>(candidates_.size()) * point_cost * remaining >= plan.channel_cost * remaining) continue;
+    Peak p;
+    for (const cv::Point& q : candidates_) {
+      float v = product.at<float>(q);
+      for (std::size_t j = k + 1; j < order.size() && v > 0.0f; ++j) v *= std::max(point_ncc(order[j], image, q), 0.0f);
+      if (v > p.value) {
+        p.value = v;
+        p.location = q;
+      }
+    }
+    return p;
+  }
+  return best_peak(product);
 }
 
 WindowMatch match_in_window(const cv::Mat& image, const cv::Rect& window, PreparedTemplate& templ) {
@@ -283,8 +394,7 @@ WindowMatch match_in_window(const cv::Mat& image, const cv::Rect& window, Prepar
   m.channels = templ.mode() == Correlation::colour ? 0 : 1;
   const cv::Size size = templ.size();
   if (m.window.width < size.width || m.window.height < size.height) return m;
-  m.response = templ.correlate(image(m.window), &m.channels);
-  const Peak p = best_peak(m.response);
+  const Peak p = templ.best(image(m.window), &m.channels);
   m.peak = p.value;
   m.score = peak_score(m.peak, m.channels);
   m.box = {static_cast<double>(m.window.x + p.location.x), static_cast<double>(m.window.y + p.location.y),

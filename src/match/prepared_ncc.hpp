@@ -30,6 +30,10 @@ class PreparedTemplate {
   /// mode's channel count, at least the template's size (throws `Error` otherwise). CV_32F, newly allocated.
   cv::Mat correlate(const cv::Mat& image, int* channels_used);
 
+  /// `best_peak(correlate(image, channels_used))` — the peak and its placement — without computing the whole
+  /// colour product where a bound shows it cannot hold the peak (see the .cpp).
+  Peak best(const cv::Mat& image, int* channels_used);
+
  private:
   struct Channel {
     cv::Mat zero_mean;  // CV_32F, the channel minus its mean
@@ -41,6 +45,19 @@ class PreparedTemplate {
     std::vector<std::pair<cv::Size, cv::Mat>> spectra;
   };
 
+  struct Plan {
+    cv::Size result;            // placements
+    cv::Size dft;               // DFT size, when not direct
+    bool direct = false;        // direct cross-correlation (else in the frequency domain)
+    double channel_cost = 0.0;  // estimated cost of one channel's map (DFT cost units)
+  };
+  void check(const cv::Mat& image, const char* what) const;
+  /// Chooses the method and copies the image's channels, as float, into the padded buffers.
+  Plan prepare(const cv::Mat& image);
+  /// Channel c's NCC map into `out` (stored, or with `product` multiplied in after clamping to ≥ 0).
+  void channel_ncc(int c, const cv::Mat& image, const Plan& plan, cv::Mat& out, bool product);
+  /// Channel c's NCC at one placement, directly (after `prepare`).
+  [[nodiscard]] float point_ncc(int c, const cv::Mat& image, cv::Point at) const;
   void cross_correlate_dft(int c, cv::Size result, cv::Size dft, cv::Mat& raw);
   void cross_correlate_direct(int c, cv::Size result, cv::Mat& raw);
 
@@ -54,12 +71,15 @@ class PreparedTemplate {
   std::array<cv::Mat, 3> padded_;  // each channel as float, zero-padded (DFT size, or + 8 columns for direct)
   cv::Size padded_for_;            // the image size whose pixels padded_ last held (their padding is zero)
   cv::Mat spectrum_, product_;     // image spectrum and its product with the template's
-  cv::Mat raw_, normalised_;       // cross-correlation of one channel; its NCC
+  cv::Mat raw_;                    // cross-correlation of one channel
+  cv::Mat bound_;                  // best(): the product over the channels done so far
+  std::vector<cv::Point> candidates_;
   std::vector<int> column_sums_, column_squares_;  // one channel's sums over the template's height, per column
   std::vector<double> box_sums_, box_squares_;     // and over its width: the window under each placement of a row
 };
 
-/// `match_in_window(image, window, templ, mode)` with a prepared template (the template's own mode).
+/// `match_in_window(image, window, templ, mode)` with a prepared template (the template's own mode), except that
+/// `response` is left empty.
 WindowMatch match_in_window(const cv::Mat& image, const cv::Rect& window, PreparedTemplate& templ);
 
 }  // namespace tmtrack
