@@ -8,7 +8,7 @@ file(GLOB_RECURSE TMTRACK_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_
 add_executable(tmtrack_tests ${TMTRACK_TEST_SOURCES})
 add_dependencies(tmtrack_tests tmtrack_cli)  # tests/cli/ runs the real CLI
 target_link_libraries(tmtrack_tests PRIVATE tmtrack GTest::gtest_main nlohmann_json::nlohmann_json tmtrack_warnings)
-target_include_directories(tmtrack_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(tmtrack_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)  # src/: internal headers
 target_compile_definitions(tmtrack_tests PRIVATE TMTRACK_DATASETS_DIR="${PROJECT_SOURCE_DIR}/../shared/datasets"
                                                  TMTRACK_CLI="$<TARGET_FILE:tmtrack_cli>")
 gtest_discover_tests(tmtrack_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
