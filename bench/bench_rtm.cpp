@@ -1,11 +1,13 @@
 // Benchmarks of rtm's matching (Mishra et al. 2013, Section III) against cv::matchTemplate over the same search
 // window: a window twice the object's size (an 40×40 object at 640×480, 80×80 at 1280×960), grey, colour
-// (three-channel product) and row-wise resized (rescaled every 10 rows), plus the tracker's whole update.
+// (three-channel product) and row-wise resized (rescaled every 10 rows), plus the tracker's whole update beside
+// one grey cv::matchTemplate over the same window (x_peer).
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "peer.hpp"
 #include "tmtrack/match/ncc.hpp"
 #include "tmtrack/track/rtm.hpp"
 
@@ -91,8 +93,9 @@ void BM_RtmMatchResizedColour(benchmark::State& state) {
   }
 }
 
-/// The whole update (predict, colour match, Kalman update, frame copy) on a static BGR frame; correction cannot
-/// fire since the match is perfect.
+/// The whole update (predict, colour match, scale search, Kalman update, frame copy) on a static BGR frame;
+/// correction cannot fire since the match is perfect. Beside its peer in the same iteration (peer.hpp): one grey
+/// cv::matchTemplate of the object over the same window (x_peer = update time / that time).
 void BM_RtmUpdate(benchmark::State& state) {
   const Setup s(state);
   tmtrack::RtmParams p;
@@ -104,7 +107,14 @@ void BM_RtmUpdate(benchmark::State& state) {
   p.camera_tilt_rad = s.camera.tilt_rad;
   auto tracker = tmtrack::create_rtm_tracker(p);
   tracker->init(s.bgr, tmtrack::Box::from_rect(s.object));
-  for (auto _ : state) benchmark::DoNotOptimize(tracker->update(s.bgr));
+  const cv::Mat templ = s.grey(s.object).clone();
+  cv::Mat response;
+  tmtrack::bench::run_against_peer(
+      state, [&] { benchmark::DoNotOptimize(tracker->update(s.bgr)); },
+      [&] {
+        cv::matchTemplate(s.grey(s.window), templ, response, cv::TM_CCOEFF_NORMED);
+        benchmark::DoNotOptimize(response.data);
+      });
 }
 
 #define TMTRACK_SIZES ->Args({640, 480})->Args({1280, 960})->Unit(benchmark::kMicrosecond)
@@ -119,6 +129,7 @@ BENCHMARK(BM_RtmUpdate)
     ->Args({640, 480, 1})
     ->Args({1280, 960, 0})
     ->Args({1280, 960, 1})
+    ->UseManualTime()
     ->Unit(benchmark::kMicrosecond);
 #undef TMTRACK_SIZES
 

@@ -197,7 +197,7 @@ class RtmTracker final : public Tracker {
     rejected_ = 0;
     lost_ = false;
     frame_index_ = 0;
-    frame.copyTo(previous_frame_);
+    if (params_.correction) frame.copyTo(previous_frame_);  // only correction's detector reads it
   }
 
   TrackResult do_update(const cv::Mat& frame) override {
@@ -272,7 +272,7 @@ class RtmTracker final : public Tracker {
       }
     }
     r.velocity = kalman_.velocity();
-    frame.copyTo(previous_frame_);
+    if (params_.correction) frame.copyTo(previous_frame_);
     return r;
   }
 
