@@ -94,12 +94,14 @@ void BM_RtmMatchResizedColour(benchmark::State& state) {
 }
 
 /// The whole update (predict, colour match, scale search, Kalman update, frame copy) on a static BGR frame;
-/// correction cannot fire since the match is perfect. Beside its peer in the same iteration (peer.hpp): one grey
-/// cv::matchTemplate of the object over the same window (x_peer = update time / that time).
+/// correction cannot fire since the match is perfect, but with it on (the default) every update copies the frame
+/// for its detector; the rows with correction off show that copy's share. Beside its peer in the same iteration
+/// (peer.hpp): one grey cv::matchTemplate of the object over the same window (x_peer = update time / that time).
 void BM_RtmUpdate(benchmark::State& state) {
   const Setup s(state);
   tmtrack::RtmParams p;
   p.resize = state.range(2) != 0;
+  p.correction = state.range(3) != 0;  // off: no frame copy for the detector either
   p.focal_px = s.camera.focal_px;
   p.cx = s.camera.cx;
   p.cy = s.camera.cy;
@@ -125,10 +127,13 @@ BENCHMARK(BM_RtmMatchColour) TMTRACK_SIZES;
 BENCHMARK(BM_RtmMatchResizedGrey) TMTRACK_SIZES;
 BENCHMARK(BM_RtmMatchResizedColour) TMTRACK_SIZES;
 BENCHMARK(BM_RtmUpdate)
-    ->Args({640, 480, 0})
-    ->Args({640, 480, 1})
-    ->Args({1280, 960, 0})
-    ->Args({1280, 960, 1})
+    ->ArgNames({"w", "h", "resize", "correction"})
+    ->Args({640, 480, 0, 1})
+    ->Args({640, 480, 0, 0})
+    ->Args({640, 480, 1, 1})
+    ->Args({1280, 960, 0, 1})
+    ->Args({1280, 960, 0, 0})
+    ->Args({1280, 960, 1, 1})
     ->UseManualTime()
     ->Unit(benchmark::kMicrosecond);
 #undef TMTRACK_SIZES
