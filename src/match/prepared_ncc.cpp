@@ -82,6 +82,9 @@ double point_correlation(const float* image, std::size_t image_step, const float
 constexpr double kDirectCostPerDftCost = 0.06;
 /// Template spectra kept per channel (one per DFT size).
 constexpr std::size_t kSpectraKept = 3;
+/// Spectra and buffers of more points than this (a whole-frame search) are not kept after the call: a template
+/// kept per size for a long track would otherwise hold tens of megabytes per whole-frame search it ever made.
+constexpr std::size_t kLargestKept = std::size_t{1} << 18;
 
 /// The smallest DFT length ≥ n of the form 2^k·m, m ∈ {1, 3, 5, 9, 15, 25}, 2^k ≥ 4: cv::dft's fastest lengths.
 /// Measured for a 2-D forward and inverse pair: 13–16 ns per point at these, 17–26 ns at lengths such as 45, 75,
@@ -166,14 +169,17 @@ void PreparedTemplate::cross_correlate_dft(int c, cv::Size result, cv::Size dft,
   for (const auto& [size, s] : ch.spectra) {
     if (size == dft) spectrum = &s;
   }
+  cv::Mat unkept;
   if (!spectrum) {
-    if (ch.spectra.size() >= kSpectraKept) ch.spectra.erase(ch.spectra.begin());
     cv::Mat padded = cv::Mat::zeros(dft, CV_32F);
     ch.zero_mean.copyTo(padded(cv::Rect({0, 0}, ch.zero_mean.size())));
-    cv::Mat s;
-    cv::dft(padded, s, 0, ch.zero_mean.rows);
-    ch.spectra.emplace_back(dft, s);
-    spectrum = &ch.spectra.back().second;
+    cv::dft(padded, unkept, 0, ch.zero_mean.rows);
+    spectrum = &unkept;
+    if (static_cast<std::size_t>(dft.area()) <= kLargestKept) {
+      if (ch.spectra.size() >= kSpectraKept) ch.spectra.erase(ch.spectra.begin());
+      ch.spectra.emplace_back(dft, unkept);
+      spectrum = &ch.spectra.back().second;
+    }
   }
   cv::dft(padded_[c], spectrum_, 0, padded_for_.height);
   cv::mulSpectrums(spectrum_, *spectrum, product_, 0, true);  // × conj(template): correlation, not convolution
@@ -334,7 +340,18 @@ cv::Mat PreparedTemplate::correlate(const cv::Mat& image, int* channels_used) {
     if (channels_[static_cast<std::size_t>(c)].used)
       channel_ncc(c, image, plan, response, mode_ == Correlation::colour);
   }
+  release_large_buffers();
   return response;
+}
+
+void PreparedTemplate::release_large_buffers() {
+  if (padded_[0].total() <= kLargestKept) return;
+  for (cv::Mat& m : padded_) m.release();
+  padded_for_ = {};
+  spectrum_.release();
+  product_.release();
+  raw_.release();
+  bound_.release();
 }
 
 Peak PreparedTemplate::best(const cv::Mat& image, int* channels_used) {
@@ -382,9 +399,12 @@ Peak PreparedTemplate::best(const cv::Mat& image, int* channels_used) {
         p.location = q;
       }
     }
+    release_large_buffers();
     return p;
   }
-  return best_peak(product);
+  const Peak p = best_peak(product);
+  release_large_buffers();
+  return p;
 }
 
 WindowMatch match_in_window(const cv::Mat& image, const cv::Rect& window, PreparedTemplate& templ) {

@@ -59,6 +59,8 @@ class PreparedTemplate {
   /// Channel c's NCC at one placement, directly (after `prepare`).
   [[nodiscard]] float point_ncc(int c, const cv::Mat& image, cv::Point at) const;
   void cross_correlate_dft(int c, cv::Size result, cv::Size dft, cv::Mat& raw);
+  /// Frees the per-call buffers after a search larger than the ones worth keeping (a whole-frame search).
+  void release_large_buffers();
   void cross_correlate_direct(int c, cv::Size result, cv::Mat& raw);
 
   cv::Mat original_;
