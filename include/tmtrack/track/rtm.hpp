@@ -31,6 +31,10 @@
 /// second search when the score is below `recovery_below` (`recovery_window_scale`) and the whole-frame search
 /// while lost. A detection replaces the template only when it overlaps the expected box (`correction_min_overlap`).
 ///
+/// The matching computes `correlation_map`'s NCC (equal to it up to float rounding) with the template prepared once
+/// — its mean, norm, flat channels and spectra — and the colour peak found by an exact bound over the channels;
+/// speed against `cv::matchTemplate`: docs/rtm.md, "Speed".
+///
 /// Where this differs from the paper, and why: docs/rtm.md.
 
 #include <memory>
