@@ -13,10 +13,11 @@
 ///     size and the template is resampled, not re-cut; with `resize` the geometry gives the size and the image
 ///     corrects it only with `scale_with_geometry`;
 ///  3. template correction (III-B, Eq. 8): when the score drops by more than Ω since the previous frame or falls
-///     below μ (or, beyond the paper, has sunk by more than Ω since the template was captured: `correction_on_decay`), a new template is captured by the moving-object detector run on the search window only
-///     (`detect/detector.hpp`); when the detector finds nothing suitable there, the template is re-cut at the matched
-///     box instead — only when the match itself is still trusted (score ≥ μ, i.e. the drop Ω fired), since a
-///     template cut at a poor match would lock the track onto the background;
+///     below μ (or, beyond the paper, has sunk by more than Ω since the template was captured:
+///     `correction_on_decay`), a new template is captured by the moving-object detector run on the search window
+///     only (`detect/detector.hpp`); when the detector finds nothing suitable there, the template is re-cut at the
+///     matched box instead — only when the match itself is still trusted (score ≥ μ, i.e. the drop Ω fired), since
+///     a template cut at a poor match would lock the track onto the background;
 ///  4. the Kalman update fuses prediction and measurement; the result carries the filtered box, the velocity
 ///     (pixels/frame), the raw peak (`cost`) and the score.
 ///
