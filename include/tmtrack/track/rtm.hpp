@@ -13,10 +13,11 @@
 ///     size and the template is resampled, not re-cut; with `resize` the geometry gives the size and the image
 ///     corrects it only with `scale_with_geometry`;
 ///  3. template correction (III-B, Eq. 8): when the score drops by more than Ω since the previous frame or falls
-///     below μ (or, beyond the paper, has sunk by more than Ω since the template was captured: `correction_on_decay`), a new template is captured by the moving-object detector run on the search window only
-///     (`detect/detector.hpp`); when the detector finds nothing suitable there, the template is re-cut at the matched
-///     box instead — only when the match itself is still trusted (score ≥ μ, i.e. the drop Ω fired), since a
-///     template cut at a poor match would lock the track onto the background;
+///     below μ (or, beyond the paper, has sunk by more than Ω since the template was captured:
+///     `correction_on_decay`), a new template is captured by the moving-object detector run on the search window
+///     only (`detect/detector.hpp`); when the detector finds nothing suitable there, the template is re-cut at the
+///     matched box instead — only when the match itself is still trusted (score ≥ μ, i.e. the drop Ω fired), since
+///     a template cut at a poor match would lock the track onto the background;
 ///  4. the Kalman update fuses prediction and measurement; the result carries the filtered box, the velocity
 ///     (pixels/frame), the raw peak (`cost`) and the score.
 ///
@@ -30,6 +31,10 @@
 /// `reacquire_above` gives `reacquired`. Two extensions beyond the paper, both documented in docs/rtm.md: the wider
 /// second search when the score is below `recovery_below` (`recovery_window_scale`) and the whole-frame search
 /// while lost. A detection replaces the template only when it overlaps the expected box (`correction_min_overlap`).
+///
+/// The matching computes `correlation_map`'s NCC (equal to it up to float rounding) with the template prepared once
+/// — its mean, norm, flat channels and spectra — and the colour peak found by an exact bound over the channels;
+/// speed against `cv::matchTemplate`: docs/rtm.md, "Speed".
 ///
 /// Where this differs from the paper, and why: docs/rtm.md.
 
