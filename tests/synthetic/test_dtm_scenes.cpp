@@ -2,6 +2,8 @@
 // (precision@20 ≥ 0.95 over the frames where the target is fully visible), reports `lost` or `coasting` while the
 // target is completely hidden, and is tracking it again at most 3 frames after it is fully visible again — on seeds
 // and frame sizes other than the ones it was developed on (1–13 at 480×360, 640×480, 800×600, 1024×768, 1280×960).
+// The session-9 decision layer was developed on these 12 cases (and the 19 real sequences); its held-out scene
+// runs (occlusion 701–730, satellite 701–710, the conditions on 711–720) are in docs/dtm.md, "What it shows".
 #include <gtest/gtest.h>
 
 #include <ostream>
@@ -68,7 +70,7 @@ INSTANTIATE_TEST_SUITE_P(SatelliteAndOcclusion, DtmOnScenes,
                                            SceneCase{SceneKind::occlusion, 35, {600, 450}},
                                            // In these two the plate arriving over the target is cheaper to the
                                            // ring statistics than the target's uncovered part: the window's
-                                           // alternatives, verified, keep dtm on the target (docs/dtm.md).
+                                           // verified candidates keep dtm on the target (docs/dtm.md).
                                            SceneCase{SceneKind::occlusion, 105, {704, 528}},
                                            SceneCase{SceneKind::occlusion, 202, {576, 432}}),
                          case_name);

@@ -7,43 +7,25 @@
 ///  1. Predict the target centre with the least-squares integrated predictor (Section 2.3, Eq. (15)).
 ///  2. Search the rotation-invariant ring criterion M_h (Section 2.1, Eq. (8)) over the candidate window R_c —
 ///     `window_scale` times the template's width and height, centred on the prediction — or, after a loss, over
-///     the whole frame (Section 2.4.2). Sub-pixel refinement of the best position.
-///  3. Decide (Section 2.4), with d_M the best cost and DIS the distance between predicted and matched centres:
-///     - d_M > T_d: the match is rejected. Status `lost`, no box (the tracker vouches for none), the predictor is
-///       not fed, and the next frames search the whole frame until a match is accepted again;
-///     - after a loss, d_M below the re-acquisition threshold: status `reacquired`, the predictor restarts from
-///       the new position and the search returns to R_c;
-///     - DIS > D_t: "an occlusion or sudden change". Status `coasting`: the template is kept and the predicted
-///       position is reported (and fed to the predictor) instead of the match. After `max_coasting_frames` in a row
-///       the next frame searches the whole frame, as after a loss. Not tested while the predictor holds a single
-///       sample (first frame after init or after a re-acquisition): such a prediction has no velocity;
-///     - otherwise status `tracking` at the matched position; when S = 1/M_h < S_t as well, the template is
-///       blended with the matched patch, TM_t = W3·TM_{t−1} + (1 − W3)·P_t (Eq. (16)), `template_updated` — unless
-///       the cost is past a quarter of the way from 1/S_t to T_d or DIS > D_t / 2: such a match is more likely the
-///       start of an occlusion than a change of appearance (blending it would copy the occluder in).
-///  Thresholds left at 0 calibrate themselves from the last `calibration_frames` typical accepted frames (median
-///  m and scaled MAD σ of their costs, resp. distances; a frame is typical when its cost is not above 1/S_t, so a
-///  partial occlusion cannot drag the thresholds up), so no per-video tuning is needed:
-///     T_d = max(occlusion_ratio·m, m + 6σ, min_occlusion_cost),
-///     re-acquisition accepts d_M < min(T_d, max(reacquire_ratio·m, min_occlusion_cost), m + f·(d − m)),
-///       d the distractor cost (the best match away from the target on the first frame), f = distractor_fraction,
-///     1/S_t = max(update_ratio·m, m + 2σ),
-///     D_t = max(min_distance_fraction·N, m_DIS + 6σ_DIS).
-///  Until 5 frames are accepted, m is the cost of a one-pixel misregistration measured on the first frame.
-///  4. Verification (beyond the paper, `verify`): the match turned back to the template's orientation is compared
-///     pixel by pixel, u = 1 − weighted ZNCC over the disc. It must also pass u ≤ max(occlusion_ratio·m_u,
-///     m_u + 6σ_u, min_disagreement) while tracking, resp. u ≤ min(that, max(reacquire_ratio·m_u,
-///     min_reacquire_disagreement)) after a loss (where up to 3 candidates are tried, best ring cost first); only
-///     a match with u ≤ max(update_ratio·m_u, m_u + 2σ_u, min_disagreement/2) may update the template or
-///     calibrate. m_u, σ_u: median and scaled MAD of u over the typical frames. While tracking, a best match whose
-///     u is above that update level has the window's next two distinct minima below T_d verified as well, and the
-///     one that agrees best is the match: the ring statistics may prefer a look-alike in the window (the plate
-///     arriving over the target, a cloud) to the target. See docs/dtm.md.
+///     the whole frame (Section 2.4.2; through a pyramid, or coarse to fine on the paper's grid). With `scale`
+///     the frame is searched resampled by 1/scale, so the target keeps the template's size.
+///  3. Decide. With `verify` (the default; beyond the paper, docs/dtm.md "The decision layer"): the search's
+///     `candidates` lowest distinct minima are each turned back to the template's orientation and compared pixel
+///     by pixel (u = 1 − ZNCC over the disc); the lowest u is the match, its evidence e. With m and s the median
+///     and spread of e over the recent tracking frames of this sequence:
+///     - e ≤ m + 6s: status `tracking`; the template is blended with the match (Eq. (16), robustly) when
+///       e ≤ m + 3s, and the scale is re-estimated;
+///     - else the whole frame is searched in the same frame (`global_check`): its best match with e ≤ m + 3s
+///       and below the window's is taken, status `reacquired`;
+///     - else `lost`: no box, the predictor is not fed, and the next frames search the whole frame until a match
+///       with e ≤ m + 3s is found (`reacquired`, the predictor restarts from it).
+///     Without `verify`, the paper's rules on the ring cost d_M: d_M > T_d is `lost`; after a loss d_M ≤ T_d is
+///     `reacquired`; DIS > D_t (distance from the prediction) is `coasting` on the prediction (after
+///     `max_coasting_frames` the whole frame is searched); otherwise `tracking`, and the template is blended when
+///     S = 1/M_h < S_t. T_d and S_t calibrate themselves from the recent costs, D_t = N/4, unless given.
 ///
 /// TrackResult: `box` = the template's box centred on the reported centre (none when lost); `predicted`,
-/// `measured` (the match before any decision) and `cost` (M_h of the match) — except while re-acquiring, when the
-/// full-frame search only looks for a match below the re-acquisition threshold and a frame without one reports
-/// no measured position and no cost; `score` = 1 / (1 + M_h / 0.1)
+/// `measured` (the match before any decision) and `cost` (M_h of the match; none on a lost frame); `score` = 1 / (1 + M_h / 0.1)
 /// = S / (S + 10): 1 for a perfect match, ½ at M_h = 0.1, typical tracking 0.4–0.8, clutter below 0.3, and 0 when
 /// no match was found at all.
 ///
