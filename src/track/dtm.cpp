@@ -89,7 +89,8 @@ constexpr double kMaxPriorCost = 0.1;
 constexpr double kMinOcclusionCost = 0.1;
 constexpr double kDistanceFraction = 0.25;
 /// The decision layer's thresholds on the evidence e, as m + k·s (m, s: its median and spread in this sequence):
-/// typical (template and scale update, no whole-frame check), re-acquisition, and the target's while tracking.
+/// typical (reliability learning), re-acquisition (a whole-frame match; the template update), and the target's
+/// while tracking (above it: the whole-frame check, then lost).
 constexpr double kTypicalSpreads = 2.0;
 constexpr double kReacquireSpreads = 3.0;
 constexpr double kLostSpreads = 6.0;
@@ -640,14 +641,14 @@ class Dtm final : public DtmTracker {
     return 1.0 - m.cov / std::sqrt(m.var_a * m.var_b);
   }
 
-  /// Weighted means, variances and covariance of the template (a) and an aligned patch (b) over the disc, with the
-  /// reliability weights (uniform until learned).
+  /// Means, variances and covariance of the template (a) and an aligned patch (b) over the disc, weighted by the
+  /// reliability weights when `weighted` and they are learned (else uniform).
   struct Moments {
     double mean_a = 0.0, mean_b = 0.0, var_a = 0.0, var_b = 0.0, cov = 0.0;
   };
   [[nodiscard]] Moments moments(const Disc& sample) const { return moments(template_disc_, sample); }
-  [[nodiscard]] Moments moments(const Disc& reference, const Disc& sample) const {
-    const bool weighted = weights_.size() == sample.size();
+  [[nodiscard]] Moments moments(const Disc& reference, const Disc& sample, bool use_weights = true) const {
+    const bool weighted = use_weights && weights_.size() == sample.size();
     double sw = 0.0, sa = 0.0, sb = 0.0, saa = 0.0, sbb = 0.0, sab = 0.0;
     for (std::size_t i = 0; i < sample.size(); ++i) {
       const double w = weighted ? weights_[i] : 1.0;
@@ -665,28 +666,6 @@ class Dtm final : public DtmTracker {
     m.var_a = saa / sw - m.mean_a * m.mean_a;
     m.var_b = sbb / sw - m.mean_b * m.mean_b;
     m.cov = sab / sw - m.mean_a * m.mean_b;
-    return m;
-  }
-
-  /// Unweighted moments of the template's and a patch's disc pixels ((N+2)² CV_32F patches like the template).
-  [[nodiscard]] Moments plain_moments(const cv::Mat& patch) const {
-    double sa = 0.0, sb = 0.0, saa = 0.0, sbb = 0.0, sab = 0.0;
-    const auto pixels = matcher_->layout().pixels();
-    for (const cv::Point& p : pixels) {
-      const double a = template_.at<float>(p.y + 1, p.x + 1), b = patch.at<float>(p.y + 1, p.x + 1);
-      sa += a;
-      sb += b;
-      saa += a * a;
-      sbb += b * b;
-      sab += a * b;
-    }
-    const auto n = static_cast<double>(pixels.size());
-    Moments m;
-    m.mean_a = sa / n;
-    m.mean_b = sb / n;
-    m.var_a = saa / n - m.mean_a * m.mean_a;
-    m.var_b = sbb / n - m.mean_b * m.mean_b;
-    m.cov = sab / n - m.mean_a * m.mean_b;
     return m;
   }
 
@@ -739,12 +718,14 @@ class Dtm final : public DtmTracker {
   }
 
   /// The template's disc pixels in layout order (one side of every verification).
-  void refresh_template_disc() {
+  void refresh_template_disc() { template_disc_ = disc_of(template_); }
+
+  /// The disc pixels of an (N+2)×(N+2) CV_32F patch like the template, in layout order.
+  [[nodiscard]] Disc disc_of(const cv::Mat& patch) const {
     const auto pixels = matcher_->layout().pixels();
-    template_disc_.resize(pixels.size());
-    for (std::size_t i = 0; i < pixels.size(); ++i) {
-      template_disc_[i] = template_.at<float>(pixels[i].y + 1, pixels[i].x + 1);
-    }
+    Disc disc(pixels.size());
+    for (std::size_t i = 0; i < pixels.size(); ++i) disc[i] = patch.at<float>(pixels[i].y + 1, pixels[i].x + 1);
+    return disc;
   }
 
   /// Learns which template pixels are reliable (beyond the paper): the running mean of the squared difference of the
@@ -820,7 +801,7 @@ class Dtm final : public DtmTracker {
     } else {
       // Standardised residual per pixel of the square: patch and template each brought to zero mean and unit
       // spread over the disc (the verification's moments, unweighted).
-      const Moments mo = plain_moments(patch);
+      const Moments mo = moments(template_disc_, disc_of(patch), /*use_weights=*/false);
       if (!(mo.var_a > 0.0 && mo.var_b > 0.0)) return;
       const double ia = 1.0 / std::sqrt(mo.var_a), ib = 1.0 / std::sqrt(mo.var_b);
       cv::Mat d = (template_ - mo.mean_a) * ia - (patch - mo.mean_b) * ib;

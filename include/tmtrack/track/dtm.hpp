@@ -219,9 +219,9 @@ struct DtmParams {
              "to the template's orientation (the rings' harmonic phase, with a full-turn retry) and compared pixel "
              "by pixel, u = 1 − ZNCC over the disc with the template (weighted by the learned pixel reliability): "
              "its evidence e. The lowest e is the match. It is accepted by thresholds on e measured in this "
-             "sequence (median m and spread s of e over the accepted frames): typical up to m + 2s (the template "
-             "and scale may update), the target's while tracking up to m + 6s, after a loss up to m + 3s (a whole "
-             "frame offers a look-alike many more chances). Without it: the paper's rules (T_d, D_t, S_t on the "
+             "sequence (median m and spread s of e over the recent tracking frames): the target's while tracking up "
+             "to m + 6s; after a loss, and for a template update, up to m + 3s (a whole frame offers a look-alike "
+             "many more chances); typical, for the reliability learning, up to m + 2s. Without it: the paper's rules (T_d, D_t, S_t on the "
              "ring cost). Typical true.",
              "", ""});
     v.field("candidates", candidates,
@@ -268,9 +268,9 @@ struct DtmThresholds {
   double update = 0.0;     ///< 1/S_t: the template is updated above this cost
   double distance = 0.0;   ///< D_t, pixels (the paper's rules, without `verify`)
   int coarse_step = 1;     ///< the coarse step of the whole-frame coarse-to-fine search (1: exhaustive)
-  double typical = 0.0;    ///< verification: evidence e up to this is typical (the template and scale may update)
+  double typical = 0.0;    ///< verification: evidence e up to this is typical (the reliability is learned)
   double lost = 0.0;       ///< verification: a match with e above this is not the target
-  double reacquire = 0.0;  ///< verification: a whole-frame match is accepted up to this
+  double reacquire = 0.0;  ///< verification: a whole-frame match is accepted, and the template updated, up to this
 };
 
 /// `dtm` with its internal state exposed for tests and reports.
