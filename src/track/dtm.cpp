@@ -50,6 +50,7 @@ DtmParams DtmParams::effective() const {
   if (preset == DtmPreset::paper) {
     p.verify = false;
     p.global_check = false;
+    p.refine = false;
     p.candidates = 1;
     p.coherence_weight = 0.0;
     p.learn_reliability = false;
@@ -111,6 +112,8 @@ constexpr double kReliabilityRate = 0.1;
 constexpr int kReliabilityScalePeriod = 8;
 /// The angle step (degrees) of the verification's retry over a full turn.
 constexpr double kRetryTurnDeg = 15.0;
+/// `refine`: the most one-pixel steps a verified match may move by.
+constexpr int kMaxRefineSteps = 1;
 
 /// `pyramid`: the smallest template side a pyramid level may reduce the template to, and the coarse minima refined.
 constexpr int kPyramidMinSize = 12;
@@ -308,10 +311,14 @@ class Dtm final : public DtmTracker {
         // An atypical window match: the target may have left the window, or the window holds a look-alike. The
         // whole frame's best verified match replaces it when it agrees better and passes the re-acquisition bar.
         Candidate far = search_whole(f, hint, t);
-        if (far.found() && far.evidence <= t.reacquire && far.evidence < chosen.evidence &&
-            !(chosen.found() && same_place(far.match, chosen.match))) {
-          chosen = std::move(far);
-          status = Status::reacquired;
+        if (far.found() && far.evidence < chosen.evidence) {
+          if (chosen.found() && same_place(far.match, chosen.match)) {
+            // The window's match, better placed and turned by the whole frame's search: still tracking.
+            chosen = std::move(far);
+          } else if (far.evidence <= t.reacquire) {
+            chosen = std::move(far);
+            status = Status::reacquired;
+          }
         }
       }
       if (params_.verify && chosen.evidence > t.lost) chosen = {};
@@ -460,6 +467,7 @@ class Dtm final : public DtmTracker {
       if (!m.found) continue;
       c.match = m;
       c.u = verify(grey, m, t.typical, c.sample, c.angle);
+      if (params_.refine) c.u = refine(grey, c);
       c.evidence = c.u;
       if (params_.coherence_weight > 0.0 && std::isfinite(m.coherence)) {
         c.evidence += params_.coherence_weight * (1.0 - m.coherence);
@@ -629,6 +637,36 @@ class Dtm final : public DtmTracker {
     const double coarse = angle;
     for (const double d : {-kRetryTurnDeg / 3.0, kRetryTurnDeg / 3.0}) consider(coarse + d);
     return best;
+  }
+
+  /// The verified match moved to where its disagreement u is lowest: one-pixel steps to the best of the eight
+  /// neighbours (the match's angle kept) while that lowers u, at most kMaxRefineSteps. The rings' cost is
+  /// rotation-invariant and so flat across a few pixels of the target; u is not. Returns the refined u.
+  double refine(const cv::Mat& grey, Candidate& c) {
+    Disc sample;
+    for (int step = 0; step < kMaxRefineSteps; ++step) {
+      cv::Point best_d(0, 0);
+      double best = c.u;
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          if (dx == 0 && dy == 0) continue;
+          MatchResult moved = c.match;
+          moved.centre = {moved.centre.x + dx, moved.centre.y + dy};
+          sample_disc(grey, moved, c.angle, sample);
+          const double u = disagreement(sample);
+          if (u < best) {
+            best = u;
+            best_d = {dx, dy};
+          }
+        }
+      }
+      if (best_d == cv::Point(0, 0)) break;
+      c.match.centre = {c.match.centre.x + best_d.x, c.match.centre.y + best_d.y};
+      c.match.top_left += best_d;
+      c.u = best;
+    }
+    if (c.u < kInf) sample_disc(grey, c.match, c.angle, c.sample);
+    return c.u;
   }
 
   /// The disagreement of an aligned patch with the template over the inscribed disc (the pixels a rotation keeps

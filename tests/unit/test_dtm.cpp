@@ -692,5 +692,28 @@ TEST(Dtm, GreyAndColourFramesGiveTheSameTrack) {
   }
 }
 
+TEST(Dtm, RefiningEachMinimumByTheVerificationPlacesTheMatchCloser) {
+  // A still target under heavy sensor noise (sigma 30): the rotation-invariant ring cost is nearly flat over a
+  // pixel or two of the target, the verification (pixel-wise, turned back) is not. Moving each verified minimum to
+  // where u is lowest places the match closer; measured over three clutter targets, 20 frames each.
+  const auto mean_error = [](bool refine) {
+    double sum = 0.0;
+    int count = 0;
+    for (const int seed : {81, 82, 83}) {
+      const cv::Mat scene = clutter({240, 200}, seed);
+      const Box box{100, 80, kSize, kSize};
+      DtmParams p;
+      p.refine = refine;
+      p.scale = false;
+      auto tracker = create_dtm(p);
+      tracker->init(scene, box);
+      for (int t = 0; t < 20; ++t, ++count) sum += error(tracker->update(with_noise(scene, 30.0, t)), box.centre());
+    }
+    return sum / count;
+  };
+  const double refined = mean_error(true), plain = mean_error(false);
+  EXPECT_LT(refined, 0.75 * plain) << "refined " << refined << " px, plain " << plain << " px";
+}
+
 }  // namespace
 }  // namespace tmtrack

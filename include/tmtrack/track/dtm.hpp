@@ -104,6 +104,7 @@ struct DtmParams {
   bool verify = true;
   int candidates = 3;
   bool global_check = true;
+  bool refine = true;
   double coherence_weight = 0.0;
   bool learn_reliability = true;
   bool robust_update = true;
@@ -232,6 +233,11 @@ struct DtmParams {
              "frame as well and take its best verified match when that has the lower evidence and passes the "
              "re-acquisition threshold: a target that left the window (a fast motion) is found in the same frame "
              "instead of the next. Typical true.",
+             "", ""});
+    v.field("refine", refine,
+            {"Move each verified minimum by one-pixel steps to where its disagreement u with the template is lowest "
+             "(at most 4 steps): the rings' cost is rotation-invariant and nearly flat over a few pixels of the "
+             "target, the verification is not. Typical true.",
              "", ""});
     v.field("coherence_weight", coherence_weight,
             {"Weight of the rings' disagreement on one rotation, 1 − coherence (MatchResult::coherence), added to "
