@@ -31,6 +31,7 @@ void SearchOptions::validate() const {
   require(coarse_candidates >= 1, "coarse_candidates", coarse_candidates, ">= 1");
   require(matches >= 1, "matches", matches, ">= 1");
   require(max_cost > 0.0, "max_cost", max_cost, "> 0");
+  require(runner_up_max_cost > 0.0, "runner_up_max_cost", runner_up_max_cost, "> 0 (+inf = any)");
 }
 
 int automatic_coarse_step(int size) { return std::max(2, static_cast<int>(std::lround(size / 8.0))); }
@@ -345,11 +346,14 @@ struct Deferred {
 /// A position can enter only with a cost below `bound()`, so a lower bound ≥ `bound()` safely excludes it.
 class CandidateList {
  public:
-  CandidateList(int capacity, int radius, float ceiling = kInf)
-      : capacity_(capacity), radius_(radius), ceiling_(ceiling) {}
+  /// `runner_up_ceiling`: runners-up are wanted only while cheaper than it (+∞: any); the best always is.
+  CandidateList(int capacity, int radius, float ceiling = kInf, float runner_up_ceiling = kInf)
+      : capacity_(capacity), radius_(radius), ceiling_(ceiling), runner_up_ceiling_(runner_up_ceiling) {}
 
   [[nodiscard]] float bound() const {
-    return static_cast<int>(items_.size()) < capacity_ ? ceiling_ : std::min(ceiling_, items_.back().cost);
+    if (items_.empty()) return ceiling_;
+    const float relative = std::min(ceiling_, std::max(items_.front().cost, runner_up_ceiling_));
+    return static_cast<int>(items_.size()) < capacity_ ? relative : std::min(relative, items_.back().cost);
   }
   void offer(const Candidate& c) {
     if (!(c.cost < bound())) return;
@@ -364,6 +368,10 @@ class CandidateList {
                                    [](const Candidate& a, const Candidate& b) { return a.cost < b.cost; }),
                   c);
     if (static_cast<int>(items_.size()) > capacity_) items_.pop_back();
+    // Runners-up above both the best and their ceiling are not wanted (a new best can leave some behind).
+    while (items_.size() > 1 && !(items_.back().cost < std::max(items_.front().cost, runner_up_ceiling_))) {
+      items_.pop_back();
+    }
   }
   [[nodiscard]] const std::vector<Candidate>& items() const { return items_; }
 
@@ -371,6 +379,7 @@ class CandidateList {
   int capacity_;
   int radius_;
   float ceiling_;  // only costs below it are wanted
+  float runner_up_ceiling_;  // runners-up only below it
   std::vector<Candidate> items_;
 };
 
@@ -910,7 +919,8 @@ std::vector<MatchResult> RingMatcher::search_minima(const cv::Mat& grey, const c
   const cv::Point start = hint ? *hint - valid.tl() : cv::Point(valid.width / 2, valid.height / 2);
   const auto ceiling = static_cast<float>(options.max_cost);
   // Distinct minima: pairwise more than N/2 apart (one result is simply the minimum).
-  CandidateList best(options.matches, options.matches > 1 ? n / 2 : 0, ceiling);
+  CandidateList best(options.matches, options.matches > 1 ? n / 2 : 0, ceiling,
+                     static_cast<float>(options.runner_up_max_cost));
   if (options.strategy == SearchStrategy::exhaustive) {
     m.scan(all, 1, start, best, counts.positions, counts.evaluated);
   } else {

@@ -95,6 +95,9 @@ constexpr double kDistanceFraction = 0.25;
 constexpr double kTypicalSpreads = 2.0;
 constexpr double kReacquireSpreads = 3.0;
 constexpr double kLostSpreads = 6.0;
+/// The window's runners-up are verified when their ring cost is at most the median ring cost of the recent tracking
+/// frames plus this many spreads.
+constexpr double kRunnerUpSpreads = 3.0;
 /// The spread s is at least this fraction of the level m: in a calm period the MAD of e collapses (a still
 /// synthetic target gives e within ±5 % for many frames), and thresholds a hair above m would call every
 /// later frame atypical. With it the thresholds are at least 1.5, 1.75 and 2.5 × m.
@@ -273,14 +276,36 @@ class Dtm final : public DtmTracker {
     // position below is in its coordinates; the box's offset from the square's centre scales with the target.
     const double k = 1.0 / scale_;
     const cv::Rect working = working_rect(frame.size(), k);
-    const Point square_centre = {r.predicted.x * k - offset_.x, r.predicted.y * k - offset_.y};
-    const cv::Point hint(static_cast<int>(std::lround(square_centre.x - size_ / 2.0)),
-                         static_cast<int>(std::lround(square_centre.y - size_ / 2.0)));
+    // The square's top-left in working pixels for a box centre in frame pixels.
+    const auto square_at = [&](Point centre) {
+      return cv::Point(static_cast<int>(std::lround(centre.x * k - offset_.x - size_ / 2.0)),
+                       static_cast<int>(std::lround(centre.y * k - offset_.y - size_ / 2.0)));
+    };
+    const cv::Point hint = square_at(r.predicted);
     // Only the part of the frame the search and the template update can reach is converted to grey: inside it
     // every cost is the one the whole frame gives (the margin covers the gradient's neighbours and the update's
     // turned patch), and a windowed update does not pay for the whole frame.
     const int margin = size_ / 4 + 4;
     Frame f{frame, k, working, {}, {}};
+
+    // R_c: window_scale × the box, centred on `at`; the box may move by (scale − 1)·size / 2 each way.
+    const auto search_near = [&](cv::Point at) {
+      Candidate c;
+      const int reach_x = static_cast<int>(std::lround((params_.window_scale - 1.0) * box_size_.x / 2.0));
+      const int reach_y = static_cast<int>(std::lround((params_.window_scale - 1.0) * box_size_.y / 2.0));
+      const cv::Rect positions(at.x - reach_x, at.y - reach_y, 2 * reach_x + 1, 2 * reach_y + 1);
+      const cv::Rect region = cv::Rect(positions.x - margin, positions.y - margin,
+                                       positions.width + size_ - 1 + 2 * margin,
+                                       positions.height + size_ - 1 + 2 * margin) &
+                              working;
+      if (!region.empty()) {
+        f.region = region;
+        f.grey = working_grey(frame, region, k);
+        c = search_window(f.grey, positions - region.tl(), at - region.tl(), t);
+        if (c.found()) shift(c, region.tl());
+      }
+      return c;
+    };
 
     Candidate chosen;
     Status status = Status::tracking;
@@ -293,20 +318,7 @@ class Dtm final : public DtmTracker {
       }
       status = Status::reacquired;
     } else {
-      // R_c: window_scale × the box, centred on the prediction; the box may move by (scale − 1)·size / 2 each way.
-      const int reach_x = static_cast<int>(std::lround((params_.window_scale - 1.0) * box_size_.x / 2.0));
-      const int reach_y = static_cast<int>(std::lround((params_.window_scale - 1.0) * box_size_.y / 2.0));
-      const cv::Rect positions(hint.x - reach_x, hint.y - reach_y, 2 * reach_x + 1, 2 * reach_y + 1);
-      const cv::Rect region = cv::Rect(positions.x - margin, positions.y - margin,
-                                       positions.width + size_ - 1 + 2 * margin,
-                                       positions.height + size_ - 1 + 2 * margin) &
-                              working;
-      if (!region.empty()) {
-        f.region = region;
-        f.grey = working_grey(frame, region, k);
-        chosen = search_window(f.grey, positions - region.tl(), hint - region.tl(), t);
-        if (chosen.found()) shift(chosen, region.tl());
-      }
+      chosen = search_near(hint);
       if (params_.verify && params_.global_check && !(chosen.evidence <= t.lost)) {
         // An atypical window match: the target may have left the window, or the window holds a look-alike. The
         // whole frame's best verified match replaces it when it agrees better and passes the re-acquisition bar.
@@ -422,11 +434,13 @@ class Dtm final : public DtmTracker {
     return options;
   }
 
-  /// The window search: its `candidates` lowest distinct minima, the best judged (without `verify`: the minimum).
+  /// The window search: its best minimum and up to `candidates` − 1 distinct runners-up whose ring cost is below
+  /// `DtmThresholds::runner_up`, the best judged (without `verify`: the minimum).
   Candidate search_window(const cv::Mat& grey, const cv::Rect& positions, cv::Point hint, const DtmThresholds& t) {
     SearchOptions options = base_options();
     options.strategy = params_.window_search;
     options.matches = params_.verify ? params_.candidates : 1;
+    options.runner_up_max_cost = t.runner_up;
     const std::vector<MatchResult> minima = matcher_->search_minima(grey, positions, options, hint);
     last_positions_ += minima.front().positions;
     return judge(grey, minima, t);
@@ -571,6 +585,8 @@ class Dtm final : public DtmTracker {
                    : std::max(params_.update_ratio * cost.median, cost.median + 2.0 * cost.sigma);
     t.distance = params_.distance_threshold > 0.0 ? params_.distance_threshold : kDistanceFraction * size_;
     t.coarse_step = params_.coarse_step > 0 ? params_.coarse_step : automatic_coarse_step(size_);
+    // A runner-up can be the target only when its ring cost is one the target usually has (median + 3 spreads).
+    t.runner_up = cost.median + kRunnerUpSpreads * std::max(cost.sigma, kMinRelativeSpread * cost.median);
     // The decision layer's, on the evidence e.
     const Robust e = statistics(evidence_, prior_evidence_);
     const double m = e.median;

@@ -417,6 +417,37 @@ TEST(RingMatcher, SearchMinimaAreDistinctCheapestFirstAndTheFirstIsTheSearch) {
   EXPECT_THROW(m.search_minima(scene, all, cheap), Error);
 }
 
+TEST(RingMatcher, RunnersUpAboveTheirCeilingAreNotSearchedFor) {
+  // The same scene: the turned copy costs more than the exact one. With a runner-up ceiling between the two the
+  // turned copy is still returned; with one below it only the best is, whatever the best costs, and the scan
+  // evaluates fewer positions in full (the bound it gets is the best's cost, not the third minimum's).
+  constexpr int n = 21;
+  const cv::Mat source = clutter({120, 120}, 7);
+  cv::Mat scene = clutter({260, 200}, 8);
+  source(cv::Rect(40, 40, n, n)).copyTo(scene(cv::Rect(30, 50, n, n)));
+  const cv::Mat turned = with_noise(rotated(source, {50.0f, 50.0f}, 60.0), 3.0, 9);
+  turned(cv::Rect(40, 40, n, n)).copyTo(scene(cv::Rect(190, 120, n, n)));
+  RingMatcher m(n);
+  m.set_template(patch_with_margin(source, {40, 40}, n));
+  const cv::Rect all(0, 0, scene.cols, scene.rows);
+  SearchOptions options;
+  options.matches = 3;
+  const std::vector<MatchResult> any = m.search_minima(scene, all, options);
+  ASSERT_EQ(any.size(), 3u);
+  options.runner_up_max_cost = 0.5 * (any[1].cost + any[2].cost);
+  const std::vector<MatchResult> two = m.search_minima(scene, all, options);
+  ASSERT_EQ(two.size(), 2u);
+  EXPECT_EQ(two[1].top_left, any[1].top_left);
+  options.runner_up_max_cost = 0.5 * any[0].cost;  // below the best: the best alone
+  const std::vector<MatchResult> best = m.search_minima(scene, all, options);
+  ASSERT_EQ(best.size(), 1u);
+  EXPECT_EQ(best[0].top_left, any[0].top_left);
+  EXPECT_DOUBLE_EQ(best[0].cost, any[0].cost);
+  EXPECT_LT(best[0].evaluated, any[0].evaluated);
+  options.runner_up_max_cost = 0.0;
+  EXPECT_THROW(m.search_minima(scene, all, options), Error);
+}
+
 TEST(RingMatcher, SearchContract) {
   RingMatcher m(11);
   const cv::Mat image = clutter({40, 40}, 1);

@@ -56,6 +56,9 @@ struct SearchOptions {
   /// How many distinct minima `RingMatcher::search_minima` returns at most (pairwise more than N/2 apart along
   /// some axis), ≥ 1. `search` returns the first.
   int matches = 1;
+  /// `search_minima`'s runners-up only when their cost is below this (> 0; +∞: any; the best is returned whatever
+  /// its cost). The bound it gives the scan lets the early termination discard most positions.
+  double runner_up_max_cost = std::numeric_limits<double>::infinity();
 
   /// Throws `Error` naming the field when a value is out of range.
   void validate() const;

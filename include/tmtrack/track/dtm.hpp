@@ -273,6 +273,7 @@ struct DtmThresholds {
   double occlusion = 0.0;  ///< T_d, cost units (the paper's rules, without `verify`)
   double update = 0.0;     ///< 1/S_t: the template is updated above this cost
   double distance = 0.0;   ///< D_t, pixels (the paper's rules, without `verify`)
+  double runner_up = 0.0;  ///< verification: a window's runner-up is verified when its ring cost is below this
   int coarse_step = 1;     ///< the coarse step of the whole-frame coarse-to-fine search (1: exhaustive)
   double typical = 0.0;    ///< verification: evidence e up to this is typical (the reliability is learned)
   double lost = 0.0;       ///< verification: a match with e above this is not the target
