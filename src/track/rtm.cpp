@@ -10,6 +10,7 @@
 
 #include "core/image.hpp"
 #include "match/prepared_ncc.hpp"
+#include "track/rtm_templates.hpp"
 #include "tmtrack/match/ncc.hpp"
 
 namespace tmtrack {
@@ -78,19 +79,6 @@ constexpr int kScaleIterations = 3;
 /// not quite the object's).
 constexpr double kMaxGeometryCorrection = 0.3;
 
-/// `image` resampled to `size` (area averaging when shrinking, bilinear when enlarging).
-cv::Mat resampled(const cv::Mat& image, cv::Size size) {
-  if (size == image.size()) return image;
-  cv::Mat out;
-  const bool shrink = size.area() < image.size().area();
-  cv::resize(image, out, size, 0, 0, shrink ? cv::INTER_AREA : cv::INTER_LINEAR);
-  return out;
-}
-
-/// Resampled templates kept per source (the captured one, the anchor): the scale search's three sizes and the
-/// working size recur frame after frame until the scale changes.
-constexpr std::size_t kScaledTemplatesKept = 8;
-
 /// A frame in the correlation's colour space, converted only where it is read: a BGR frame tracked in grey is
 /// converted region by region (the search windows are a small part of the frame, and converting the whole frame
 /// cost more than the match); the conversion is per pixel, so a region is what the whole frame's conversion holds
@@ -136,9 +124,7 @@ class RtmTracker final : public Tracker {
     // A grey frame read as BGR (three equal channels) is tracked in grey, exactly like the grey frame itself.
     mode_ = params_.colour && has_colour(frame) ? Correlation::colour : Correlation::grey;
     ModeImage image(frame, mode_);
-    capture_template(image, box);
-    anchor_ = captured_;
-    anchor_is_template_ = true;
+    capture_template(image, box, true);
     kalman_.reset(box.centre());
     previous_score_ = std::numeric_limits<double>::quiet_NaN();  // Eq. (8)'s drop starts from the first real score
     rejected_ = 0;
@@ -189,11 +175,11 @@ class RtmTracker final : public Tracker {
       const Box expected = matched ? measurement : object_box(predicted);
       if (const auto detected = detect_object(frame, m.window, expected)) {
         measurement = *detected;
-        capture_template(image, measurement);
+        capture_template(image, measurement, false);
         accepted = true;
         r.template_updated = true;
       } else if (matched && m.score >= params_.mu) {
-        capture_template(image, measurement);  // fallback: re-cut the template at the (still trusted) matched box
+        capture_template(image, measurement, false);  // fallback: re-cut the template at the (still trusted) matched box
         r.template_updated = true;
       }
     }
@@ -224,15 +210,16 @@ class RtmTracker final : public Tracker {
   }
 
  private:
-  void capture_template(const ModeImage& image, const Box& box) {
+  /// Cuts the template at `box`: the track's first (`first`: init) or a correction's.
+  void capture_template(const ModeImage& image, const Box& box, bool first) {
     const cv::Rect rect = box.to_rect() & image.bounds();
-    // Into captured_'s buffer: at init the anchor shares it, and a correction at the same size rewrites both.
-    image.region(rect).copyTo(captured_);
-    captured_scaled_.clear();
-    anchor_scaled_.clear();
-    template_ = captured_;
+    if (first) {
+      templates_.start(image.region(rect), mode_);
+    } else {
+      templates_.recapture(image.region(rect));
+    }
+    template_ = templates_.captured();
     template_scale_ = 1.0;
-    anchor_is_template_ = false;
     template_bottom_ = rect.y + rect.height;
     size_ = {static_cast<double>(rect.width), static_cast<double>(rect.height)};
     resize_active_ = params_.resize && template_bottom_ > camera_.horizon_row() + kMinRowsBelowHorizon;
@@ -244,9 +231,10 @@ class RtmTracker final : public Tracker {
   /// Sets the working template to the captured one resampled by `scale` (never re-cut from a frame).
   void set_template_scale(double scale) {
     template_scale_ = scale;
-    const cv::Size size(std::max(kMinResizedSide, static_cast<int>(std::lround(captured_.cols * scale))),
-                        std::max(kMinResizedSide, static_cast<int>(std::lround(captured_.rows * scale))));
-    template_ = resampled(captured_, size);
+    const cv::Mat& captured = templates_.captured();
+    const cv::Size size(std::max(kMinResizedSide, static_cast<int>(std::lround(captured.cols * scale))),
+                        std::max(kMinResizedSide, static_cast<int>(std::lround(captured.rows * scale))));
+    template_ = resampled(captured, size);
   }
 
   /// The 1-D scale search (not in the paper; `scale_estimation`). The matched size B — the working template's, or
@@ -261,7 +249,8 @@ class RtmTracker final : public Tracker {
     const double delta = params_.scale_step;
     const Point centre = m.box.centre();
     const double geometry = resize_active_ ? camera_.scale_between_rows(template_bottom_, m.box.y + m.box.height) : 1.0;
-    Point base{captured_.cols * template_scale_ * geometry, captured_.rows * template_scale_ * geometry};
+    const cv::Mat& captured = templates_.captured();
+    Point base{captured.cols * template_scale_ * geometry, captured.rows * template_scale_ * geometry};
     const Box unchanged =
         resize_active_ ? Box{centre.x - base.x / 2.0, m.box.y + m.box.height - base.y, base.x, base.y} : m.box;
     double total = 1.0;
@@ -283,8 +272,8 @@ class RtmTracker final : public Tracker {
         // The current scale of the first search is the position match itself (same template, same best
         // placement): its score is known.
         const bool known = iteration == 0 && i == 1 && !resize_active_ && size == template_.size();
-        current[i] = known ? m.score : score_in(image, region, scaled(captured_scaled_, captured_, size));
-        anchor[i] = anchor_is_template_ ? current[i] : score_in(image, region, scaled(anchor_scaled_, anchor_, size));
+        current[i] = known ? m.score : score_in(image, region, templates_.captured_at(size));
+        anchor[i] = templates_.anchor_is_captured() ? current[i] : score_in(image, region, templates_.anchor_at(size));
       }
       const double w = anchor[1] >= params_.coast_below ? params_.scale_anchor_weight : 0.0;
       for (std::size_t i = 0; i < y.size(); ++i) y[i] = (1.0 - w) * current[i] + w * anchor[i];
@@ -309,7 +298,7 @@ class RtmTracker final : public Tracker {
       const double limited =
           std::clamp(template_scale_ * total, 1.0 / (1.0 + kMaxGeometryCorrection), 1.0 + kMaxGeometryCorrection);
       total = limited / template_scale_;
-      base = {captured_.cols * limited * geometry, captured_.rows * limited * geometry};
+      base = {captured.cols * limited * geometry, captured.rows * limited * geometry};
     }
     if (total != 1.0) set_template_scale(template_scale_ * total);
     if (!resize_active_) return Box{0.0, 0.0, base.x, base.y}.centred_at(centre);
@@ -325,7 +314,7 @@ class RtmTracker final : public Tracker {
       return match_resized(image.whole(), window, template_, template_bottom_, camera_, mode_,
                            {params_.resize_every_rows, kMinResizedSide});
     }
-    return match_in(image, window, scaled(captured_scaled_, captured_, template_.size()));
+    return match_in(image, window, templates_.captured_at(template_.size()));
   }
 
   /// `match_in_window` over `window` of the frame, converting only the window.
@@ -347,17 +336,6 @@ class RtmTracker final : public Tracker {
   /// The best score of `templ` in `region` (clipped to the frame, at least the template's size).
   static double score_in(const ModeImage& image, const cv::Rect& region, PreparedTemplate& templ) {
     return match_in(image, region, templ).score;
-  }
-
-  /// `source` resampled to `size` and prepared for matching, from `cache` when it holds that size.
-  PreparedTemplate& scaled(std::vector<std::pair<cv::Size, PreparedTemplate>>& cache, const cv::Mat& source,
-                           cv::Size size) {
-    for (auto& [s, prepared] : cache) {
-      if (s == size) return prepared;
-    }
-    if (cache.size() >= kScaledTemplatesKept) cache.erase(cache.begin());
-    cache.emplace_back(size, PreparedTemplate(resampled(source, size), mode_));
-    return cache.back().second;
   }
 
   cv::Rect search_window(const Point& centre, double scale) const {
@@ -388,13 +366,10 @@ class RtmTracker final : public Tracker {
   KalmanFilter kalman_;
   GroundCamera camera_;
   Correlation mode_ = Correlation::grey;
-  cv::Mat captured_;             // the template's pixels as captured (init or correction)
-  cv::Mat template_;             // the working template: captured_ resampled by template_scale_
-  double template_scale_ = 1.0;  // scale of template_ relative to captured_ (with geometry: the image's correction)
-  cv::Mat anchor_;               // the track's first template (scale search)
-  // captured_ and anchor_ resampled and prepared, by size (cleared when captured_ is re-cut).
-  std::vector<std::pair<cv::Size, PreparedTemplate>> captured_scaled_, anchor_scaled_;
-  bool anchor_is_template_ = true;
+  RtmTemplates templates_;       // the captured template (init or correction) and the anchor (the track's first)
+  cv::Mat template_;             // the working template: the captured one resampled by template_scale_
+  double template_scale_ = 1.0;  // scale of template_ relative to the captured one (with geometry: the image's
+                                 // correction)
   double template_bottom_ = 0.0;
   bool resize_active_ = false;
   Point size_;
