@@ -35,6 +35,9 @@ void RtmParams::validate() const {
   require(std::isfinite(mu) && mu >= 0.0 && mu <= 1.0, "rtm.mu", mu, "in [0, 1]");
   require(std::isfinite(correction_min_overlap) && correction_min_overlap > 0.0 && correction_min_overlap <= 1.0,
           "rtm.correction_min_overlap", correction_min_overlap, "in (0, 1]");
+  require(std::isfinite(correction_context) &&
+              (correction_context == 0.0 || (correction_context >= 1.0 && correction_context <= 10.0)),
+          "rtm.correction_context", correction_context, "0 (whole frames) or in [1, 10]");
   require(std::isfinite(coast_below) && coast_below >= 0.0 && coast_below <= 1.0, "rtm.coast_below", coast_below,
           "in [0, 1]");
   require(lost_after_frames >= 0, "rtm.lost_after_frames", lost_after_frames, ">= 0");
@@ -130,7 +133,7 @@ class RtmTracker final : public Tracker {
     rejected_ = 0;
     lost_ = false;
     frame_index_ = 0;
-    if (params_.correction) frame.copyTo(previous_frame_);  // only correction's detector reads it
+    keep_detector_region(frame);
   }
 
   TrackResult do_update(const cv::Mat& frame) override {
@@ -205,7 +208,7 @@ class RtmTracker final : public Tracker {
       }
     }
     r.velocity = kalman_.velocity();
-    if (params_.correction) frame.copyTo(previous_frame_);
+    keep_detector_region(frame);
     return r;
   }
 
@@ -344,15 +347,36 @@ class RtmTracker final : public Tracker {
     return Box{centre.x - w / 2.0, centre.y - h / 2.0, w, h}.to_rect();
   }
 
-  /// Section III-B: the detector, run on the search window only, gives the new template. A detection counts when
-  /// its box overlaps `expected` (the matched box, or the predicted one) by an IoU of at least
-  /// `correction_min_overlap`; the one overlapping most wins.
+  /// Keeps the part of `frame` that correction's detector can read at the next update: the next frame's widest
+  /// search window (around the Kalman filter's next prediction, x + v) grown by `correction_context`, clipped to
+  /// the frame (0: the whole frame). Nothing while lost (no correction then) or with correction off. A copy: the
+  /// caller may reuse or draw on its frame buffer.
+  void keep_detector_region(const cv::Mat& frame) {
+    detector_region_ = {};
+    if (!params_.correction || lost_) return;
+    const cv::Rect bounds(0, 0, frame.cols, frame.rows);
+    const Point next{kalman_.position().x + kalman_.velocity().x, kalman_.position().y + kalman_.velocity().y};
+    const double widest = std::max(params_.window_scale, params_.recovery_window_scale);
+    detector_region_ =
+        params_.correction_context > 0.0 ? search_window(next, params_.correction_context * widest) & bounds : bounds;
+    if (!detector_region_.empty()) frame(detector_region_).copyTo(previous_region_);
+  }
+
+  /// Section III-B: the detector, run on the search window only, gives the new template. The frame difference and
+  /// the camera motion come from the region kept at the previous update (`keep_detector_region`) and the same
+  /// region of `frame`. A detection counts when its box overlaps `expected` (the matched box, or the predicted one)
+  /// by an IoU of at least `correction_min_overlap`; the one overlapping most wins.
   std::optional<Box> detect_object(const cv::Mat& frame, const cv::Rect& window, const Box& expected) const {
-    const auto detections =
-        detect_in_region(previous_frame_, frame, window, params_.detector, kalman_.velocity(), frame_index_);
+    const cv::Rect inside = window & detector_region_;
+    if (inside.empty()) return std::nullopt;
+    const cv::Point origin = detector_region_.tl();
+    const auto detections = detect_in_region(previous_region_, frame(detector_region_), inside - origin,
+                                             params_.detector, kalman_.velocity(), frame_index_);
     std::optional<Box> best;
     double best_overlap = 0.0;
-    for (const Detection& d : detections) {
+    for (Detection d : detections) {
+      d.box.x += origin.x;
+      d.box.y += origin.y;
       const double overlap = iou(d.box, expected);
       if (overlap >= params_.correction_min_overlap && overlap > best_overlap) {
         best = d.box;
@@ -373,7 +397,8 @@ class RtmTracker final : public Tracker {
   double template_bottom_ = 0.0;
   bool resize_active_ = false;
   Point size_;
-  cv::Mat previous_frame_;
+  cv::Rect detector_region_;  // where previous_region_ lies in the frame (empty: nothing kept)
+  cv::Mat previous_region_;   // the previous frame there: all that correction's detector reads of it
   double previous_score_ = std::numeric_limits<double>::quiet_NaN();   // the previous frame's score (NaN: none yet)
   double reference_score_ = std::numeric_limits<double>::quiet_NaN();  // first score of the current template
   int rejected_ = 0;

@@ -46,6 +46,9 @@ TEST(RtmParams, ScaleFieldsAreValidatedAndNamed) {
   EXPECT_NE(message([](RtmParams& p) { p.scale_anchor_weight = 1.5; }).find("rtm.scale_anchor_weight"),
             std::string::npos);
   EXPECT_NE(message([](RtmParams& p) { p.scale_min_gain = -0.1; }).find("rtm.scale_min_gain"), std::string::npos);
+  EXPECT_NE(message([](RtmParams& p) { p.correction_context = 0.5; }).find("rtm.correction_context"),
+            std::string::npos);
+  EXPECT_EQ(message([](RtmParams& p) { p.correction_context = 0.0; }), "no error");
   RtmParams p;
   apply_params(p, {{"scale_estimation", "false"}, {"scale_step", "0.05"}, {"scale_with_geometry", "true"}}, "rtm");
   EXPECT_FALSE(p.scale_estimation);
@@ -98,8 +101,8 @@ struct FlatScene {
   int switch_at = 1 << 30;
   bool visible_after_switch = true;
 
-  explicit FlatScene(int ch) : channels(ch) {
-    background = test::texture({320, 240}, ch, 1, 2.0, 40, 200);
+  explicit FlatScene(int ch, cv::Size frame_size = {320, 240}) : channels(ch) {
+    background = test::texture(frame_size, ch, 1, 2.0, 40, 200);
     first = test::texture({side, side}, ch, 2, 1.5, 0, 255);
     second = test::texture({side, side}, ch, 3, 1.5, 0, 255);
   }
@@ -178,6 +181,40 @@ TEST(Rtm, TemplateCorrectionFiresWhenAppearanceChangesAndTrackingContinues) {
     EXPECT_FALSE(r.template_updated);
   }
   EXPECT_LT(late_score, 0.5);
+}
+
+TEST(Rtm, CorrectionOnALargeFrameDetectsInARegionAroundTheWindow) {
+  // A 960×720 frame, a 30 px object: the detector's region (8 × 30 px around the prediction, `correction_context`
+  // 2) is a small part of the frame. The correction fires where the appearance changes and the track continues,
+  // as with the whole frames (`correction_context` 0), within a pixel.
+  FlatScene scene(3, {960, 720});
+  scene.start = {400.0, 300.0};
+  scene.switch_at = 15;
+  scene.step = {2.0, 1.0};
+  std::vector<std::vector<int>> updated(2);
+  std::vector<std::vector<Box>> boxes(2);
+  for (int run = 0; run < 2; ++run) {
+    RtmParams p;
+    p.correction_context = run == 0 ? 2.0 : 0.0;
+    auto tracker = create_rtm_tracker(p);
+    tracker->init(scene.frame(0), scene.box(0));
+    for (int k = 1; k <= 40; ++k) {
+      const TrackResult r = tracker->update(scene.frame(k));
+      ASSERT_TRUE(r.box.has_value()) << "frame " << k;
+      if (r.template_updated) updated[run].push_back(k);
+      boxes[run].push_back(*r.box);
+      if (k >= scene.switch_at) {
+        EXPECT_LT(distance(r.box->centre(), scene.box(k).centre()), 3.0) << "frame " << k;
+      }
+    }
+  }
+  ASSERT_FALSE(updated[0].empty());
+  EXPECT_EQ(updated[0].front(), scene.switch_at);
+  EXPECT_EQ(updated[0], updated[1]);
+  for (std::size_t i = 0; i < boxes[0].size(); ++i) {
+    EXPECT_LT(distance(boxes[0][i].centre(), boxes[1][i].centre()), 1.0) << "frame " << i + 1;
+    EXPECT_NEAR(boxes[0][i].width, boxes[1][i].width, 1.0) << "frame " << i + 1;
+  }
 }
 
 TEST(Rtm, AModestFirstScoreDoesNotFireACorrection) {

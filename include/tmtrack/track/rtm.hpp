@@ -72,6 +72,7 @@ struct RtmParams {
   double mu = 0.4;
   double correction_min_overlap = 0.7;
   bool correction_on_decay = false;
+  double correction_context = 2.0;
 
   double coast_below = 0.4;
   int lost_after_frames = 10;
@@ -178,6 +179,15 @@ struct RtmParams {
              "the success AUC from 0.285 to 0.267 (more re-cut templates, each a chance to drift); the rover loops "
              "turn it on, where it keeps a turning, darkening crate that the paper's rule loses (docs/rtm.md).",
              "", ""});
+    v.field("correction_context", correction_context,
+            {"Not in the paper. The detector of a correction sees this many times the widest search window (around "
+             "the prediction) of the previous and the current frame, clipped to the frame: its difference image is "
+             "restricted to the search window, the rest is context for its camera-motion estimate. Only that region "
+             "of each frame is kept for the next update, so the per-frame cost grows with the object, not the frame. "
+             "0 or in [1, 10]; 0 = the whole frames (the camera motion estimated over the whole frame; every update "
+             "copies the whole frame). Default 2 (8 times the object's size with the default 4× wider search): on "
+             "the 19 real sequences one correction of three changes, by 2 px (docs/rtm.md).",
+             "", "0 (whole frames) or in [1, 10]"});
     v.field(
         "coast_below", coast_below,
         {"The measurement is rejected (status `coasting`) when the score is below this, in [0, 1]. Default 0.4: the "
