@@ -10,8 +10,8 @@
 
 #include "core/image.hpp"
 #include "match/prepared_ncc.hpp"
-#include "track/rtm_templates.hpp"
 #include "tmtrack/match/ncc.hpp"
+#include "track/rtm_templates.hpp"
 
 namespace tmtrack {
 
@@ -182,7 +182,8 @@ class RtmTracker final : public Tracker {
         accepted = true;
         r.template_updated = true;
       } else if (matched && m.score >= params_.mu) {
-        capture_template(image, measurement, false);  // fallback: re-cut the template at the (still trusted) matched box
+        // Fallback: re-cut the template at the (still trusted) matched box.
+        capture_template(image, measurement, false);
         r.template_updated = true;
       }
     }

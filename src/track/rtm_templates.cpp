@@ -34,7 +34,6 @@ void RtmTemplates::recapture(const cv::Mat& patch) {
   captured_ = patch.clone();
   anchor_is_captured_ = false;
   captured_scaled_.clear();
-
 }
 
 PreparedTemplate& RtmTemplates::scaled(Cache& cache, const cv::Mat& source, cv::Size size) {

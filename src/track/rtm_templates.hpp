@@ -5,10 +5,9 @@
 // frame until the scale changes).
 
 #include <cstddef>
+#include <opencv2/core/mat.hpp>
 #include <utility>
 #include <vector>
-
-#include <opencv2/core/mat.hpp>
 
 #include "match/prepared_ncc.hpp"
 #include "tmtrack/match/ncc.hpp"
