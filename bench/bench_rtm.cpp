@@ -93,9 +93,10 @@ void BM_RtmMatchResizedColour(benchmark::State& state) {
   }
 }
 
-/// The whole update (predict, colour match, scale search, Kalman update, frame copy) on a static BGR frame;
-/// correction cannot fire since the match is perfect, but with it on (the default) every update copies the frame
-/// for its detector; the rows with correction off show that copy's share. Beside its peer in the same iteration
+/// The whole update (predict, colour match, scale search, Kalman update, the copy for the detector) on a static BGR
+/// frame; correction cannot fire since the match is perfect, but with it on (the default) every update copies the
+/// region around the search window that correction's detector would read (`correction_context`); the rows with
+/// correction off show that copy's share. Beside its peer in the same iteration
 /// (peer.hpp): one grey cv::matchTemplate of the object over the same window (x_peer = update time / that time).
 void BM_RtmUpdate(benchmark::State& state) {
   const Setup s(state);
