@@ -102,7 +102,7 @@ void BM_RtmUpdate(benchmark::State& state) {
   const Setup s(state);
   tmtrack::RtmParams p;
   p.resize = state.range(2) != 0;
-  p.correction = state.range(3) != 0;  // off: no frame copy for the detector either
+  p.correction = state.range(3) != 0;  // off: no copy for the detector either
   p.focal_px = s.camera.focal_px;
   p.cx = s.camera.cx;
   p.cy = s.camera.cy;
