@@ -93,15 +93,16 @@ void BM_RtmMatchResizedColour(benchmark::State& state) {
   }
 }
 
-/// The whole update (predict, colour match, scale search, Kalman update, frame copy) on a static BGR frame;
-/// correction cannot fire since the match is perfect, but with it on (the default) every update copies the frame
-/// for its detector; the rows with correction off show that copy's share. Beside its peer in the same iteration
+/// The whole update (predict, colour match, scale search, Kalman update, the copy for the detector) on a static BGR
+/// frame; correction cannot fire since the match is perfect, but with it on (the default) every update copies the
+/// region around the search window that correction's detector would read (`correction_context`); the rows with
+/// correction off show that copy's share. Beside its peer in the same iteration
 /// (peer.hpp): one grey cv::matchTemplate of the object over the same window (x_peer = update time / that time).
 void BM_RtmUpdate(benchmark::State& state) {
   const Setup s(state);
   tmtrack::RtmParams p;
   p.resize = state.range(2) != 0;
-  p.correction = state.range(3) != 0;  // off: no frame copy for the detector either
+  p.correction = state.range(3) != 0;  // off: no copy for the detector either
   p.focal_px = s.camera.focal_px;
   p.cx = s.camera.cx;
   p.cy = s.camera.cy;

@@ -11,6 +11,7 @@
 #include "core/image.hpp"
 #include "match/prepared_ncc.hpp"
 #include "tmtrack/match/ncc.hpp"
+#include "track/rtm_templates.hpp"
 
 namespace tmtrack {
 
@@ -34,6 +35,9 @@ void RtmParams::validate() const {
   require(std::isfinite(mu) && mu >= 0.0 && mu <= 1.0, "rtm.mu", mu, "in [0, 1]");
   require(std::isfinite(correction_min_overlap) && correction_min_overlap > 0.0 && correction_min_overlap <= 1.0,
           "rtm.correction_min_overlap", correction_min_overlap, "in (0, 1]");
+  require(std::isfinite(correction_context) &&
+              (correction_context == 0.0 || (correction_context >= 1.0 && correction_context <= 10.0)),
+          "rtm.correction_context", correction_context, "0 (whole frames) or in [1, 10]");
   require(std::isfinite(coast_below) && coast_below >= 0.0 && coast_below <= 1.0, "rtm.coast_below", coast_below,
           "in [0, 1]");
   require(lost_after_frames >= 0, "rtm.lost_after_frames", lost_after_frames, ">= 0");
@@ -77,19 +81,6 @@ constexpr int kScaleIterations = 3;
 /// geometry is the model of the scene, the image only trims its errors (a horizon a few rows off, a box that is
 /// not quite the object's).
 constexpr double kMaxGeometryCorrection = 0.3;
-
-/// `image` resampled to `size` (area averaging when shrinking, bilinear when enlarging).
-cv::Mat resampled(const cv::Mat& image, cv::Size size) {
-  if (size == image.size()) return image;
-  cv::Mat out;
-  const bool shrink = size.area() < image.size().area();
-  cv::resize(image, out, size, 0, 0, shrink ? cv::INTER_AREA : cv::INTER_LINEAR);
-  return out;
-}
-
-/// Resampled templates kept per source (the captured one, the anchor): the scale search's three sizes and the
-/// working size recur frame after frame until the scale changes.
-constexpr std::size_t kScaledTemplatesKept = 8;
 
 /// A frame in the correlation's colour space, converted only where it is read: a BGR frame tracked in grey is
 /// converted region by region (the search windows are a small part of the frame, and converting the whole frame
@@ -136,15 +127,13 @@ class RtmTracker final : public Tracker {
     // A grey frame read as BGR (three equal channels) is tracked in grey, exactly like the grey frame itself.
     mode_ = params_.colour && has_colour(frame) ? Correlation::colour : Correlation::grey;
     ModeImage image(frame, mode_);
-    capture_template(image, box);
-    anchor_ = captured_;
-    anchor_is_template_ = true;
+    capture_template(image, box, true);
     kalman_.reset(box.centre());
     previous_score_ = std::numeric_limits<double>::quiet_NaN();  // Eq. (8)'s drop starts from the first real score
     rejected_ = 0;
     lost_ = false;
     frame_index_ = 0;
-    if (params_.correction) frame.copyTo(previous_frame_);  // only correction's detector reads it
+    keep_detector_region(frame);
   }
 
   TrackResult do_update(const cv::Mat& frame) override {
@@ -189,11 +178,12 @@ class RtmTracker final : public Tracker {
       const Box expected = matched ? measurement : object_box(predicted);
       if (const auto detected = detect_object(frame, m.window, expected)) {
         measurement = *detected;
-        capture_template(image, measurement);
+        capture_template(image, measurement, false);
         accepted = true;
         r.template_updated = true;
       } else if (matched && m.score >= params_.mu) {
-        capture_template(image, measurement);  // fallback: re-cut the template at the (still trusted) matched box
+        // Fallback: re-cut the template at the (still trusted) matched box.
+        capture_template(image, measurement, false);
         r.template_updated = true;
       }
     }
@@ -219,20 +209,21 @@ class RtmTracker final : public Tracker {
       }
     }
     r.velocity = kalman_.velocity();
-    if (params_.correction) frame.copyTo(previous_frame_);
+    keep_detector_region(frame);
     return r;
   }
 
  private:
-  void capture_template(const ModeImage& image, const Box& box) {
+  /// Cuts the template at `box`: the track's first (`first`: init) or a correction's.
+  void capture_template(const ModeImage& image, const Box& box, bool first) {
     const cv::Rect rect = box.to_rect() & image.bounds();
-    // Into captured_'s buffer: at init the anchor shares it, and a correction at the same size rewrites both.
-    image.region(rect).copyTo(captured_);
-    captured_scaled_.clear();
-    anchor_scaled_.clear();
-    template_ = captured_;
+    if (first) {
+      templates_.start(image.region(rect), mode_);
+    } else {
+      templates_.recapture(image.region(rect));
+    }
+    template_ = templates_.captured();
     template_scale_ = 1.0;
-    anchor_is_template_ = false;
     template_bottom_ = rect.y + rect.height;
     size_ = {static_cast<double>(rect.width), static_cast<double>(rect.height)};
     resize_active_ = params_.resize && template_bottom_ > camera_.horizon_row() + kMinRowsBelowHorizon;
@@ -244,9 +235,10 @@ class RtmTracker final : public Tracker {
   /// Sets the working template to the captured one resampled by `scale` (never re-cut from a frame).
   void set_template_scale(double scale) {
     template_scale_ = scale;
-    const cv::Size size(std::max(kMinResizedSide, static_cast<int>(std::lround(captured_.cols * scale))),
-                        std::max(kMinResizedSide, static_cast<int>(std::lround(captured_.rows * scale))));
-    template_ = resampled(captured_, size);
+    const cv::Mat& captured = templates_.captured();
+    const cv::Size size(std::max(kMinResizedSide, static_cast<int>(std::lround(captured.cols * scale))),
+                        std::max(kMinResizedSide, static_cast<int>(std::lround(captured.rows * scale))));
+    template_ = resampled(captured, size);
   }
 
   /// The 1-D scale search (not in the paper; `scale_estimation`). The matched size B — the working template's, or
@@ -261,7 +253,8 @@ class RtmTracker final : public Tracker {
     const double delta = params_.scale_step;
     const Point centre = m.box.centre();
     const double geometry = resize_active_ ? camera_.scale_between_rows(template_bottom_, m.box.y + m.box.height) : 1.0;
-    Point base{captured_.cols * template_scale_ * geometry, captured_.rows * template_scale_ * geometry};
+    const cv::Mat& captured = templates_.captured();
+    Point base{captured.cols * template_scale_ * geometry, captured.rows * template_scale_ * geometry};
     const Box unchanged =
         resize_active_ ? Box{centre.x - base.x / 2.0, m.box.y + m.box.height - base.y, base.x, base.y} : m.box;
     double total = 1.0;
@@ -283,8 +276,8 @@ class RtmTracker final : public Tracker {
         // The current scale of the first search is the position match itself (same template, same best
         // placement): its score is known.
         const bool known = iteration == 0 && i == 1 && !resize_active_ && size == template_.size();
-        current[i] = known ? m.score : score_in(image, region, scaled(captured_scaled_, captured_, size));
-        anchor[i] = anchor_is_template_ ? current[i] : score_in(image, region, scaled(anchor_scaled_, anchor_, size));
+        current[i] = known ? m.score : score_in(image, region, templates_.captured_at(size));
+        anchor[i] = templates_.anchor_is_captured() ? current[i] : score_in(image, region, templates_.anchor_at(size));
       }
       const double w = anchor[1] >= params_.coast_below ? params_.scale_anchor_weight : 0.0;
       for (std::size_t i = 0; i < y.size(); ++i) y[i] = (1.0 - w) * current[i] + w * anchor[i];
@@ -309,7 +302,7 @@ class RtmTracker final : public Tracker {
       const double limited =
           std::clamp(template_scale_ * total, 1.0 / (1.0 + kMaxGeometryCorrection), 1.0 + kMaxGeometryCorrection);
       total = limited / template_scale_;
-      base = {captured_.cols * limited * geometry, captured_.rows * limited * geometry};
+      base = {captured.cols * limited * geometry, captured.rows * limited * geometry};
     }
     if (total != 1.0) set_template_scale(template_scale_ * total);
     if (!resize_active_) return Box{0.0, 0.0, base.x, base.y}.centred_at(centre);
@@ -325,7 +318,7 @@ class RtmTracker final : public Tracker {
       return match_resized(image.whole(), window, template_, template_bottom_, camera_, mode_,
                            {params_.resize_every_rows, kMinResizedSide});
     }
-    return match_in(image, window, scaled(captured_scaled_, captured_, template_.size()));
+    return match_in(image, window, templates_.captured_at(template_.size()));
   }
 
   /// `match_in_window` over `window` of the frame, converting only the window.
@@ -349,32 +342,42 @@ class RtmTracker final : public Tracker {
     return match_in(image, region, templ).score;
   }
 
-  /// `source` resampled to `size` and prepared for matching, from `cache` when it holds that size.
-  PreparedTemplate& scaled(std::vector<std::pair<cv::Size, PreparedTemplate>>& cache, const cv::Mat& source,
-                           cv::Size size) {
-    for (auto& [s, prepared] : cache) {
-      if (s == size) return prepared;
-    }
-    if (cache.size() >= kScaledTemplatesKept) cache.erase(cache.begin());
-    cache.emplace_back(size, PreparedTemplate(resampled(source, size), mode_));
-    return cache.back().second;
-  }
-
   cv::Rect search_window(const Point& centre, double scale) const {
     const double w = scale * size_.x;
     const double h = scale * size_.y;
     return Box{centre.x - w / 2.0, centre.y - h / 2.0, w, h}.to_rect();
   }
 
-  /// Section III-B: the detector, run on the search window only, gives the new template. A detection counts when
-  /// its box overlaps `expected` (the matched box, or the predicted one) by an IoU of at least
-  /// `correction_min_overlap`; the one overlapping most wins.
+  /// Keeps the part of `frame` that correction's detector can read at the next update: the next frame's widest
+  /// search window (around the Kalman filter's next prediction, x + v) grown by `correction_context`, clipped to
+  /// the frame (0: the whole frame). Nothing while lost (no correction then) or with correction off. A copy: the
+  /// caller may reuse or draw on its frame buffer.
+  void keep_detector_region(const cv::Mat& frame) {
+    detector_region_ = {};
+    if (!params_.correction || lost_) return;
+    const cv::Rect bounds(0, 0, frame.cols, frame.rows);
+    const Point next{kalman_.position().x + kalman_.velocity().x, kalman_.position().y + kalman_.velocity().y};
+    const double widest = std::max(params_.window_scale, params_.recovery_window_scale);
+    detector_region_ =
+        params_.correction_context > 0.0 ? search_window(next, params_.correction_context * widest) & bounds : bounds;
+    if (!detector_region_.empty()) frame(detector_region_).copyTo(previous_region_);
+  }
+
+  /// Section III-B: the detector, run on the search window only, gives the new template. The frame difference and
+  /// the camera motion come from the region kept at the previous update (`keep_detector_region`) and the same
+  /// region of `frame`. A detection counts when its box overlaps `expected` (the matched box, or the predicted one)
+  /// by an IoU of at least `correction_min_overlap`; the one overlapping most wins.
   std::optional<Box> detect_object(const cv::Mat& frame, const cv::Rect& window, const Box& expected) const {
-    const auto detections =
-        detect_in_region(previous_frame_, frame, window, params_.detector, kalman_.velocity(), frame_index_);
+    const cv::Rect inside = window & detector_region_;
+    if (inside.empty()) return std::nullopt;
+    const cv::Point origin = detector_region_.tl();
+    const auto detections = detect_in_region(previous_region_, frame(detector_region_), inside - origin,
+                                             params_.detector, kalman_.velocity(), frame_index_);
     std::optional<Box> best;
     double best_overlap = 0.0;
-    for (const Detection& d : detections) {
+    for (Detection d : detections) {
+      d.box.x += origin.x;
+      d.box.y += origin.y;
       const double overlap = iou(d.box, expected);
       if (overlap >= params_.correction_min_overlap && overlap > best_overlap) {
         best = d.box;
@@ -388,17 +391,15 @@ class RtmTracker final : public Tracker {
   KalmanFilter kalman_;
   GroundCamera camera_;
   Correlation mode_ = Correlation::grey;
-  cv::Mat captured_;             // the template's pixels as captured (init or correction)
-  cv::Mat template_;             // the working template: captured_ resampled by template_scale_
-  double template_scale_ = 1.0;  // scale of template_ relative to captured_ (with geometry: the image's correction)
-  cv::Mat anchor_;               // the track's first template (scale search)
-  // captured_ and anchor_ resampled and prepared, by size (cleared when captured_ is re-cut).
-  std::vector<std::pair<cv::Size, PreparedTemplate>> captured_scaled_, anchor_scaled_;
-  bool anchor_is_template_ = true;
+  RtmTemplates templates_;       // the captured template (init or correction) and the anchor (the track's first)
+  cv::Mat template_;             // the working template: the captured one resampled by template_scale_
+  double template_scale_ = 1.0;  // scale of template_ relative to the captured one (with geometry: the image's
+                                 // correction)
   double template_bottom_ = 0.0;
   bool resize_active_ = false;
   Point size_;
-  cv::Mat previous_frame_;
+  cv::Rect detector_region_;  // where previous_region_ lies in the frame (empty: nothing kept)
+  cv::Mat previous_region_;   // the previous frame there: all that correction's detector reads of it
   double previous_score_ = std::numeric_limits<double>::quiet_NaN();   // the previous frame's score (NaN: none yet)
   double reference_score_ = std::numeric_limits<double>::quiet_NaN();  // first score of the current template
   int rejected_ = 0;
