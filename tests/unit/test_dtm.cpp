@@ -715,5 +715,44 @@ TEST(Dtm, RefiningEachMinimumByTheVerificationPlacesTheMatchCloser) {
   EXPECT_LT(refined, 0.75 * plain) << "refined " << refined << " px, plain " << plain << " px";
 }
 
+TEST(Dtm, LearnedReliabilityDiscountsTheBackgroundInsideTheDisc) {
+  // A round target (radius 11) in the middle of the 35×35 square, over a background redrawn every frame: the ring
+  // annulus between the target's edge and the disc's is background, different in every frame. Learning which disc
+  // pixels agree frame after frame weights those down, and the verified agreement of the (still) target rises.
+  const cv::Mat texture = clutter({200, 200}, 91);
+  const Box box{80, 80, kSize, kSize};
+  cv::Mat mask = cv::Mat::zeros(200, 200, CV_8U);
+  cv::circle(mask, {97, 97}, 11, cv::Scalar(255), cv::FILLED);
+  const auto frame_at = [&](int t) {
+    cv::Mat f(200, 200, CV_8U);
+    cv::RNG rng(static_cast<std::uint64_t>(1000 + t));
+    rng.fill(f, cv::RNG::UNIFORM, 0, 256);
+    cv::GaussianBlur(f, f, {5, 5}, 1.5);
+    texture.copyTo(f, mask);
+    return f;
+  };
+  const auto mean_agreement = [&](bool learn) {
+    DtmParams p;
+    p.learn_reliability = learn;
+    p.scale = false;
+    auto tracker = create_dtm(p);
+    tracker->init(frame_at(0), box);
+    double sum = 0.0;
+    int count = 0;
+    for (int t = 1; t <= 30; ++t) {
+      const TrackResult r = tracker->update(frame_at(t));
+      EXPECT_EQ(r.status, Status::tracking) << "frame " << t << (learn ? " with" : " without") << " learning";
+      if (t > 15 && std::isfinite(tracker->last_agreement())) {
+        sum += tracker->last_agreement();
+        ++count;
+      }
+    }
+    return count > 0 ? sum / count : 0.0;
+  };
+  const double learned = mean_agreement(true), uniform = mean_agreement(false);
+  // The disagreement 1 − agreement, about 30 % lower with the learned weights (0.11 against 0.16).
+  EXPECT_LT(1.0 - learned, 0.8 * (1.0 - uniform)) << "learned " << learned << ", uniform " << uniform;
+}
+
 }  // namespace
 }  // namespace tmtrack
