@@ -19,10 +19,18 @@ set(TMTRACK_PYTHON_INSTALL_DIR "lib/python${Python_VERSION_MAJOR}.${Python_VERSI
     CACHE STRING "Where `cmake --install` puts the Python module, relative to the prefix")
 install(TARGETS tmtrack_python LIBRARY DESTINATION ${TMTRACK_PYTHON_INSTALL_DIR})
 
+# The driver of distributed evaluations (`tmtrack eval --scheduler`, Dask) sits beside the module, in the build tree
+# and installed; the CLI finds it there and runs it with this interpreter.
+configure_file(tmtrack_dask.py ${PROJECT_BINARY_DIR}/python/tmtrack_dask.py COPYONLY)
+install(FILES tmtrack_dask.py DESTINATION ${TMTRACK_PYTHON_INSTALL_DIR})
+target_compile_definitions(tmtrack_cli PRIVATE TMTRACK_PYTHON_EXECUTABLE="${Python_EXECUTABLE}"
+                           TMTRACK_PYTHON_DIR="${PROJECT_BINARY_DIR}/python"
+                           TMTRACK_PYTHON_INSTALL_DIR="${CMAKE_INSTALL_PREFIX}/${TMTRACK_PYTHON_INSTALL_DIR}")
+
 # The Python tests (pytest, Debian's python3-pytest), one CTest test per file, in `make test`: the module from
 # build/python, the CLI for the agreement tests.
 if(TMTRACK_BUILD_TESTS)
-  foreach(name api cli_agreement)
+  foreach(name api cli_agreement dask_eval)
     add_test(NAME PyTmtrack.${name}
              COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
                      ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_${name}.py)

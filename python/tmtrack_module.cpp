@@ -20,6 +20,7 @@
 #include "tmtrack/camera/angles.hpp"
 #include "tmtrack/core/error.hpp"
 #include "tmtrack/core/sections.hpp"
+#include "tmtrack/eval/experiment.hpp"
 #include "tmtrack/eval/metrics.hpp"
 #include "tmtrack/io/sequence.hpp"
 #include "tmtrack/servo/pd_controller.hpp"
@@ -418,6 +419,34 @@ PYBIND11_MODULE(tmtrack, m) {
       "open_sequence", [](const std::string& source) { return std::make_unique<PySequence>(source); },
       py::arg("source"), "Opens an OTB folder, an image folder, a video file or a synth:SCENE?... source.");
 
+  m.def(
+      "result_key",
+      [](const std::string& tracker, const std::optional<py::dict>& params) {
+        return make_result_set(tracker, to_param_map(params)).key;
+      },
+      py::arg("tracker"), py::arg("params") = py::none(),
+      "The key of tracker's results with params overriding its defaults: 12 hex digits of FNV-1a 64 of its full "
+      "parameter set, the folder results/<tracker>/<key> of `tmtrack eval`.");
+  m.def(
+      "eval_task",
+      [](const std::string& sequence_dir, const std::string& sequence, const std::string& tracker,
+         const std::optional<py::dict>& params, const std::string& out_dir, const std::string& expected_key) {
+        const ResultSet set = make_result_set(tracker, to_param_map(params));
+        if (!expected_key.empty() && set.key != expected_key) {
+          value_error("eval_task: " + tracker + " with these parameters has the key " + set.key + " here, not " +
+                      expected_key + " (this tmtrack build resolves other defaults than the caller's: run the same "
+                      "build on every machine)");
+        }
+        const DatasetSequence seq{sequence, sequence_dir, {}};
+        py::gil_scoped_release release;  // the run is C++ alone; a Dask worker keeps its heartbeat meanwhile
+        run_result_task(seq, set, out_dir);
+        return set.key;
+      },
+      py::arg("sequence_dir"), py::arg("sequence"), py::arg("tracker"), py::arg("params"), py::arg("out_dir"),
+      py::arg("expected_key") = "",
+      "Runs tracker (params overriding its defaults) on the OTB folder sequence_dir and writes its result files "
+      "under out_dir/results/<tracker>/<key>/ (each atomically) exactly as `tmtrack eval` does: the same code. "
+      "ValueError when the key is not expected_key (when given). Returns the key.");
   m.def(
       "iou", [](const py::handle& a, const py::handle& b) { return iou(to_box(a, "iou"), to_box(b, "iou")); },
       py::arg("a"), py::arg("b"), "Intersection over union of two boxes.");

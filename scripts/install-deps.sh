@@ -17,6 +17,7 @@ packages=(
   gnuplot-nox                           # plots (PNG via the pngcairo terminal)
   pybind11-dev python3-dev              # the Python module tmtrack (built for /usr/bin/python3)
   python3-numpy python3-pytest python3-opencv  # its tests, examples/python and bench/python_overhead.py
+  python3-dask python3-distributed      # tmtrack eval --scheduler (dask-scheduler, dask-worker) and its test
 )
 if [[ "${TMTRACK_EXTRA_PACKAGES:-}" != "" ]]; then
   # shellcheck disable=SC2206

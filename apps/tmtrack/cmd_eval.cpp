@@ -1,6 +1,13 @@
 // `tmtrack eval DATASET_DIR`: run trackers over every OTB sequence of a folder, score them from their result files,
 // and write summary.json, summary.md, plots and a self-contained report.html.
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <cstdlib>
 #include <iostream>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -14,6 +21,10 @@
 #include "tmtrack/io/files.hpp"
 #include "tmtrack/track/tracker.hpp"
 
+#ifndef TMTRACK_PYTHON_EXECUTABLE
+#define TMTRACK_PYTHON_EXECUTABLE "/usr/bin/python3"
+#endif
+
 namespace tmtrack::cli {
 namespace {
 
@@ -24,6 +35,8 @@ struct EvalOptions {
   unsigned jobs = 1;
   std::string config;
   std::vector<std::string> sets;
+  std::vector<std::string> sweeps;
+  std::string scheduler;
   bool force = false;
   std::string figures_sequence;
   std::string figures_tracker;
@@ -40,50 +53,218 @@ std::vector<std::string> default_trackers() {
   return names;
 }
 
+
+/// One `--sweep section.field=v1,v2,...`: the assignments it stands for, one per value.
+std::vector<std::string> sweep_axis(const std::string& item) {
+  const auto eq = item.find('=');
+  const auto dot = item.find('.');
+  if (eq == std::string::npos || dot == std::string::npos || dot > eq || dot == 0 || dot + 1 == eq) {
+    throw UsageError("--sweep '" + item + "': expected section.field=value1,value2,... (e.g. dtm.window_scale=1.5,2,3)");
+  }
+  std::vector<std::string> assignments;
+  for (const auto& v : split_list(item.substr(eq + 1))) assignments.push_back(item.substr(0, eq + 1) + v);
+  if (assignments.empty()) throw UsageError("--sweep '" + item + "' gives no value");
+  return assignments;
+}
+
+/// The result sets of an evaluation: each tracker with the configuration, once per point of the sweep grid (the
+/// product of the `--sweep` axes). A point that does not touch a tracker's section gives the same key again and is
+/// kept once.
+std::vector<ResultSet> result_sets(const Config& config, const std::vector<std::string>& trackers,
+                                   const std::vector<std::string>& sweeps) {
+  std::vector<std::vector<std::string>> points{{}};
+  for (const auto& item : sweeps) {
+    std::vector<std::vector<std::string>> next;
+    for (const auto& point : points) {
+      for (const auto& a : sweep_axis(item)) {
+        next.push_back(point);
+        next.back().push_back(a);
+      }
+    }
+    points = std::move(next);
+  }
+  std::vector<ResultSet> sets;
+  for (const auto& t : trackers) {
+    for (const auto& point : points) {
+      Config c = config;
+      for (const auto& a : point) c.set(a);
+      const auto it = c.sections.find(t);
+      ResultSet set = make_result_set(t, it == c.sections.end() ? ParamMap{} : it->second);
+      const bool seen = std::any_of(sets.begin(), sets.end(), [&](const ResultSet& s) { return s.key == set.key; });
+      if (!seen) sets.push_back(std::move(set));
+    }
+  }
+  label_result_sets(sets);
+  return sets;
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string env_or(const char* name, const std::string& fallback) {
+  const char* v = std::getenv(name);
+  return v && *v ? std::string(v) : fallback;
+}
+
+/// The Python driver of distributed runs (python/tmtrack_dask.py, beside the module `tmtrack`): $TMTRACK_DASK_DRIVER,
+/// else the build tree's, else the installed one.
+std::filesystem::path dask_driver() {
+  std::vector<std::string> candidates;
+  if (const char* v = std::getenv("TMTRACK_DASK_DRIVER"); v && *v) candidates.emplace_back(v);
+#ifdef TMTRACK_PYTHON_DIR
+  candidates.emplace_back(std::string(TMTRACK_PYTHON_DIR) + "/tmtrack_dask.py");
+#endif
+#ifdef TMTRACK_PYTHON_INSTALL_DIR
+  candidates.emplace_back(std::string(TMTRACK_PYTHON_INSTALL_DIR) + "/tmtrack_dask.py");
+#endif
+  std::error_code ec;
+  for (const auto& c : candidates) {
+    if (std::filesystem::exists(c, ec)) return c;
+  }
+  throw Error("--scheduler: the distributed driver tmtrack_dask.py is not found (looked in: " +
+              (candidates.empty() ? std::string("nowhere; this build has no Python module") : [&] {
+                std::string l;
+                for (const auto& c : candidates) l += (l.empty() ? "" : ", ") + c;
+                return l;
+              }()) +
+              "); build the Python module (cmake -DTMTRACK_BUILD_PYTHON=ON) or set TMTRACK_DASK_DRIVER");
+}
+
+struct DaskOutcome {
+  std::size_t ran = 0;
+  std::vector<std::string> failed;  ///< "label/sequence: error"
+};
+
+/// Runs the pairs without results as Dask tasks (one per result set and sequence) on the cluster at `scheduler`
+/// through the Python driver; each task writes its result files into `out` exactly as a local run does.
+DaskOutcome run_on_dask(const std::string& scheduler, const std::vector<DatasetSequence>& sequences,
+                        const std::vector<ResultSet>& sets, const std::filesystem::path& out, bool force,
+                        std::size_t& skipped) {
+  const std::filesystem::path driver = dask_driver();
+  const std::filesystem::path out_abs = std::filesystem::absolute(out);
+  nlohmann::json tasks = nlohmann::json::array();
+  for (const auto& set : sets) {
+    write_result_params(out_abs, set);
+    for (const auto& seq : sequences) {
+      if (!force && result_present(out_abs, set, seq.name)) {
+        ++skipped;
+        continue;
+      }
+      nlohmann::json overrides = nlohmann::json::object();
+      for (const auto& [k, v] : set.overrides) overrides[k] = v;
+      tasks.push_back({{"tracker", set.tracker},
+                       {"key", set.key},
+                       {"label", set.label},
+                       {"overrides", overrides},
+                       {"sequence", seq.name},
+                       {"sequence_dir", std::filesystem::absolute(seq.path).string()}});
+    }
+  }
+  DaskOutcome outcome;
+  if (tasks.empty()) return outcome;
+  const nlohmann::json request = {{"scheduler", scheduler},
+                                  {"module_dir", driver.parent_path().string()},
+                                  {"out", out_abs.string()},
+                                  {"tasks", tasks}};
+  const std::filesystem::path request_file = out_abs / (".dask-request-" + std::to_string(::getpid()) + ".json");
+  write_file_atomic(request_file, request.dump(1) + "\n");
+  const std::string python = env_or("TMTRACK_PYTHON", TMTRACK_PYTHON_EXECUTABLE);
+  const std::string command = shell_quote(python) + " " + shell_quote(driver.string()) + " " +
+                              shell_quote(request_file.string());
+  spdlog::info("{} tasks on the Dask scheduler {} ({})", tasks.size(), scheduler, driver.string());
+  std::string reply;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) throw Error("--scheduler: cannot start " + python + ": " + std::strerror(errno));
+  char buf[4096];
+  while (const std::size_t n = std::fread(buf, 1, sizeof buf, pipe)) reply.append(buf, n);
+  const int status = pclose(pipe);
+  // The driver prints its reply as one stdout line after kReplyTag; its progress goes to stderr.
+  static constexpr std::string_view kReplyTag = "tmtrack-dask-reply: ";
+  const auto at = reply.rfind(kReplyTag);
+  nlohmann::json j;
+  try {
+    if (at == std::string::npos) throw std::runtime_error("no reply");
+    j = nlohmann::json::parse(reply.substr(at + kReplyTag.size()));
+  } catch (const std::exception&) {
+    throw Error("--scheduler " + scheduler + ": the driver " + driver.string() + " ended (status " +
+                std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) +
+                ") without a reply; see its messages above, or run it alone: " + command);
+  }
+  std::error_code ec;
+  std::filesystem::remove(request_file, ec);
+  if (j.contains("error") && !j["error"].is_null()) {
+    throw Error(j["error"].get<std::string>() + " (nothing is lost: finished pairs are kept and the same command "
+                                                "resumes)");
+  }
+  outcome.ran = j.value("ran", std::size_t{0});
+  for (const auto& f : j.value("failed", nlohmann::json::array())) {
+    outcome.failed.push_back(f.value("label", "") + "/" + f.value("sequence", "") + ": " + f.value("error", ""));
+  }
+  return outcome;
+}
+
 void run_eval(const EvalOptions& o) {
   Config config = o.config.empty() ? Config{} : load_config(o.config);
   for (const auto& s : o.sets) config.set(s);
   const std::vector<std::string> trackers = o.trackers.empty() ? default_trackers() : split_list(o.trackers);
   if (trackers.empty()) throw Error("--trackers '" + o.trackers + "' names no tracker");
   check_set_sections(o.sets, trackers);
+  std::vector<std::string> swept;
+  for (const auto& item : o.sweeps) swept.push_back(sweep_axis(item).front());
+  check_set_sections(swept, trackers);
   const std::vector<DatasetSequence> sequences = discover_sequences(o.dataset);
   const std::filesystem::path out(o.out);
+  const std::vector<ResultSet> sets = result_sets(config, trackers, o.sweeps);
 
   install_interrupt_handler();
-  ExperimentOptions options;
-  options.out_dir = out;
-  options.trackers = trackers;
-  for (const auto& [section, values] : config.sections) options.params[section] = values;
-  options.jobs = o.jobs;
-  options.force = o.force;
-  options.stop = &interrupt_flag();
-  Progress progress("eval", trackers.size() * sequences.size());
-  std::size_t ran = 0, skipped = 0;
-  options.on_task = [&](const TaskEvent& e) {
-    if (e.outcome == TaskEvent::Outcome::failed) {
-      progress.finish();
-      spdlog::error("{} on {} failed: {}", e.tracker, e.sequence, e.error);
-    } else {
-      if (e.outcome == TaskEvent::Outcome::ran) ++ran;
-      if (e.outcome == TaskEvent::Outcome::skipped) ++skipped;
-      const char* what = e.outcome == TaskEvent::Outcome::ran       ? "done"
-                         : e.outcome == TaskEvent::Outcome::skipped ? "skipped (results present)"
-                                                                    : "interrupted (nothing kept; it runs next time)";
-      // Off a terminal (a log file, CI) there is no bar: one line per finished run says how far the eval is.
-      if (progress.enabled()) {
-        spdlog::debug("{} on {}: {}", e.tracker, e.sequence, what);
+  std::size_t ran = 0, skipped = 0, failed = 0;
+  std::vector<std::string> failures;
+  if (!o.scheduler.empty()) {
+    spdlog::info("{} result sets x {} sequences -> {} (on Dask)", sets.size(), sequences.size(), out.string());
+    DaskOutcome d = run_on_dask(o.scheduler, sequences, sets, out, o.force, skipped);
+    ran = d.ran;
+    failed = d.failed.size();
+    for (const auto& f : d.failed) spdlog::error("{}", f);
+    failures = std::move(d.failed);
+  } else {
+    ExperimentOptions options;
+    options.out_dir = out;
+    options.sets = sets;
+    options.jobs = o.jobs;
+    options.force = o.force;
+    options.stop = &interrupt_flag();
+    Progress progress("eval", sets.size() * sequences.size());
+    options.on_task = [&](const TaskEvent& e) {
+      if (e.outcome == TaskEvent::Outcome::failed) {
+        progress.finish();
+        spdlog::error("{} on {} failed: {}", e.tracker, e.sequence, e.error);
+        failures.push_back(e.tracker + "/" + e.sequence + ": " + e.error);
       } else {
-        spdlog::info("eval {}/{}: {} on {} {}", e.completed, e.total, e.tracker, e.sequence, what);
+        if (e.outcome == TaskEvent::Outcome::ran) ++ran;
+        if (e.outcome == TaskEvent::Outcome::skipped) ++skipped;
+        const char* what = e.outcome == TaskEvent::Outcome::ran       ? "done"
+                           : e.outcome == TaskEvent::Outcome::skipped ? "skipped (results present)"
+                                                                      : "interrupted (nothing kept; it runs next time)";
+        // Off a terminal (a log file, CI) there is no bar: one line per finished run says how far the eval is.
+        if (progress.enabled()) {
+          spdlog::debug("{} on {}: {}", e.tracker, e.sequence, what);
+        } else {
+          spdlog::info("eval {}/{}: {} on {} {}", e.completed, e.total, e.tracker, e.sequence, what);
+        }
       }
-    }
-    progress.update(e.completed);
-  };
-  spdlog::info("{} trackers x {} sequences -> {}", trackers.size(), sequences.size(), out.string());
-  const std::size_t failed = run_experiment(sequences, options);
-  progress.finish();
+      progress.update(e.completed);
+    };
+    spdlog::info("{} result sets x {} sequences -> {}", sets.size(), sequences.size(), out.string());
+    failed = run_experiment(sequences, options);
+    progress.finish();
+  }
   spdlog::info("{} runs, {} already present, {} failed", ran, skipped, failed);
 
-  const EvaluationSummary summary = score_experiment(out, sequences, trackers);
+  EvaluationSummary summary = score_experiment(out, sequences, sets);
+  summary.failed = failures;
   const RunContext context = current_context(o.command);
   write_file_atomic(out / "summary.json", summary_json(summary, context));
   const std::string markdown = summary_markdown(summary, context);
@@ -91,14 +272,28 @@ void run_eval(const EvalOptions& o) {
   const std::vector<std::filesystem::path> plots = write_summary_plots(summary, out / "plots");
 
   std::optional<RunFigures> figures;
-  const std::string figures_tracker = !o.figures_tracker.empty() ? o.figures_tracker : trackers.front();
+  const std::string figures_tracker = !o.figures_tracker.empty() ? o.figures_tracker : sets.front().label;
   const std::string figures_sequence = !o.figures_sequence.empty() ? o.figures_sequence : sequences.front().name;
+  // A tracker is named by its label ("dtm", "dtm@KEY") or by its name (its first result set).
+  const auto find_set = [&](const std::string& name) -> const ResultSet* {
+    for (const auto& s : sets) {
+      if (s.label == name) return &s;
+    }
+    for (const auto& s : sets) {
+      if (s.tracker == name) return &s;
+    }
+    return nullptr;
+  };
+  const ResultSet* figures_set = find_set(figures_tracker);
+  const ResultSet* baseline_set = find_set(o.figures_baseline);
   for (const auto& seq : sequences) {
-    if (seq.name != figures_sequence) continue;
-    const auto run_csv = result_path(out, figures_tracker, seq.name, "_frames");
+    if (seq.name != figures_sequence || !figures_set) continue;
+    const auto run_csv = result_path(out, *figures_set, seq.name, "_frames");
     std::error_code ec;
     if (std::filesystem::exists(run_csv, ec)) {
-      figures = write_run_figures(run_csv, result_path(out, o.figures_baseline, seq.name, "_frames"),
+      const std::filesystem::path baseline_csv =
+          baseline_set ? result_path(out, *baseline_set, seq.name, "_frames") : std::filesystem::path{};
+      figures = write_run_figures(run_csv, baseline_csv,
                                   read_otb_boxes(seq.path / "groundtruth_rect.txt"), seq.name, figures_tracker,
                                   o.figures_baseline, out / "plots");
     }
@@ -123,14 +318,19 @@ void add_eval_command(CLI::App& app) {
   auto o = std::make_shared<EvalOptions>();
   auto* cmd = app.add_subcommand("eval", "Compare trackers on every OTB sequence of a folder (results, plots, report)");
   cmd->footer(
-      "Result layout under --out (a tracker/sequence pair whose .txt and _time.txt exist is skipped, so an\n"
-      "interrupted eval resumes):\n"
-      "  results/<tracker>/<sequence>.txt         boxes in OTB format: x,y,w,h, 1-based, one line per frame\n"
-      "                                           (the first is the initial box; nan,nan,nan,nan = no box)\n"
-      "  results/<tracker>/<sequence>_time.txt    seconds per frame, one line per frame (the first is init)\n"
-      "  results/<tracker>/<sequence>_frames.csv  every per-frame field (0-based box, status, score, prediction,\n"
-      "                                           update_ms, ...; the header names them)\n"
-      "  summary.json, summary.md, report.html    scored from the result files alone; plots/ holds the PNGs\n"
+      "Result layout under --out; KEY = 12 hex digits of FNV-1a 64 of the tracker's full parameter set (defaults +\n"
+      "overrides), so results of other parameters are never reused (a pair whose .txt and _time.txt exist under\n"
+      "its key is skipped, so an interrupted eval resumes):\n"
+      "  results/<tracker>/<KEY>/params.json            the tracker, the overrides and every parameter\n"
+      "  results/<tracker>/<KEY>/<sequence>.txt         boxes in OTB format: x,y,w,h, 1-based, one line per frame\n"
+      "                                                 (the first is the initial box; nan,nan,nan,nan = no box)\n"
+      "  results/<tracker>/<KEY>/<sequence>_time.txt    seconds per frame, one line per frame (the first is init)\n"
+      "  results/<tracker>/<KEY>/<sequence>_frames.csv  every per-frame field (0-based box, status, score,\n"
+      "                                                 prediction, update_ms, ...; the header names them)\n"
+      "  summary.json, summary.md, report.html          scored from the result files alone; plots/ the PNGs\n"
+      "A tracker with several parameter sets (--sweep) is reported as tracker@KEY.\n"
+      "--scheduler tcp://HOST:PORT runs one Dask task per (tracker, KEY, sequence) on that cluster (Debian:\n"
+      "python3-dask python3-distributed; workers need DATASET_DIR and --out at the same paths), then scores here.\n"
       "On a terminal a progress bar is drawn; otherwise one line is logged per finished run.");
   cmd->add_option("DATASET_DIR", o->dataset, "Folder of OTB-layout sequences (or one sequence)")->required();
   cmd->add_option("--trackers", o->trackers, "Comma-separated tracker names (default: all but tld)");
@@ -141,6 +341,10 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("-c,--config", o->config, "YAML configuration with parameter sections per tracker")
       ->check(CLI::ExistingFile);
   cmd->add_option("--set", o->sets, "Override a parameter: section.field=value (repeatable)");
+  cmd->add_option("--sweep", o->sweeps,
+                  "Evaluate every value of a parameter: section.field=v1,v2,... (repeatable: the grid of all)");
+  cmd->add_option("--scheduler", o->scheduler,
+                  "Run the tasks on the Dask cluster of this scheduler (tcp://HOST:PORT) instead of here");
   cmd->add_flag("--force", o->force, "Re-run pairs whose results already exist");
   cmd->add_option("--figures-sequence", o->figures_sequence,
                   "Sequence for the paper-style run figures (default: the first)");

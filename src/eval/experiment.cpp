@@ -6,6 +6,8 @@
 #include <numeric>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "tmtrack/core/error.hpp"
 #include "tmtrack/io/files.hpp"
 #include "tmtrack/io/otb.hpp"
@@ -16,6 +18,7 @@
 
 namespace tmtrack {
 namespace fs = std::filesystem;
+using ordered_json = nlohmann::ordered_json;
 
 namespace {
 
@@ -37,33 +40,6 @@ std::vector<double> read_times(const fs::path& path) {
     start = end + 1;
   }
   return times;
-}
-
-/// Runs one pair and writes its result files. Returns false when the run was interrupted (nothing written).
-bool run_task(const DatasetSequence& seq, const std::string& tracker_name, const ExperimentOptions& options) {
-  const auto it = options.params.find(tracker_name);
-  auto tracker = create_tracker(tracker_name, it == options.params.end() ? ParamMap{} : it->second);
-  Sequence s = open_sequence(seq.path.string());
-  if (s.groundtruth.empty() || !s.groundtruth.front()) {
-    throw Error(seq.path.string() + ": the first ground-truth box is missing");
-  }
-  RunOptions run_options;
-  run_options.stop = options.stop;
-  const RunResult run = run_tracker(*tracker, *s.frames, *s.groundtruth.front(), run_options);
-  if (run.interrupted) return false;  // leave no partial result: the pair runs again next time
-
-  std::string times, csv = track_csv_header();
-  for (const auto& f : run.frames) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.6f\n", f.result.update_ms / 1000.0);
-    times += buf;
-    csv += track_csv_row(f);
-  }
-  // The boxes file is written last: its presence marks the pair as done.
-  write_file_atomic(result_path(options.out_dir, tracker_name, seq.name, "_frames"), csv);
-  write_file_atomic(result_path(options.out_dir, tracker_name, seq.name, "_time"), times);
-  write_file_atomic(result_path(options.out_dir, tracker_name, seq.name), format_otb_boxes(boxes_of(run)));
-  return true;
 }
 
 template <std::size_t N>
@@ -108,9 +84,112 @@ AggregateResult aggregate(const std::string& tracker, const std::vector<const Se
 
 }  // namespace
 
-fs::path result_path(const fs::path& out_dir, const std::string& tracker, const std::string& sequence,
+std::uint64_t fnv1a64(std::string_view text) {
+  std::uint64_t h = 14695981039346656037ull;  // FNV-1a offset basis and prime, 64 bits
+  for (const char c : text) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+namespace {
+
+/// The canonical JSON of a tracker and its resolved parameters (compact, declaration order).
+std::string canonical_params(const std::string& tracker, const ordered_json& params) {
+  ordered_json j;
+  j["tracker"] = tracker;
+  j["params"] = params;
+  return j.dump();
+}
+
+}  // namespace
+
+ResultSet make_result_set(const std::string& tracker, const ParamMap& overrides) {
+  ResultSet set;
+  set.tracker = tracker;
+  set.overrides = overrides;
+  ordered_json params = ordered_json::object();
+  for (const auto& e : tracker_params(tracker, overrides)) params[e.name] = e.value;
+  set.params_json = canonical_params(tracker, params);
+  char key[17];
+  std::snprintf(key, sizeof key, "%016llx", static_cast<unsigned long long>(fnv1a64(set.params_json)));
+  set.key = std::string(key, 12);
+  set.label = tracker;
+  return set;
+}
+
+void label_result_sets(std::vector<ResultSet>& sets) {
+  std::map<std::string, std::size_t> per_tracker;
+  for (const auto& s : sets) ++per_tracker[s.tracker];
+  for (auto& s : sets) s.label = per_tracker[s.tracker] > 1 ? s.tracker + "@" + s.key : s.tracker;
+}
+
+fs::path result_dir(const fs::path& out_dir, const ResultSet& set) { return out_dir / "results" / set.tracker / set.key; }
+
+fs::path result_path(const fs::path& out_dir, const ResultSet& set, const std::string& sequence,
                      const std::string& kind) {
-  return out_dir / "results" / tracker / (sequence + kind + (kind == "_frames" ? ".csv" : ".txt"));
+  return result_dir(out_dir, set) / (sequence + kind + (kind == "_frames" ? ".csv" : ".txt"));
+}
+
+void write_result_params(const fs::path& out_dir, const ResultSet& set) {
+  const fs::path file = result_dir(out_dir, set) / "params.json";
+  std::error_code ec;
+  if (fs::exists(file, ec)) {
+    std::string found;
+    try {
+      const ordered_json j = ordered_json::parse(read_text_file(file));
+      found = canonical_params(j.at("tracker").get<std::string>(), j.at("params"));
+    } catch (const nlohmann::json::exception& e) {
+      found = std::string("unreadable JSON: ") + e.what();
+    }
+    if (found == set.params_json) return;
+    throw Error(file.string() + " describes other parameters than its key " + set.key + " (" + found + " instead of " +
+                    set.params_json + "); its results cannot be trusted: move the folder away and run again",
+                ErrorKind::invalid_value);
+  }
+  const ordered_json canonical = ordered_json::parse(set.params_json);
+  ordered_json j;
+  j["tracker"] = set.tracker;
+  j["key"] = set.key;
+  j["key_of"] = "the first 12 hex digits of FNV-1a 64 of the compact JSON {\"tracker\":...,\"params\":{...}}";
+  ordered_json overrides = ordered_json::object();
+  for (const auto& [name, value] : set.overrides) overrides[name] = value;
+  j["overrides"] = overrides;
+  j["params"] = canonical.at("params");
+  write_file_atomic(file, j.dump(2) + "\n");
+}
+
+bool result_present(const fs::path& out_dir, const ResultSet& set, const std::string& sequence) {
+  std::error_code ec;
+  return fs::exists(result_path(out_dir, set, sequence), ec) && fs::exists(result_path(out_dir, set, sequence, "_time"), ec);
+}
+
+bool run_result_task(const DatasetSequence& seq, const ResultSet& set, const fs::path& out_dir,
+                     const std::atomic<bool>* stop) {
+  auto tracker = create_tracker(set.tracker, set.overrides);
+  Sequence s = open_sequence(seq.path.string());
+  if (s.groundtruth.empty() || !s.groundtruth.front()) {
+    throw Error(seq.path.string() + ": the first ground-truth box is missing");
+  }
+  RunOptions run_options;
+  run_options.stop = stop;
+  const RunResult run = run_tracker(*tracker, *s.frames, *s.groundtruth.front(), run_options);
+  if (run.interrupted) return false;  // leave no partial result: the pair runs again next time
+
+  std::string times, csv = track_csv_header();
+  for (const auto& f : run.frames) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6f\n", f.result.update_ms / 1000.0);
+    times += buf;
+    csv += track_csv_row(f);
+  }
+  write_result_params(out_dir, set);
+  // The boxes file is written last: its presence marks the pair as done.
+  write_file_atomic(result_path(out_dir, set, seq.name, "_frames"), csv);
+  write_file_atomic(result_path(out_dir, set, seq.name, "_time"), times);
+  write_file_atomic(result_path(out_dir, set, seq.name), format_otb_boxes(boxes_of(run)));
+  return true;
 }
 
 std::vector<DatasetSequence> discover_sequences(const fs::path& dataset_dir) {
@@ -139,19 +218,16 @@ std::vector<DatasetSequence> discover_sequences(const fs::path& dataset_dir) {
 }
 
 std::size_t run_experiment(const std::vector<DatasetSequence>& sequences, const ExperimentOptions& options) {
-  // Validate tracker names and parameters before any work starts.
-  for (const auto& t : options.trackers) {
-    const auto it = options.params.find(t);
-    (void)tracker_params(t, it == options.params.end() ? ParamMap{} : it->second);
-  }
+  // Every set's params.json before any work starts: a key collision stops the experiment before it runs.
+  for (const auto& set : options.sets) write_result_params(options.out_dir, set);
 
   struct Task {
     const DatasetSequence* sequence;
-    const std::string* tracker;
+    const ResultSet* set;
   };
   std::vector<Task> tasks;
-  for (const auto& t : options.trackers) {
-    for (const auto& s : sequences) tasks.push_back({&s, &t});
+  for (const auto& set : options.sets) {
+    for (const auto& s : sequences) tasks.push_back({&s, &set});
   }
   std::mutex mutex;
   std::size_t next = 0, completed = 0, failed = 0;
@@ -164,16 +240,15 @@ std::size_t run_experiment(const std::vector<DatasetSequence>& sequences, const 
         task = tasks[next++];
       }
       TaskEvent event;
-      event.tracker = *task.tracker;
+      event.tracker = task.set->label;
       event.sequence = task.sequence->name;
-      std::error_code ec;
-      const bool done = fs::exists(result_path(options.out_dir, *task.tracker, task.sequence->name), ec) &&
-                        fs::exists(result_path(options.out_dir, *task.tracker, task.sequence->name, "_time"), ec);
-      if (done && !options.force) {
+      if (!options.force && result_present(options.out_dir, *task.set, task.sequence->name)) {
         event.outcome = TaskEvent::Outcome::skipped;
       } else {
         try {
-          if (!run_task(*task.sequence, *task.tracker, options)) event.outcome = TaskEvent::Outcome::interrupted;
+          if (!run_result_task(*task.sequence, *task.set, options.out_dir, options.stop)) {
+            event.outcome = TaskEvent::Outcome::interrupted;
+          }
         } catch (const std::exception& e) {
           event.outcome = TaskEvent::Outcome::failed;
           event.error = e.what();
@@ -195,16 +270,18 @@ std::size_t run_experiment(const std::vector<DatasetSequence>& sequences, const 
 }
 
 EvaluationSummary score_experiment(const fs::path& out_dir, const std::vector<DatasetSequence>& sequences,
-                                   const std::vector<std::string>& trackers) {
+                                   const std::vector<ResultSet>& sets) {
   EvaluationSummary summary;
-  summary.trackers = trackers;
+  summary.sets = sets;
+  for (const auto& set : sets) summary.trackers.push_back(set.label);
   for (const auto& s : sequences) summary.sequences.push_back(s.name);
   std::map<std::string, BoxSequence> truth;
   for (const auto& s : sequences) truth[s.name] = read_otb_boxes(s.path / "groundtruth_rect.txt");
 
-  for (const auto& t : trackers) {
+  for (const auto& set : sets) {
+    const std::string& t = set.label;
     for (const auto& s : sequences) {
-      const fs::path boxes_file = result_path(out_dir, t, s.name);
+      const fs::path boxes_file = result_path(out_dir, set, s.name);
       std::error_code ec;
       if (!fs::exists(boxes_file, ec)) {
         summary.missing.push_back(t + "/" + s.name);
@@ -216,7 +293,7 @@ EvaluationSummary score_experiment(const fs::path& out_dir, const std::vector<Da
       const BoxSequence boxes = read_otb_boxes(boxes_file);
       r.frames = boxes.size();
       r.scores = score_one_pass(boxes, truth[s.name]);
-      const fs::path time_file = result_path(out_dir, t, s.name, "_time");
+      const fs::path time_file = result_path(out_dir, set, s.name, "_time");
       if (fs::exists(time_file, ec)) {
         const std::vector<double> times = read_times(time_file);
         if (times.size() > 1) {
@@ -236,7 +313,7 @@ EvaluationSummary score_experiment(const fs::path& out_dir, const std::vector<Da
   for (const auto& s : sequences) {
     for (const auto& a : s.attributes) by_attribute[a].push_back(s.name);
   }
-  for (const auto& t : trackers) {
+  for (const auto& t : summary.trackers) {
     std::vector<const SequenceResult*> all;
     for (const auto& r : summary.per_sequence) {
       if (r.tracker == t) all.push_back(&r);

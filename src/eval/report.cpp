@@ -119,6 +119,62 @@ std::string sequences_note(const EvaluationSummary& s) {
   return note;
 }
 
+
+/// Every parameter of a result set, name → value, in declaration order (from its canonical JSON).
+std::vector<std::pair<std::string, std::string>> all_params(const ResultSet& set) {
+  std::vector<std::pair<std::string, std::string>> out;
+  const json j = json::parse(set.params_json);
+  for (const auto& [name, value] : j.at("params").items()) out.emplace_back(name, value.get<std::string>());
+  return out;
+}
+
+/// "a=1, b=2" of a parameter list; "defaults" when empty.
+std::string assignments_text(const std::vector<std::pair<std::string, std::string>>& values) {
+  std::string text;
+  for (const auto& [name, value] : values) text += (text.empty() ? "" : ", ") + name + "=" + value;
+  return text.empty() ? "defaults" : text;
+}
+
+std::vector<std::pair<std::string, std::string>> overrides_of(const ResultSet& set) {
+  return {set.overrides.begin(), set.overrides.end()};
+}
+
+/// The parameters whose values differ between the result sets of the same tracker (a sweep's axes), for `set`.
+std::vector<std::pair<std::string, std::string>> varying_params(const EvaluationSummary& s, const ResultSet& set) {
+  const auto mine = all_params(set);
+  std::vector<std::pair<std::string, std::string>> out;
+  for (std::size_t i = 0; i < mine.size(); ++i) {
+    for (const auto& other : s.sets) {
+      if (other.tracker != set.tracker || other.key == set.key) continue;
+      const auto theirs = all_params(other);
+      if (i < theirs.size() && theirs[i] != mine[i]) {
+        out.push_back(mine[i]);
+        break;
+      }
+    }
+  }
+  return out;
+}
+
+/// True when some tracker has several result sets (a sweep): the report gets a table of the points.
+bool has_sweep(const EvaluationSummary& s) {
+  for (const auto& a : s.sets) {
+    for (const auto& b : s.sets) {
+      if (a.tracker == b.tracker && a.key != b.key) return true;
+    }
+  }
+  return false;
+}
+
+const AggregateResult* overall_of(const EvaluationSummary& s, const std::string& label) {
+  for (const auto& a : s.overall) {
+    if (a.tracker == label) return &a;
+  }
+  return nullptr;
+}
+
+std::string result_folder(const ResultSet& set) { return "results/" + set.tracker + "/" + set.key; }
+
 }  // namespace
 
 RunContext current_context(std::string command) {
@@ -180,6 +236,37 @@ std::string summary_json(const EvaluationSummary& s, const RunContext& context) 
   }
   j["per_sequence"] = per_sequence;
   j["missing"] = s.missing;
+  j["failed"] = s.failed;
+  json sets = json::array();
+  for (const auto& set : s.sets) {
+    json overrides = json::object(), params = json::object();
+    for (const auto& [name, value] : set.overrides) overrides[name] = value;
+    for (const auto& [name, value] : all_params(set)) params[name] = value;
+    sets.push_back({{"label", set.label},
+                    {"tracker", set.tracker},
+                    {"key", set.key},
+                    {"results", result_folder(set)},
+                    {"overrides", overrides},
+                    {"params", params}});
+  }
+  j["result_sets"] = sets;
+  if (has_sweep(s)) {
+    json points = json::array();
+    for (const auto& set : s.sets) {
+      json varying = json::object();
+      for (const auto& [name, value] : varying_params(s, set)) varying[name] = value;
+      const AggregateResult* a = overall_of(s, set.label);
+      const bool scored = a && a->sequences;
+      points.push_back({{"label", set.label},
+                        {"key", set.key},
+                        {"varying", varying},
+                        {"sequences", a ? a->sequences : 0},
+                        {"auc", scored ? json(a->auc) : json(nullptr)},
+                        {"precision20", scored ? json(a->precision20) : json(nullptr)},
+                        {"fps", a ? a->fps : 0.0}});
+    }
+    j["sweep"] = points;
+  }
   return j.dump(2) + "\n";
 }
 
@@ -243,6 +330,26 @@ std::string summary_markdown(const EvaluationSummary& s, const RunContext& conte
     md << "\nMissing results (failed or not run): ";
     for (const auto& m : s.missing) md << m << " ";
     md << "\n";
+  }
+  if (!s.failed.empty()) {
+    md << "\nFailed runs:\n\n";
+    for (const auto& f : s.failed) md << "- " << f << "\n";
+  }
+  md << "\nParameter sets (each key names the full parameter set; every value is in summary.json and in "
+     << "results/<tracker>/<key>/params.json):\n\n| tracker | key | parameters given (the rest are defaults) |\n"
+     << "|---|---|---|\n";
+  for (const auto& set : s.sets) {
+    md << "| " << set.label << " | " << set.key << " | " << assignments_text(overrides_of(set)) << " |\n";
+  }
+  if (has_sweep(s)) {
+    md << "\nSweep points:\n\n| tracker | key | parameters that vary | success AUC | precision@20 | fps (seq. mean) |\n"
+       << "|---|---|---|---:|---:|---:|\n";
+    for (const auto& set : s.sets) {
+      const AggregateResult* a = overall_of(s, set.label);
+      md << "| " << set.label << " | " << set.key << " | " << assignments_text(varying_params(s, set)) << " | "
+         << (a ? figure(*a, a->auc) : "–") << " | " << (a ? figure(*a, a->precision20) : "–") << " | "
+         << (a && a->timed_frames ? fixed(a->fps, 1) : "–") << " |\n";
+    }
   }
   return md.str();
 }
@@ -398,7 +505,35 @@ std::string summary_html(const EvaluationSummary& s, const RunContext& context, 
       << (a.timed_frames ? fixed(a.mean_ms, 2) : "–") << "</td><td>" << (a.timed_frames ? fixed(a.p99_ms, 2) : "–")
       << "</td><td>" << (a.timed_frames ? fixed(a.fps, 1) : "–") << "</td></tr>\n";
   }
-  h << "</table>\n<h2>Plots</h2>\n";
+  h << "</table>\n";
+  if (has_sweep(s)) {
+    h << "<h2>Sweep</h2>\n<table id=\"sweep\"><tr><th>tracker</th><th>key</th><th>parameters that vary</th>"
+      << "<th>success AUC</th><th>precision@20</th><th>fps (seq. mean)</th></tr>\n";
+    for (const auto& set : s.sets) {
+      const AggregateResult* a = overall_of(s, set.label);
+      h << "<tr><td>" << html_escape(set.label) << "</td><td>" << set.key << "</td><td>"
+        << html_escape(assignments_text(varying_params(s, set))) << "</td><td>" << (a ? figure(*a, a->auc) : "–")
+        << "</td><td>" << (a ? figure(*a, a->precision20) : "–") << "</td><td>"
+        << (a && a->timed_frames ? fixed(a->fps, 1) : "–") << "</td></tr>\n";
+    }
+    h << "</table>\n";
+  }
+  h << "<h2>Parameter sets</h2>\n<p>Results are keyed by the tracker's full parameter set (defaults and "
+    << "overrides); each key's folder holds its <code>params.json</code>.</p>\n<table id=\"parameter-sets\">"
+    << "<tr><th>tracker</th><th>key</th><th>results</th><th>parameters given</th><th>every parameter</th></tr>\n";
+  for (const auto& set : s.sets) {
+    h << "<tr><td>" << html_escape(set.label) << "</td><td>" << set.key << "</td><td><code>"
+      << html_escape(result_folder(set)) << "</code></td><td>" << html_escape(assignments_text(overrides_of(set)))
+      << "</td><td style=\"text-align:left\"><details><summary>" << all_params(set).size()
+      << " parameters</summary>" << html_escape(assignments_text(all_params(set))) << "</details></td></tr>\n";
+  }
+  h << "</table>\n";
+  if (!s.failed.empty()) {
+    h << "<h2>Failed runs</h2>\n<ul id=\"failed\">";
+    for (const auto& f : s.failed) h << "<li>" << html_escape(f) << "</li>";
+    h << "</ul>\n";
+  }
+  h << "<h2>Plots</h2>\n";
   for (const auto& p : plots) h << image(p) << "\n";
   h << "<h2>Per sequence (success AUC)</h2>\n<table id=\"per-sequence\"><tr><th>sequence</th>";
   for (const auto& t : s.trackers) h << "<th>" << html_escape(t) << "</th>";

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.hpp"
+#include "tmtrack/eval/experiment.hpp"
 #include "tmtrack/eval/plot.hpp"
 #include "tmtrack/io/files.hpp"
 #include "tmtrack/sim/scenes.hpp"
@@ -99,7 +100,7 @@ TEST(CliEvalInterrupted, MeansAreOverTheFinishedSequencesAndSaySo) {
   write_scene(*make_scene(SceneKind::satellite, options), root / "data" / "b_long");
   const CliResult r =
       interrupt_cli("eval " + (root / "data").string() + " --trackers csrt -o " + (root / "out").string(),
-                    root / "out" / "results" / "csrt" / "a_short.txt", 1, 0.5, root);
+                    result_path(root / "out", make_result_set("csrt"), "a_short"), 1, 0.5, root);
   EXPECT_EQ(r.exit_code, 3) << r.output;
   EXPECT_NE(r.output.find("[info] eval 1/2: csrt on a_short done"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("[info] eval 2/2: csrt on b_long interrupted"), std::string::npos) << r.output;
@@ -112,8 +113,9 @@ TEST(CliEvalInterrupted, MeansAreOverTheFinishedSequencesAndSaySo) {
 TEST(CliEvalHelp, DocumentsTheResultLayout) {
   const CliResult r = run_cli("eval --help");
   EXPECT_EQ(r.exit_code, 0) << r.output;
-  for (const char* line : {"results/<tracker>/<sequence>.txt", "results/<tracker>/<sequence>_time.txt",
-                           "results/<tracker>/<sequence>_frames.csv", "summary.json"}) {
+  for (const char* line : {"results/<tracker>/<KEY>/params.json", "results/<tracker>/<KEY>/<sequence>.txt",
+                           "results/<tracker>/<KEY>/<sequence>_time.txt",
+                           "results/<tracker>/<KEY>/<sequence>_frames.csv", "summary.json", "--scheduler", "--sweep"}) {
     EXPECT_NE(r.output.find(line), std::string::npos) << line << "\n" << r.output;
   }
 }

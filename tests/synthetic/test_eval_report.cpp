@@ -44,9 +44,9 @@ TEST_F(EvalReport, WritesResultFilesAndScoresThem) {
   ASSERT_EQ(first_.exit_code, 0) << first_.output;
   for (const char* tracker : {"tm", "mosse"}) {
     for (const char* seq : {"sat", "ground"}) {
-      EXPECT_TRUE(fs::exists(result_path(root_ / "out", tracker, seq))) << tracker << "/" << seq;
-      EXPECT_TRUE(fs::exists(result_path(root_ / "out", tracker, seq, "_time")));
-      EXPECT_TRUE(fs::exists(result_path(root_ / "out", tracker, seq, "_frames")));
+      EXPECT_TRUE(fs::exists(result_path(root_ / "out", make_result_set(tracker), seq))) << tracker << "/" << seq;
+      EXPECT_TRUE(fs::exists(result_path(root_ / "out", make_result_set(tracker), seq, "_time")));
+      EXPECT_TRUE(fs::exists(result_path(root_ / "out", make_result_set(tracker), seq, "_frames")));
     }
   }
   nlohmann::json summary;
@@ -58,7 +58,7 @@ TEST_F(EvalReport, WritesResultFilesAndScoresThem) {
   }
   // The overall AUC is the mean of the per-sequence AUCs, each scored from the result files.
   const auto sequences = discover_sequences(root_ / "data");
-  const EvaluationSummary s = score_experiment(root_ / "out", sequences, {"tm"});
+  const EvaluationSummary s = score_experiment(root_ / "out", sequences, {make_result_set("tm")});
   ASSERT_EQ(s.per_sequence.size(), 2u);
   EXPECT_NEAR(summary["overall"]["tm"]["auc"].get<double>(),
               (s.per_sequence[0].scores.auc + s.per_sequence[1].scores.auc) / 2.0, 1e-12);
@@ -75,7 +75,7 @@ TEST_F(EvalReport, SpeedIsFrameWeightedAndBothFrameCountsAreNamed) {
     std::vector<double> ms;
     std::size_t lines = 0;
     for (const char* seq : {"sat", "ground"}) {
-      std::ifstream in(result_path(root_ / "out", tracker, seq, "_time"));
+      std::ifstream in(result_path(root_ / "out", make_result_set(tracker), seq, "_time"));
       std::size_t n = 0;
       for (double s = 0; in >> s; ++n) {
         if (n > 0) ms.push_back(s * 1000.0);  // the first line is the initialisation

@@ -2,20 +2,25 @@
 /// @file
 /// Running trackers over a dataset and scoring them from their result files alone (got-10k / pysot style).
 ///
-/// Layout of an experiment folder:
+/// Layout of an experiment folder; KEY names the tracker's full parameter set (`ResultSet::key`):
 /// ```
-/// OUT/results/<tracker>/<sequence>.txt         OTB boxes, 1-based, one line per frame (first = initial box)
-/// OUT/results/<tracker>/<sequence>_time.txt    seconds per frame, one line per frame (first = init)
-/// OUT/results/<tracker>/<sequence>_frames.csv  the per-frame CSV of io/track_csv.hpp
+/// OUT/results/<tracker>/<KEY>/params.json           the tracker and every parameter (defaults + overrides)
+/// OUT/results/<tracker>/<KEY>/<sequence>.txt         OTB boxes, 1-based, one line per frame (first = initial box)
+/// OUT/results/<tracker>/<KEY>/<sequence>_time.txt    seconds per frame, one line per frame (first = init)
+/// OUT/results/<tracker>/<KEY>/<sequence>_frames.csv  the per-frame CSV of io/track_csv.hpp
 /// ```
-/// A (tracker, sequence) pair whose `.txt` and `_time.txt` exist is skipped, so an interrupted evaluation resumes.
+/// A (result set, sequence) pair whose `.txt` and `_time.txt` exist is skipped, so an interrupted evaluation
+/// resumes; results of other parameters live under another key and are never reused. (Results of the layout before
+/// keys, `OUT/results/<tracker>/<sequence>.txt`, are not read.)
 
 #include <atomic>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "tmtrack/core/params.hpp"
@@ -34,9 +39,49 @@ struct DatasetSequence {
 /// Throws `Error` when the folder does not exist or holds no OTB sequence.
 std::vector<DatasetSequence> discover_sequences(const std::filesystem::path& dataset_dir);
 
+/// What produced a set of results: a tracker and its full parameter set. Results are keyed by it.
+struct ResultSet {
+  std::string tracker;  ///< factory name ("dtm")
+  ParamMap overrides;   ///< the values given (config file, `--set`, a sweep point); the rest are defaults
+  /// The canonical JSON of the tracker and every parameter after the overrides (compact, declaration order):
+  /// `{"tracker":"dtm","params":{"field":"value",...}}`, values as `tracker_params` formats them.
+  std::string params_json;
+  /// 12 hex digits of the FNV-1a 64-bit hash of `params_json`: stable across runs, builds and machines.
+  std::string key;
+  /// Its name in reports: the tracker name, or "tracker@key" when the experiment has several sets of the tracker.
+  std::string label;
+};
+
+/// The result set of `tracker` with `overrides` (validated: throws `Error` for an unknown tracker or field or a bad
+/// value). `label` is the tracker name.
+ResultSet make_result_set(const std::string& tracker, const ParamMap& overrides = {});
+
+/// Gives sets of a tracker that appears with several keys the label "tracker@key" (the others keep the tracker
+/// name), so every label is unique.
+void label_result_sets(std::vector<ResultSet>& sets);
+
+/// FNV-1a, 64 bits (Fowler, Noll, Vo), of `text`.
+std::uint64_t fnv1a64(std::string_view text);
+
+/// `OUT/results/<tracker>/<key>`.
+std::filesystem::path result_dir(const std::filesystem::path& out_dir, const ResultSet& set);
+
+/// Writes `params.json` of `set` into its result folder (once; an existing identical one is left alone). Throws
+/// `Error` when the folder's `params.json` names other parameters (a key collision, or a file edited by hand).
+void write_result_params(const std::filesystem::path& out_dir, const ResultSet& set);
+
+/// True when the pair's boxes and times files exist (the boxes file is written last).
+bool result_present(const std::filesystem::path& out_dir, const ResultSet& set, const std::string& sequence);
+
+/// Runs `set` on one sequence and writes its result files (each atomically: temporary file + rename, the boxes file
+/// last) and `params.json`. The one code path of local and distributed evaluations. Returns false when `stop` was
+/// raised mid-run (nothing written). Throws `Error` when the sequence cannot be read or the tracker fails.
+bool run_result_task(const DatasetSequence& sequence, const ResultSet& set, const std::filesystem::path& out_dir,
+                     const std::atomic<bool>* stop = nullptr);
+
 /// Progress of an experiment, reported after each (tracker, sequence) task.
 struct TaskEvent {
-  std::string tracker;
+  std::string tracker;  ///< the result set's label
   std::string sequence;
   /// `interrupted`: stopped by `ExperimentOptions::stop` mid-run; nothing is written, the pair runs again next time.
   enum class Outcome { ran, skipped, failed, interrupted } outcome = Outcome::ran;
@@ -47,9 +92,8 @@ struct TaskEvent {
 
 struct ExperimentOptions {
   std::filesystem::path out_dir;
-  std::vector<std::string> trackers;
-  /// Parameter overrides per tracker name (a config file's sections).
-  std::map<std::string, ParamMap, std::less<>> params;
+  /// What to run: one result set per tracker and parameter set (`make_result_set`, `label_result_sets`).
+  std::vector<ResultSet> sets;
   /// Parallel tasks. Timings are measured per task; more jobs than cores distorts them.
   unsigned jobs = 1;
   /// Re-run pairs whose results already exist.
@@ -58,13 +102,13 @@ struct ExperimentOptions {
   std::function<void(const TaskEvent&)> on_task;  ///< called from worker threads, one call at a time
 };
 
-/// Runs every tracker on every sequence, writing the result files above. Tracker failures on a sequence are
+/// Runs every result set on every sequence, writing the result files above. Tracker failures on a sequence are
 /// reported through `on_task` and do not stop the experiment. Returns the number of failed tasks.
 std::size_t run_experiment(const std::vector<DatasetSequence>& sequences, const ExperimentOptions& options);
 
 /// The scores of one tracker on one sequence, from its result files.
 struct SequenceResult {
-  std::string tracker;
+  std::string tracker;       ///< the result set's label
   std::string sequence;
   OnePassScores scores;      ///< `scores.frames_scored`: frames with a valid ground-truth box
   std::size_t frames = 0;    ///< result lines (every frame run, the initial box included); not the scored frames
@@ -97,20 +141,23 @@ struct AggregateResult {
 };
 
 struct EvaluationSummary {
-  std::vector<std::string> trackers;
+  std::vector<std::string> trackers;  ///< labels of the result sets, in `sets` order
+  std::vector<ResultSet> sets;
   std::vector<std::string> sequences;
   std::vector<SequenceResult> per_sequence;                 ///< every (tracker, sequence) with results
   std::vector<AggregateResult> overall;                     ///< one per tracker, in `trackers` order
   std::map<std::string, std::vector<AggregateResult>> per_attribute;  ///< attribute → one per tracker
   std::vector<std::string> missing;                         ///< "tracker/sequence" pairs without results
+  /// "tracker/sequence: error" of the runs that failed in this evaluation (filled by the caller of the runs)
+  std::vector<std::string> failed;
 };
 
 /// Scores the result files under `out_dir` against the sequences' ground truth.
 EvaluationSummary score_experiment(const std::filesystem::path& out_dir, const std::vector<DatasetSequence>& sequences,
-                                   const std::vector<std::string>& trackers);
+                                   const std::vector<ResultSet>& sets);
 
 /// Path of a result file: `kind` is "" (boxes), "_time" or "_frames" (CSV).
-std::filesystem::path result_path(const std::filesystem::path& out_dir, const std::string& tracker,
+std::filesystem::path result_path(const std::filesystem::path& out_dir, const ResultSet& set,
                                   const std::string& sequence, const std::string& kind = "");
 
 }  // namespace tmtrack

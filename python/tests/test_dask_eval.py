@@ -1,0 +1,205 @@
+"""`tmtrack eval --scheduler` on a real Dask cluster of this machine: a scheduler and two workers as processes
+(localhost, free ports, one thread each), 4 sequences x 2 trackers, one worker killed (SIGKILL) while it runs a task.
+The result files must be byte-identical to a local `tmtrack eval` of the same data (the per-frame times excepted:
+they are measured), and summary.json must give the same figures.
+
+No timing assertions: every wait is for an event (a log line, a file, a process exit) with a generous timeout.
+Every process started here dies with the test (its own session, killed in a finalizer; PR_SET_PDEATHSIG should the
+test process itself be killed)."""
+import ctypes
+import json
+import os
+import pathlib
+import signal
+import subprocess
+import time
+
+import pytest
+
+distributed = pytest.importorskip("distributed", reason="python3-distributed is not installed (make deps)")
+
+import tmtrack  # noqa: E402  (the module from build/python, for the keys)
+
+TRACKERS = ["dtm", "tm"]
+WAIT = 120.0  # seconds: generous, for a loaded 2-core machine
+
+
+def _die_with_parent():
+    os.setsid()
+    ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+
+
+class Processes:
+    """Processes started by a test, each in its own session; stop() kills whatever is left of their groups."""
+
+    def __init__(self):
+        self.started = []
+
+    def start(self, args, log, **kwargs):
+        f = open(log, "wb")
+        p = subprocess.Popen(args, stdout=f, stderr=subprocess.STDOUT, preexec_fn=_die_with_parent, **kwargs)
+        f.close()
+        self.started.append(p)
+        return p
+
+    def stop(self):
+        for p in self.started:
+            try:
+                os.killpg(p.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            try:
+                p.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                pass
+
+
+@pytest.fixture
+def processes():
+    procs = Processes()
+    yield procs
+    procs.stop()
+
+
+def wait_for(what, predicate, timeout=WAIT):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(0.05)
+    pytest.fail("timed out after %g s waiting for %s" % (timeout, what))
+
+
+@pytest.fixture(scope="module")
+def dataset(cli, tmp_path_factory):
+    """Four OTB-layout synthetic sequences, each long enough that a task runs for a while (~1 s)."""
+    root = tmp_path_factory.mktemp("dask_data")
+    for i, kind in enumerate(["satellite", "ground", "satellite", "ground"]):
+        subprocess.run([cli, "synth", kind, str(root / ("seq%d_%s" % (i, kind))), "--frames", "60", "--size",
+                        "480x360", "--seed", str(11 + i)], check=True, capture_output=True)
+    return root
+
+
+def frames_without_times(path):
+    """A per-frame CSV without its measured columns (update_ms): everything else must be byte-identical."""
+    lines = path.read_text().splitlines()
+    header = lines[0].split(",")
+    timed = [i for i, name in enumerate(header) if name.endswith("_ms")]
+    return [",".join(v for i, v in enumerate(line.split(",")) if i not in timed) for line in lines]
+
+
+def start_cluster(processes, tmp_path):
+    scheduler_file = tmp_path / "scheduler.json"
+    processes.start(["dask-scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file",
+                     str(scheduler_file)], tmp_path / "scheduler.log", cwd=tmp_path)
+    wait_for("the scheduler file", lambda: scheduler_file.exists() and scheduler_file.stat().st_size > 0)
+    address = wait_for("the scheduler address", lambda: json.loads(scheduler_file.read_text()).get("address"))
+    workers = {}
+    for name in ["w1", "w2"]:
+        (tmp_path / name).mkdir()
+        log = tmp_path / (name + ".log")
+        workers[name] = (processes.start(
+            ["dask-worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard", "--name", name,
+             "--local-directory", str(tmp_path / name), "--death-timeout", "60"], log, cwd=tmp_path), log)
+    for name, (_, log) in workers.items():
+        wait_for("worker %s to register" % name, lambda log=log: b"Registered to" in log.read_bytes())
+    return address, workers
+
+
+def test_dask_eval_with_a_killed_worker_equals_a_local_eval(cli, dataset, tmp_path, processes):
+    sequences = sorted(p.name for p in dataset.iterdir())
+    assert len(sequences) == 4
+    local = tmp_path / "local"
+    subprocess.run([cli, "eval", str(dataset), "--trackers", ",".join(TRACKERS), "--out", str(local), "--jobs",
+                    "1"], check=True, capture_output=True, timeout=300)
+
+    address, workers = start_cluster(processes, tmp_path)
+    dist = tmp_path / "dist"
+    eval_log = tmp_path / "eval.log"
+    run = processes.start([cli, "eval", str(dataset), "--trackers", ",".join(TRACKERS), "--out", str(dist),
+                           "--scheduler", address], eval_log)
+
+    # The first task to start: kill its worker while the task runs (the line is printed as the task begins).
+    def started():
+        for name, (proc, log) in workers.items():
+            for line in log.read_text(errors="replace").splitlines():
+                if line.startswith("tmtrack-dask-task: start"):
+                    return name, line
+        return None
+
+    killed, start_line = wait_for("a task to start on a worker", started)
+    workers[killed][0].send_signal(signal.SIGKILL)
+    assert workers[killed][0].wait(timeout=WAIT) == -signal.SIGKILL
+    survivor = [n for n in workers if n != killed][0]
+
+    try:
+        code = run.wait(timeout=300)
+    except subprocess.TimeoutExpired:
+        pytest.fail("the distributed eval did not finish:\n" + eval_log.read_text(errors="replace"))
+    output = eval_log.read_text(errors="replace")
+    assert code == 0, output
+    assert "0 failed" in output, output
+
+    # The task of the killed worker ran again on the other one (Dask reschedules the tasks of a lost worker).
+    task = start_line.split(" pid ")[0]
+    survivor_log = workers[survivor][1].read_text(errors="replace")
+    assert task + " pid" in survivor_log, (start_line, survivor_log)
+
+    # Same keys, same files: boxes byte for byte, per-frame CSVs but for the measured time columns.
+    for tracker in TRACKERS:
+        key = tmtrack.result_key(tracker)
+        local_dir, dist_dir = local / "results" / tracker / key, dist / "results" / tracker / key
+        assert (dist_dir / "params.json").read_bytes() == (local_dir / "params.json").read_bytes()
+        for seq in sequences:
+            assert (dist_dir / (seq + ".txt")).read_bytes() == (local_dir / (seq + ".txt")).read_bytes(), (tracker,
+                                                                                                          seq)
+            assert frames_without_times(dist_dir / (seq + "_frames.csv")) == \
+                frames_without_times(local_dir / (seq + "_frames.csv")), (tracker, seq)
+            times = (dist_dir / (seq + "_time.txt")).read_text().splitlines()
+            assert len(times) == len((local_dir / (seq + ".txt")).read_text().splitlines())
+        # Nothing but finished files is counted: no partial file is left where the scorer reads.
+        assert not list(dist_dir.glob("*.partial")) or all(
+            not p.name.endswith((".txt", ".csv")) for p in dist_dir.iterdir() if p.suffix == ".partial")
+
+    # The same summary figures (accuracy; speed is measured, so it differs).
+    a = json.loads((local / "summary.json").read_text())
+    b = json.loads((dist / "summary.json").read_text())
+    assert a["trackers"] == b["trackers"] == TRACKERS
+    assert b["missing"] == [] and b["failed"] == []
+    for tracker in TRACKERS:
+        for figure in ["sequences", "auc", "precision20", "normalized_precision", "mean_iou", "result_lines",
+                       "frames_scored", "success_curve", "precision_curve"]:
+            assert a["overall"][tracker][figure] == b["overall"][tracker][figure], (tracker, figure)
+    per = lambda s: [(r["tracker"], r["sequence"], r["auc"], r["precision20"], r["frames"]) for r in s["per_sequence"]]
+    assert per(a) == per(b)
+    assert [s["key"] for s in a["result_sets"]] == [s["key"] for s in b["result_sets"]]
+
+
+def test_unreachable_scheduler_fails_with_a_clear_message(cli, dataset, tmp_path):
+    # A port nothing listens on: bind one, close it.
+    import socket
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    env = dict(os.environ, TMTRACK_DASK_CONNECT_TIMEOUT="3")
+    r = subprocess.run([cli, "eval", str(dataset), "--trackers", "tm", "--out", str(tmp_path / "out"), "--scheduler",
+                        "tcp://127.0.0.1:%d" % port], capture_output=True, text=True, timeout=120, env=env)
+    assert r.returncode != 0
+    message = r.stdout + r.stderr
+    assert "cannot reach the Dask scheduler" in message and "tcp://127.0.0.1:%d" % port in message, message
+    assert "dask-scheduler" in message, message
+    assert not list((tmp_path / "out").glob("results/tm/*/*.txt"))
+
+
+def test_missing_dask_names_the_debian_packages(cli, dataset, tmp_path):
+    # An interpreter that cannot import distributed: the system one with its site packages switched off and only an
+    # empty folder on its path... is still the system one; instead, shadow the module with one that fails to import.
+    shadow = tmp_path / "shadow"
+    shadow.mkdir()
+    (shadow / "distributed.py").write_text("raise ImportError('No module named distributed (shadowed by a test)')\n")
+    env = dict(os.environ, PYTHONPATH=str(shadow))
+    r = subprocess.run([cli, "eval", str(dataset), "--trackers", "tm", "--out", str(tmp_path / "out"), "--scheduler",
+                        "tcp://127.0.0.1:1"], capture_output=True, text=True, timeout=120, env=env)
+    assert r.returncode != 0
+    assert "python3-dask python3-distributed" in r.stdout + r.stderr, r.stdout + r.stderr
