@@ -108,7 +108,10 @@ def main(argv):
         pending = set(futures)
         lost_since = None
         while pending:
-            done, pending = distributed.wait(pending, timeout=1.0, return_when="FIRST_COMPLETED")
+            try:
+                done, pending = distributed.wait(pending, timeout=1.0, return_when="FIRST_COMPLETED")
+            except TimeoutError:  # none finished within the second: check on the scheduler, wait again
+                done = set()
             for future in done:
                 task = futures[future]
                 if future.status == "finished":

@@ -73,11 +73,14 @@ def wait_for(what, predicate, timeout=WAIT):
 
 @pytest.fixture(scope="module")
 def dataset(cli, tmp_path_factory):
-    """Four OTB-layout synthetic sequences, each long enough that a task runs for a while (~1 s)."""
+    """Four small OTB-layout synthetic sequences (30 frames, 320x240): a task takes a fraction of a second. The
+    worker is killed once it prints that a task started; whether the task is still running then or has finished and
+    holds its reply, Dask runs it again on the other worker (a lost worker's unfinished and in-memory tasks are
+    rescheduled), which the test checks."""
     root = tmp_path_factory.mktemp("dask_data")
     for i, kind in enumerate(["satellite", "ground", "satellite", "ground"]):
-        subprocess.run([cli, "synth", kind, str(root / ("seq%d_%s" % (i, kind))), "--frames", "60", "--size",
-                        "480x360", "--seed", str(11 + i)], check=True, capture_output=True)
+        subprocess.run([cli, "synth", kind, str(root / ("seq%d_%s" % (i, kind))), "--frames", "30", "--size",
+                        "320x240", "--seed", str(11 + i)], check=True, capture_output=True)
     return root
 
 
@@ -158,9 +161,9 @@ def test_dask_eval_with_a_killed_worker_equals_a_local_eval(cli, dataset, tmp_pa
                 frames_without_times(local_dir / (seq + "_frames.csv")), (tracker, seq)
             times = (dist_dir / (seq + "_time.txt")).read_text().splitlines()
             assert len(times) == len((local_dir / (seq + ".txt")).read_text().splitlines())
-        # Nothing but finished files is counted: no partial file is left where the scorer reads.
-        assert not list(dist_dir.glob("*.partial")) or all(
-            not p.name.endswith((".txt", ".csv")) for p in dist_dir.iterdir() if p.suffix == ".partial")
+        # Finished files only: a killed task may leave a `.partial` temporary, which nothing reads.
+        expected = {"params.json"} | {seq + kind for seq in sequences for kind in (".txt", "_time.txt", "_frames.csv")}
+        assert {p.name for p in dist_dir.iterdir() if not p.name.endswith(".partial")} == expected
 
     # The same summary figures (accuracy; speed is measured, so it differs).
     a = json.loads((local / "summary.json").read_text())
