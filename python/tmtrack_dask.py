@@ -26,6 +26,7 @@ import json
 import os
 import sys
 import time
+from concurrent.futures import CancelledError
 
 REPLY_TAG = "tmtrack-dask-reply: "
 
@@ -37,6 +38,12 @@ def log(message):
 def reply(**fields):
     fields.setdefault("error", None)
     print(REPLY_TAG + json.dumps(fields), flush=True)
+
+
+def lost_message(scheduler, done, total):
+    return ("--scheduler %s: the connection to the Dask scheduler was lost mid-run (%d of %d tasks done here); "
+            "check that the scheduler runs there and has workers, then run the same command again" % (
+                scheduler, done, total))
 
 
 def run_task(module_dir, out, task):
@@ -112,6 +119,10 @@ def main(argv):
                 done, pending = distributed.wait(pending, timeout=1.0, return_when="FIRST_COMPLETED")
             except TimeoutError:  # none finished within the second: check on the scheduler, wait again
                 done = set()
+            except CancelledError:  # the client gave up reconnecting: the scheduler (and its tasks) are gone
+                reply(ran=ran, failed=failed, result_bytes=result_bytes, seconds=time.perf_counter() - started,
+                      error=lost_message(scheduler, ran + len(failed), len(tasks)))
+                return 3
             for future in done:
                 task = futures[future]
                 if future.status == "finished":
@@ -134,14 +145,17 @@ def main(argv):
             lost_since = lost_since or time.perf_counter()
             if time.perf_counter() - lost_since > lost_timeout:
                 reply(ran=ran, failed=failed, result_bytes=result_bytes, seconds=time.perf_counter() - started,
-                      error="--scheduler %s: the connection to the Dask scheduler was lost mid-run (%d of %d tasks "
-                            "done, %g s without it); check that the scheduler runs there, then run the same command "
-                            "again" % (scheduler, ran + len(failed), len(tasks), lost_timeout))
+                      error=lost_message(scheduler, ran + len(failed), len(tasks)))
                 return 3
     except KeyboardInterrupt:
         reply(ran=ran, failed=failed, result_bytes=result_bytes, seconds=time.perf_counter() - started,
               error="interrupted")
         return 4
+    except Exception as e:  # anything else from Dask: say what, keep what finished
+        reply(ran=ran, failed=failed, result_bytes=result_bytes, seconds=time.perf_counter() - started,
+              error="--scheduler %s: the Dask run stopped: %s: %s; finished pairs are kept, run the same command "
+                    "again" % (scheduler, type(e).__name__, e))
+        return 3
     finally:
         try:
             client.cancel(list(futures))
