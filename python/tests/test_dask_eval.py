@@ -92,14 +92,14 @@ def frames_without_times(path):
     return [",".join(v for i, v in enumerate(line.split(",")) if i not in timed) for line in lines]
 
 
-def start_cluster(processes, tmp_path):
+def start_cluster(processes, tmp_path, names=("w1", "w2")):
     scheduler_file = tmp_path / "scheduler.json"
     processes.start(["dask-scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file",
                      str(scheduler_file)], tmp_path / "scheduler.log", cwd=tmp_path)
     wait_for("the scheduler file", lambda: scheduler_file.exists() and scheduler_file.stat().st_size > 0)
     address = wait_for("the scheduler address", lambda: json.loads(scheduler_file.read_text()).get("address"))
     workers = {}
-    for name in ["w1", "w2"]:
+    for name in names:
         (tmp_path / name).mkdir()
         log = tmp_path / (name + ".log")
         workers[name] = (processes.start(
@@ -177,6 +177,27 @@ def test_dask_eval_with_a_killed_worker_equals_a_local_eval(cli, dataset, tmp_pa
     per = lambda s: [(r["tracker"], r["sequence"], r["auc"], r["precision20"], r["frames"]) for r in s["per_sequence"]]
     assert per(a) == per(b)
     assert [s["key"] for s in a["result_sets"]] == [s["key"] for s in b["result_sets"]]
+
+
+def test_unreadable_sequence_is_reported_and_the_rest_completes(cli, dataset, tmp_path, processes):
+    data = tmp_path / "data"
+    data.mkdir()
+    for seq in sorted(dataset.iterdir())[:2]:
+        (data / seq.name).symlink_to(seq)
+    broken = data / "zz_broken"
+    subprocess.run([cli, "synth", "satellite", str(broken), "--frames", "5", "--size", "160x120"], check=True,
+                   capture_output=True)
+    (broken / "img" / "0001.jpg").write_bytes(b"not a jpeg")
+    address, _ = start_cluster(processes, tmp_path, names=("w1",))
+    out = tmp_path / "out"
+    r = subprocess.run([cli, "eval", str(data), "--trackers", "tm", "--out", str(out), "--scheduler", address],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 1, r.stdout + r.stderr  # a run failed, as a local eval says
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["missing"] == ["tm/zz_broken"]
+    assert len(summary["failed"]) == 1 and "0001.jpg" in summary["failed"][0], summary["failed"]
+    assert summary["overall"]["tm"]["sequences"] == 2
+    assert "Failed runs" in (out / "summary.md").read_text()
 
 
 def test_unreachable_scheduler_fails_with_a_clear_message(cli, dataset, tmp_path):
