@@ -42,7 +42,8 @@ def reply(**fields):
 
 def lost_message(scheduler, done, total):
     return ("--scheduler %s: the connection to the Dask scheduler was lost mid-run (%d of %d tasks done here); "
-            "check that the scheduler runs there and has workers, then run the same command again" % (
+            "finished pairs are kept: check that the scheduler runs there and has workers, then run the same command "
+            "again to resume" % (
                 scheduler, done, total))
 
 

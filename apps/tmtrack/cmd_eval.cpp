@@ -121,15 +121,13 @@ std::filesystem::path dask_driver() {
   candidates.emplace_back(std::string(TMTRACK_PYTHON_INSTALL_DIR) + "/tmtrack_dask.py");
 #endif
   std::error_code ec;
+  std::string looked;
   for (const auto& c : candidates) {
     if (std::filesystem::exists(c, ec)) return c;
+    looked += (looked.empty() ? "" : ", ") + c;
   }
   throw Error("--scheduler: the distributed driver tmtrack_dask.py is not found (looked in: " +
-              (candidates.empty() ? std::string("nowhere; this build has no Python module") : [&] {
-                std::string l;
-                for (const auto& c : candidates) l += (l.empty() ? "" : ", ") + c;
-                return l;
-              }()) +
+              (looked.empty() ? std::string("nowhere: this build has no Python module") : looked) +
               "); build the Python module (cmake -DTMTRACK_BUILD_PYTHON=ON) or set TMTRACK_DASK_DRIVER");
 }
 
@@ -195,10 +193,9 @@ DaskOutcome run_on_dask(const std::string& scheduler, const std::vector<DatasetS
   }
   std::error_code ec;
   std::filesystem::remove(request_file, ec);
-  if (j.contains("error") && !j["error"].is_null()) {
-    throw Error(j["error"].get<std::string>() + " (nothing is lost: finished pairs are kept and the same command "
-                                                "resumes)");
-  }
+  // Interrupted (SIGINT reaches the driver too): score what finished, as a local eval does; run_eval then exits 3.
+  const std::string error = j.value("error", nlohmann::json()).is_string() ? j["error"].get<std::string>() : "";
+  if (!error.empty() && !(error == "interrupted" && interrupt_flag().load())) throw Error(error);
   outcome.ran = j.value("ran", std::size_t{0});
   for (const auto& f : j.value("failed", nlohmann::json::array())) {
     outcome.failed.push_back(f.value("label", "") + "/" + f.value("sequence", "") + ": " + f.value("error", ""));

@@ -179,6 +179,40 @@ def test_dask_eval_with_a_killed_worker_equals_a_local_eval(cli, dataset, tmp_pa
     assert [s["key"] for s in a["result_sets"]] == [s["key"] for s in b["result_sets"]]
 
 
+def test_lost_scheduler_fails_clearly_and_the_same_command_resumes(cli, dataset, tmp_path, processes):
+    # The Dask client gives up reconnecting after its connect timeout: 5 s here instead of 20.
+    env = dict(os.environ, TMTRACK_DASK_CONNECT_TIMEOUT="5")
+    first = tmp_path / "first"
+    first.mkdir()
+    address, workers = start_cluster(processes, first, names=("w1",))
+    scheduler = processes.started[0]
+    out = tmp_path / "out"
+    command = [cli, "eval", str(dataset), "--trackers", ",".join(TRACKERS), "--out", str(out), "--scheduler"]
+    run = processes.start(command + [address], tmp_path / "eval1.log", env=env)
+    worker_log = workers["w1"][1]
+    wait_for("a task to start", lambda: b"tmtrack-dask-task: start" in worker_log.read_bytes())
+    scheduler.send_signal(signal.SIGKILL)
+    assert run.wait(timeout=300) == 1
+    output = (tmp_path / "eval1.log").read_text(errors="replace")
+    assert "the connection to the Dask scheduler was lost mid-run" in output, output
+    assert "run the same command again" in output, output
+
+    # A new cluster; the same command: the pairs finished before the loss are kept, the others run.
+    second = tmp_path / "second"
+    second.mkdir()
+    address, _ = start_cluster(processes, second, names=("w2",))
+    r = subprocess.run(command + [address], capture_output=True, text=True, timeout=300, env=env)
+    assert r.returncode == 0, r.stdout + r.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["missing"] == [] and summary["failed"] == []
+    assert [summary["overall"][t]["sequences"] for t in TRACKERS] == [4, 4]
+    import re
+    ran, present = map(int, re.search(r"(\d+) runs, (\d+) already present", r.stdout + r.stderr).groups())
+    # Every pair once: those finished before the loss (by the first worker, which may still finish the task it was
+    # running) are present, the rest ran now.
+    assert ran + present == 8, r.stdout + r.stderr
+
+
 def test_unreadable_sequence_is_reported_and_the_rest_completes(cli, dataset, tmp_path, processes):
     data = tmp_path / "data"
     data.mkdir()

@@ -1,8 +1,12 @@
 #include "tmtrack/io/files.hpp"
 
+#include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <sstream>
+#include <string>
+
+#include <unistd.h>
 
 #include "tmtrack/core/error.hpp"
 
@@ -11,9 +15,16 @@ namespace fs = std::filesystem;
 
 namespace {
 
+/// `path.HOST-PID-N.partial`: a name of this writer alone, so two writers of the same file (a Dask task run again
+/// while the first run still finishes, on this machine or another one sharing the folder) never write into one
+/// temporary file; the last rename wins, and each renamed file is whole.
 fs::path partial_path(const fs::path& path) {
+  static std::atomic<unsigned long> counter{0};
+  char host[256] = "host";
+  if (gethostname(host, sizeof host) != 0) host[0] = '\0';
+  host[sizeof host - 1] = '\0';
   fs::path p = path;
-  p += ".partial";
+  p += "." + std::string(host) + "-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + ".partial";
   return p;
 }
 

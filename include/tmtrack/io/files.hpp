@@ -9,8 +9,8 @@
 
 namespace tmtrack {
 
-/// Writes `content` to `path` atomically (temporary file in the same folder, then rename). Creates missing parent
-/// folders. Throws `Error` naming the path when it cannot be written.
+/// Writes `content` to `path` atomically (a temporary file of this writer alone in the same folder,
+/// `path.HOST-PID-N.partial`, then rename). Creates missing parent folders. Throws `Error` naming the path when it cannot be written.
 void write_file_atomic(const std::filesystem::path& path, std::string_view content);
 
 /// Reads a whole text file. Throws `Error` naming the path when it cannot be read.
