@@ -15,10 +15,17 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// `path.HOST-PID-N.partial`: a name of this writer alone, so two writers of the same file (a Dask task run again
-/// while the first run still finishes, on this machine or another one sharing the folder) never write into one
-/// temporary file; the last rename wins, and each renamed file is whole.
+/// `path.partial`: where StreamingFile keeps the lines of a file not yet committed.
 fs::path partial_path(const fs::path& path) {
+  fs::path p = path;
+  p += ".partial";
+  return p;
+}
+
+/// `path.HOST-PID-N.partial`: a temporary name of this writer alone, so two writers of the same file (a Dask task
+/// run again while the first run still finishes, on this machine or another one sharing the folder) never write
+/// into one temporary file; the last rename wins, and each renamed file is whole.
+fs::path private_partial_path(const fs::path& path) {
   static std::atomic<unsigned long> counter{0};
   char host[256] = "host";
   if (gethostname(host, sizeof host) != 0) host[0] = '\0';
@@ -47,7 +54,7 @@ void ensure_parent(const fs::path& path) {
 
 void write_file_atomic(const fs::path& path, std::string_view content) {
   ensure_parent(path);
-  const fs::path tmp = partial_path(path);
+  const fs::path tmp = private_partial_path(path);
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) cannot_write(path, std::strerror(errno));

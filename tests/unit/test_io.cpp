@@ -2,6 +2,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
@@ -70,7 +72,9 @@ TEST(Files, AtomicWriteLeavesNoPartialFile) {
   const fs::path dir = fresh_dir("atomic");
   write_file_atomic(dir / "sub" / "a.txt", "hello\n");
   EXPECT_EQ(read_text_file(dir / "sub" / "a.txt"), "hello\n");
-  EXPECT_FALSE(fs::exists(dir / "sub" / "a.txt.partial"));
+  std::vector<std::string> names;  // the file alone: no temporary left beside it
+  for (const auto& e : fs::directory_iterator(dir / "sub")) names.push_back(e.path().filename().string());
+  EXPECT_EQ(names, std::vector<std::string>{"a.txt"});
   EXPECT_NE(error_of([&] { write_file_atomic(dir / "sub", "x"); }).find("cannot write"), std::string::npos);
 }
 
