@@ -434,7 +434,8 @@ PYBIND11_MODULE(tmtrack, m) {
         const ResultSet set = make_result_set(tracker, to_param_map(params));
         if (!expected_key.empty() && set.key != expected_key) {
           value_error("eval_task: " + tracker + " with these parameters has the key " + set.key + " here, not " +
-                      expected_key + " (this tmtrack build resolves other defaults than the caller's: run the same "
+                      expected_key +
+                      " (this tmtrack build resolves other defaults than the caller's: run the same "
                       "build on every machine)");
         }
         const DatasetSequence seq{sequence, sequence_dir, {}};

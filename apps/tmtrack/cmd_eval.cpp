@@ -59,7 +59,8 @@ std::vector<std::string> sweep_axis(const std::string& item) {
   const auto eq = item.find('=');
   const auto dot = item.find('.');
   if (eq == std::string::npos || dot == std::string::npos || dot > eq || dot == 0 || dot + 1 == eq) {
-    throw UsageError("--sweep '" + item + "': expected section.field=value1,value2,... (e.g. dtm.window_scale=1.5,2,3)");
+    throw UsageError("--sweep '" + item +
+                     "': expected section.field=value1,value2,... (e.g. dtm.window_scale=1.5,2,3)");
   }
   std::vector<std::string> assignments;
   for (const auto& v : split_list(item.substr(eq + 1))) assignments.push_back(item.substr(0, eq + 1) + v);
@@ -170,8 +171,8 @@ DaskOutcome run_on_dask(const std::string& scheduler, const std::vector<DatasetS
   const std::filesystem::path request_file = out_abs / (".dask-request-" + std::to_string(::getpid()) + ".json");
   write_file_atomic(request_file, request.dump(1) + "\n");
   const std::string python = env_or("TMTRACK_PYTHON", TMTRACK_PYTHON_EXECUTABLE);
-  const std::string command = shell_quote(python) + " " + shell_quote(driver.string()) + " " +
-                              shell_quote(request_file.string());
+  const std::string command =
+      shell_quote(python) + " " + shell_quote(driver.string()) + " " + shell_quote(request_file.string());
   spdlog::info("{} tasks on the Dask scheduler {} ({})", tasks.size(), scheduler, driver.string());
   std::string reply;
   FILE* pipe = popen(command.c_str(), "r");
@@ -290,9 +291,8 @@ void run_eval(const EvalOptions& o) {
     if (std::filesystem::exists(run_csv, ec)) {
       const std::filesystem::path baseline_csv =
           baseline_set ? result_path(out, *baseline_set, seq.name, "_frames") : std::filesystem::path{};
-      figures = write_run_figures(run_csv, baseline_csv,
-                                  read_otb_boxes(seq.path / "groundtruth_rect.txt"), seq.name, figures_tracker,
-                                  o.figures_baseline, out / "plots");
+      figures = write_run_figures(run_csv, baseline_csv, read_otb_boxes(seq.path / "groundtruth_rect.txt"), seq.name,
+                                  figures_tracker, o.figures_baseline, out / "plots");
     }
   }
   if (!o.figures_sequence.empty() && !figures) {
@@ -332,7 +332,9 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("DATASET_DIR", o->dataset, "Folder of OTB-layout sequences (or one sequence)")->required();
   cmd->add_option("--trackers", o->trackers, "Comma-separated tracker names (default: all but tld)");
   cmd->add_option("-o,--out", o->out, "Output folder")->capture_default_str();
-  cmd->add_option("-j,--jobs", o->jobs, "Parallel runs (timings are distorted when above the core count)")
+  cmd->add_option("-j,--jobs", o->jobs,
+                  "Parallel runs here (timings are distorted when above the core count; with --scheduler the "
+                  "workers' threads decide)")
       ->check(CLI::Range(1u, 64u))
       ->capture_default_str();
   cmd->add_option("-c,--config", o->config, "YAML configuration with parameter sections per tracker")

@@ -125,7 +125,9 @@ void label_result_sets(std::vector<ResultSet>& sets) {
   for (auto& s : sets) s.label = per_tracker[s.tracker] > 1 ? s.tracker + "@" + s.key : s.tracker;
 }
 
-fs::path result_dir(const fs::path& out_dir, const ResultSet& set) { return out_dir / "results" / set.tracker / set.key; }
+fs::path result_dir(const fs::path& out_dir, const ResultSet& set) {
+  return out_dir / "results" / set.tracker / set.key;
+}
 
 fs::path result_path(const fs::path& out_dir, const ResultSet& set, const std::string& sequence,
                      const std::string& kind) {
@@ -162,7 +164,8 @@ void write_result_params(const fs::path& out_dir, const ResultSet& set) {
 
 bool result_present(const fs::path& out_dir, const ResultSet& set, const std::string& sequence) {
   std::error_code ec;
-  return fs::exists(result_path(out_dir, set, sequence), ec) && fs::exists(result_path(out_dir, set, sequence, "_time"), ec);
+  return fs::exists(result_path(out_dir, set, sequence), ec) &&
+         fs::exists(result_path(out_dir, set, sequence, "_time"), ec);
 }
 
 bool run_result_task(const DatasetSequence& seq, const ResultSet& set, const fs::path& out_dir,

@@ -119,7 +119,6 @@ std::string sequences_note(const EvaluationSummary& s) {
   return note;
 }
 
-
 /// Every parameter of a result set, name → value, in declaration order (from its canonical JSON).
 std::vector<std::pair<std::string, std::string>> all_params(const ResultSet& set) {
   std::vector<std::pair<std::string, std::string>> out;
@@ -173,7 +172,9 @@ const AggregateResult* overall_of(const EvaluationSummary& s, const std::string&
   return nullptr;
 }
 
-std::string result_folder(const ResultSet& set) { return "results/" + set.tracker + "/" + set.key; }
+std::string result_folder(const ResultSet& set) {
+  return "results/" + set.tracker + "/" + set.key;
+}
 
 }  // namespace
 
@@ -524,8 +525,8 @@ std::string summary_html(const EvaluationSummary& s, const RunContext& context, 
   for (const auto& set : s.sets) {
     h << "<tr><td>" << html_escape(set.label) << "</td><td>" << set.key << "</td><td><code>"
       << html_escape(result_folder(set)) << "</code></td><td>" << html_escape(assignments_text(overrides_of(set)))
-      << "</td><td style=\"text-align:left\"><details><summary>" << all_params(set).size()
-      << " parameters</summary>" << html_escape(assignments_text(all_params(set))) << "</details></td></tr>\n";
+      << "</td><td style=\"text-align:left\"><details><summary>" << all_params(set).size() << " parameters</summary>"
+      << html_escape(assignments_text(all_params(set))) << "</details></td></tr>\n";
   }
   h << "</table>\n";
   if (!s.failed.empty()) {

@@ -1,12 +1,12 @@
 #include "tmtrack/io/files.hpp"
 
+#include <unistd.h>
+
 #include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <sstream>
 #include <string>
-
-#include <unistd.h>
 
 #include "tmtrack/core/error.hpp"
 

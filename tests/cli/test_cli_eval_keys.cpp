@@ -3,9 +3,8 @@
 // of its grid, each under its own key, with a table of the points in the report.
 #include <gtest/gtest.h>
 
-#include <set>
-
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "cli_runner.hpp"
 #include "tmtrack/eval/experiment.hpp"
@@ -62,9 +61,9 @@ TEST_F(CliEvalKeys, ChangedParameterComputesNewResultsAndKeepsTheOld) {
   EXPECT_EQ(params["key"], unverified.key);
   EXPECT_EQ(params["params"]["verify"], "false");
   EXPECT_EQ(params["overrides"]["verify"], "false");
-  EXPECT_EQ(nlohmann::json::parse(read_text_file(result_dir(root_ / "out", defaults) / "params.json"))["params"]
-                                                                                                       ["verify"],
-            "true");
+  EXPECT_EQ(
+      nlohmann::json::parse(read_text_file(result_dir(root_ / "out", defaults) / "params.json"))["params"]["verify"],
+      "true");
   // The report names the key and the parameters given.
   const auto summary = nlohmann::json::parse(read_text_file(root_ / "out" / "summary.json"));
   ASSERT_EQ(summary["result_sets"].size(), 1u);
@@ -125,8 +124,7 @@ TEST_F(CliEvalKeys, SweepEvaluatesTheGridWithATableOfPoints) {
   EXPECT_TRUE(found);
   EXPECT_TRUE(summary["overall"].contains("tm"));  // one set: the tracker's own name
   const std::string md = read_text_file(root_ / "out" / "summary.md");
-  EXPECT_NE(md.find("| " + label + " | " + point.key + " | window_scale=3, verify=false | "), std::string::npos)
-      << md;
+  EXPECT_NE(md.find("| " + label + " | " + point.key + " | window_scale=3, verify=false | "), std::string::npos) << md;
   EXPECT_NE(read_text_file(root_ / "out" / "report.html").find("<table id=\"sweep\">"), std::string::npos);
 
   // The grid again with one more value: only the new points run.
