@@ -155,6 +155,12 @@ std::vector<std::pair<std::string, std::string>> varying_params(const Evaluation
   return out;
 }
 
+/// The varying parameters of `set` as text; "–" for a tracker with one set (nothing varies).
+std::string varying_text(const EvaluationSummary& s, const ResultSet& set) {
+  const auto varying = varying_params(s, set);
+  return varying.empty() ? "–" : assignments_text(varying);
+}
+
 /// True when some tracker has several result sets (a sweep): the report gets a table of the points.
 bool has_sweep(const EvaluationSummary& s) {
   for (const auto& a : s.sets) {
@@ -347,7 +353,7 @@ std::string summary_markdown(const EvaluationSummary& s, const RunContext& conte
        << "|---|---|---|---:|---:|---:|\n";
     for (const auto& set : s.sets) {
       const AggregateResult* a = overall_of(s, set.label);
-      md << "| " << set.label << " | " << set.key << " | " << assignments_text(varying_params(s, set)) << " | "
+      md << "| " << set.label << " | " << set.key << " | " << varying_text(s, set) << " | "
          << (a ? figure(*a, a->auc) : "–") << " | " << (a ? figure(*a, a->precision20) : "–") << " | "
          << (a && a->timed_frames ? fixed(a->fps, 1) : "–") << " |\n";
     }
@@ -513,7 +519,7 @@ std::string summary_html(const EvaluationSummary& s, const RunContext& context, 
     for (const auto& set : s.sets) {
       const AggregateResult* a = overall_of(s, set.label);
       h << "<tr><td>" << html_escape(set.label) << "</td><td>" << set.key << "</td><td>"
-        << html_escape(assignments_text(varying_params(s, set))) << "</td><td>" << (a ? figure(*a, a->auc) : "–")
+        << html_escape(varying_text(s, set)) << "</td><td>" << (a ? figure(*a, a->auc) : "–")
         << "</td><td>" << (a ? figure(*a, a->precision20) : "–") << "</td><td>"
         << (a && a->timed_frames ? fixed(a->fps, 1) : "–") << "</td></tr>\n";
     }
