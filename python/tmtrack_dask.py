@@ -73,7 +73,18 @@ def run_task(module_dir, out, task):
             "worker_pid": os.getpid()}
 
 
+def die_with_parent():
+    """On Linux, end with the CLI that started this driver (killed, crashed): no driver left submitting tasks."""
+    try:
+        import ctypes
+        import signal
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):  # not Linux / glibc: the driver ends when its tasks are done
+        pass
+
+
 def main(argv):
+    die_with_parent()
     if len(argv) != 2:
         print(__doc__, file=sys.stderr)
         return 2

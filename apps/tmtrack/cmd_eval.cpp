@@ -171,8 +171,9 @@ DaskOutcome run_on_dask(const std::string& scheduler, const std::vector<DatasetS
   const std::filesystem::path request_file = out_abs / (".dask-request-" + std::to_string(::getpid()) + ".json");
   write_file_atomic(request_file, request.dump(1) + "\n");
   const std::string python = env_or("TMTRACK_PYTHON", TMTRACK_PYTHON_EXECUTABLE);
+  // exec: the driver replaces the shell, so it is this process's child and ends with it (PR_SET_PDEATHSIG).
   const std::string command =
-      shell_quote(python) + " " + shell_quote(driver.string()) + " " + shell_quote(request_file.string());
+      "exec " + shell_quote(python) + " " + shell_quote(driver.string()) + " " + shell_quote(request_file.string());
   spdlog::info("{} tasks on the Dask scheduler {} ({})", tasks.size(), scheduler, driver.string());
   std::string reply;
   FILE* pipe = popen(command.c_str(), "r");

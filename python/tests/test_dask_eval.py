@@ -9,14 +9,16 @@ test process itself be killed)."""
 import ctypes
 import json
 import os
-import pathlib
 import signal
 import subprocess
 import time
 
 import pytest
 
-distributed = pytest.importorskip("distributed", reason="python3-distributed is not installed (make deps)")
+try:
+    import distributed  # noqa: F401  (the workers and the driver need it; the test checks it is there)
+except ImportError as e:  # make deps installs it: a missing one is a broken setup, not a reason to skip
+    pytest.fail("the Dask tests need python3-dask python3-distributed (make deps): %s" % e, pytrace=False)
 
 import tmtrack  # noqa: E402  (the module from build/python, for the keys)
 
@@ -125,7 +127,7 @@ def test_dask_eval_with_a_killed_worker_equals_a_local_eval(cli, dataset, tmp_pa
 
     # The first task to start: kill its worker while the task runs (the line is printed as the task begins).
     def started():
-        for name, (proc, log) in workers.items():
+        for name, (_, log) in workers.items():
             for line in log.read_text(errors="replace").splitlines():
                 if line.startswith("tmtrack-dask-task: start"):
                     return name, line
