@@ -1,5 +1,6 @@
 #include "tmtrack/track/opencv_trackers.hpp"
 
+#include <cmath>
 #include <type_traits>
 
 #include <opencv2/tracking.hpp>
@@ -54,6 +55,12 @@ namespace {
 constexpr int kMilMinSide = 3;
 constexpr int kMilMinArea = 20;
 
+/// OpenCV 4.6's TLD dereferences a null pointer in init (SIGSEGV, found by fuzz_update) on wide, short boxes that
+/// cover more than about 58 % of the frame's width (measured: 70×20 and 70×4 in a 120×68 frame, 140×20 and 230×30
+/// in 240×136 crash; 60×4, 60×20, 120×10, 130×10 and 140×25 do not), so tmtrack refuses TLD boxes wider or taller
+/// than half the frame.
+constexpr double kTldMaxFrameFraction = 0.5;
+
 /// Adapts an OpenCV tracker: `Api` is `cv::Tracker` (current API, integer boxes) or `cv::legacy::Tracker` (sub-pixel
 /// boxes, `Rect` is then `cv::Rect2d`). Grey frames are passed as BGR: KCF's colour-names features fail on one channel.
 /// The initial box is clipped to the frame; a box smaller than `min_side` x `min_side` or `min_area` pixels inside the
@@ -64,8 +71,13 @@ template <typename Api, typename Rect>
 class OpenCvTracker final : public Tracker {
  public:
   OpenCvTracker(std::string_view name, std::vector<ParamEntry> params, std::function<cv::Ptr<Api>()> make,
-                int min_side = 1, int min_area = 1)
-      : name_(name), params_(std::move(params)), make_(std::move(make)), min_side_(min_side), min_area_(min_area) {}
+                int min_side = 1, int min_area = 1, double max_frame_fraction = 1.0)
+      : name_(name),
+        params_(std::move(params)),
+        make_(std::move(make)),
+        min_side_(min_side),
+        min_area_(min_area),
+        max_frame_fraction_(max_frame_fraction) {}
 
   std::string_view name() const override { return name_; }
   std::vector<ParamEntry> params() const override { return params_; }
@@ -78,6 +90,13 @@ class OpenCvTracker final : public Tracker {
                   std::to_string(min_side_) + " pixels and " + std::to_string(min_area_) +
                   " pixels in area inside the frame, got " + std::to_string(pixels.width) + "x" +
                   std::to_string(pixels.height) + "; give a larger box");
+    }
+    if (pixels.width > max_frame_fraction_ * frame.cols || pixels.height > max_frame_fraction_ * frame.rows) {
+      throw Error(std::string(name_) + ": the initial box must cover at most " +
+                  std::to_string(static_cast<int>(std::lround(100.0 * max_frame_fraction_))) +
+                  " % of the frame along each axis (OpenCV's tracker crashes on larger ones), got " +
+                  std::to_string(pixels.width) + "x" + std::to_string(pixels.height) + " in the " +
+                  std::to_string(frame.cols) + "x" + std::to_string(frame.rows) + " frame; give a smaller box");
     }
     Rect rect = pixels;
     if constexpr (std::is_same_v<Rect, cv::Rect2d>) {  // keep the sub-pixel box, clipped to the frame
@@ -117,6 +136,7 @@ class OpenCvTracker final : public Tracker {
   std::function<cv::Ptr<Api>()> make_;
   int min_side_;
   int min_area_;
+  double max_frame_fraction_;  // of the frame's width and height
   cv::Ptr<Api> tracker_;
 };
 
@@ -193,8 +213,8 @@ std::unique_ptr<Tracker> create_medianflow_tracker(const MedianFlowParams& p) {
 
 std::unique_ptr<Tracker> create_tld_tracker(const TldParams& p) {
   p.validate();
-  return std::make_unique<LegacyOpenCvTracker>("tld", param_entries(p),
-                                               [] { return cv::legacy::TrackerTLD::create(); });
+  return std::make_unique<LegacyOpenCvTracker>(
+      "tld", param_entries(p), [] { return cv::legacy::TrackerTLD::create(); }, 1, 1, kTldMaxFrameFraction);
 }
 
 }  // namespace tmtrack

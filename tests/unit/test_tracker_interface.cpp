@@ -202,6 +202,19 @@ TEST(Run, TimingStatsNearestRank) {
   EXPECT_DOUBLE_EQ(s.max, 200.0);
 }
 
+TEST(Factory, TldRefusesBoxesItWouldCrashOn) {
+  // OpenCV 4.6's TLD crashes (SIGSEGV) in init on a 70×20 box in a 120×68 frame (found by fuzz_update); tmtrack
+  // refuses TLD boxes over half the frame along either axis with an Error, and keeps those up to half.
+  cv::Mat frame(68, 120, CV_8UC3);
+  cv::randu(frame, 0, 255);
+  for (const Box box : {Box{2, 2, 70, 20}, Box{-10, -19.5, 80, 26}, Box{2, 2, 20, 40}}) {
+    auto tld = create_tracker("tld");
+    EXPECT_THROW(tld->init(frame, box), Error) << box.width << "x" << box.height;
+  }
+  auto tld = create_tracker("tld");
+  EXPECT_NO_THROW(tld->init(frame, Box{2, 2, 60, 20}));
+}
+
 }  // namespace
 }  // namespace tmtrack
 
