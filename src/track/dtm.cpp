@@ -276,36 +276,14 @@ class Dtm final : public DtmTracker {
     // position below is in its coordinates; the box's offset from the square's centre scales with the target.
     const double k = 1.0 / scale_;
     const cv::Rect working = working_rect(frame.size(), k);
-    // The square's top-left in working pixels for a box centre in frame pixels.
-    const auto square_at = [&](Point centre) {
-      return cv::Point(static_cast<int>(std::lround(centre.x * k - offset_.x - size_ / 2.0)),
-                       static_cast<int>(std::lround(centre.y * k - offset_.y - size_ / 2.0)));
-    };
-    const cv::Point hint = square_at(r.predicted);
+    const Point square_centre = {r.predicted.x * k - offset_.x, r.predicted.y * k - offset_.y};
+    const cv::Point hint(static_cast<int>(std::lround(square_centre.x - size_ / 2.0)),
+                         static_cast<int>(std::lround(square_centre.y - size_ / 2.0)));
     // Only the part of the frame the search and the template update can reach is converted to grey: inside it
     // every cost is the one the whole frame gives (the margin covers the gradient's neighbours and the update's
     // turned patch), and a windowed update does not pay for the whole frame.
     const int margin = size_ / 4 + 4;
     Frame f{frame, k, working, {}, {}};
-
-    // R_c: window_scale × the box, centred on `at`; the box may move by (scale − 1)·size / 2 each way.
-    const auto search_near = [&](cv::Point at) {
-      Candidate c;
-      const int reach_x = static_cast<int>(std::lround((params_.window_scale - 1.0) * box_size_.x / 2.0));
-      const int reach_y = static_cast<int>(std::lround((params_.window_scale - 1.0) * box_size_.y / 2.0));
-      const cv::Rect positions(at.x - reach_x, at.y - reach_y, 2 * reach_x + 1, 2 * reach_y + 1);
-      const cv::Rect region = cv::Rect(positions.x - margin, positions.y - margin,
-                                       positions.width + size_ - 1 + 2 * margin,
-                                       positions.height + size_ - 1 + 2 * margin) &
-                              working;
-      if (!region.empty()) {
-        f.region = region;
-        f.grey = working_grey(frame, region, k);
-        c = search_window(f.grey, positions - region.tl(), at - region.tl(), t);
-        if (c.found()) shift(c, region.tl());
-      }
-      return c;
-    };
 
     Candidate chosen;
     Status status = Status::tracking;
@@ -318,7 +296,20 @@ class Dtm final : public DtmTracker {
       }
       status = Status::reacquired;
     } else {
-      chosen = search_near(hint);
+      // R_c: window_scale × the box, centred on the prediction; the box may move by (scale − 1)·size / 2 each way.
+      const int reach_x = static_cast<int>(std::lround((params_.window_scale - 1.0) * box_size_.x / 2.0));
+      const int reach_y = static_cast<int>(std::lround((params_.window_scale - 1.0) * box_size_.y / 2.0));
+      const cv::Rect positions(hint.x - reach_x, hint.y - reach_y, 2 * reach_x + 1, 2 * reach_y + 1);
+      const cv::Rect region = cv::Rect(positions.x - margin, positions.y - margin,
+                                       positions.width + size_ - 1 + 2 * margin,
+                                       positions.height + size_ - 1 + 2 * margin) &
+                              working;
+      if (!region.empty()) {
+        f.region = region;
+        f.grey = working_grey(frame, region, k);
+        chosen = search_window(f.grey, positions - region.tl(), hint - region.tl(), t);
+        if (chosen.found()) shift(chosen, region.tl());
+      }
       if (params_.verify && params_.global_check && !(chosen.evidence <= t.lost)) {
         // An atypical window match: the target may have left the window, or the window holds a look-alike. The
         // whole frame's best verified match replaces it when it agrees better and passes the re-acquisition bar.
@@ -659,7 +650,7 @@ class Dtm final : public DtmTracker {
   /// neighbours (the match's angle kept) while that lowers u, at most kMaxRefineSteps. The rings' cost is
   /// rotation-invariant and so flat across a few pixels of the target; u is not. Returns the refined u.
   double refine(const cv::Mat& grey, Candidate& c) {
-    Disc sample;
+    Disc sample, best_sample;  // the neighbour being tried, and the best so far (c.sample stays the match's)
     for (int step = 0; step < kMaxRefineSteps; ++step) {
       cv::Point best_d(0, 0);
       double best = c.u;
@@ -673,6 +664,7 @@ class Dtm final : public DtmTracker {
           if (u < best) {
             best = u;
             best_d = {dx, dy};
+            std::swap(sample, best_sample);
           }
         }
       }
@@ -680,8 +672,8 @@ class Dtm final : public DtmTracker {
       c.match.centre = {c.match.centre.x + best_d.x, c.match.centre.y + best_d.y};
       c.match.top_left += best_d;
       c.u = best;
+      std::swap(c.sample, best_sample);
     }
-    if (c.u < kInf) sample_disc(grey, c.match, c.angle, c.sample);
     return c.u;
   }
 
