@@ -364,18 +364,30 @@ TEST(RingMatcher, CoarseToFineFindsAMatchExhaustiveFinds) {
   EXPECT_EQ(automatic_coarse_step(7), 2);
 }
 
+/// A 21×21 template from clutter, pasted twice into other clutter: as it is at (30, 50), and turned by 60° with
+/// noise at (190, 120).
+struct TwoCopies {
+  static constexpr int kSide = 21;
+  cv::Mat scene = clutter({260, 200}, 8);
+  cv::Mat templ;
+  TwoCopies() {
+    const cv::Mat source = clutter({120, 120}, 7);
+    source(cv::Rect(40, 40, kSide, kSide)).copyTo(scene(cv::Rect(30, 50, kSide, kSide)));
+    const cv::Mat turned = with_noise(rotated(source, {50.0f, 50.0f}, 60.0), 3.0, 9);
+    turned(cv::Rect(40, 40, kSide, kSide)).copyTo(scene(cv::Rect(190, 120, kSide, kSide)));
+    templ = patch_with_margin(source, {40, 40}, kSide);
+  }
+};
+
 TEST(RingMatcher, SearchMinimaAreDistinctCheapestFirstAndTheFirstIsTheSearch) {
   // The template pasted twice into clutter, once as it is and once turned and noisy: the two lowest distinct minima
   // of the exhaustive search are the two copies, the exact one first; the third is a look-alike elsewhere. Each is
   // at least N/2 + 1 away from the others along some axis, with either strategy.
-  constexpr int n = 21;
-  const cv::Mat source = clutter({120, 120}, 7);
-  cv::Mat scene = clutter({260, 200}, 8);
-  source(cv::Rect(40, 40, n, n)).copyTo(scene(cv::Rect(30, 50, n, n)));
-  const cv::Mat turned = with_noise(rotated(source, {50.0f, 50.0f}, 60.0), 3.0, 9);
-  turned(cv::Rect(40, 40, n, n)).copyTo(scene(cv::Rect(190, 120, n, n)));
+  constexpr int n = TwoCopies::kSide;
+  const TwoCopies copies;
+  const cv::Mat& scene = copies.scene;
   RingMatcher m(n);
-  m.set_template(patch_with_margin(source, {40, 40}, n));
+  m.set_template(copies.templ);
   const cv::Rect all(0, 0, scene.cols, scene.rows);
   for (const SearchStrategy strategy : {SearchStrategy::exhaustive, SearchStrategy::coarse_to_fine}) {
     SearchOptions options;
@@ -421,14 +433,11 @@ TEST(RingMatcher, RunnersUpAboveTheirCeilingAreNotSearchedFor) {
   // The same scene: the turned copy costs more than the exact one. With a runner-up ceiling between the two the
   // turned copy is still returned; with one below it only the best is, whatever the best costs, and the scan
   // evaluates fewer positions in full (the bound it gets is the best's cost, not the third minimum's).
-  constexpr int n = 21;
-  const cv::Mat source = clutter({120, 120}, 7);
-  cv::Mat scene = clutter({260, 200}, 8);
-  source(cv::Rect(40, 40, n, n)).copyTo(scene(cv::Rect(30, 50, n, n)));
-  const cv::Mat turned = with_noise(rotated(source, {50.0f, 50.0f}, 60.0), 3.0, 9);
-  turned(cv::Rect(40, 40, n, n)).copyTo(scene(cv::Rect(190, 120, n, n)));
+  constexpr int n = TwoCopies::kSide;
+  const TwoCopies copies;
+  const cv::Mat& scene = copies.scene;
   RingMatcher m(n);
-  m.set_template(patch_with_margin(source, {40, 40}, n));
+  m.set_template(copies.templ);
   const cv::Rect all(0, 0, scene.cols, scene.rows);
   SearchOptions options;
   options.matches = 3;
