@@ -34,6 +34,8 @@ void DtmParams::validate() const {
   require(occlusion_ratio > 1.0, "dtm.occlusion_ratio", occlusion_ratio, "> 1");
   require(update_ratio >= 1.0, "dtm.update_ratio", update_ratio, ">= 1");
   require(max_coasting_frames >= 1, "dtm.max_coasting_frames", max_coasting_frames, ">= 1");
+  require(max_template == 0 || max_template >= kMinRingTemplateSize, "dtm.max_template", max_template,
+          ">= " + std::to_string(kMinRingTemplateSize) + " (0 = off)");
   require(candidates >= 1 && candidates <= 16, "dtm.candidates", candidates, "in [1, 16]");
   require(std::isfinite(coherence_weight) && coherence_weight >= 0.0, "dtm.coherence_weight", coherence_weight,
           ">= 0 (0 = off)");
@@ -58,6 +60,7 @@ DtmParams DtmParams::effective() const {
     p.align_update = false;
     p.scale = false;
     p.pyramid = false;
+    p.max_template = 0;
     p.reacquire_search = SearchStrategy::coarse_to_fine;
   }
   return p;
@@ -204,8 +207,13 @@ class Dtm final : public DtmTracker {
 
  protected:
   void do_init(const cv::Mat& frame, const Box& box) override {
-    const cv::Mat grey = to_grey(frame);
-    const cv::Rect rect = box.to_rect() & cv::Rect(0, 0, grey.cols, grey.rows);
+    // `max_template`: the tracker works on the frame resampled by base_k_, where the template's square has at most
+    // max_template pixels a side (every position below is in those working coordinates).
+    const double side = std::min(box.width, box.height);
+    base_k_ = params_.max_template > 0 && side > params_.max_template ? params_.max_template / side : 1.0;
+    const cv::Mat grey = working_grey(frame, working_rect(frame.size(), base_k_), base_k_);
+    const Box working_box{box.x * base_k_, box.y * base_k_, box.width * base_k_, box.height * base_k_};
+    const cv::Rect rect = working_box.to_rect() & cv::Rect(0, 0, grey.cols, grey.rows);
     size_ = std::min(rect.width, rect.height);
     if (size_ < kMinRingTemplateSize) {
       throw Error("dtm: the initial box must be at least " + std::to_string(kMinRingTemplateSize) + "x" +
@@ -214,8 +222,9 @@ class Dtm final : public DtmTracker {
     }
     const cv::Point square(rect.x + (rect.width - size_) / 2, rect.y + (rect.height - size_) / 2);
     box_size_ = {box.width, box.height};
+    working_box_size_ = {working_box.width, working_box.height};
     // The box centre relative to the square's centre (non-zero for boxes that are not square or not whole pixels).
-    offset_ = {box.centre().x - (square.x + size_ / 2.0), box.centre().y - (square.y + size_ / 2.0)};
+    offset_ = {working_box.centre().x - (square.x + size_ / 2.0), working_box.centre().y - (square.y + size_ / 2.0)};
     matcher_.emplace(size_, params_.criterion_params());
     template_ = patch_with_margin(grey, square, size_);
     matcher_->set_template(template_);
@@ -274,7 +283,7 @@ class Dtm final : public DtmTracker {
 
     // The working image: the frame resampled by k = 1/scale, in which the target keeps the template's size. Every
     // position below is in its coordinates; the box's offset from the square's centre scales with the target.
-    const double k = 1.0 / scale_;
+    const double k = base_k_ / scale_;
     const cv::Rect working = working_rect(frame.size(), k);
     const Point square_centre = {r.predicted.x * k - offset_.x, r.predicted.y * k - offset_.y};
     const cv::Point hint(static_cast<int>(std::lround(square_centre.x - size_ / 2.0)),
@@ -297,8 +306,8 @@ class Dtm final : public DtmTracker {
       status = Status::reacquired;
     } else {
       // R_c: window_scale × the box, centred on the prediction; the box may move by (scale − 1)·size / 2 each way.
-      const int reach_x = static_cast<int>(std::lround((params_.window_scale - 1.0) * box_size_.x / 2.0));
-      const int reach_y = static_cast<int>(std::lround((params_.window_scale - 1.0) * box_size_.y / 2.0));
+      const int reach_x = static_cast<int>(std::lround((params_.window_scale - 1.0) * working_box_size_.x / 2.0));
+      const int reach_y = static_cast<int>(std::lround((params_.window_scale - 1.0) * working_box_size_.y / 2.0));
       const cv::Rect positions(hint.x - reach_x, hint.y - reach_y, 2 * reach_x + 1, 2 * reach_y + 1);
       const cv::Rect region = cv::Rect(positions.x - margin, positions.y - margin,
                                        positions.width + size_ - 1 + 2 * margin,
@@ -887,7 +896,9 @@ class Dtm final : public DtmTracker {
   LeastSquaresPredictor predictor_;
   cv::Mat template_;  // (N+2)×(N+2) CV_32F
   int size_ = 0;      // N
-  Point box_size_;
+  Point box_size_;          // the initial box's size, frame pixels
+  Point working_box_size_;  // the same in working pixels (base_k_ · box_size_)
+  double base_k_ = 1.0;     // `max_template`: working pixels per frame pixel at scale 1
   Point offset_;
   int frame_index_ = 0;
   bool lost_ = false;

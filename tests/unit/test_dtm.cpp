@@ -354,6 +354,7 @@ TEST(Dtm, PaperPresetTurnsEveryExtensionOffAndSearchesCoarseToFine) {
   EXPECT_EQ(e.candidates, 1);
   EXPECT_FALSE(e.scale);
   EXPECT_FALSE(e.pyramid);
+  EXPECT_EQ(e.max_template, 0);
   EXPECT_EQ(e.reacquire_search, SearchStrategy::coarse_to_fine);
   EXPECT_TRUE(DtmParams{}.effective().verify) << "the default preset changes nothing";
   // The paper's tracker loses a target that vanishes and finds it again, elsewhere, through the coarse grid of
@@ -752,6 +753,51 @@ TEST(Dtm, LearnedReliabilityDiscountsTheBackgroundInsideTheDisc) {
   const double learned = mean_agreement(true), uniform = mean_agreement(false);
   // The disagreement 1 − agreement, about 30 % lower with the learned weights (0.11 against 0.16).
   EXPECT_LT(1.0 - learned, 0.8 * (1.0 - uniform)) << "learned " << learned << ", uniform " << uniform;
+}
+
+// `max_template`: a target larger than the cap is tracked in the frame resampled so its square has the cap's side.
+// The box stays on the target at the frame's scale, and a window search visits about (cap / side)² of the
+// positions a full-resolution one does.
+TEST(Dtm, MaxTemplateTracksALargeTargetAtTheCappedResolution) {
+  constexpr int kLarge = 96;
+  const cv::Mat background = clutter({480, 360}, 41);
+  cv::Mat texture = clutter({kLarge, kLarge}, 42);
+  texture.convertTo(texture, CV_8U, 1.4, -50.0);
+  const auto centre = [](int t) { return Point{150.0 + 4.0 * t, 170.0 + 2.0 * t}; };
+  const auto frame = [&](int t) {
+    cv::Mat f = background.clone();
+    const Point c = centre(t);
+    texture.copyTo(f(cv::Rect(static_cast<int>(c.x) - kLarge / 2, static_cast<int>(c.y) - kLarge / 2, kLarge, kLarge)));
+    return with_noise(f, 2.0, t);
+  };
+  struct Run {
+    int template_side = 0;
+    int positions = 0;
+    double worst = 0.0;
+  };
+  const auto run = [&](int cap) {
+    DtmParams p;
+    p.max_template = cap;
+    auto tracker = create_dtm(p);
+    tracker->init(frame(0), Box{0, 0, kLarge, kLarge}.centred_at(centre(0)));
+    Run out;
+    out.template_side = tracker->template_patch().rows - 2;
+    for (int t = 1; t <= 20; ++t) {
+      const TrackResult r = tracker->update(frame(t));
+      EXPECT_EQ(r.status, Status::tracking) << "cap " << cap << ", frame " << t;
+      EXPECT_TRUE(r.box && std::abs(r.box->width - kLarge) < 0.1 * kLarge) << "cap " << cap << ", frame " << t;
+      out.worst = std::max(out.worst, error(r, centre(t)));
+      out.positions = std::max(out.positions, tracker->last_search_positions());
+    }
+    return out;
+  };
+  const Run capped = run(48);
+  const Run full = run(0);
+  EXPECT_EQ(capped.template_side, 48);
+  EXPECT_EQ(full.template_side, kLarge);
+  EXPECT_LT(capped.worst, 2.0);
+  EXPECT_LT(full.worst, 2.0);
+  EXPECT_LT(capped.positions, 0.35 * full.positions);
 }
 
 }  // namespace

@@ -8,7 +8,8 @@
 ///  2. Search the rotation-invariant ring criterion M_h (Section 2.1, Eq. (8)) over the candidate window R_c —
 ///     `window_scale` times the template's width and height, centred on the prediction — or, after a loss, over
 ///     the whole frame (Section 2.4.2; through a pyramid, or coarse to fine on the paper's grid). With `scale`
-///     the frame is searched resampled by 1/scale, so the target keeps the template's size.
+///     the frame is searched resampled by 1/scale, so the target keeps the template's size; with `max_template`
+///     a target larger than the cap is tracked in the frame resampled so its square has the cap's side.
 ///  3. Decide. With `verify` (the default; beyond the paper, docs/dtm.md "The decision layer"): the search's
 ///     `candidates` lowest distinct minima are each turned back to the template's orientation and compared pixel
 ///     by pixel (u = 1 − ZNCC over the disc); the lowest u is the match, its evidence e. With m and s the median
@@ -88,6 +89,7 @@ struct DtmParams {
 
   // --- Scale (beyond the paper; Cai et al. name it future work) -------------------------------------------------
   bool scale = true;
+  int max_template = 48;
   double scale_step = 0.05;
   double scale_rate = 0.5;
 
@@ -183,6 +185,11 @@ struct DtmParams {
              "template keeps its N×N pixels, and the box follows the target's size. Needs no `verify`. Typical "
              "true.",
              "", ""});
+    v.field("max_template", max_template,
+            {"Largest side of the template's square in working pixels, ≥ 7 (0 = off): a larger target is tracked in "
+             "the frame resampled so its square has this side, and a frame's search costs the same whatever the "
+             "target's size. Beyond the paper. Typical 48.",
+             "px", ">= 7 (0 = off)"});
     v.field("scale_step", scale_step,
             {"The relative step of the scale estimate's three samples, in (0, 0.5]. Typical 0.05.",
              "", "in (0, 0.5]"});
@@ -258,8 +265,8 @@ struct DtmParams {
   }
   /// Throws `Error` naming the field (as "dtm.<field>"), its value and the rule it breaks.
   void validate() const;
-  /// These parameters with the preset applied. `paper`: verify, learn_reliability, align_update, scale and
-  /// pyramid off (with verify the decision layer's global check and candidates), and the whole frame
+  /// These parameters with the preset applied. `paper`: verify, learn_reliability, align_update, scale,
+  /// max_template and pyramid off (with verify the decision layer's global check and candidates), and the whole frame
   /// searched coarse to fine on the grid `coarse_step` (0: automatic_coarse_step(N)).
   [[nodiscard]] DtmParams effective() const;
 
