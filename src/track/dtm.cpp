@@ -209,7 +209,11 @@ class Dtm final : public DtmTracker {
   void do_init(const cv::Mat& frame, const Box& box) override {
     // `max_template`: the tracker works on the frame resampled by base_k_, where the template's square has at most
     // max_template pixels a side (every position below is in those working coordinates).
-    const double side = std::min(box.width, box.height);
+    // The cap is the visible part's: a box reaching out of the frame is tracked by what of it is inside.
+    const bool inside =
+        box.x >= 0.0 && box.y >= 0.0 && box.x + box.width <= frame.cols && box.y + box.height <= frame.rows;
+    const cv::Rect visible = box.to_rect() & cv::Rect(0, 0, frame.cols, frame.rows);
+    const double side = inside ? std::min(box.width, box.height) : std::min(visible.width, visible.height);
     base_k_ = params_.max_template > 0 && side > params_.max_template ? params_.max_template / side : 1.0;
     const cv::Mat grey = working_grey(frame, working_rect(frame.size(), base_k_), base_k_);
     const Box working_box{box.x * base_k_, box.y * base_k_, box.width * base_k_, box.height * base_k_};

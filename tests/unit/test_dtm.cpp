@@ -798,6 +798,10 @@ TEST(Dtm, MaxTemplateTracksALargeTargetAtTheCappedResolution) {
   EXPECT_LT(capped.worst, 2.0);
   EXPECT_LT(full.worst, 2.0);
   EXPECT_LT(capped.positions, 0.35 * full.positions);
+  // A large box mostly outside the frame is capped by its visible part (10 px wide here), not by its own size.
+  auto tracker = create_dtm();
+  EXPECT_NO_THROW(tracker->init(frame(0), Box{-190.0, 20.0, 200.0, 200.0}));
+  EXPECT_EQ(tracker->template_patch().rows - 2, 10);
 }
 
 }  // namespace
