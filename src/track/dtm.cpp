@@ -210,10 +210,8 @@ class Dtm final : public DtmTracker {
     // `max_template`: the tracker works on the frame resampled by base_k_, where the template's square has at most
     // max_template pixels a side (every position below is in those working coordinates).
     // The cap is the visible part's: a box reaching out of the frame is tracked by what of it is inside.
-    const bool inside =
-        box.x >= 0.0 && box.y >= 0.0 && box.x + box.width <= frame.cols && box.y + box.height <= frame.rows;
-    const cv::Rect visible = box.to_rect() & cv::Rect(0, 0, frame.cols, frame.rows);
-    const double side = inside ? std::min(box.width, box.height) : std::min(visible.width, visible.height);
+    const Box visible = clip(box, frame.size());
+    const double side = std::min(visible.width, visible.height);
     base_k_ = params_.max_template > 0 && side > params_.max_template ? params_.max_template / side : 1.0;
     const cv::Mat grey = working_grey(frame, working_rect(frame.size(), base_k_), base_k_);
     const Box working_box{box.x * base_k_, box.y * base_k_, box.width * base_k_, box.height * base_k_};
@@ -226,7 +224,6 @@ class Dtm final : public DtmTracker {
     }
     const cv::Point square(rect.x + (rect.width - size_) / 2, rect.y + (rect.height - size_) / 2);
     box_size_ = {box.width, box.height};
-    working_box_size_ = {working_box.width, working_box.height};
     // The box centre relative to the square's centre (non-zero for boxes that are not square or not whole pixels).
     offset_ = {working_box.centre().x - (square.x + size_ / 2.0), working_box.centre().y - (square.y + size_ / 2.0)};
     matcher_.emplace(size_, params_.criterion_params());
@@ -310,8 +307,8 @@ class Dtm final : public DtmTracker {
       status = Status::reacquired;
     } else {
       // R_c: window_scale × the box, centred on the prediction; the box may move by (scale − 1)·size / 2 each way.
-      const int reach_x = static_cast<int>(std::lround((params_.window_scale - 1.0) * working_box_size_.x / 2.0));
-      const int reach_y = static_cast<int>(std::lround((params_.window_scale - 1.0) * working_box_size_.y / 2.0));
+      const int reach_x = static_cast<int>(std::lround((params_.window_scale - 1.0) * base_k_ * box_size_.x / 2.0));
+      const int reach_y = static_cast<int>(std::lround((params_.window_scale - 1.0) * base_k_ * box_size_.y / 2.0));
       const cv::Rect positions(hint.x - reach_x, hint.y - reach_y, 2 * reach_x + 1, 2 * reach_y + 1);
       const cv::Rect region = cv::Rect(positions.x - margin, positions.y - margin,
                                        positions.width + size_ - 1 + 2 * margin,
@@ -901,7 +898,6 @@ class Dtm final : public DtmTracker {
   cv::Mat template_;  // (N+2)×(N+2) CV_32F
   int size_ = 0;      // N
   Point box_size_;          // the initial box's size, frame pixels
-  Point working_box_size_;  // the same in working pixels (base_k_ · box_size_)
   double base_k_ = 1.0;     // `max_template`: working pixels per frame pixel at scale 1
   Point offset_;
   int frame_index_ = 0;
