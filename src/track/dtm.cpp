@@ -54,6 +54,7 @@ DtmParams DtmParams::effective() const {
     p.global_check = false;
     p.refine = false;
     p.candidates = 1;
+    p.turned_proposal = false;
     p.coherence_weight = 0.0;
     p.learn_reliability = false;
     p.robust_update = false;
@@ -244,6 +245,8 @@ class Dtm final : public DtmTracker {
     frame_index_ = 0;
     predictor_.add(frame_index_, box.centre());
     lost_ = false;
+    last_angle_ = 0.0;
+    turned_template_.release();
     coasting_ = 0;
     costs_.clear();
     evidence_.clear();
@@ -374,6 +377,7 @@ class Dtm final : public DtmTracker {
     }
     coasting_ = 0;
     r.status = Status::tracking;
+    last_angle_ = chosen.angle;
     predictor_.add(frame_index_, r.measured);
     remember(costs_, match.cost);
     const bool typical = !params_.verify || chosen.evidence <= t.typical;
@@ -442,9 +446,52 @@ class Dtm final : public DtmTracker {
     options.strategy = params_.window_search;
     options.matches = params_.verify ? params_.candidates : 1;
     options.runner_up_max_cost = t.runner_up;
-    const std::vector<MatchResult> minima = matcher_->search_minima(grey, positions, options, hint);
+    std::vector<MatchResult> minima = matcher_->search_minima(grey, positions, options, hint);
     last_positions_ += minima.front().positions;
+    if (params_.verify && params_.turned_proposal) add_turned_proposal(grey, positions, minima);
     return judge(grey, minima, t);
+  }
+
+  /// `turned_proposal`: the best ZNCC match over `positions` (top-left corners in `grey`) of the template turned
+  /// by the last verified angle, added to `minima` unless one of them is within a pixel of it. Its ring cost is
+  /// measured there, so the thresholds on the cost see it like any minimum.
+  void add_turned_proposal(const cv::Mat& grey, const cv::Rect& positions, std::vector<MatchResult>& minima) {
+    const cv::Rect area = cv::Rect(positions.x, positions.y, positions.width + size_ - 1,
+                                   positions.height + size_ - 1) &
+                          cv::Rect(0, 0, grey.cols, grey.rows);
+    if (area.width < size_ || area.height < size_) return;
+    if (turned_template_.empty() || turned_angle_ != last_angle_) {
+      // The template's N×N square turned about its centre by the angle the target showed (the inverse of
+      // turned_patch's warp), in the grey image's type so cv::matchTemplate compares like with like.
+      const cv::Mat square = template_(cv::Rect(1, 1, size_, size_));
+      cv::Mat turned;  // a new matrix: warping into a header of `square` would turn the template itself
+      if (last_angle_ != 0.0) {
+        const cv::Point2f centre(static_cast<float>((size_ - 1) / 2.0), static_cast<float>((size_ - 1) / 2.0));
+        cv::warpAffine(square, turned, cv::getRotationMatrix2D(centre, last_angle_, 1.0), square.size(),
+                       cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+      } else {
+        turned = square;
+      }
+      turned.convertTo(turned_template_, grey.type());
+      turned_angle_ = last_angle_;
+    }
+    cv::matchTemplate(grey(area), turned_template_, zncc_, cv::TM_CCOEFF_NORMED);
+    last_positions_ += static_cast<int>(zncc_.total());
+    cv::Point best;
+    cv::minMaxLoc(zncc_, nullptr, nullptr, nullptr, &best);
+    MatchResult m;
+    m.found = true;
+    m.top_left = area.tl() + best;
+    m.centre = {m.top_left.x + size_ / 2.0, m.top_left.y + size_ / 2.0};
+    m.cost = matcher_->cost_at(grey, m.top_left);
+    for (const MatchResult& other : minima) {
+      if (other.found && std::max(std::abs(other.top_left.x - m.top_left.x),
+                                  std::abs(other.top_left.y - m.top_left.y)) <= 1) {
+        return;
+      }
+    }
+    m.rotation = last_angle_;
+    minima.push_back(m);
   }
 
   /// The whole working image searched (through the pyramid where the template has room for a level, else by
@@ -881,6 +928,7 @@ class Dtm final : public DtmTracker {
     }
     matcher_->set_template(template_);
     coarse_template_stale_ = true;
+    turned_template_.release();
     refresh_template_disc();
   }
 
@@ -906,6 +954,10 @@ class Dtm final : public DtmTracker {
   std::deque<double> costs_;               // ring costs of the accepted tracking frames (the paper's thresholds)
   std::deque<double> evidence_;            // their evidence e (the decision layer's thresholds)
   Disc template_disc_;                     // the template's disc pixels, see refresh_template_disc
+  double last_angle_ = 0.0;                // the angle the last tracking frame's match was turned back by
+  cv::Mat turned_template_;                // `turned_proposal`: the template turned by turned_angle_
+  double turned_angle_ = 0.0;
+  cv::Mat zncc_;                           // its ZNCC over the window (reused)
   Disc first_disc_;                        // the first template's (the scale estimate's anchor)
   double scale_ = 1.0;                     // the target's size over its initial size
   std::vector<float> disc_dx_, disc_dy_;   // their offsets from the square's centre (layout order)

@@ -11,8 +11,9 @@
 ///     the frame is searched resampled by 1/scale, so the target keeps the template's size; with `max_template`
 ///     a target larger than the cap is tracked in the frame resampled so its square has the cap's side.
 ///  3. Decide. With `verify` (the default; beyond the paper, docs/dtm.md "The decision layer"): the search's
-///     `candidates` lowest distinct minima are each turned back to the template's orientation and compared pixel
-///     by pixel (u = 1 − ZNCC over the disc); the lowest u is the match, its evidence e. With m and s the median
+///     `candidates` lowest distinct minima (in the window with `turned_proposal`, also the best ZNCC match of the
+///     template turned by the last verified angle) are each turned back to the template's orientation and compared
+///     pixel by pixel (u = 1 − ZNCC over the disc); the lowest u is the match, its evidence e. With m and s the median
 ///     and spread of e over the recent tracking frames of this sequence:
 ///     - e ≤ m + 6s: status `tracking`; the template is blended with the match (Eq. (16), robustly) when
 ///       e ≤ m + 3s, and the scale is re-estimated;
@@ -105,6 +106,7 @@ struct DtmParams {
   // --- The decision layer (beyond the paper) ----------------------------------------------------------------------
   bool verify = true;
   int candidates = 3;
+  bool turned_proposal = true;
   bool global_check = true;
   bool refine = true;
   double coherence_weight = 0.0;
@@ -235,6 +237,13 @@ struct DtmParams {
     v.field("candidates", candidates,
             {"Distinct minima of a window search that are verified, ≥ 1 (pairwise more than N/2 apart). Typical 3.",
              "", "in [1, 16]"});
+    v.field("turned_proposal", turned_proposal,
+            {"With verify: the window search also proposes the best ZNCC match (cv::matchTemplate) of the template "
+             "turned by the last verified angle, beside the rings' minima, and the verification judges it with "
+             "them. Between frames a target turns little, so this proposal keeps the pixels' spatial layout the "
+             "rotation-invariant rings discard (they stay the search after a loss and for a large turn). Typical "
+             "true.",
+             "", ""});
     v.field("global_check", global_check,
             {"When the window's best match is not the target's (e above the target's threshold), search the whole "
              "frame as well and take its best verified match when that has the lower evidence and passes the "
