@@ -352,6 +352,7 @@ TEST(Dtm, PaperPresetTurnsEveryExtensionOffAndSearchesCoarseToFine) {
   EXPECT_FALSE(e.robust_update);
   EXPECT_FALSE(e.global_check);
   EXPECT_EQ(e.candidates, 1);
+  EXPECT_FALSE(e.turned_proposal);
   EXPECT_FALSE(e.scale);
   EXPECT_FALSE(e.pyramid);
   EXPECT_EQ(e.max_template, 0);
