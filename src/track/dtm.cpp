@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <deque>
 #include <limits>
 #include <optional>
@@ -13,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/image.hpp"
+#include "match/simd.hpp"
 #include "tmtrack/core/error.hpp"
 #include "tmtrack/match/similarity.hpp"
 
@@ -163,6 +166,61 @@ cv::Mat working_grey(const cv::Mat& frame, const cv::Rect& rect, double k) {
 
 /// Grey values at the template's disc pixels, in the ring layout's order.
 using Disc = std::vector<float>;
+
+/// The bilinear sample of the 8-bit image at (fx, fy), whose pixel and its right and lower neighbours are inside.
+/// The scalar twin of sample_inside's lanes (the same operations in the same order, so both give the same value).
+[[gnu::always_inline]] inline float bilinear_inside(const uchar* data, std::ptrdiff_t step, float fx, float fy) {
+  int xa = static_cast<int>(fx), ya = static_cast<int>(fy);  // ⌊·⌋: truncation, corrected below zero
+  xa -= fx < static_cast<float>(xa) ? 1 : 0;
+  ya -= fy < static_cast<float>(ya) ? 1 : 0;
+  const float wx = fx - static_cast<float>(xa), wy = fy - static_cast<float>(ya);
+  const uchar* r0 = data + ya * step + xa;
+  const uchar* r1 = r0 + step;
+  const float top = static_cast<float>(r0[0]) + wx * static_cast<float>(r0[1] - r0[0]);
+  const float bottom = static_cast<float>(r1[0]) + wx * static_cast<float>(r1[1] - r1[0]);
+  return top + wy * (bottom - top);
+}
+
+/// The pixel at `p` (low byte) and its right neighbour (high byte): the compiler makes it one 16-bit load.
+[[gnu::always_inline]] inline std::int32_t pixel_pair(const uchar* p) {
+  return static_cast<std::int32_t>(p[0]) | static_cast<std::int32_t>(p[1]) << 8;
+}
+
+/// Bilinear samples of the 8-bit image at `data` (row step `step`) at the points (cx + c·dx_i + s·dy_i,
+/// cy − s·dx_i + c·dy_i), i < count, into `out`; every point's pixel and its right and lower neighbours must be
+/// inside the image. Eight points at a time (the verification samples a few thousand points per frame, and the
+/// scalar reads were most of its cost); a pixel and its right neighbour are read as one 16-bit value, and the
+/// lanes are built in registers (scalar stores reloaded as one vector would stall on store forwarding). The
+/// arithmetic is bilinear_inside's, lane by lane, so the samples do not depend on the instruction set.
+TMTRACK_SIMD_CLONES void sample_inside(const uchar* data, std::ptrdiff_t step, float cx, float cy, float c, float s,
+                                       const float* dx, const float* dy, std::size_t count, float* out) {
+  using simd::F32V;
+  using simd::I32V;
+  std::size_t i = 0;
+  for (; i + 8 <= count; i += 8) {
+    F32V vdx, vdy;
+    simd::load(vdx, dx + i);
+    simd::load(vdy, dy + i);
+    const F32V fx = cx + c * vdx + s * vdy, fy = cy - s * vdx + c * vdy;
+    I32V xa = __builtin_convertvector(fx, I32V), ya = __builtin_convertvector(fy, I32V);
+    xa += fx < __builtin_convertvector(xa, F32V);  // a true comparison is −1: ⌊·⌋ below zero
+    ya += fy < __builtin_convertvector(ya, F32V);
+    const F32V wx = fx - __builtin_convertvector(xa, F32V), wy = fy - __builtin_convertvector(ya, F32V);
+    const I32V at = ya * static_cast<std::int32_t>(step) + xa;
+    const auto st = static_cast<std::int32_t>(step);
+    const I32V p0 = {pixel_pair(data + at[0]), pixel_pair(data + at[1]), pixel_pair(data + at[2]), pixel_pair(data + at[3]),
+                     pixel_pair(data + at[4]), pixel_pair(data + at[5]), pixel_pair(data + at[6]), pixel_pair(data + at[7])};
+    const I32V p1 = {pixel_pair(data + at[0] + st), pixel_pair(data + at[1] + st), pixel_pair(data + at[2] + st),
+                     pixel_pair(data + at[3] + st), pixel_pair(data + at[4] + st), pixel_pair(data + at[5] + st),
+                     pixel_pair(data + at[6] + st), pixel_pair(data + at[7] + st)};
+    const I32V a0 = p0 & 0xff, b0 = p0 >> 8, a1 = p1 & 0xff, b1 = p1 >> 8;
+    const F32V top = __builtin_convertvector(a0, F32V) + wx * __builtin_convertvector(b0 - a0, F32V);
+    const F32V bottom = __builtin_convertvector(a1, F32V) + wx * __builtin_convertvector(b1 - a1, F32V);
+    const F32V v = top + wy * (bottom - top);
+    std::memcpy(out + i, &v, sizeof v);
+  }
+  for (; i < count; ++i) out[i] = bilinear_inside(data, step, cx + c * dx[i] + s * dy[i], cy - s * dx[i] + c * dy[i]);
+}
 
 /// Median and scaled MAD of a sample.
 struct Robust {
@@ -738,7 +796,12 @@ class Dtm final : public DtmTracker {
     const double reach = zoom * size_ / 2.0 + 2.0;
     const bool inside = cx - reach >= 0 && cy - reach >= 0 && cx + reach <= max_x && cy + reach <= max_y;
     const auto step = static_cast<std::ptrdiff_t>(grey.step[0]);
-    // In blocks: first the sample coordinates (a loop the compiler vectorises), then the four reads of each.
+    if (inside) {
+      sample_inside(grey.data, step, cx, cy, c, s, disc_dx_.data(), disc_dy_.data(), count, out.data());
+      return;
+    }
+    // Near the edge, in blocks: first the sample coordinates (a loop the compiler vectorises), then the four
+    // reads of each, clamped to the frame.
     constexpr std::size_t kBlock = 256;
     std::array<int, kBlock> xs{}, ys{};
     std::array<float, kBlock> wxs{}, wys{};
@@ -757,13 +820,8 @@ class Dtm final : public DtmTracker {
         wys[i] = fy - static_cast<float>(ya);
       }
       for (std::size_t i = 0; i < n; ++i) {
-        int xa = xs[i], ya = ys[i], xb = xa + 1, yb = ya + 1;
-        if (!inside) {
-          xa = std::clamp(xa, 0, max_x);
-          xb = std::clamp(xb, 0, max_x);
-          ya = std::clamp(ya, 0, max_y);
-          yb = std::clamp(yb, 0, max_y);
-        }
+        const int xa = std::clamp(xs[i], 0, max_x), xb = std::clamp(xs[i] + 1, 0, max_x);
+        const int ya = std::clamp(ys[i], 0, max_y), yb = std::clamp(ys[i] + 1, 0, max_y);
         const uchar* r0 = grey.data + ya * step;
         const uchar* r1 = grey.data + yb * step;
         const float top = static_cast<float>(r0[xa]) + wxs[i] * static_cast<float>(r0[xb] - r0[xa]);
