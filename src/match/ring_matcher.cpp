@@ -88,6 +88,10 @@ struct KernelInput {
   const DiscRun* disc = nullptr;
   int disc_rows = 0;
   int disc_pixels = 0;
+  // Rings summed as a difference of discs (see stage1_body): the row runs of the disc of rings 0..k are
+  // nested[nested_begin[k], nested_begin[k+1]), none when ring k's own pixels are fewer reads.
+  const DiscRun* nested = nullptr;
+  const std::int32_t* nested_begin = nullptr;
   // The dipole kernel's tables: rings padded with zero weights to whole 8-lane vectors.
   const std::int32_t* dipole_offsets = nullptr;
   const std::int32_t* dipole_begin = nullptr;  // ring k = [dipole_begin[k], dipole_begin[k+1])
@@ -220,8 +224,10 @@ template <class T, bool Wide>
     std::memcpy(out.inv_contrast[c].data(), &inv[0], sizeof(F32));
     std::memcpy(out.inv_contrast[c].data() + half, &inv[1], sizeof(F32));
     const std::uint16_t* base = in.value[c] + y * in.stride + x0;
+    const std::uint16_t* prefix = in.sum[c] + y * in.prefix_stride + x0;
     const float* target = in.template_mean[c];
     const float* weight = in.weight[c];
+    typename T::U16 inner = {};  // the sum of the rings so far, modulo 2^16 (narrow kernel only)
     for (int k = 0; k < in.rings; ++k) {
       F32 f0, f1;
       if constexpr (Wide) {
@@ -238,21 +244,38 @@ template <class T, bool Wide>
       } else {
         // Two accumulators: the adds do not wait for each other, so loads issue back to back.
         typename T::U16 a = {}, b = {};
-        int j = in.ring_begin[k];
-        const int end = in.ring_begin[k + 1];
-        for (; j + 2 <= end; j += 2) {
-          typename T::U16 v, w;
-          simd::load(v, base + in.offsets[j]);
-          simd::load(w, base + in.offsets[j + 1]);
-          a += v;
-          b += w;
+        const int run_begin = in.nested_begin[k], run_end = in.nested_begin[k + 1];
+        if (run_begin < run_end) {
+          // The ring as the disc of rings 0..k less the rings inside it, the disc's row runs from the 16-bit prefix
+          // sums: two reads a row instead of one a pixel. Every sum is modulo 2^16 and the ring's is below 2^16,
+          // so it comes out exact, the same integer as its pixels'.
+          for (int j = run_begin; j < run_end; ++j) {
+            const DiscRun run = in.nested[j];
+            typename T::U16 v, w;
+            simd::load(v, prefix + run.row + run.end);
+            simd::load(w, prefix + run.row + run.first);
+            a += v;
+            b += w;
+          }
+          a -= b + inner;
+        } else {
+          int j = in.ring_begin[k];
+          const int end = in.ring_begin[k + 1];
+          for (; j + 2 <= end; j += 2) {
+            typename T::U16 v, w;
+            simd::load(v, base + in.offsets[j]);
+            simd::load(w, base + in.offsets[j + 1]);
+            a += v;
+            b += w;
+          }
+          if (j < end) {
+            typename T::U16 v;
+            simd::load(v, base + in.offsets[j]);
+            a += v;
+          }
+          a += b;
         }
-        if (j < end) {
-          typename T::U16 v;
-          simd::load(v, base + in.offsets[j]);
-          a += v;
-        }
-        a += b;
+        inner += a;
         typename T::U16Half lo, hi;
         simd::split(a, lo, hi);
         f0 = __builtin_convertvector(lo, F32);
@@ -452,6 +475,9 @@ struct RingMatcher::Impl {
   int group_rows = 1;
   std::vector<std::int32_t> offsets, dipole_offsets;
   std::vector<DiscRun> disc;
+  std::vector<DiscRun> nested;  // see KernelInput::nested
+  std::vector<std::int32_t> nested_begin;
+  std::vector<DiscRun> nested_rows;  // the same with `row` a layout row (prepare scales it by the prefix stride)
   std::vector<Deferred> deferred;
 
   void set_template(const cv::Mat& patch);
@@ -499,7 +525,30 @@ RingMatcher::Impl::Impl(int size, const RingCriterionParams& p) : layout(size), 
     }
     dipole_begin.push_back(static_cast<std::int32_t>(dipole_pixel.size()));
   }
-  pick_stage1(/*wide=*/max_ring * 255 > 65535, stage1, lanes_per_call);
+  const bool wide = max_ring * 255 > 65535;
+  pick_stage1(wide, stage1, lanes_per_call);
+  // The narrow kernel's disc rows per ring (see KernelInput::nested): the disc of rings 0..k is row-convex (a
+  // digital disc), a run per row; it is used where its two reads a row are fewer than the ring's pixels.
+  nested_begin.push_back(0);
+  for (int k = 0; k < rings; ++k) {
+    std::vector<DiscRun> runs;
+    bool convex = !wide;
+    for (int y = 0; y < size && convex; ++y) {
+      int first = -1, end = -1;
+      for (int x = 0; x < size; ++x) {
+        const int r = layout.ring_of(x, y);
+        if (r < 0 || r > k) continue;
+        if (first < 0) first = x;
+        convex = convex && (end < 0 || end == x);  // contiguous
+        end = x + 1;
+      }
+      if (first >= 0) runs.push_back({y, first, end});
+    }
+    if (convex && 2 * static_cast<int>(runs.size()) < layout.ring_pixel_count(k)) {
+      nested_rows.insert(nested_rows.end(), runs.begin(), runs.end());
+    }
+    nested_begin.push_back(static_cast<std::int32_t>(nested_rows.size()));
+  }
 }
 
 std::array<std::vector<double>, 2> RingMatcher::Impl::sample(const cv::Mat& patch) const {
@@ -639,6 +688,10 @@ void RingMatcher::Impl::prepare(const cv::Mat& grey, const cv::Rect& valid) {
   for (const DiscRow& row : layout.disc_rows()) {
     disc.push_back({static_cast<std::int32_t>(row.row * prefix_stride), row.first_col, row.last_col + 1});
   }
+  nested.clear();
+  for (const DiscRun& run : nested_rows) {
+    nested.push_back({static_cast<std::int32_t>(run.row * prefix_stride), run.first, run.end});
+  }
 }
 
 KernelInput RingMatcher::Impl::kernel_input() {
@@ -661,6 +714,8 @@ KernelInput RingMatcher::Impl::kernel_input() {
   in.disc = disc.data();
   in.disc_rows = static_cast<int>(disc.size());
   in.disc_pixels = layout.disc_pixel_count();
+  in.nested = nested.data();
+  in.nested_begin = nested_begin.data();
   in.dipole_offsets = dipole_offsets.data();
   in.dipole_begin = dipole_begin.data();
   in.dipole_cosine = dipole_cosine.data();
