@@ -718,29 +718,37 @@ class Dtm final : public DtmTracker {
   /// neighbours (the match's angle kept) while that lowers u, at most kMaxRefineSteps. The rings' cost is
   /// rotation-invariant and so flat across a few pixels of the target; u is not. Returns the refined u.
   double refine(const cv::Mat& grey, Candidate& c) {
-    Disc sample, best_sample;  // the neighbour being tried, and the best so far (c.sample stays the match's)
     for (int step = 0; step < kMaxRefineSteps; ++step) {
-      cv::Point best_d(0, 0);
-      double best = c.u;
+      // The eight neighbours sampled first, then their moments in one pass (see the batched `moments`).
+      std::array<cv::Point, 8> moves;
+      std::array<const Disc*, 8> samples{};
+      std::size_t n = 0;
       for (int dy = -1; dy <= 1; ++dy) {
         for (int dx = -1; dx <= 1; ++dx) {
           if (dx == 0 && dy == 0) continue;
           MatchResult moved = c.match;
           moved.centre = {moved.centre.x + dx, moved.centre.y + dy};
-          sample_disc(grey, moved, c.angle, sample);
-          const double u = disagreement(sample);
-          if (u < best) {
-            best = u;
-            best_d = {dx, dy};
-            std::swap(sample, best_sample);
-          }
+          sample_disc(grey, moved, c.angle, neighbour_samples_[n]);
+          moves[n] = {dx, dy};
+          samples[n] = &neighbour_samples_[n];
+          ++n;
         }
       }
-      if (best_d == cv::Point(0, 0)) break;
-      c.match.centre = {c.match.centre.x + best_d.x, c.match.centre.y + best_d.y};
-      c.match.top_left += best_d;
+      const std::array<Moments, 8> m = moments(template_disc_, samples);
+      std::size_t best_i = n;  // none: no neighbour lowers u
+      double best = c.u;
+      for (std::size_t i = 0; i < n; ++i) {
+        const double u = disagreement(m[i]);
+        if (u < best) {
+          best = u;
+          best_i = i;
+        }
+      }
+      if (best_i == n) break;
+      c.match.centre = {c.match.centre.x + moves[best_i].x, c.match.centre.y + moves[best_i].y};
+      c.match.top_left += moves[best_i];
       c.u = best;
-      std::swap(c.sample, best_sample);
+      std::swap(c.sample, neighbour_samples_[best_i]);  // c.sample's buffer is reused for a later neighbour
     }
     return c.u;
   }
@@ -749,7 +757,10 @@ class Dtm final : public DtmTracker {
   /// inside the square): 1 − ZNCC, 0 = the same up to gain and offset, 1 when either is flat.
   [[nodiscard]] double disagreement(const Disc& sample) const { return disagreement(template_disc_, sample); }
   [[nodiscard]] double disagreement(const Disc& reference, const Disc& sample) const {
-    const Moments m = moments(reference, sample);
+    return disagreement(moments(reference, sample));
+  }
+  struct Moments;
+  [[nodiscard]] static double disagreement(const Moments& m) {
     const double floor = kRingMinContrast * kRingMinContrast;
     if (!(m.var_a > floor && m.var_b > floor)) return 1.0;
     return 1.0 - m.cov / std::sqrt(m.var_a * m.var_b);
@@ -762,25 +773,41 @@ class Dtm final : public DtmTracker {
   };
   [[nodiscard]] Moments moments(const Disc& sample) const { return moments(template_disc_, sample); }
   [[nodiscard]] Moments moments(const Disc& reference, const Disc& sample, bool use_weights = true) const {
-    const bool weighted = use_weights && weights_.size() == sample.size();
-    double sw = 0.0, sa = 0.0, sb = 0.0, saa = 0.0, sbb = 0.0, sab = 0.0;
-    for (std::size_t i = 0; i < sample.size(); ++i) {
+    return moments<1>(reference, {&sample}, use_weights)[0];
+  }
+  /// The moments of several samples (of one size) against one reference in one pass over the disc: each sample's
+  /// sums are the same, in the same order, as alone (so the same values), and the reference's are shared. One
+  /// sample's six sums make a chain of dependent additions; the samples' are independent and overlap.
+  template <std::size_t S>
+  [[nodiscard]] std::array<Moments, S> moments(const Disc& reference, const std::array<const Disc*, S>& samples,
+                                               bool use_weights = true) const {
+    const std::size_t count = samples[0]->size();
+    const bool weighted = use_weights && weights_.size() == count;
+    double sw = 0.0, sa = 0.0, saa = 0.0;
+    std::array<double, S> sb{}, sbb{}, sab{};
+    for (std::size_t i = 0; i < count; ++i) {
       const double w = weighted ? weights_[i] : 1.0;
-      const double a = reference[i], b = sample[i];
+      const double a = reference[i];
       sw += w;
       sa += w * a;
-      sb += w * b;
       saa += w * a * a;
-      sbb += w * b * b;
-      sab += w * a * b;
+      for (std::size_t j = 0; j < S; ++j) {
+        const double b = (*samples[j])[i];
+        sb[j] += w * b;
+        sbb[j] += w * b * b;
+        sab[j] += w * a * b;
+      }
     }
-    Moments m;
-    m.mean_a = sa / sw;
-    m.mean_b = sb / sw;
-    m.var_a = saa / sw - m.mean_a * m.mean_a;
-    m.var_b = sbb / sw - m.mean_b * m.mean_b;
-    m.cov = sab / sw - m.mean_a * m.mean_b;
-    return m;
+    std::array<Moments, S> out;
+    for (std::size_t j = 0; j < S; ++j) {
+      Moments& m = out[j];
+      m.mean_a = sa / sw;
+      m.mean_b = sb[j] / sw;
+      m.var_a = saa / sw - m.mean_a * m.mean_a;
+      m.var_b = sbb[j] / sw - m.mean_b * m.mean_b;
+      m.cov = sab[j] / sw - m.mean_a * m.mean_b;
+    }
+    return out;
   }
 
   /// The frame around the sub-pixel match turned by −`angle` degrees, sampled bilinearly (the frame's edge repeated)
@@ -884,11 +911,13 @@ class Dtm final : public DtmTracker {
   void estimate_scale(const cv::Mat& grey, const MatchResult& match, double angle) {
     const double l = std::log1p(params_.scale_step);
     std::array<double, 3> u{};
-    Disc sample;
-    for (int i = 0; i < 3; ++i) {
-      sample_disc(grey, match, angle, sample, std::exp((i - 1) * l));
-      u[static_cast<std::size_t>(i)] = disagreement(template_disc_, sample) + disagreement(first_disc_, sample);
+    std::array<const Disc*, 3> samples{};
+    for (std::size_t i = 0; i < 3; ++i) {
+      sample_disc(grey, match, angle, neighbour_samples_[i], std::exp((static_cast<double>(i) - 1.0) * l));
+      samples[i] = &neighbour_samples_[i];
     }
+    const std::array<Moments, 3> current = moments(template_disc_, samples), first = moments(first_disc_, samples);
+    for (std::size_t i = 0; i < 3; ++i) u[i] = disagreement(current[i]) + disagreement(first[i]);
     // The scale changes only when a neighbour beats the current size: a parabola's vertex is biased by any
     // asymmetry of the basin (a still target, u = 0 at 1, would drift). Then toward the better side, by the vertex
     // where the three bend upward (at least half a step, the point where that side starts to win), else a full step.
@@ -968,6 +997,7 @@ class Dtm final : public DtmTracker {
   double scale_ = 1.0;                     // the target's size over its initial size
   std::vector<float> disc_dx_, disc_dy_;   // their offsets from the square's centre (layout order)
   std::vector<float> residual_, weights_;  // per disc pixel (layout order), see learn_reliability
+  std::array<Disc, 8> neighbour_samples_;  // refine's and estimate_scale's samples (buffers kept between frames)
   int residual_count_ = 0;
   float reliability_scale_ = 1.0F;  // median residual, see learn_reliability
   double prior_evidence_ = kMaxPriorCost;
