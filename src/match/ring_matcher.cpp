@@ -406,6 +406,72 @@ class CandidateList {
   std::vector<Candidate> items_;
 };
 
+/// Adds to `v` itself with every lane moved K lanes up (zeros coming in at the bottom).
+template <int K, class V>
+[[gnu::always_inline]] inline void add_shifted_up(V& v) {
+  constexpr int n = sizeof(V) / sizeof(v[0]);
+  [&]<int... I>(std::integer_sequence<int, I...>) [[gnu::always_inline]] {
+    v += __builtin_shufflevector(v, V{}, (I >= K ? I - K : n)...);
+  }(std::make_integer_sequence<int, n>{});
+}
+
+/// `v` replaced by the inclusive prefix sums of its lanes plus `carry` (every lane the sum before the vector): a
+/// log-step scan, the same integers as a running sum (unsigned arithmetic wraps the same either way).
+template <class V>
+[[gnu::always_inline]] inline void scan_lanes(V& v, const V& carry) {
+  constexpr int n = sizeof(V) / sizeof(v[0]);
+  add_shifted_up<1>(v);
+  add_shifted_up<2>(v);
+  add_shifted_up<4>(v);
+  if constexpr (n > 8) add_shifted_up<8>(v);
+  v += carry;
+}
+
+/// A row's three running sums (see RingMatcher::Impl::prepare) over its first `count` values: out[x + 1] is the sum
+/// of values 0..x. Sixteen values at a time (the scalar loop's three stores a value were most of `prepare`).
+TMTRACK_SIMD_CLONES void prefix_row(const std::uint16_t* grey, const std::uint16_t* gradient, int count,
+                                    std::uint16_t* grey_sum, std::uint16_t* gradient_sum, std::uint32_t* grey_sq) {
+  using U16 = Lanes<16>::U16;
+  using U32 = Lanes<16>::U32;
+  using U16Half = Lanes<16>::U16Half;
+  U16 s0 = {}, s1 = {};  // every lane the sum so far
+  U32 q = {};
+  grey_sum[0] = gradient_sum[0] = 0;
+  grey_sq[0] = 0;
+  int x = 0;
+  for (; x + 16 <= count; x += 16) {
+    U16 g, a, b;
+    simd::load(g, grey + x);
+    simd::load(b, gradient + x);
+    a = g;
+    scan_lanes(a, s0);
+    scan_lanes(b, s1);
+    U16Half lo, hi;
+    simd::split(g, lo, hi);
+    const U32 wide_lo = __builtin_convertvector(lo, U32), wide_hi = __builtin_convertvector(hi, U32);
+    U32 qa = wide_lo * wide_lo, qb = wide_hi * wide_hi;
+    scan_lanes(qa, q);
+    scan_lanes(qb, U32{} + qa[7]);
+    std::memcpy(grey_sum + x + 1, &a, sizeof a);
+    std::memcpy(gradient_sum + x + 1, &b, sizeof b);
+    std::memcpy(grey_sq + x + 1, &qa, sizeof qa);
+    std::memcpy(grey_sq + x + 9, &qb, sizeof qb);
+    s0 = U16{} + a[15];
+    s1 = U16{} + b[15];
+    q = U32{} + qb[7];
+  }
+  std::uint16_t t0 = s0[0], t1 = s1[0];
+  std::uint32_t tq = q[0];
+  for (; x < count; ++x) {
+    t0 = static_cast<std::uint16_t>(t0 + grey[x]);
+    t1 = static_cast<std::uint16_t>(t1 + gradient[x]);
+    tq += static_cast<std::uint32_t>(grey[x]) * grey[x];
+    grey_sum[x + 1] = t0;
+    gradient_sum[x + 1] = t1;
+    grey_sq[x + 1] = tq;
+  }
+}
+
 /// Parabola vertex offset in [−0.5, 0.5] from the costs at −1, 0, +1 (0 when the three are not convex).
 double parabola_offset(double minus, double centre, double plus) {
   const double curvature = minus - 2.0 * centre + plus;
@@ -663,18 +729,9 @@ void RingMatcher::Impl::prepare(const cv::Mat& grey, const cv::Rect& valid) {
     std::uint16_t* gradient_sum = sum[1].data() + r * prefix_stride;
     std::uint32_t* grey_sq = sum_sq.data() + r * prefix_stride;
     // Modulo 2^16 on purpose: any run of fewer than 257 values has a sum below 2^16, which comes out exact.
-    std::uint16_t s0 = 0, s1 = 0;
-    std::uint32_t q = 0;
-    grey_sum[0] = gradient_sum[0] = 0;
-    grey_sq[0] = 0;
-    for (int x = 0; x < frame_cols; ++x) {  // three independent running sums in one pass
-      s0 = static_cast<std::uint16_t>(s0 + grey_row[x]);
-      s1 = static_cast<std::uint16_t>(s1 + gradient_row[x]);
-      q += static_cast<std::uint32_t>(grey_row[x]) * grey_row[x];
-      grey_sum[x + 1] = s0;
-      gradient_sum[x + 1] = s1;
-      grey_sq[x + 1] = q;
-    }
+    prefix_row(grey_row, gradient_row, frame_cols, grey_sum, gradient_sum, grey_sq);
+    const std::uint16_t s0 = grey_sum[frame_cols], s1 = gradient_sum[frame_cols];
+    const std::uint32_t q = grey_sq[frame_cols];
     std::fill(grey_sum + frame_cols + 1, grey_sum + width + 1, s0);  // the zero padding adds nothing
     std::fill(gradient_sum + frame_cols + 1, gradient_sum + width + 1, s1);
     std::fill(grey_sq + frame_cols + 1, grey_sq + width + 1, q);
