@@ -88,6 +88,10 @@ struct KernelInput {
   const DiscRun* disc = nullptr;
   int disc_rows = 0;
   int disc_pixels = 0;
+  // Rings summed as a difference of discs (see stage1_body): the row runs of the disc of rings 0..k are
+  // nested[nested_begin[k], nested_begin[k+1]), none when ring k's own pixels are fewer reads.
+  const DiscRun* nested = nullptr;
+  const std::int32_t* nested_begin = nullptr;
   // The dipole kernel's tables: rings padded with zero weights to whole 8-lane vectors.
   const std::int32_t* dipole_offsets = nullptr;
   const std::int32_t* dipole_begin = nullptr;  // ring k = [dipole_begin[k], dipole_begin[k+1])
@@ -220,8 +224,10 @@ template <class T, bool Wide>
     std::memcpy(out.inv_contrast[c].data(), &inv[0], sizeof(F32));
     std::memcpy(out.inv_contrast[c].data() + half, &inv[1], sizeof(F32));
     const std::uint16_t* base = in.value[c] + y * in.stride + x0;
+    const std::uint16_t* prefix = in.sum[c] + y * in.prefix_stride + x0;
     const float* target = in.template_mean[c];
     const float* weight = in.weight[c];
+    typename T::U16 inner = {};  // the sum of the rings so far, modulo 2^16 (narrow kernel only)
     for (int k = 0; k < in.rings; ++k) {
       F32 f0, f1;
       if constexpr (Wide) {
@@ -238,21 +244,38 @@ template <class T, bool Wide>
       } else {
         // Two accumulators: the adds do not wait for each other, so loads issue back to back.
         typename T::U16 a = {}, b = {};
-        int j = in.ring_begin[k];
-        const int end = in.ring_begin[k + 1];
-        for (; j + 2 <= end; j += 2) {
-          typename T::U16 v, w;
-          simd::load(v, base + in.offsets[j]);
-          simd::load(w, base + in.offsets[j + 1]);
-          a += v;
-          b += w;
+        const int run_begin = in.nested_begin[k], run_end = in.nested_begin[k + 1];
+        if (run_begin < run_end) {
+          // The ring as the disc of rings 0..k less the rings inside it, the disc's row runs from the 16-bit prefix
+          // sums: two reads a row instead of one a pixel. Every sum is modulo 2^16 and the ring's is below 2^16,
+          // so it comes out exact, the same integer as its pixels'.
+          for (int j = run_begin; j < run_end; ++j) {
+            const DiscRun run = in.nested[j];
+            typename T::U16 v, w;
+            simd::load(v, prefix + run.row + run.end);
+            simd::load(w, prefix + run.row + run.first);
+            a += v;
+            b += w;
+          }
+          a -= b + inner;
+        } else {
+          int j = in.ring_begin[k];
+          const int end = in.ring_begin[k + 1];
+          for (; j + 2 <= end; j += 2) {
+            typename T::U16 v, w;
+            simd::load(v, base + in.offsets[j]);
+            simd::load(w, base + in.offsets[j + 1]);
+            a += v;
+            b += w;
+          }
+          if (j < end) {
+            typename T::U16 v;
+            simd::load(v, base + in.offsets[j]);
+            a += v;
+          }
+          a += b;
         }
-        if (j < end) {
-          typename T::U16 v;
-          simd::load(v, base + in.offsets[j]);
-          a += v;
-        }
-        a += b;
+        inner += a;
         typename T::U16Half lo, hi;
         simd::split(a, lo, hi);
         f0 = __builtin_convertvector(lo, F32);
@@ -383,6 +406,72 @@ class CandidateList {
   std::vector<Candidate> items_;
 };
 
+/// Adds to `v` itself with every lane moved K lanes up (zeros coming in at the bottom).
+template <int K, class V>
+[[gnu::always_inline]] inline void add_shifted_up(V& v) {
+  constexpr int n = sizeof(V) / sizeof(v[0]);
+  [&]<int... I>(std::integer_sequence<int, I...>) [[gnu::always_inline]] {
+    v += __builtin_shufflevector(v, V{}, (I >= K ? I - K : n)...);
+  }(std::make_integer_sequence<int, n>{});
+}
+
+/// `v` replaced by the inclusive prefix sums of its lanes plus `carry` (every lane the sum before the vector): a
+/// log-step scan, the same integers as a running sum (unsigned arithmetic wraps the same either way).
+template <class V>
+[[gnu::always_inline]] inline void scan_lanes(V& v, const V& carry) {
+  constexpr int n = sizeof(V) / sizeof(v[0]);
+  add_shifted_up<1>(v);
+  add_shifted_up<2>(v);
+  add_shifted_up<4>(v);
+  if constexpr (n > 8) add_shifted_up<8>(v);
+  v += carry;
+}
+
+/// A row's three running sums (see RingMatcher::Impl::prepare) over its first `count` values: out[x + 1] is the sum
+/// of values 0..x. Sixteen values at a time (the scalar loop's three stores a value were most of `prepare`).
+TMTRACK_SIMD_CLONES void prefix_row(const std::uint16_t* grey, const std::uint16_t* gradient, int count,
+                                    std::uint16_t* grey_sum, std::uint16_t* gradient_sum, std::uint32_t* grey_sq) {
+  using U16 = Lanes<16>::U16;
+  using U32 = Lanes<16>::U32;
+  using U16Half = Lanes<16>::U16Half;
+  U16 s0 = {}, s1 = {};  // every lane the sum so far
+  U32 q = {};
+  grey_sum[0] = gradient_sum[0] = 0;
+  grey_sq[0] = 0;
+  int x = 0;
+  for (; x + 16 <= count; x += 16) {
+    U16 g, a, b;
+    simd::load(g, grey + x);
+    simd::load(b, gradient + x);
+    a = g;
+    scan_lanes(a, s0);
+    scan_lanes(b, s1);
+    U16Half lo, hi;
+    simd::split(g, lo, hi);
+    const U32 wide_lo = __builtin_convertvector(lo, U32), wide_hi = __builtin_convertvector(hi, U32);
+    U32 qa = wide_lo * wide_lo, qb = wide_hi * wide_hi;
+    scan_lanes(qa, q);
+    scan_lanes(qb, U32{} + qa[7]);
+    std::memcpy(grey_sum + x + 1, &a, sizeof a);
+    std::memcpy(gradient_sum + x + 1, &b, sizeof b);
+    std::memcpy(grey_sq + x + 1, &qa, sizeof qa);
+    std::memcpy(grey_sq + x + 9, &qb, sizeof qb);
+    s0 = U16{} + a[15];
+    s1 = U16{} + b[15];
+    q = U32{} + qb[7];
+  }
+  std::uint16_t t0 = s0[0], t1 = s1[0];
+  std::uint32_t tq = q[0];
+  for (; x < count; ++x) {
+    t0 = static_cast<std::uint16_t>(t0 + grey[x]);
+    t1 = static_cast<std::uint16_t>(t1 + gradient[x]);
+    tq += static_cast<std::uint32_t>(grey[x]) * grey[x];
+    grey_sum[x + 1] = t0;
+    gradient_sum[x + 1] = t1;
+    grey_sq[x + 1] = tq;
+  }
+}
+
 /// Parabola vertex offset in [−0.5, 0.5] from the costs at −1, 0, +1 (0 when the three are not convex).
 double parabola_offset(double minus, double centre, double plus) {
   const double curvature = minus - 2.0 * centre + plus;
@@ -452,6 +541,9 @@ struct RingMatcher::Impl {
   int group_rows = 1;
   std::vector<std::int32_t> offsets, dipole_offsets;
   std::vector<DiscRun> disc;
+  std::vector<DiscRun> nested;  // see KernelInput::nested
+  std::vector<std::int32_t> nested_begin;
+  std::vector<DiscRun> nested_rows;  // the same with `row` a layout row (prepare scales it by the prefix stride)
   std::vector<Deferred> deferred;
 
   void set_template(const cv::Mat& patch);
@@ -499,7 +591,30 @@ RingMatcher::Impl::Impl(int size, const RingCriterionParams& p) : layout(size), 
     }
     dipole_begin.push_back(static_cast<std::int32_t>(dipole_pixel.size()));
   }
-  pick_stage1(/*wide=*/max_ring * 255 > 65535, stage1, lanes_per_call);
+  const bool wide = max_ring * 255 > 65535;
+  pick_stage1(wide, stage1, lanes_per_call);
+  // The narrow kernel's disc rows per ring (see KernelInput::nested): the disc of rings 0..k is row-convex (a
+  // digital disc), a run per row; it is used where its two reads a row are fewer than the ring's pixels.
+  nested_begin.push_back(0);
+  for (int k = 0; k < rings; ++k) {
+    std::vector<DiscRun> runs;
+    bool convex = !wide;
+    for (int y = 0; y < size && convex; ++y) {
+      int first = -1, end = -1;
+      for (int x = 0; x < size; ++x) {
+        const int r = layout.ring_of(x, y);
+        if (r < 0 || r > k) continue;
+        if (first < 0) first = x;
+        convex = convex && (end < 0 || end == x);  // contiguous
+        end = x + 1;
+      }
+      if (first >= 0) runs.push_back({y, first, end});
+    }
+    if (convex && 2 * static_cast<int>(runs.size()) < layout.ring_pixel_count(k)) {
+      nested_rows.insert(nested_rows.end(), runs.begin(), runs.end());
+    }
+    nested_begin.push_back(static_cast<std::int32_t>(nested_rows.size()));
+  }
 }
 
 std::array<std::vector<double>, 2> RingMatcher::Impl::sample(const cv::Mat& patch) const {
@@ -614,18 +729,9 @@ void RingMatcher::Impl::prepare(const cv::Mat& grey, const cv::Rect& valid) {
     std::uint16_t* gradient_sum = sum[1].data() + r * prefix_stride;
     std::uint32_t* grey_sq = sum_sq.data() + r * prefix_stride;
     // Modulo 2^16 on purpose: any run of fewer than 257 values has a sum below 2^16, which comes out exact.
-    std::uint16_t s0 = 0, s1 = 0;
-    std::uint32_t q = 0;
-    grey_sum[0] = gradient_sum[0] = 0;
-    grey_sq[0] = 0;
-    for (int x = 0; x < frame_cols; ++x) {  // three independent running sums in one pass
-      s0 = static_cast<std::uint16_t>(s0 + grey_row[x]);
-      s1 = static_cast<std::uint16_t>(s1 + gradient_row[x]);
-      q += static_cast<std::uint32_t>(grey_row[x]) * grey_row[x];
-      grey_sum[x + 1] = s0;
-      gradient_sum[x + 1] = s1;
-      grey_sq[x + 1] = q;
-    }
+    prefix_row(grey_row, gradient_row, frame_cols, grey_sum, gradient_sum, grey_sq);
+    const std::uint16_t s0 = grey_sum[frame_cols], s1 = gradient_sum[frame_cols];
+    const std::uint32_t q = grey_sq[frame_cols];
     std::fill(grey_sum + frame_cols + 1, grey_sum + width + 1, s0);  // the zero padding adds nothing
     std::fill(gradient_sum + frame_cols + 1, gradient_sum + width + 1, s1);
     std::fill(grey_sq + frame_cols + 1, grey_sq + width + 1, q);
@@ -638,6 +744,10 @@ void RingMatcher::Impl::prepare(const cv::Mat& grey, const cv::Rect& valid) {
   disc.clear();
   for (const DiscRow& row : layout.disc_rows()) {
     disc.push_back({static_cast<std::int32_t>(row.row * prefix_stride), row.first_col, row.last_col + 1});
+  }
+  nested.clear();
+  for (const DiscRun& run : nested_rows) {
+    nested.push_back({static_cast<std::int32_t>(run.row * prefix_stride), run.first, run.end});
   }
 }
 
@@ -661,6 +771,8 @@ KernelInput RingMatcher::Impl::kernel_input() {
   in.disc = disc.data();
   in.disc_rows = static_cast<int>(disc.size());
   in.disc_pixels = layout.disc_pixel_count();
+  in.nested = nested.data();
+  in.nested_begin = nested_begin.data();
   in.dipole_offsets = dipole_offsets.data();
   in.dipole_begin = dipole_begin.data();
   in.dipole_cosine = dipole_cosine.data();

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <deque>
 #include <limits>
 #include <optional>
@@ -13,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/image.hpp"
+#include "match/simd.hpp"
 #include "tmtrack/core/error.hpp"
 #include "tmtrack/match/similarity.hpp"
 
@@ -164,6 +167,61 @@ cv::Mat working_grey(const cv::Mat& frame, const cv::Rect& rect, double k) {
 
 /// Grey values at the template's disc pixels, in the ring layout's order.
 using Disc = std::vector<float>;
+
+/// The bilinear sample of the 8-bit image at (fx, fy), whose pixel and its right and lower neighbours are inside.
+/// The scalar twin of sample_inside's lanes (the same operations in the same order, so both give the same value).
+[[gnu::always_inline]] inline float bilinear_inside(const uchar* data, std::ptrdiff_t step, float fx, float fy) {
+  int xa = static_cast<int>(fx), ya = static_cast<int>(fy);  // ⌊·⌋: truncation, corrected below zero
+  xa -= fx < static_cast<float>(xa) ? 1 : 0;
+  ya -= fy < static_cast<float>(ya) ? 1 : 0;
+  const float wx = fx - static_cast<float>(xa), wy = fy - static_cast<float>(ya);
+  const uchar* r0 = data + ya * step + xa;
+  const uchar* r1 = r0 + step;
+  const float top = static_cast<float>(r0[0]) + wx * static_cast<float>(r0[1] - r0[0]);
+  const float bottom = static_cast<float>(r1[0]) + wx * static_cast<float>(r1[1] - r1[0]);
+  return top + wy * (bottom - top);
+}
+
+/// The pixel at `p` (low byte) and its right neighbour (high byte): the compiler makes it one 16-bit load.
+[[gnu::always_inline]] inline std::int32_t pixel_pair(const uchar* p) {
+  return static_cast<std::int32_t>(p[0]) | static_cast<std::int32_t>(p[1]) << 8;
+}
+
+/// Bilinear samples of the 8-bit image at `data` (row step `step`) at the points (cx + c·dx_i + s·dy_i,
+/// cy − s·dx_i + c·dy_i), i < count, into `out`; every point's pixel and its right and lower neighbours must be
+/// inside the image. Eight points at a time (the verification samples a few thousand points per frame, and the
+/// scalar reads were most of its cost); a pixel and its right neighbour are read as one 16-bit value, and the
+/// lanes are built in registers (scalar stores reloaded as one vector would stall on store forwarding). The
+/// arithmetic is bilinear_inside's, lane by lane, so the samples do not depend on the instruction set.
+TMTRACK_SIMD_CLONES void sample_inside(const uchar* data, std::ptrdiff_t step, float cx, float cy, float c, float s,
+                                       const float* dx, const float* dy, std::size_t count, float* out) {
+  using simd::F32V;
+  using simd::I32V;
+  std::size_t i = 0;
+  for (; i + 8 <= count; i += 8) {
+    F32V vdx, vdy;
+    simd::load(vdx, dx + i);
+    simd::load(vdy, dy + i);
+    const F32V fx = cx + c * vdx + s * vdy, fy = cy - s * vdx + c * vdy;
+    I32V xa = __builtin_convertvector(fx, I32V), ya = __builtin_convertvector(fy, I32V);
+    xa += fx < __builtin_convertvector(xa, F32V);  // a true comparison is −1: ⌊·⌋ below zero
+    ya += fy < __builtin_convertvector(ya, F32V);
+    const F32V wx = fx - __builtin_convertvector(xa, F32V), wy = fy - __builtin_convertvector(ya, F32V);
+    const I32V at = ya * static_cast<std::int32_t>(step) + xa;
+    const auto st = static_cast<std::int32_t>(step);
+    const I32V p0 = {pixel_pair(data + at[0]), pixel_pair(data + at[1]), pixel_pair(data + at[2]), pixel_pair(data + at[3]),
+                     pixel_pair(data + at[4]), pixel_pair(data + at[5]), pixel_pair(data + at[6]), pixel_pair(data + at[7])};
+    const I32V p1 = {pixel_pair(data + at[0] + st), pixel_pair(data + at[1] + st), pixel_pair(data + at[2] + st),
+                     pixel_pair(data + at[3] + st), pixel_pair(data + at[4] + st), pixel_pair(data + at[5] + st),
+                     pixel_pair(data + at[6] + st), pixel_pair(data + at[7] + st)};
+    const I32V a0 = p0 & 0xff, b0 = p0 >> 8, a1 = p1 & 0xff, b1 = p1 >> 8;
+    const F32V top = __builtin_convertvector(a0, F32V) + wx * __builtin_convertvector(b0 - a0, F32V);
+    const F32V bottom = __builtin_convertvector(a1, F32V) + wx * __builtin_convertvector(b1 - a1, F32V);
+    const F32V v = top + wy * (bottom - top);
+    std::memcpy(out + i, &v, sizeof v);
+  }
+  for (; i < count; ++i) out[i] = bilinear_inside(data, step, cx + c * dx[i] + s * dy[i], cy - s * dx[i] + c * dy[i]);
+}
 
 /// Median and scaled MAD of a sample.
 struct Robust {
@@ -707,29 +765,37 @@ class Dtm final : public DtmTracker {
   /// neighbours (the match's angle kept) while that lowers u, at most kMaxRefineSteps. The rings' cost is
   /// rotation-invariant and so flat across a few pixels of the target; u is not. Returns the refined u.
   double refine(const cv::Mat& grey, Candidate& c) {
-    Disc sample, best_sample;  // the neighbour being tried, and the best so far (c.sample stays the match's)
     for (int step = 0; step < kMaxRefineSteps; ++step) {
-      cv::Point best_d(0, 0);
-      double best = c.u;
+      // The eight neighbours sampled first, then their moments in one pass (see the batched `moments`).
+      std::array<cv::Point, 8> moves;
+      std::array<const Disc*, 8> samples{};
+      std::size_t n = 0;
       for (int dy = -1; dy <= 1; ++dy) {
         for (int dx = -1; dx <= 1; ++dx) {
           if (dx == 0 && dy == 0) continue;
           MatchResult moved = c.match;
           moved.centre = {moved.centre.x + dx, moved.centre.y + dy};
-          sample_disc(grey, moved, c.angle, sample);
-          const double u = disagreement(sample);
-          if (u < best) {
-            best = u;
-            best_d = {dx, dy};
-            std::swap(sample, best_sample);
-          }
+          sample_disc(grey, moved, c.angle, neighbour_samples_[n]);
+          moves[n] = {dx, dy};
+          samples[n] = &neighbour_samples_[n];
+          ++n;
         }
       }
-      if (best_d == cv::Point(0, 0)) break;
-      c.match.centre = {c.match.centre.x + best_d.x, c.match.centre.y + best_d.y};
-      c.match.top_left += best_d;
+      const std::array<Moments, 8> m = moments(template_disc_, samples);
+      std::size_t best_i = n;  // none: no neighbour lowers u
+      double best = c.u;
+      for (std::size_t i = 0; i < n; ++i) {
+        const double u = disagreement(m[i]);
+        if (u < best) {
+          best = u;
+          best_i = i;
+        }
+      }
+      if (best_i == n) break;
+      c.match.centre = {c.match.centre.x + moves[best_i].x, c.match.centre.y + moves[best_i].y};
+      c.match.top_left += moves[best_i];
       c.u = best;
-      std::swap(c.sample, best_sample);
+      std::swap(c.sample, neighbour_samples_[best_i]);  // c.sample's buffer is reused for a later neighbour
     }
     return c.u;
   }
@@ -738,7 +804,10 @@ class Dtm final : public DtmTracker {
   /// inside the square): 1 − ZNCC, 0 = the same up to gain and offset, 1 when either is flat.
   [[nodiscard]] double disagreement(const Disc& sample) const { return disagreement(template_disc_, sample); }
   [[nodiscard]] double disagreement(const Disc& reference, const Disc& sample) const {
-    const Moments m = moments(reference, sample);
+    return disagreement(moments(reference, sample));
+  }
+  struct Moments;
+  [[nodiscard]] static double disagreement(const Moments& m) {
     const double floor = kRingMinContrast * kRingMinContrast;
     if (!(m.var_a > floor && m.var_b > floor)) return 1.0;
     return 1.0 - m.cov / std::sqrt(m.var_a * m.var_b);
@@ -751,25 +820,41 @@ class Dtm final : public DtmTracker {
   };
   [[nodiscard]] Moments moments(const Disc& sample) const { return moments(template_disc_, sample); }
   [[nodiscard]] Moments moments(const Disc& reference, const Disc& sample, bool use_weights = true) const {
-    const bool weighted = use_weights && weights_.size() == sample.size();
-    double sw = 0.0, sa = 0.0, sb = 0.0, saa = 0.0, sbb = 0.0, sab = 0.0;
-    for (std::size_t i = 0; i < sample.size(); ++i) {
+    return moments<1>(reference, {&sample}, use_weights)[0];
+  }
+  /// The moments of several samples (of one size) against one reference in one pass over the disc: each sample's
+  /// sums are the same, in the same order, as alone (so the same values), and the reference's are shared. One
+  /// sample's six sums make a chain of dependent additions; the samples' are independent and overlap.
+  template <std::size_t S>
+  [[nodiscard]] std::array<Moments, S> moments(const Disc& reference, const std::array<const Disc*, S>& samples,
+                                               bool use_weights = true) const {
+    const std::size_t count = samples[0]->size();
+    const bool weighted = use_weights && weights_.size() == count;
+    double sw = 0.0, sa = 0.0, saa = 0.0;
+    std::array<double, S> sb{}, sbb{}, sab{};
+    for (std::size_t i = 0; i < count; ++i) {
       const double w = weighted ? weights_[i] : 1.0;
-      const double a = reference[i], b = sample[i];
+      const double a = reference[i];
       sw += w;
       sa += w * a;
-      sb += w * b;
       saa += w * a * a;
-      sbb += w * b * b;
-      sab += w * a * b;
+      for (std::size_t j = 0; j < S; ++j) {
+        const double b = (*samples[j])[i];
+        sb[j] += w * b;
+        sbb[j] += w * b * b;
+        sab[j] += w * a * b;
+      }
     }
-    Moments m;
-    m.mean_a = sa / sw;
-    m.mean_b = sb / sw;
-    m.var_a = saa / sw - m.mean_a * m.mean_a;
-    m.var_b = sbb / sw - m.mean_b * m.mean_b;
-    m.cov = sab / sw - m.mean_a * m.mean_b;
-    return m;
+    std::array<Moments, S> out;
+    for (std::size_t j = 0; j < S; ++j) {
+      Moments& m = out[j];
+      m.mean_a = sa / sw;
+      m.mean_b = sb[j] / sw;
+      m.var_a = saa / sw - m.mean_a * m.mean_a;
+      m.var_b = sbb[j] / sw - m.mean_b * m.mean_b;
+      m.cov = sab[j] / sw - m.mean_a * m.mean_b;
+    }
+    return out;
   }
 
   /// The frame around the sub-pixel match turned by −`angle` degrees, sampled bilinearly (the frame's edge repeated)
@@ -785,7 +870,12 @@ class Dtm final : public DtmTracker {
     const double reach = zoom * size_ / 2.0 + 2.0;
     const bool inside = cx - reach >= 0 && cy - reach >= 0 && cx + reach <= max_x && cy + reach <= max_y;
     const auto step = static_cast<std::ptrdiff_t>(grey.step[0]);
-    // In blocks: first the sample coordinates (a loop the compiler vectorises), then the four reads of each.
+    if (inside) {
+      sample_inside(grey.data, step, cx, cy, c, s, disc_dx_.data(), disc_dy_.data(), count, out.data());
+      return;
+    }
+    // Near the edge, in blocks: first the sample coordinates (a loop the compiler vectorises), then the four
+    // reads of each, clamped to the frame.
     constexpr std::size_t kBlock = 256;
     std::array<int, kBlock> xs{}, ys{};
     std::array<float, kBlock> wxs{}, wys{};
@@ -804,13 +894,8 @@ class Dtm final : public DtmTracker {
         wys[i] = fy - static_cast<float>(ya);
       }
       for (std::size_t i = 0; i < n; ++i) {
-        int xa = xs[i], ya = ys[i], xb = xa + 1, yb = ya + 1;
-        if (!inside) {
-          xa = std::clamp(xa, 0, max_x);
-          xb = std::clamp(xb, 0, max_x);
-          ya = std::clamp(ya, 0, max_y);
-          yb = std::clamp(yb, 0, max_y);
-        }
+        const int xa = std::clamp(xs[i], 0, max_x), xb = std::clamp(xs[i] + 1, 0, max_x);
+        const int ya = std::clamp(ys[i], 0, max_y), yb = std::clamp(ys[i] + 1, 0, max_y);
         const uchar* r0 = grey.data + ya * step;
         const uchar* r1 = grey.data + yb * step;
         const float top = static_cast<float>(r0[xa]) + wxs[i] * static_cast<float>(r0[xb] - r0[xa]);
@@ -873,11 +958,13 @@ class Dtm final : public DtmTracker {
   void estimate_scale(const cv::Mat& grey, const MatchResult& match, double angle) {
     const double l = std::log1p(params_.scale_step);
     std::array<double, 3> u{};
-    Disc sample;
-    for (int i = 0; i < 3; ++i) {
-      sample_disc(grey, match, angle, sample, std::exp((i - 1) * l));
-      u[static_cast<std::size_t>(i)] = disagreement(template_disc_, sample) + disagreement(first_disc_, sample);
+    std::array<const Disc*, 3> samples{};
+    for (std::size_t i = 0; i < 3; ++i) {
+      sample_disc(grey, match, angle, neighbour_samples_[i], std::exp((static_cast<double>(i) - 1.0) * l));
+      samples[i] = &neighbour_samples_[i];
     }
+    const std::array<Moments, 3> current = moments(template_disc_, samples), first = moments(first_disc_, samples);
+    for (std::size_t i = 0; i < 3; ++i) u[i] = disagreement(current[i]) + disagreement(first[i]);
     // The scale changes only when a neighbour beats the current size: a parabola's vertex is biased by any
     // asymmetry of the basin (a still target, u = 0 at 1, would drift). Then toward the better side, by the vertex
     // where the three bend upward (at least half a step, the point where that side starts to win), else a full step.
@@ -962,6 +1049,7 @@ class Dtm final : public DtmTracker {
   double scale_ = 1.0;                     // the target's size over its initial size
   std::vector<float> disc_dx_, disc_dy_;   // their offsets from the square's centre (layout order)
   std::vector<float> residual_, weights_;  // per disc pixel (layout order), see learn_reliability
+  std::array<Disc, 8> neighbour_samples_;  // refine's and estimate_scale's samples (buffers kept between frames)
   int residual_count_ = 0;
   float reliability_scale_ = 1.0F;  // median residual, see learn_reliability
   double prior_evidence_ = kMaxPriorCost;
