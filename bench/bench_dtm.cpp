@@ -121,6 +121,14 @@ void BM_DtmUpdateWindowedUniformWeights(benchmark::State& state) {
 }
 BENCHMARK(BM_DtmUpdateWindowedUniformWeights)->Arg(35)->Arg(60)->Unit(benchmark::kMicrosecond);
 
+/// What the turned template's proposal costs: the window's rings' minima alone.
+void BM_DtmUpdateWindowedWithoutTurnedProposal(benchmark::State& state) {
+  tmtrack::DtmParams params;
+  params.turned_proposal = false;
+  run_update(state, params);
+}
+BENCHMARK(BM_DtmUpdateWindowedWithoutTurnedProposal)->Arg(35)->Arg(60)->Unit(benchmark::kMicrosecond);
+
 /// What the verification costs: the paper's tracker without it.
 void BM_DtmUpdateWindowedWithoutVerification(benchmark::State& state) {
   tmtrack::DtmParams params;
