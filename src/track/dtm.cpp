@@ -540,7 +540,16 @@ class Dtm final : public DtmTracker {
     MatchResult m;
     m.found = true;
     m.top_left = area.tl() + best;
-    m.centre = {m.top_left.x + size_ / 2.0, m.top_left.y + size_ / 2.0};
+    // Sub-pixel, like the rings' minima: the vertex of the parabola through the peak and its two neighbours along
+    // each axis (none at the map's edge).
+    const auto vertex = [](float before, float at, float after) {
+      const float curvature = before - 2.0F * at + after;
+      return curvature < 0.0F ? std::clamp(0.5 * (before - after) / curvature, -0.5, 0.5) : 0.0;
+    };
+    const auto r = [&](int dx, int dy) { return zncc_.at<float>(best.y + dy, best.x + dx); };
+    const double dx = best.x > 0 && best.x + 1 < zncc_.cols ? vertex(r(-1, 0), r(0, 0), r(1, 0)) : 0.0;
+    const double dy = best.y > 0 && best.y + 1 < zncc_.rows ? vertex(r(0, -1), r(0, 0), r(0, 1)) : 0.0;
+    m.centre = {m.top_left.x + size_ / 2.0 + dx, m.top_left.y + size_ / 2.0 + dy};
     m.cost = matcher_->cost_at(grey, m.top_left);
     for (const MatchResult& other : minima) {
       if (other.found && std::max(std::abs(other.top_left.x - m.top_left.x),
