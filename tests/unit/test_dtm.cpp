@@ -707,6 +707,7 @@ TEST(Dtm, RefiningEachMinimumByTheVerificationPlacesTheMatchCloser) {
       const Box box{100, 80, kSize, kSize};
       DtmParams p;
       p.refine = refine;
+      p.turned_proposal = false;  // its ZNCC peak, sub-pixel, places the match as well: the rings' minima under test
       p.scale = false;
       auto tracker = create_dtm(p);
       tracker->init(scene, box);
