@@ -15,6 +15,7 @@
 
 #include "match/gradient.hpp"
 #include "match/simd.hpp"
+#include "match/subpixel.hpp"
 #include "tmtrack/core/error.hpp"
 #include "tmtrack/match/similarity.hpp"
 
@@ -470,13 +471,6 @@ TMTRACK_SIMD_CLONES void prefix_row(const std::uint16_t* grey, const std::uint16
     gradient_sum[x + 1] = t1;
     grey_sq[x + 1] = tq;
   }
-}
-
-/// Parabola vertex offset in [−0.5, 0.5] from the costs at −1, 0, +1 (0 when the three are not convex).
-double parabola_offset(double minus, double centre, double plus) {
-  const double curvature = minus - 2.0 * centre + plus;
-  if (!(curvature > 0.0)) return 0.0;
-  return std::clamp(0.5 * (minus - plus) / curvature, -0.5, 0.5);
 }
 
 }  // namespace

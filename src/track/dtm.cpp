@@ -16,6 +16,7 @@
 
 #include "core/image.hpp"
 #include "match/simd.hpp"
+#include "match/subpixel.hpp"
 #include "tmtrack/core/error.hpp"
 #include "tmtrack/match/similarity.hpp"
 
@@ -304,7 +305,6 @@ class Dtm final : public DtmTracker {
     predictor_.add(frame_index_, box.centre());
     lost_ = false;
     last_angle_ = 0.0;
-    turned_template_.release();
     coasting_ = 0;
     costs_.clear();
     evidence_.clear();
@@ -518,21 +518,19 @@ class Dtm final : public DtmTracker {
                                    positions.height + size_ - 1) &
                           cv::Rect(0, 0, grey.cols, grey.rows);
     if (area.width < size_ || area.height < size_) return;
-    if (turned_template_.empty() || turned_angle_ != last_angle_) {
-      // The template's N×N square turned about its centre by the angle the target showed (the inverse of
-      // turned_patch's warp), in the grey image's type so cv::matchTemplate compares like with like.
-      const cv::Mat square = template_(cv::Rect(1, 1, size_, size_));
-      cv::Mat turned;  // a new matrix: warping into a header of `square` would turn the template itself
-      if (last_angle_ != 0.0) {
-        const cv::Point2f centre(static_cast<float>((size_ - 1) / 2.0), static_cast<float>((size_ - 1) / 2.0));
-        cv::warpAffine(square, turned, cv::getRotationMatrix2D(centre, last_angle_, 1.0), square.size(),
-                       cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-      } else {
-        turned = square;
-      }
-      turned.convertTo(turned_template_, grey.type());
-      turned_angle_ = last_angle_;
+    // The template's N×N square turned about its centre by the angle the target showed (the inverse of
+    // turned_patch's warp), in the grey image's type so cv::matchTemplate compares like with like. Made every
+    // frame: the template is blended, and the angle changes, on nearly every tracking frame.
+    const cv::Mat square = template_(cv::Rect(1, 1, size_, size_));
+    cv::Mat turned;  // a new matrix: warping into a header of `square` would turn the template itself
+    if (last_angle_ != 0.0) {
+      const cv::Point2f centre(static_cast<float>((size_ - 1) / 2.0), static_cast<float>((size_ - 1) / 2.0));
+      cv::warpAffine(square, turned, cv::getRotationMatrix2D(centre, last_angle_, 1.0), square.size(),
+                     cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    } else {
+      turned = square;
     }
+    turned.convertTo(turned_template_, grey.type());
     cv::matchTemplate(grey(area), turned_template_, zncc_, cv::TM_CCOEFF_NORMED);
     last_positions_ += static_cast<int>(zncc_.total());
     cv::Point best;
@@ -540,23 +538,19 @@ class Dtm final : public DtmTracker {
     MatchResult m;
     m.found = true;
     m.top_left = area.tl() + best;
-    // Sub-pixel, like the rings' minima: the vertex of the parabola through the peak and its two neighbours along
-    // each axis (none at the map's edge).
-    const auto vertex = [](float before, float at, float after) {
-      const float curvature = before - 2.0F * at + after;
-      return curvature < 0.0F ? std::clamp(0.5 * (before - after) / curvature, -0.5, 0.5) : 0.0;
-    };
-    const auto r = [&](int dx, int dy) { return zncc_.at<float>(best.y + dy, best.x + dx); };
-    const double dx = best.x > 0 && best.x + 1 < zncc_.cols ? vertex(r(-1, 0), r(0, 0), r(1, 0)) : 0.0;
-    const double dy = best.y > 0 && best.y + 1 < zncc_.rows ? vertex(r(0, -1), r(0, 0), r(0, 1)) : 0.0;
-    m.centre = {m.top_left.x + size_ / 2.0 + dx, m.top_left.y + size_ / 2.0 + dy};
-    m.cost = matcher_->cost_at(grey, m.top_left);
     for (const MatchResult& other : minima) {
       if (other.found && std::max(std::abs(other.top_left.x - m.top_left.x),
                                   std::abs(other.top_left.y - m.top_left.y)) <= 1) {
         return;
       }
     }
+    // Sub-pixel, like the rings' minima: the parabola through the peak's negated scores and its two neighbours
+    // along each axis (none at the map's edge).
+    const auto r = [&](int dx, int dy) { return -static_cast<double>(zncc_.at<float>(best.y + dy, best.x + dx)); };
+    const double dx = best.x > 0 && best.x + 1 < zncc_.cols ? parabola_offset(r(-1, 0), r(0, 0), r(1, 0)) : 0.0;
+    const double dy = best.y > 0 && best.y + 1 < zncc_.rows ? parabola_offset(r(0, -1), r(0, 0), r(0, 1)) : 0.0;
+    m.centre = {m.top_left.x + size_ / 2.0 + dx, m.top_left.y + size_ / 2.0 + dy};
+    m.cost = matcher_->cost_at(grey, m.top_left);
     m.rotation = last_angle_;
     minima.push_back(m);
   }
@@ -1024,7 +1018,6 @@ class Dtm final : public DtmTracker {
     }
     matcher_->set_template(template_);
     coarse_template_stale_ = true;
-    turned_template_.release();
     refresh_template_disc();
   }
 
@@ -1051,9 +1044,7 @@ class Dtm final : public DtmTracker {
   std::deque<double> evidence_;            // their evidence e (the decision layer's thresholds)
   Disc template_disc_;                     // the template's disc pixels, see refresh_template_disc
   double last_angle_ = 0.0;                // the angle the last tracking frame's match was turned back by
-  cv::Mat turned_template_;                // `turned_proposal`: the template turned by turned_angle_
-  double turned_angle_ = 0.0;
-  cv::Mat zncc_;                           // its ZNCC over the window (reused)
+  cv::Mat turned_template_, zncc_;         // `turned_proposal`: the turned template and its ZNCC (buffers reused)
   Disc first_disc_;                        // the first template's (the scale estimate's anchor)
   double scale_ = 1.0;                     // the target's size over its initial size
   std::vector<float> disc_dx_, disc_dy_;   // their offsets from the square's centre (layout order)
