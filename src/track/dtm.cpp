@@ -506,18 +506,18 @@ class Dtm final : public DtmTracker {
     options.runner_up_max_cost = t.runner_up;
     std::vector<MatchResult> minima = matcher_->search_minima(grey, positions, options, hint);
     last_positions_ += minima.front().positions;
-    if (params_.verify && params_.turned_proposal) add_turned_proposal(grey, positions, minima);
-    return judge(grey, minima, t);
+    const bool proposed = params_.verify && params_.turned_proposal && add_turned_proposal(grey, positions, minima);
+    return judge(grey, minima, t, proposed ? &minima.back() : nullptr);
   }
 
   /// `turned_proposal`: the best ZNCC match over `positions` (top-left corners in `grey`) of the template turned
-  /// by the last verified angle, added to `minima` unless one of them is within a pixel of it. Its ring cost is
-  /// measured there, so the thresholds on the cost see it like any minimum.
-  void add_turned_proposal(const cv::Mat& grey, const cv::Rect& positions, std::vector<MatchResult>& minima) {
+  /// by the last verified angle, added to `minima` (true) unless one of them is within a pixel of it (false). Its
+  /// ring cost is measured there, so the thresholds on the cost see it like any minimum.
+  bool add_turned_proposal(const cv::Mat& grey, const cv::Rect& positions, std::vector<MatchResult>& minima) {
     const cv::Rect area = cv::Rect(positions.x, positions.y, positions.width + size_ - 1,
                                    positions.height + size_ - 1) &
                           cv::Rect(0, 0, grey.cols, grey.rows);
-    if (area.width < size_ || area.height < size_) return;
+    if (area.width < size_ || area.height < size_) return false;
     // The template's N×N square turned about its centre by the angle the target showed (the inverse of
     // turned_patch's warp), in the grey image's type so cv::matchTemplate compares like with like. Made every
     // frame: the template is blended, and the angle changes, on nearly every tracking frame.
@@ -541,7 +541,7 @@ class Dtm final : public DtmTracker {
     for (const MatchResult& other : minima) {
       if (other.found && std::max(std::abs(other.top_left.x - m.top_left.x),
                                   std::abs(other.top_left.y - m.top_left.y)) <= 1) {
-        return;
+        return false;
       }
     }
     // Sub-pixel, like the rings' minima: the parabola through the peak's negated scores and its two neighbours
@@ -553,6 +553,7 @@ class Dtm final : public DtmTracker {
     m.cost = matcher_->cost_at(grey, m.top_left);
     m.rotation = last_angle_;
     minima.push_back(m);
+    return true;
   }
 
   /// The whole working image searched (through the pyramid where the template has room for a level, else by
@@ -577,8 +578,10 @@ class Dtm final : public DtmTracker {
   }
 
   /// The best of a search's minima. With `verify`, each is verified (`verify`, the full-turn retry when its u is
-  /// above the typical level) and its evidence is e = u + coherence_weight·(1 − coherence); the lowest e wins. Without, the cheapest (the first).
-  Candidate judge(const cv::Mat& grey, const std::vector<MatchResult>& minima, const DtmThresholds& t) {
+  /// above the typical level; none for the turned template's `proposal`, found at its angle) and its evidence is
+  /// e = u + coherence_weight·(1 − coherence); the lowest e wins. Without, the cheapest (the first).
+  Candidate judge(const cv::Mat& grey, const std::vector<MatchResult>& minima, const DtmThresholds& t,
+                  const MatchResult* proposal = nullptr) {
     Candidate best;
     if (!params_.verify) {
       best.match = minima.front();
@@ -589,7 +592,7 @@ class Dtm final : public DtmTracker {
     for (const MatchResult& m : minima) {
       if (!m.found) continue;
       c.match = m;
-      c.u = verify(grey, m, t.typical, c.sample, c.angle);
+      c.u = verify(grey, m, &m == proposal ? kInf : t.typical, c.sample, c.angle);
       if (params_.refine) c.u = refine(grey, c);
       c.evidence = c.u;
       if (params_.coherence_weight > 0.0 && std::isfinite(m.coherence)) {

@@ -105,7 +105,7 @@ struct DtmParams {
 
   // --- The decision layer (beyond the paper) ----------------------------------------------------------------------
   bool verify = true;
-  int candidates = 3;
+  int candidates = 1;
   bool turned_proposal = true;
   bool global_check = true;
   bool refine = true;
@@ -235,7 +235,9 @@ struct DtmParams {
              "ring cost). Typical true.",
              "", ""});
     v.field("candidates", candidates,
-            {"Distinct minima of a window search that are verified, ≥ 1 (pairwise more than N/2 apart). Typical 3.",
+            {"Distinct minima of a window search that are verified, ≥ 1 (pairwise more than N/2 apart; the whole "
+             "frame's search verifies at least 3). Typical 1: with the turned template's proposal the window's "
+             "runners-up no longer pay (docs/dtm.md, session 13).",
              "", "in [1, 16]"});
     v.field("turned_proposal", turned_proposal,
             {"With verify: the window search also proposes the best ZNCC match (cv::matchTemplate) of the template "
