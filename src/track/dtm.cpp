@@ -59,6 +59,7 @@ DtmParams DtmParams::effective() const {
     p.refine = false;
     p.candidates = 1;
     p.turned_proposal = false;
+    p.window_covers_last = false;
     p.coherence_weight = 0.0;
     p.learn_reliability = false;
     p.robust_update = false;
@@ -303,6 +304,7 @@ class Dtm final : public DtmTracker {
     predictor_.reset();
     frame_index_ = 0;
     predictor_.add(frame_index_, box.centre());
+    last_centre_ = box.centre();
     lost_ = false;
     last_angle_ = 0.0;
     coasting_ = 0;
@@ -368,9 +370,15 @@ class Dtm final : public DtmTracker {
       status = Status::reacquired;
     } else {
       // R_c: window_scale × the box, centred on the prediction; the box may move by (scale − 1)·size / 2 each way.
+      // With `window_covers_last`, the bounding rectangle of that and the same window around the last position.
       const int reach_x = static_cast<int>(std::lround((params_.window_scale - 1.0) * base_k_ * box_size_.x / 2.0));
       const int reach_y = static_cast<int>(std::lround((params_.window_scale - 1.0) * base_k_ * box_size_.y / 2.0));
-      const cv::Rect positions(hint.x - reach_x, hint.y - reach_y, 2 * reach_x + 1, 2 * reach_y + 1);
+      cv::Rect positions(hint.x - reach_x, hint.y - reach_y, 2 * reach_x + 1, 2 * reach_y + 1);
+      if (params_.window_covers_last) {
+        const cv::Point last(static_cast<int>(std::lround(last_centre_.x * k - offset_.x - size_ / 2.0)),
+                             static_cast<int>(std::lround(last_centre_.y * k - offset_.y - size_ / 2.0)));
+        positions |= cv::Rect(last.x - reach_x, last.y - reach_y, 2 * reach_x + 1, 2 * reach_y + 1);
+      }
       const cv::Rect region = cv::Rect(positions.x - margin, positions.y - margin,
                                        positions.width + size_ - 1 + 2 * margin,
                                        positions.height + size_ - 1 + 2 * margin) &
@@ -415,6 +423,7 @@ class Dtm final : public DtmTracker {
       coasting_ = 0;
       predictor_.reset();
       predictor_.add(frame_index_, r.measured);
+      last_centre_ = r.measured;
       r.status = Status::reacquired;
       r.box = box_at(r.measured);
       return r;
@@ -430,6 +439,7 @@ class Dtm final : public DtmTracker {
       r.status = Status::coasting;
       r.box = box_at(r.predicted);
       predictor_.add(frame_index_, r.predicted);
+      last_centre_ = r.predicted;
       if (++coasting_ >= params_.max_coasting_frames) lost_ = true;  // search the whole frame next time
       return r;
     }
@@ -437,6 +447,7 @@ class Dtm final : public DtmTracker {
     r.status = Status::tracking;
     last_angle_ = chosen.angle;
     predictor_.add(frame_index_, r.measured);
+    last_centre_ = r.measured;
     remember(costs_, match.cost);
     const bool typical = !params_.verify || chosen.evidence <= t.typical;
     if (params_.verify) {
@@ -1040,6 +1051,7 @@ class Dtm final : public DtmTracker {
   Point box_size_;          // the initial box's size, frame pixels
   double base_k_ = 1.0;     // `max_template`: working pixels per frame pixel at scale 1
   Point offset_;
+  Point last_centre_;  // the box centre of the last frame that fed the predictor (frame pixels)
   int frame_index_ = 0;
   bool lost_ = false;
   int coasting_ = 0;

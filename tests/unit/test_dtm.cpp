@@ -353,6 +353,7 @@ TEST(Dtm, PaperPresetTurnsEveryExtensionOffAndSearchesCoarseToFine) {
   EXPECT_FALSE(e.global_check);
   EXPECT_EQ(e.candidates, 1);
   EXPECT_FALSE(e.turned_proposal);
+  EXPECT_FALSE(e.window_covers_last);
   EXPECT_FALSE(e.scale);
   EXPECT_FALSE(e.pyramid);
   EXPECT_EQ(e.max_template, 0);
@@ -842,6 +843,46 @@ TEST(Dtm, TheTurnedTemplateProposesTheTargetWhereTheRingsMissIt) {
     };
     EXPECT_GE(held(true), 30) << "seed " << seed;
     EXPECT_LE(held(false), 20) << "seed " << seed;
+  }
+}
+
+TEST(Dtm, TheWindowAroundTheLastPositionHoldsATargetWhoseMotionReverses) {
+  // A textured target over clutter going up and down at 14 px per frame, turning back every 3 frames (a jumping
+  // face). At each turn the predictor extrapolates the past motion: the prediction is about 2 steps past the
+  // target, beyond R_c's reach (17 px), while the last position is one step from it. Seeds 1–3 (all of the 3
+  // tried: 40 of 40 frames held with it, 25–27 without; 7 speeds and periods tried to find a case the window
+  // around the prediction alone loses).
+  constexpr int kFrames = 40;
+  for (const int seed : {1, 2, 3}) {
+    const cv::Mat background = clutter({320, 300}, 80 + seed);
+    const cv::Mat target = clutter({kSize, kSize}, 90 + seed);
+    const auto centre = [](int t) {
+      const int phase = t % 6;  // 0..2 down, 3..5 up
+      const double y = phase < 3 ? 14.0 * phase : 14.0 * (6 - phase);
+      return Point{160.0 + 0.5 * t, 110.0 + y};
+    };
+    const auto frame = [&](int t) {
+      cv::Mat f = background.clone();
+      const Point c = centre(t);
+      target.copyTo(f(cv::Rect(static_cast<int>(std::lround(c.x - kSize / 2.0)),
+                               static_cast<int>(std::lround(c.y - kSize / 2.0)), kSize, kSize)));
+      return with_noise(f, 3.0, t);
+    };
+    const auto held = [&](bool covers_last) {  // frames with a box within 3 px of the target
+      DtmParams p;
+      p.window_covers_last = covers_last;
+      p.global_check = false;  // the whole frame would find the target too: the window alone is under test
+      auto tracker = create_dtm(p);
+      tracker->init(frame(0), Box{0, 0, kSize, kSize}.centred_at(centre(0)));
+      int n = 0;
+      for (int t = 1; t <= kFrames; ++t) {
+        const TrackResult r = tracker->update(frame(t));
+        if (r.status != Status::lost && error(r, centre(t)) < 3.0) ++n;
+      }
+      return n;
+    };
+    EXPECT_GE(held(true), 38) << "seed " << seed;
+    EXPECT_LE(held(false), 30) << "seed " << seed;
   }
 }
 

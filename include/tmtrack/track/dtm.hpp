@@ -6,7 +6,8 @@
 /// One frame:
 ///  1. Predict the target centre with the least-squares integrated predictor (Section 2.3, Eq. (15)).
 ///  2. Search the rotation-invariant ring criterion M_h (Section 2.1, Eq. (8)) over the candidate window R_c —
-///     `window_scale` times the template's width and height, centred on the prediction — or, after a loss, over
+///     `window_scale` times the template's width and height, centred on the prediction (with `window_covers_last`
+///     also around the last position) — or, after a loss, over
 ///     the whole frame (Section 2.4.2; through a pyramid, or coarse to fine on the paper's grid). With `scale`
 ///     the frame is searched resampled by 1/scale, so the target keeps the template's size; with `max_template`
 ///     a target larger than the cap is tracked in the frame resampled so its square has the cap's side.
@@ -72,6 +73,7 @@ struct DtmParams {
 
   // --- Search (Sections 2.2, 2.3) ---------------------------------------------------------------------------------
   double window_scale = 2.0;
+  bool window_covers_last = true;
   SearchStrategy window_search = SearchStrategy::exhaustive;
   SearchStrategy reacquire_search = SearchStrategy::coarse_to_fine;
   int coarse_step = SearchOptions{}.coarse_step;
@@ -138,6 +140,12 @@ struct DtmParams {
     v.field("window_scale", window_scale,
             {"Size of the candidate window R_c relative to the template's width and height, ≥ 1. The paper: 2.",
              "", ">= 1"});
+    v.field("window_covers_last", window_covers_last,
+            {"R_c covers the window around the last position as well as the one around the prediction (their "
+             "bounding rectangle; beyond the paper). A target whose motion reverses, or stops, while the predictor "
+             "extrapolates its past motion stays inside; the window grows by the predicted displacement only. "
+             "Typical true.",
+             "", ""});
     v.field("window_search", window_search,
             {"Strategy inside R_c. Typical exhaustive (exact; with early termination it is the fast choice here).",
              "", ""});
