@@ -10,14 +10,11 @@
 namespace tmtrack {
 namespace {
 
-// Without the range re-cut: dtm follows the 5× growth by its own scale estimate (issue 15 item 4). At this speed that
-// is what works (max bearing error 0.34°, offset 0.26 m); with the re-cut as well it is 5.3° and 1.97 m. At the CLI's
-// 1 m/s it is the other way round (the re-cut with the estimate 0.37°; the estimate alone leaves the view at step
-// 752), so `servo.rescale_step` keeps its default of 0.05 there (docs/servo.md).
+// Without the range re-cut (`servo.rescale_step` = 0, the default since session 13): dtm follows the 5× growth by its
+// own scale estimate (issue 15 item 4); docs/servo.md has the loop with and without the re-cut at 1 and 2 m/s.
 TsrApproachParams test_params() {
   TsrApproachParams p;
   p.approach_speed_m_s = 2.0;
-  p.rescale_step = 0.0;
   return p;
 }
 

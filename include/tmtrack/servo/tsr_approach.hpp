@@ -61,7 +61,7 @@ struct TsrApproachParams {
   // --- Control ---
   bool controller = true;
   std::string tracker = "dtm";
-  double rescale_step = 0.05;
+  double rescale_step = 0.0;
   int seed = 1;
   /// PD parameters of both axes (Eq. (19): Kpα = Kpβ, Kdα = Kdβ, α0 = β0). Not visited here: config section `pd`.
   PdParams pd;
@@ -107,7 +107,9 @@ struct TsrApproachParams {
              "each time the apparent size 1/range has grown by this fraction since the last template was cut, and the "
              "tracker is tracking, the tracker is re-initialised at its tracked centre with the box scaled by the "
              "range ratio (the same idea as Mishra et al.'s template resizing from the ground-plane geometry). In [0, "
-             "1]; 0 = never. Typical 0.05.",
+             "1]; 0 = never (the default since session 13: dtm's own scale estimate follows the growth, with a lower "
+             "bearing error at 1 and 2 m/s, docs/servo.md). Typical 0, or 0.05 for a tracker without a scale "
+             "estimate.",
              "", "in [0, 1] (0 = never)"});
     v.field("seed", seed, {"Seed of the star field and the sensor noise, ≥ 0.", "", ">= 0"});
   }
