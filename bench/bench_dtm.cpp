@@ -1,8 +1,8 @@
 // Benchmarks of `dtm` beside its OpenCV peer, cv::matchTemplate (TM_CCOEFF_NORMED), on the same 1280×960 frames
 // and the same templates (35×35 and 60×60):
 //   - the windowed update: dtm's whole per-frame update (prediction, search in R_c = 2× the template, decision,
-//     template update) vs. one cv::matchTemplate over the same 2N×2N window; also without the verification's
-//     learned weights and without the verification (what each costs);
+//     template update) vs. one cv::matchTemplate over the same 2N×2N window; also without the turned template's
+//     proposal and without the verification (what each costs);
 //   - the full-frame re-acquisition search (what dtm runs each frame after a loss: exhaustive ring criterion with
 //     the re-acquisition threshold as bound) vs. one cv::matchTemplate over the whole frame, with the target
 //     reappearing near the last prediction, far from it, or still hidden.
@@ -112,14 +112,6 @@ void run_update(benchmark::State& state, const tmtrack::DtmParams& params) {
 /// With the defaults.
 void BM_DtmUpdateWindowed(benchmark::State& state) { run_update(state, {}); }
 BENCHMARK(BM_DtmUpdateWindowed)->Arg(35)->Arg(60)->Unit(benchmark::kMicrosecond);
-
-/// What the verification's learned pixel weights cost: verification with uniform weights.
-void BM_DtmUpdateWindowedUniformWeights(benchmark::State& state) {
-  tmtrack::DtmParams params;
-  params.learn_reliability = false;
-  run_update(state, params);
-}
-BENCHMARK(BM_DtmUpdateWindowedUniformWeights)->Arg(35)->Arg(60)->Unit(benchmark::kMicrosecond);
 
 /// What the turned template's proposal costs: the window's rings' minima alone.
 void BM_DtmUpdateWindowedWithoutTurnedProposal(benchmark::State& state) {

@@ -61,7 +61,6 @@ DtmParams DtmParams::effective() const {
     p.turned_proposal = false;
     p.window_covers_last = false;
     p.coherence_weight = 0.0;
-    p.learn_reliability = false;
     p.robust_update = false;
     p.align_update = false;
     p.scale = false;
@@ -99,7 +98,7 @@ constexpr double kMaxPriorCost = 0.1;
 constexpr double kMinOcclusionCost = 0.1;
 constexpr double kDistanceFraction = 0.25;
 /// The decision layer's thresholds on the evidence e, as m + k·s (m, s: its median and spread in this sequence):
-/// typical (reliability learning), re-acquisition (a whole-frame match; the template update), and the target's
+/// typical (above it a candidate's verification retries a full turn), re-acquisition (a whole-frame match; the template update), and the target's
 /// while tracking (above it: the whole-frame check, then lost).
 constexpr double kTypicalSpreads = 2.0;
 constexpr double kReacquireSpreads = 3.0;
@@ -114,14 +113,9 @@ constexpr double kMinRelativeSpread = 0.25;
 /// Until kMinCalibrationSamples frames are accepted the spread of e is unknown: the target's threshold is then at
 /// least this (ZNCC 0.5), so a first frames' appearance change is not taken for a loss.
 constexpr double kUncalibratedLost = 0.5;
-/// `robust_update`: a pixel whose standardised residual against the template is beyond this many of its learned
-/// standard deviations keeps its template value.
+/// `robust_update`: a pixel whose standardised residual against the template is beyond this many robust standard
+/// deviations of the residuals keeps its template value.
 constexpr double kOutlierSpreads = 3.0;
-/// Learning rate of the pixel reliability (an exponential moving average over about 10 typical frames).
-constexpr double kReliabilityRate = 0.1;
-/// Every how many learning frames the reliability weights' scale (the median residual) is re-measured. It drifts
-/// at the learning rate, so a few frames' delay changes the weights by far less than one frame's residuals do.
-constexpr int kReliabilityScalePeriod = 8;
 /// The angle step (degrees) of the verification's retry over a full turn.
 constexpr double kRetryTurnDeg = 15.0;
 /// `refine`: the most one-pixel steps a verified match may move by.
@@ -310,10 +304,6 @@ class Dtm final : public DtmTracker {
     coasting_ = 0;
     costs_.clear();
     evidence_.clear();
-    residual_.clear();
-    weights_.clear();
-    residual_count_ = 0;
-    reliability_scale_ = 1.0F;
     last_distance_ = kNaN;
     // Priors of the typical cost and disagreement: a one-pixel misregistration of the template in its own frame.
     double sum = 0.0, u_sum = 0.0;
@@ -449,11 +439,7 @@ class Dtm final : public DtmTracker {
     predictor_.add(frame_index_, r.measured);
     last_centre_ = r.measured;
     remember(costs_, match.cost);
-    const bool typical = !params_.verify || chosen.evidence <= t.typical;
-    if (params_.verify) {
-      remember(evidence_, chosen.evidence);
-      if (typical && params_.learn_reliability) learn_reliability(chosen.sample);
-    }
+    if (params_.verify) remember(evidence_, chosen.evidence);
     // The working image's part around the match, for the scale estimate and the template update.
     const MatchResult local = in_region(f, chosen.match);
     if (params_.scale) {
@@ -830,36 +816,33 @@ class Dtm final : public DtmTracker {
     return 1.0 - m.cov / std::sqrt(m.var_a * m.var_b);
   }
 
-  /// Means, variances and covariance of the template (a) and an aligned patch (b) over the disc, weighted by the
-  /// reliability weights when `weighted` and they are learned (else uniform).
+  /// Means, variances and covariance of the template (a) and an aligned patch (b) over the disc.
   struct Moments {
     double mean_a = 0.0, mean_b = 0.0, var_a = 0.0, var_b = 0.0, cov = 0.0;
   };
   [[nodiscard]] Moments moments(const Disc& sample) const { return moments(template_disc_, sample); }
-  [[nodiscard]] Moments moments(const Disc& reference, const Disc& sample, bool use_weights = true) const {
-    return moments<1>(reference, {&sample}, use_weights)[0];
+  [[nodiscard]] Moments moments(const Disc& reference, const Disc& sample) const {
+    return moments<1>(reference, {&sample})[0];
   }
   /// The moments of several samples (of one size) against one reference in one pass over the disc: each sample's
   /// sums are the same, in the same order, as alone (so the same values), and the reference's are shared. One
   /// sample's six sums make a chain of dependent additions; the samples' are independent and overlap.
   template <std::size_t S>
-  [[nodiscard]] std::array<Moments, S> moments(const Disc& reference, const std::array<const Disc*, S>& samples,
-                                               bool use_weights = true) const {
+  [[nodiscard]] std::array<Moments, S> moments(const Disc& reference,
+                                               const std::array<const Disc*, S>& samples) const {
     const std::size_t count = samples[0]->size();
-    const bool weighted = use_weights && weights_.size() == count;
-    double sw = 0.0, sa = 0.0, saa = 0.0;
+    const auto sw = static_cast<double>(count);
+    double sa = 0.0, saa = 0.0;
     std::array<double, S> sb{}, sbb{}, sab{};
     for (std::size_t i = 0; i < count; ++i) {
-      const double w = weighted ? weights_[i] : 1.0;
       const double a = reference[i];
-      sw += w;
-      sa += w * a;
-      saa += w * a * a;
+      sa += a;
+      saa += a * a;
       for (std::size_t j = 0; j < S; ++j) {
         const double b = (*samples[j])[i];
-        sb[j] += w * b;
-        sbb[j] += w * b * b;
-        sab[j] += w * a * b;
+        sb[j] += b;
+        sbb[j] += b * b;
+        sab[j] += a * b;
       }
     }
     std::array<Moments, S> out;
@@ -933,35 +916,6 @@ class Dtm final : public DtmTracker {
     return disc;
   }
 
-  /// Learns which template pixels are reliable (beyond the paper): the running mean of the squared difference of the
-  /// standardised aligned patch and template per disc pixel, over the typical frames. Pixels of the target agree
-  /// frame after frame; background pixels (the square template's corners of the disc, the gaps of a structure)
-  /// change as the target moves or turns against its background. Weights 1 / (r_p + median r).
-  void learn_reliability(const Disc& sample) {
-    const Moments m = moments(sample);
-    if (!(m.var_a > 0.0 && m.var_b > 0.0)) return;
-    // Float lanes (the loops vectorise): residuals are averages of squares of standardised values, order 1.
-    const auto mean_a = static_cast<float>(m.mean_a), mean_b = static_cast<float>(m.mean_b);
-    const auto inv_a = static_cast<float>(1.0 / std::sqrt(m.var_a)), inv_b = static_cast<float>(1.0 / std::sqrt(m.var_b));
-    residual_.resize(sample.size(), 0.0F);
-    ++residual_count_;
-    const auto beta = static_cast<float>(std::max(kReliabilityRate, 1.0 / residual_count_));
-    for (std::size_t i = 0; i < sample.size(); ++i) {
-      const float d = (template_disc_[i] - mean_a) * inv_a - (sample[i] - mean_b) * inv_b;
-      residual_[i] += beta * (d * d - residual_[i]);
-    }
-    const int learned = residual_count_ - static_cast<int>(kMinCalibrationSamples);
-    if (learned < 0) return;
-    if (learned % kReliabilityScalePeriod == 0) {
-      std::vector<float> sorted = residual_;
-      const auto mid = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2);
-      std::nth_element(sorted.begin(), mid, sorted.end());
-      reliability_scale_ = std::max(*mid, 1e-6F);
-    }
-    weights_.resize(sample.size());
-    for (std::size_t i = 0; i < sample.size(); ++i) weights_[i] = 1.0F / (residual_[i] + reliability_scale_);
-  }
-
   /// The rotation of the template at the match by the rings' first harmonics (0 when they carry no phase).
   [[nodiscard]] double aligned_rotation(const cv::Mat& grey, const MatchResult& match) {
     const double a = matcher_->rotation_at(grey, match.top_left);
@@ -997,8 +951,8 @@ class Dtm final : public DtmTracker {
   /// Eq. (16): TM_t = W3·TM_{t−1} + (1 − W3)·P_t, with P_t the matched patch (turned back to the template's
   /// orientation when `align_update`), sampled at the sub-pixel match. With `robust_update`, only where P_t agrees
   /// with the template: P_t is fitted to the template by gain and offset (least squares over the square), and a
-  /// pixel whose residual is more than kOutlierSpreads robust standard deviations (1.4826·MAD of the residuals,
-  /// at least kMinOutlierResidual grey levels) keeps its template value. An occluder arriving over the target, a
+  /// pixel whose residual is more than kOutlierSpreads robust standard deviations (1.4826·MAD of this patch's
+  /// residuals) keeps its template value. An occluder arriving over the target, a
   /// specular glint, changes a part of the square abruptly and stays out; a change of the whole appearance
   /// (illumination, a slow turn) moves every pixel a little and is blended.
   void update_template(const cv::Mat& patch) {
@@ -1007,23 +961,19 @@ class Dtm final : public DtmTracker {
       cv::addWeighted(template_, w3, patch, 1.0 - w3, 0.0, template_);
     } else {
       // Standardised residual per pixel of the square: patch and template each brought to zero mean and unit
-      // spread over the disc (the verification's moments, unweighted).
-      const Moments mo = moments(template_disc_, disc_of(patch), /*use_weights=*/false);
+      // spread over the disc (the verification's moments).
+      const Moments mo = moments(template_disc_, disc_of(patch));
       if (!(mo.var_a > 0.0 && mo.var_b > 0.0)) return;
       const double ia = 1.0 / std::sqrt(mo.var_a), ib = 1.0 / std::sqrt(mo.var_b);
       cv::Mat d = (template_ - mo.mean_a) * ia - (patch - mo.mean_b) * ib;
-      // The limit: kOutlierSpreads robust standard deviations of the residual — learn_reliability's median
-      // residual once learned (a spread of the target's own frames, which an occluder arriving now does not move),
-      // before that this patch's own (1.4826·MAD, robust while less than half the square is covered). One limit for
-      // every pixel: per-pixel spreads would learn an occluder's pixels as unreliable and then let it in.
-      float base = reliability_scale_;
-      if (residual_count_ < static_cast<int>(kMinCalibrationSamples)) {
-        std::vector<float> sq(d.begin<float>(), d.end<float>());
-        for (float& v : sq) v = v * v;
-        const auto mid = sq.begin() + static_cast<std::ptrdiff_t>(sq.size() / 2);
-        std::nth_element(sq.begin(), mid, sq.end());
-        base = static_cast<float>(kMadToSigma * kMadToSigma) * *mid;
-      }
+      // The limit: kOutlierSpreads robust standard deviations of the residual, this patch's own (1.4826·MAD,
+      // robust while less than half the square is covered). One limit for every pixel: per-pixel spreads would
+      // learn an occluder's pixels as unreliable and then let it in.
+      std::vector<float> sq(d.begin<float>(), d.end<float>());
+      for (float& v : sq) v = v * v;
+      const auto mid = sq.begin() + static_cast<std::ptrdiff_t>(sq.size() / 2);
+      std::nth_element(sq.begin(), mid, sq.end());
+      const float base = static_cast<float>(kMadToSigma * kMadToSigma) * *mid;
       const auto k2 = static_cast<float>(kOutlierSpreads * kOutlierSpreads);
       const cv::Mat inlier = d.mul(d) <= base * k2;
       cv::Mat blended;
@@ -1063,10 +1013,7 @@ class Dtm final : public DtmTracker {
   Disc first_disc_;                        // the first template's (the scale estimate's anchor)
   double scale_ = 1.0;                     // the target's size over its initial size
   std::vector<float> disc_dx_, disc_dy_;   // their offsets from the square's centre (layout order)
-  std::vector<float> residual_, weights_;  // per disc pixel (layout order), see learn_reliability
   std::array<Disc, 8> neighbour_samples_;  // refine's and estimate_scale's samples (buffers kept between frames)
-  int residual_count_ = 0;
-  float reliability_scale_ = 1.0F;  // median residual, see learn_reliability
   double prior_evidence_ = kMaxPriorCost;
   double prior_cost_ = kMaxPriorCost;
   double last_distance_ = kNaN;

@@ -347,7 +347,6 @@ TEST(Dtm, PaperPresetTurnsEveryExtensionOffAndSearchesCoarseToFine) {
   p.preset = DtmPreset::paper;
   const DtmParams e = p.effective();
   EXPECT_FALSE(e.verify);
-  EXPECT_FALSE(e.learn_reliability);
   EXPECT_FALSE(e.align_update);
   EXPECT_FALSE(e.robust_update);
   EXPECT_FALSE(e.global_check);
@@ -538,10 +537,11 @@ TEST(Dtm, ATargetThatLeftTheWindowIsFoundInTheSameFrame) {
 }
 
 TEST(Dtm, RobustUpdateKeepsAnOccluderOutOfTheTemplate) {
-  // A flat plate slides over the still target from the left, a column a frame, for 18 frames. Each frame's match
-  // stands out (the template follows it), so the template is updated: the robust update keeps the covered
-  // columns as the target showed them; a plain blend copies the plate in (Eq. (16), W3 = 0.85, leaves under 10 %
-  // of a column covered for 14 frames).
+  // A flat plate slides over the still target from the left, a column a frame, for 18 frames. While the match
+  // passes the update's threshold the template is updated: the robust update keeps the covered columns as the
+  // target showed them; a plain blend copies the plate in (Eq. (16), W3 = 0.85). Measured: 0.68 against 4.49 grey
+  // levels per pixel (10+ while the verification was weighted by learned pixel reliabilities, which kept more of
+  // the covered frames updating).
   const cv::Mat scene = clutter({240, 200}, 71);
   const Box box{100, 80, kSize, kSize};
   const auto run = [&](bool robust) {
@@ -562,7 +562,7 @@ TEST(Dtm, RobustUpdateKeepsAnOccluderOutOfTheTemplate) {
   };
   const double robust = run(true), plain = run(false);
   EXPECT_LT(robust, 0.25 * plain) << "robust " << robust << " plain " << plain;
-  EXPECT_GT(plain, 10.0);  // grey levels per pixel: the plate is in
+  EXPECT_GT(plain, 3.0) << "robust " << robust << " plain " << plain;  // grey levels per pixel: the plate is in
 }
 
 TEST(Dtm, VerificationRejectsAMirrorTwinTheRingsCannotTellApart) {
@@ -718,45 +718,6 @@ TEST(Dtm, RefiningEachMinimumByTheVerificationPlacesTheMatchCloser) {
   };
   const double refined = mean_error(true), plain = mean_error(false);
   EXPECT_LT(refined, 0.75 * plain) << "refined " << refined << " px, plain " << plain << " px";
-}
-
-TEST(Dtm, LearnedReliabilityDiscountsTheBackgroundInsideTheDisc) {
-  // A round target (radius 11) in the middle of the 35×35 square, over a background redrawn every frame: the ring
-  // annulus between the target's edge and the disc's is background, different in every frame. Learning which disc
-  // pixels agree frame after frame weights those down, and the verified agreement of the (still) target rises.
-  const cv::Mat texture = clutter({200, 200}, 91);
-  const Box box{80, 80, kSize, kSize};
-  cv::Mat mask = cv::Mat::zeros(200, 200, CV_8U);
-  cv::circle(mask, {97, 97}, 11, cv::Scalar(255), cv::FILLED);
-  const auto frame_at = [&](int t) {
-    cv::Mat f(200, 200, CV_8U);
-    cv::RNG rng(static_cast<std::uint64_t>(1000 + t));
-    rng.fill(f, cv::RNG::UNIFORM, 0, 256);
-    cv::GaussianBlur(f, f, {5, 5}, 1.5);
-    texture.copyTo(f, mask);
-    return f;
-  };
-  const auto mean_agreement = [&](bool learn) {
-    DtmParams p;
-    p.learn_reliability = learn;
-    p.scale = false;
-    auto tracker = create_dtm(p);
-    tracker->init(frame_at(0), box);
-    double sum = 0.0;
-    int count = 0;
-    for (int t = 1; t <= 30; ++t) {
-      const TrackResult r = tracker->update(frame_at(t));
-      EXPECT_EQ(r.status, Status::tracking) << "frame " << t << (learn ? " with" : " without") << " learning";
-      if (t > 15 && std::isfinite(tracker->last_agreement())) {
-        sum += tracker->last_agreement();
-        ++count;
-      }
-    }
-    return count > 0 ? sum / count : 0.0;
-  };
-  const double learned = mean_agreement(true), uniform = mean_agreement(false);
-  // The disagreement 1 − agreement, about 30 % lower with the learned weights (0.11 against 0.16).
-  EXPECT_LT(1.0 - learned, 0.8 * (1.0 - uniform)) << "learned " << learned << ", uniform " << uniform;
 }
 
 // `max_template`: a target larger than the cap is tracked in the frame resampled so its square has the cap's side.

@@ -112,7 +112,6 @@ struct DtmParams {
   bool global_check = true;
   bool refine = true;
   double coherence_weight = 0.0;
-  bool learn_reliability = true;
   bool robust_update = true;
 
   /// Lists the fields with their meaning, unit and valid range (`tmtrack trackers dtm`, `tmtrack params dtm`).
@@ -235,11 +234,11 @@ struct DtmParams {
     v.field("verify", verify,
             {"Decide by verification: each of the `candidates` lowest distinct minima of a search is turned back "
              "to the template's orientation (the rings' harmonic phase, with a full-turn retry) and compared pixel "
-             "by pixel, u = 1 − ZNCC over the disc with the template (weighted by the learned pixel reliability): "
+             "by pixel, u = 1 − ZNCC over the disc with the template: "
              "its evidence e. The lowest e is the match. It is accepted by thresholds on e measured in this "
              "sequence (median m and spread s of e over the recent tracking frames): the target's while tracking up "
              "to m + 6s; after a loss, and for a template update, up to m + 3s (a whole frame offers a look-alike "
-             "many more chances); typical, for the reliability learning, up to m + 2s. Without it: the paper's rules (T_d, D_t, S_t on the "
+             "many more chances); typical up to m + 2s (above it a candidate's angle is retried over a full turn). Without it: the paper's rules (T_d, D_t, S_t on the "
              "ring cost). Typical true.",
              "", ""});
     v.field("candidates", candidates,
@@ -270,21 +269,16 @@ struct DtmParams {
              "e, ≥ 0: a mirror image or a texture that only shares the rings' statistics has rings turned "
              "independently. 0 = off.",
              "", ">= 0 (0 = off)"});
-    v.field("learn_reliability", learn_reliability,
-            {"Learn which template pixels are reliable (those that agree frame after frame; background ones do "
-             "not) and weight the verification by it. Typical true.",
-             "", ""});
     v.field("robust_update", robust_update,
             {"Blend only the pixels of the match that agree with the template: a pixel whose standardised residual "
-             "is more than 3 of its learned standard deviations (learn_reliability's residuals) keeps its template "
-             "value. An occluder arriving over the target changes its part of the square abruptly and stays out of "
+             "is more than 3 robust standard deviations of the patch's residuals keeps its template value. An occluder arriving over the target changes its part of the square abruptly and stays out of "
              "the template; a change of the whole appearance moves every pixel a little and is blended. Typical "
              "true.",
              "", ""});
   }
   /// Throws `Error` naming the field (as "dtm.<field>"), its value and the rule it breaks.
   void validate() const;
-  /// These parameters with the preset applied. `paper`: verify, learn_reliability, align_update, scale,
+  /// These parameters with the preset applied. `paper`: verify, align_update, robust_update, scale,
   /// max_template and pyramid off (with verify the decision layer's global check and candidates), and the whole frame
   /// searched coarse to fine on the grid `coarse_step` (0: automatic_coarse_step(N)).
   [[nodiscard]] DtmParams effective() const;
@@ -301,7 +295,7 @@ struct DtmThresholds {
   double distance = 0.0;   ///< D_t, pixels (the paper's rules, without `verify`)
   double runner_up = 0.0;  ///< verification: a window's runner-up is verified when its ring cost is below this
   int coarse_step = 1;     ///< the coarse step of the whole-frame coarse-to-fine search (1: exhaustive)
-  double typical = 0.0;    ///< verification: evidence e up to this is typical (the reliability is learned)
+  double typical = 0.0;    ///< verification: evidence e up to this is typical (above it: the full-turn retry)
   double lost = 0.0;       ///< verification: a match with e above this is not the target
   double reacquire = 0.0;  ///< verification: a whole-frame match is accepted, and the template updated, up to this
 };
