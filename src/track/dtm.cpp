@@ -98,8 +98,8 @@ constexpr double kMaxPriorCost = 0.1;
 constexpr double kMinOcclusionCost = 0.1;
 constexpr double kDistanceFraction = 0.25;
 /// The decision layer's thresholds on the evidence e, as m + k·s (m, s: its median and spread in this sequence):
-/// typical (above it a candidate's verification retries a full turn), re-acquisition (a whole-frame match; the template update), and the target's
-/// while tracking (above it: the whole-frame check, then lost).
+/// typical (above it a candidate's verification retries a full turn), re-acquisition (a whole-frame match; the
+/// template update), and the target's while tracking (above it: the whole-frame check, then lost).
 constexpr double kTypicalSpreads = 2.0;
 constexpr double kReacquireSpreads = 3.0;
 constexpr double kLostSpreads = 6.0;
@@ -298,7 +298,6 @@ class Dtm final : public DtmTracker {
     predictor_.reset();
     frame_index_ = 0;
     predictor_.add(frame_index_, box.centre());
-    last_centre_ = box.centre();
     lost_ = false;
     last_angle_ = 0.0;
     coasting_ = 0;
@@ -364,9 +363,10 @@ class Dtm final : public DtmTracker {
       const int reach_x = static_cast<int>(std::lround((params_.window_scale - 1.0) * base_k_ * box_size_.x / 2.0));
       const int reach_y = static_cast<int>(std::lround((params_.window_scale - 1.0) * base_k_ * box_size_.y / 2.0));
       cv::Rect positions(hint.x - reach_x, hint.y - reach_y, 2 * reach_x + 1, 2 * reach_y + 1);
-      if (params_.window_covers_last) {
-        const cv::Point last(static_cast<int>(std::lround(last_centre_.x * k - offset_.x - size_ / 2.0)),
-                             static_cast<int>(std::lround(last_centre_.y * k - offset_.y - size_ / 2.0)));
+      if (params_.window_covers_last && !predictor_.empty()) {  // its last sample: the last frame's centre
+        const Point centre = predictor_.last();
+        const cv::Point last(static_cast<int>(std::lround(centre.x * k - offset_.x - size_ / 2.0)),
+                             static_cast<int>(std::lround(centre.y * k - offset_.y - size_ / 2.0)));
         positions |= cv::Rect(last.x - reach_x, last.y - reach_y, 2 * reach_x + 1, 2 * reach_y + 1);
       }
       const cv::Rect region = cv::Rect(positions.x - margin, positions.y - margin,
@@ -413,7 +413,6 @@ class Dtm final : public DtmTracker {
       coasting_ = 0;
       predictor_.reset();
       predictor_.add(frame_index_, r.measured);
-      last_centre_ = r.measured;
       r.status = Status::reacquired;
       r.box = box_at(r.measured);
       return r;
@@ -429,7 +428,6 @@ class Dtm final : public DtmTracker {
       r.status = Status::coasting;
       r.box = box_at(r.predicted);
       predictor_.add(frame_index_, r.predicted);
-      last_centre_ = r.predicted;
       if (++coasting_ >= params_.max_coasting_frames) lost_ = true;  // search the whole frame next time
       return r;
     }
@@ -437,7 +435,6 @@ class Dtm final : public DtmTracker {
     r.status = Status::tracking;
     last_angle_ = chosen.angle;
     predictor_.add(frame_index_, r.measured);
-    last_centre_ = r.measured;
     remember(costs_, match.cost);
     if (params_.verify) remember(evidence_, chosen.evidence);
     // The working image's part around the match, for the scale estimate and the template update.
@@ -1001,7 +998,6 @@ class Dtm final : public DtmTracker {
   Point box_size_;          // the initial box's size, frame pixels
   double base_k_ = 1.0;     // `max_template`: working pixels per frame pixel at scale 1
   Point offset_;
-  Point last_centre_;  // the box centre of the last frame that fed the predictor (frame pixels)
   int frame_index_ = 0;
   bool lost_ = false;
   int coasting_ = 0;

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <vector>
 
 #include "tmtrack/core/error.hpp"
@@ -75,6 +76,16 @@ TEST(LeastSquaresPredictor, IntegratedPredictionIsEquation15) {
   EXPECT_NEAR(p.y, 2.0 * (0.8 * xl + 0.2 * xq), 1e-9);
   EXPECT_NEAR(predictor.predict_linear(5).x, xl, 1e-9);
   EXPECT_NEAR(predictor.predict_quadratic(5).x, xq, 1e-9);
+}
+
+TEST(LeastSquaresPredictor, LastIsTheLastPositionAddedAndNoneAfterAReset) {
+  LeastSquaresPredictor predictor;
+  EXPECT_TRUE(std::isnan(predictor.last().x));
+  for (int t = 0; t < 12; ++t) predictor.add(t, {1.0 + t, 2.0 - 0.5 * t});  // more than the predictor keeps
+  EXPECT_EQ(predictor.last().x, 12.0);
+  EXPECT_EQ(predictor.last().y, -3.5);
+  predictor.reset();
+  EXPECT_TRUE(std::isnan(predictor.last().x));
 }
 
 TEST(LeastSquaresPredictor, UniformMotionIsPredictedExactly) {

@@ -60,6 +60,8 @@ class LeastSquaresPredictor {
   [[nodiscard]] Point predict_linear(double time) const;
   /// The quadratic part X_q(time) alone (Eq. (14)), or `kNoPoint` without samples.
   [[nodiscard]] Point predict_quadratic(double time) const;
+  /// The last position added, or `kNoPoint` without samples.
+  [[nodiscard]] Point last() const { return xs_.empty() ? kNoPoint : Point{xs_.back(), ys_.back()}; }
 
   [[nodiscard]] const PredictorParams& params() const { return params_; }
 
