@@ -949,9 +949,9 @@ class Dtm final : public DtmTracker {
   /// orientation when `align_update`), sampled at the sub-pixel match. With `robust_update`, only where P_t agrees
   /// with the template: P_t is fitted to the template by gain and offset (least squares over the square), and a
   /// pixel whose residual is more than kOutlierSpreads robust standard deviations (1.4826·MAD of this patch's
-  /// residuals) keeps its template value. An occluder arriving over the target, a
-  /// specular glint, changes a part of the square abruptly and stays out; a change of the whole appearance
-  /// (illumination, a slow turn) moves every pixel a little and is blended.
+  /// residuals) keeps its template value. An occluder arriving over the target, a specular glint, changes a part of
+  /// the square abruptly and stays out; a change of the whole appearance (illumination, a slow turn) moves every
+  /// pixel a little and is blended.
   void update_template(const cv::Mat& patch) {
     const double w3 = params_.blend_weight;
     if (!params_.robust_update) {

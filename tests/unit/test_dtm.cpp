@@ -105,6 +105,20 @@ double error(const TrackResult& r, const Point& truth) {
   return r.box ? distance(r.box->centre(), truth) : std::numeric_limits<double>::infinity();
 }
 
+/// Frames 1..`frames` on which dtm with `p`, started on a `side`×`side` box at centre(0), reports a box within
+/// 3 px of centre(t).
+template <class FrameAt, class CentreAt>
+int frames_held(const DtmParams& p, const FrameAt& frame, const CentreAt& centre, int side, int frames) {
+  auto tracker = create_dtm(p);
+  tracker->init(frame(0), Box{0, 0, double(side), double(side)}.centred_at(centre(0)));
+  int n = 0;
+  for (int t = 1; t <= frames; ++t) {
+    const TrackResult r = tracker->update(frame(t));
+    if (r.status != Status::lost && error(r, centre(t)) < 3.0) ++n;
+  }
+  return n;
+}
+
 // ---------------------------------------------------------------------------------------------------------------
 
 TEST(DtmParams, DefaultsValidateAndBadValuesAreNamed) {
@@ -790,17 +804,10 @@ TEST(Dtm, TheTurnedTemplateProposesTheTargetWhereTheRingsMissIt) {
           f(cv::Rect(static_cast<int>(c.x) - kInner / 2, static_cast<int>(c.y) - kInner / 2, kInner, kInner)));
       return with_noise(f, 3.0, t);
     };
-    const auto held = [&](bool proposal) {  // frames with a box within 3 px of the target
+    const auto held = [&](bool proposal) {
       DtmParams p;
       p.turned_proposal = proposal;
-      auto tracker = create_dtm(p);
-      tracker->init(frame(0), Box{0, 0, kSide, kSide}.centred_at(centre(0)));
-      int n = 0;
-      for (int t = 1; t <= kFrames; ++t) {
-        const TrackResult r = tracker->update(frame(t));
-        if (r.status != Status::lost && error(r, centre(t)) < 3.0) ++n;
-      }
-      return n;
+      return frames_held(p, frame, centre, kSide, kFrames);
     };
     EXPECT_GE(held(true), 30) << "seed " << seed;
     EXPECT_LE(held(false), 20) << "seed " << seed;
@@ -829,18 +836,11 @@ TEST(Dtm, TheWindowAroundTheLastPositionHoldsATargetWhoseMotionReverses) {
                                static_cast<int>(std::lround(c.y - kSize / 2.0)), kSize, kSize)));
       return with_noise(f, 3.0, t);
     };
-    const auto held = [&](bool covers_last) {  // frames with a box within 3 px of the target
+    const auto held = [&](bool covers_last) {
       DtmParams p;
       p.window_covers_last = covers_last;
       p.global_check = false;  // the whole frame would find the target too: the window alone is under test
-      auto tracker = create_dtm(p);
-      tracker->init(frame(0), Box{0, 0, kSize, kSize}.centred_at(centre(0)));
-      int n = 0;
-      for (int t = 1; t <= kFrames; ++t) {
-        const TrackResult r = tracker->update(frame(t));
-        if (r.status != Status::lost && error(r, centre(t)) < 3.0) ++n;
-      }
-      return n;
+      return frames_held(p, frame, centre, kSize, kFrames);
     };
     EXPECT_GE(held(true), 38) << "seed " << seed;
     EXPECT_LE(held(false), 30) << "seed " << seed;

@@ -7,8 +7,8 @@
 ///  1. Predict the target centre with the least-squares integrated predictor (Section 2.3, Eq. (15)).
 ///  2. Search the rotation-invariant ring criterion M_h (Section 2.1, Eq. (8)) over the candidate window R_c —
 ///     `window_scale` times the template's width and height, centred on the prediction (with `window_covers_last`
-///     also around the last position) — or, after a loss, over
-///     the whole frame (Section 2.4.2; through a pyramid, or coarse to fine on the paper's grid). With `scale`
+///     also around the last position) — or, after a loss, over the whole frame (Section 2.4.2; through a pyramid,
+///     or coarse to fine on the paper's grid). With `scale`
 ///     the frame is searched resampled by 1/scale, so the target keeps the template's size; with `max_template`
 ///     a target larger than the cap is tracked in the frame resampled so its square has the cap's side.
 ///  3. Decide. With `verify` (the default; beyond the paper, docs/dtm.md "The decision layer"): the search's
@@ -234,11 +234,11 @@ struct DtmParams {
     v.field("verify", verify,
             {"Decide by verification: each of the `candidates` lowest distinct minima of a search is turned back "
              "to the template's orientation (the rings' harmonic phase, with a full-turn retry) and compared pixel "
-             "by pixel, u = 1 − ZNCC over the disc with the template: "
-             "its evidence e. The lowest e is the match. It is accepted by thresholds on e measured in this "
-             "sequence (median m and spread s of e over the recent tracking frames): the target's while tracking up "
-             "to m + 6s; after a loss, and for a template update, up to m + 3s (a whole frame offers a look-alike "
-             "many more chances); typical up to m + 2s (above it a candidate's angle is retried over a full turn). Without it: the paper's rules (T_d, D_t, S_t on the "
+             "by pixel, u = 1 − ZNCC over the disc with the template: its evidence e. The lowest e is the match. It "
+             "is accepted by thresholds on e measured in this sequence (median m and spread s of e over the recent "
+             "tracking frames): the target's while tracking up to m + 6s; after a loss, and for a template update, "
+             "up to m + 3s (a whole frame offers a look-alike many more chances); typical up to m + 2s (above it a "
+             "candidate's angle is retried over a full turn). Without it: the paper's rules (T_d, D_t, S_t on the "
              "ring cost). Typical true.",
              "", ""});
     v.field("candidates", candidates,
@@ -271,9 +271,9 @@ struct DtmParams {
              "", ">= 0 (0 = off)"});
     v.field("robust_update", robust_update,
             {"Blend only the pixels of the match that agree with the template: a pixel whose standardised residual "
-             "is more than 3 robust standard deviations of the patch's residuals keeps its template value. An occluder arriving over the target changes its part of the square abruptly and stays out of "
-             "the template; a change of the whole appearance moves every pixel a little and is blended. Typical "
-             "true.",
+             "is more than 3 robust standard deviations of the patch's residuals keeps its template value. An "
+             "occluder arriving over the target changes its part of the square abruptly and stays out of the "
+             "template; a change of the whole appearance moves every pixel a little and is blended. Typical true.",
              "", ""});
   }
   /// Throws `Error` naming the field (as "dtm.<field>"), its value and the rule it breaks.
