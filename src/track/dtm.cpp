@@ -15,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/image.hpp"
+#include "match/prepared_ncc.hpp"
 #include "match/simd.hpp"
 #include "match/subpixel.hpp"
 #include "tmtrack/core/error.hpp"
@@ -120,6 +121,10 @@ constexpr double kOutlierSpreads = 3.0;
 constexpr double kRetryTurnDeg = 15.0;
 /// `refine`: the most one-pixel steps a verified match may move by.
 constexpr int kMaxRefineSteps = 1;
+/// `turned_proposal`: the rings measure the proposal over the positions within this many pixels of it.
+constexpr int kProposalReach = 2;
+/// `turned_proposal`: the coarse peaks searched at full resolution.
+constexpr int kProposalCandidates = 3;
 
 /// `pyramid`: the smallest template side a pyramid level may reduce the template to, and the coarse minima refined.
 constexpr int kPyramidMinSize = 12;
@@ -137,28 +142,18 @@ cv::Rect working_rect(cv::Size size, double k) {
 }
 
 /// The part `rect` of the working image — the frame resampled by `k` (working pixels per frame pixel), pixel
-/// centres aligned: working pixel x covers frame position (x + ½)/k − ½ — in grey. With k = 1 it is to_grey of the
-/// frame's part, as before scale estimation existed. A reduction is smoothed first (Gaussian, σ = ½·√(1/k² − 1)
-/// frame pixels), so the working image does not alias.
+/// centres aligned: working pixel x covers frame position (x + ½)/k − ½ — in grey (`resample`: bilinear when
+/// enlarging, a tent as wide as a working pixel when reducing, so the working image does not alias). With k = 1
+/// it is to_grey of the frame's part.
 cv::Mat working_grey(const cv::Mat& frame, const cv::Rect& rect, double k) {
   if (k == 1.0) return to_grey(frame(rect));
-  const cv::Rect source = cv::Rect(static_cast<int>(std::floor(rect.x / k)) - 3,
-                                   static_cast<int>(std::floor(rect.y / k)) - 3,
-                                   static_cast<int>(std::ceil(rect.width / k)) + 7,
-                                   static_cast<int>(std::ceil(rect.height / k)) + 7) &
+  const double reach = std::max(1.0, 1.0 / k) + 2.0;  // the kernel's half-width, and a pixel of rounding each way
+  const cv::Rect source = cv::Rect(static_cast<int>(std::floor((rect.x + 0.5) / k - 0.5 - reach)),
+                                   static_cast<int>(std::floor((rect.y + 0.5) / k - 0.5 - reach)),
+                                   static_cast<int>(std::ceil(rect.width / k + 2.0 * reach)) + 1,
+                                   static_cast<int>(std::ceil(rect.height / k + 2.0 * reach)) + 1) &
                           cv::Rect(0, 0, frame.cols, frame.rows);
-  cv::Mat grey = to_grey(frame(source));
-  if (k < 1.0) {
-    cv::Mat smooth;
-    cv::GaussianBlur(grey, smooth, cv::Size(0, 0), 0.5 * std::sqrt(1.0 / (k * k) - 1.0));
-    grey = smooth;
-  }
-  // Working pixel x of `rect` ← source pixel (x + rect.x + ½)/k − ½ − source.x.
-  const cv::Matx23d to_source(1.0 / k, 0.0, (rect.x + 0.5) / k - 0.5 - source.x, 0.0, 1.0 / k,
-                              (rect.y + 0.5) / k - 0.5 - source.y);
-  cv::Mat out;
-  cv::warpAffine(grey, out, to_source, rect.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
-  return out;
+  return resample(to_grey(frame(source)), rect, k, source.tl());
 }
 
 /// Grey values at the template's disc pixels, in the ring layout's order.
@@ -288,6 +283,14 @@ class Dtm final : public DtmTracker {
     const auto half = static_cast<float>((size_ - 1) / 2.0);  // the disc pixels' offsets from the square's centre
     disc_dx_.clear();
     disc_dy_.clear();
+    square_dx_.clear();
+    square_dy_.clear();
+    for (int y = 0; y < size_ + 2; ++y) {  // the (N+2)² patch's pixels from its centre, row by row
+      for (int x = 0; x < size_ + 2; ++x) {
+        square_dx_.push_back(static_cast<float>(x - (size_ + 1) / 2.0));
+        square_dy_.push_back(static_cast<float>(y - (size_ + 1) / 2.0));
+      }
+    }
     for (const cv::Point& p : matcher_->layout().pixels()) {
       disc_dx_.push_back(static_cast<float>(p.x) - half);
       disc_dy_.push_back(static_cast<float>(p.y) - half);
@@ -295,6 +298,7 @@ class Dtm final : public DtmTracker {
     refresh_template_disc();
     first_disc_ = template_disc_;
     scale_ = 1.0;
+    zoom_ = 1.0;
     predictor_.reset();
     frame_index_ = 0;
     predictor_.add(frame_index_, box.centre());
@@ -336,9 +340,11 @@ class Dtm final : public DtmTracker {
 
     // The working image: the frame resampled by k = 1/scale, in which the target keeps the template's size. Every
     // position below is in its coordinates; the box's offset from the square's centre scales with the target.
-    const double k = base_k_ / scale_;
+    const double k = working_resolution();
+    zoom_ = scale_ * k / base_k_;
+    const Point offset = {offset_.x * zoom_, offset_.y * zoom_};
     const cv::Rect working = working_rect(frame.size(), k);
-    const Point square_centre = {r.predicted.x * k - offset_.x, r.predicted.y * k - offset_.y};
+    const Point square_centre = {r.predicted.x * k - offset.x, r.predicted.y * k - offset.y};
     const cv::Point hint(static_cast<int>(std::lround(square_centre.x - size_ / 2.0)),
                          static_cast<int>(std::lround(square_centre.y - size_ / 2.0)));
     // Only the part of the frame the search and the template update can reach is converted to grey: inside it
@@ -365,8 +371,8 @@ class Dtm final : public DtmTracker {
       cv::Rect positions(hint.x - reach_x, hint.y - reach_y, 2 * reach_x + 1, 2 * reach_y + 1);
       if (params_.window_covers_last && !predictor_.empty()) {  // its last sample: the last frame's centre
         const Point centre = predictor_.last();
-        const cv::Point last(static_cast<int>(std::lround(centre.x * k - offset_.x - size_ / 2.0)),
-                             static_cast<int>(std::lround(centre.y * k - offset_.y - size_ / 2.0)));
+        const cv::Point last(static_cast<int>(std::lround(centre.x * k - offset.x - size_ / 2.0)),
+                             static_cast<int>(std::lround(centre.y * k - offset.y - size_ / 2.0)));
         positions |= cv::Rect(last.x - reach_x, last.y - reach_y, 2 * reach_x + 1, 2 * reach_y + 1);
       }
       const cv::Rect region = cv::Rect(positions.x - margin, positions.y - margin,
@@ -404,7 +410,7 @@ class Dtm final : public DtmTracker {
     }
 
     const MatchResult& match = chosen.match;  // working coordinates of the whole image
-    r.measured = {(match.centre.x + offset_.x) / k, (match.centre.y + offset_.y) / k};
+    r.measured = {(match.centre.x + offset.x) / k, (match.centre.y + offset.y) / k};
     r.cost = match.cost;
     r.score = 1.0 / (1.0 + match.cost / kDtmScoreScale);
     last_agreement_ = 1.0 - chosen.u;
@@ -477,6 +483,10 @@ class Dtm final : public DtmTracker {
     m.centre = {m.centre.x - f.region.x, m.centre.y - f.region.y};
     return m;
   }
+  /// True when two matches are at most a pixel apart along both axes.
+  [[nodiscard]] static bool within_pixel(const MatchResult& a, const MatchResult& b) {
+    return std::max(std::abs(a.top_left.x - b.top_left.x), std::abs(a.top_left.y - b.top_left.y)) <= 1;
+  }
   /// True when two matches are the same place (at most N/2 apart along both axes).
   [[nodiscard]] bool same_place(const MatchResult& a, const MatchResult& b) const {
     return std::max(std::abs(a.top_left.x - b.top_left.x), std::abs(a.top_left.y - b.top_left.y)) <= size_ / 2;
@@ -491,63 +501,151 @@ class Dtm final : public DtmTracker {
     return options;
   }
 
-  /// The window search: its best minimum and up to `candidates` − 1 distinct runners-up whose ring cost is below
-  /// `DtmThresholds::runner_up`, the best judged (without `verify`: the minimum).
+  /// The window search. With `turned_proposal`, the turned template's proposal first: the rings' minimum within
+  /// kProposalReach pixels of it, judged at the rings' angle and at the last verified one; it is the match when
+  /// its evidence is typical (e ≤ m + 2s). Otherwise, and without it, the rings' search over the whole window:
+  /// its best minimum and up to `candidates` − 1 distinct runners-up whose ring cost is below
+  /// `DtmThresholds::runner_up`, judged; the best of those and the proposal is the match (without `verify`: the
+  /// rings' minimum).
   Candidate search_window(const cv::Mat& grey, const cv::Rect& positions, cv::Point hint, const DtmThresholds& t) {
     SearchOptions options = base_options();
+    Candidate proposed;
+    if (params_.verify && params_.turned_proposal) {
+      if (const std::optional<MatchResult> p = turned_proposal(grey, positions)) {
+        // The proposal, and the rings' minimum near it: the ZNCC over the square keeps the pixels' layout, the
+        // rings' cost over the disc ignores the square's corners (often background, which biases the ZNCC peak)
+        // and their phase is a second reading of the angle. Both judged; the rings' alone when within a pixel.
+        const cv::Rect near = cv::Rect(p->top_left.x - kProposalReach, p->top_left.y - kProposalReach,
+                                       2 * kProposalReach + 1, 2 * kProposalReach + 1) &
+                              positions;
+        SearchOptions local = options;
+        local.strategy = SearchStrategy::exhaustive;
+        const MatchResult ring = matcher_->search(grey, near, local, p->top_left);
+        last_positions_ += ring.positions;
+        if (ring.found) proposed = judge_one(grey, ring, kInf, last_angle_);
+        if (!ring.found || !within_pixel(ring, *p)) {
+          Candidate c = judge_one(grey, *p, kInf);
+          if (c.evidence < proposed.evidence) {
+            // Its ring cost, so the thresholds on the cost see it like any minimum (measured once it is kept).
+            // (At the frame's edge the refined square may reach past it: then at the nearest square inside.)
+            const cv::Point at(std::clamp(c.match.top_left.x, 0, grey.cols - size_),
+                               std::clamp(c.match.top_left.y, 0, grey.rows - size_));
+            c.match.cost = matcher_->cost_at(grey, at);
+            std::swap(proposed, c);
+          }
+        }
+        if (proposed.evidence <= t.typical) return proposed;
+      }
+    }
     options.strategy = params_.window_search;
     options.matches = params_.verify ? params_.candidates : 1;
     options.runner_up_max_cost = t.runner_up;
-    std::vector<MatchResult> minima = matcher_->search_minima(grey, positions, options, hint);
+    const std::vector<MatchResult> minima = matcher_->search_minima(grey, positions, options, hint);
     last_positions_ += minima.front().positions;
-    const bool proposed = params_.verify && params_.turned_proposal && add_turned_proposal(grey, positions, minima);
-    return judge(grey, minima, t, proposed ? &minima.back() : nullptr);
+    Candidate best = judge(grey, minima, t);
+    return proposed.evidence < best.evidence ? proposed : best;
   }
 
   /// `turned_proposal`: the best ZNCC match over `positions` (top-left corners in `grey`) of the template turned
-  /// by the last verified angle, added to `minima` (true) unless one of them is within a pixel of it (false). Its
-  /// ring cost is measured there, so the thresholds on the cost see it like any minimum.
-  bool add_turned_proposal(const cv::Mat& grey, const cv::Rect& positions, std::vector<MatchResult>& minima) {
+  /// by the last verified angle, at its sub-pixel peak (none when the window is smaller than the template); its
+  /// ring cost is not measured (NaN).
+  std::optional<MatchResult> turned_proposal(const cv::Mat& grey, const cv::Rect& positions) {
     const cv::Rect area = cv::Rect(positions.x, positions.y, positions.width + size_ - 1,
                                    positions.height + size_ - 1) &
                           cv::Rect(0, 0, grey.cols, grey.rows);
-    if (area.width < size_ || area.height < size_) return false;
-    // The template's N×N square turned about its centre by the angle the target showed (the inverse of
-    // turned_patch's warp), in the grey image's type so cv::matchTemplate compares like with like. Made every
-    // frame: the template is blended, and the angle changes, on nearly every tracking frame.
-    const cv::Mat square = template_(cv::Rect(1, 1, size_, size_));
-    cv::Mat turned;  // a new matrix: warping into a header of `square` would turn the template itself
-    if (last_angle_ != 0.0) {
-      const cv::Point2f centre(static_cast<float>((size_ - 1) / 2.0), static_cast<float>((size_ - 1) / 2.0));
-      cv::warpAffine(square, turned, cv::getRotationMatrix2D(centre, last_angle_, 1.0), square.size(),
-                     cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    if (area.width < size_ || area.height < size_) return std::nullopt;
+    turn_template(last_angle_);
+    PreparedTemplate full(turned_template_, Correlation::grey);
+    int channels = 1;
+    cv::Point best;  // in zncc_, whose element (0, 0) is the top-left corner `origin`
+    cv::Point origin = area.tl();
+    if (!params_.pyramid || size_ / 2 < kPyramidMinSize) {
+      zncc_ = full.correlate(grey(area), &channels);
+      last_positions_ += static_cast<int>(zncc_.total());
+      cv::minMaxLoc(zncc_, nullptr, nullptr, nullptr, &best);
     } else {
-      turned = square;
+      // Coarse to fine: the template and the window reduced by 2 give kProposalCandidates distinct peaks (each
+      // outside the others' full-resolution search); each is searched at full resolution within 3 pixels of it, and the best full-resolution
+      // peak is the proposal. A reduced template has a quarter of the pixels, and a peak that stands out only at
+      // full resolution is among the coarse runners-up.
+      // Even sizes: each reduced pixel is the mean of 2×2 (an odd template loses its last row and column).
+      cv::Mat coarse, coarse_template;
+      const int even = size_ & ~1;
+      cv::resize(grey(cv::Rect(area.x, area.y, area.width & ~1, area.height & ~1)), coarse,
+                 cv::Size(area.width / 2, area.height / 2), 0, 0, cv::INTER_AREA);
+      cv::resize(turned_template_(cv::Rect(0, 0, even, even)), coarse_template, cv::Size(even / 2, even / 2), 0, 0,
+                 cv::INTER_AREA);
+      if (coarse.cols < coarse_template.cols || coarse.rows < coarse_template.rows) return std::nullopt;
+      cv::Mat map = PreparedTemplate(coarse_template, Correlation::grey).correlate(coarse, &channels);
+      last_positions_ += static_cast<int>(map.total());
+      double best_score = -kInf;
+      zncc_.release();
+      const int apart = 2;  // coarse pixels: the next peak is outside this one's full-resolution search
+      for (int k = 0; k < kProposalCandidates; ++k) {
+        double score = 0.0;
+        cv::Point peak;
+        cv::minMaxLoc(map, nullptr, &score, nullptr, &peak);
+        if (!(score > -1.0)) break;
+        cv::rectangle(map, cv::Rect(peak.x - apart, peak.y - apart, 2 * apart + 1, 2 * apart + 1), cv::Scalar(-2.0),
+                      cv::FILLED);
+        const cv::Point guess = area.tl() + 2 * peak;
+        const cv::Rect fine = cv::Rect(guess.x - 3, guess.y - 3, 7, 7) & positions;
+        const cv::Rect roi = cv::Rect(fine.x, fine.y, fine.width + size_ - 1, fine.height + size_ - 1) &
+                             cv::Rect(0, 0, grey.cols, grey.rows);
+        if (roi.width < size_ || roi.height < size_) continue;
+        cv::Mat fine_map = full.correlate(grey(roi), &channels);
+        last_positions_ += static_cast<int>(fine_map.total());
+        double fine_score = 0.0;
+        cv::Point fine_peak;
+        cv::minMaxLoc(fine_map, nullptr, &fine_score, nullptr, &fine_peak);
+        if (fine_score > best_score) {
+          best_score = fine_score;
+          best = fine_peak;
+          origin = roi.tl();
+          zncc_ = fine_map;
+        }
+      }
+      if (zncc_.empty()) return std::nullopt;
     }
-    turned.convertTo(turned_template_, grey.type());
-    cv::matchTemplate(grey(area), turned_template_, zncc_, cv::TM_CCOEFF_NORMED);
-    last_positions_ += static_cast<int>(zncc_.total());
-    cv::Point best;
-    cv::minMaxLoc(zncc_, nullptr, nullptr, nullptr, &best);
     MatchResult m;
     m.found = true;
-    m.top_left = area.tl() + best;
-    for (const MatchResult& other : minima) {
-      if (other.found && std::max(std::abs(other.top_left.x - m.top_left.x),
-                                  std::abs(other.top_left.y - m.top_left.y)) <= 1) {
-        return false;
-      }
-    }
+    m.top_left = origin + best;
     // Sub-pixel, like the rings' minima: the parabola through the peak's negated scores and its two neighbours
     // along each axis (none at the map's edge).
     const auto r = [&](int dx, int dy) { return -static_cast<double>(zncc_.at<float>(best.y + dy, best.x + dx)); };
     const double dx = best.x > 0 && best.x + 1 < zncc_.cols ? parabola_offset(r(-1, 0), r(0, 0), r(1, 0)) : 0.0;
     const double dy = best.y > 0 && best.y + 1 < zncc_.rows ? parabola_offset(r(0, -1), r(0, 0), r(0, 1)) : 0.0;
     m.centre = {m.top_left.x + size_ / 2.0 + dx, m.top_left.y + size_ / 2.0 + dy};
-    m.cost = matcher_->cost_at(grey, m.top_left);
     m.rotation = last_angle_;
-    minima.push_back(m);
-    return true;
+    return m;
+  }
+
+  /// turned_template_ = the template's N×N square turned about its centre by `angle` degrees (the inverse of
+  /// turned_patch's turn), 8-bit like the grey image so the ZNCC compares like with like: bilinear samples of the
+  /// (N+2)² template, its margin included, the edge repeated beyond it. Made every frame: the template is
+  /// blended, and the angle changes, on nearly every tracking frame.
+  void turn_template(double angle) {
+    turned_template_.create(size_, size_, CV_8U);
+    const double rad = angle * std::acos(-1.0) / 180.0;
+    const auto c = static_cast<float>(std::cos(rad)), s = static_cast<float>(std::sin(rad));
+    const auto centre = static_cast<float>((size_ + 1) / 2.0);  // the square's centre in the (N+2)² template
+    const auto half = static_cast<float>((size_ - 1) / 2.0);
+    const auto last = static_cast<float>(size_ + 1);
+    for (int y = 0; y < size_; ++y) {
+      uchar* out = turned_template_.ptr<uchar>(y);
+      const float dy = static_cast<float>(y) - half;
+      for (int x = 0; x < size_; ++x) {
+        const float dx = static_cast<float>(x) - half;
+        const float fx = std::clamp(centre + c * dx - s * dy, 0.0f, last);
+        const float fy = std::clamp(centre + s * dx + c * dy, 0.0f, last);
+        const int xa = std::min(static_cast<int>(fx), size_), ya = std::min(static_cast<int>(fy), size_);
+        const float wx = fx - static_cast<float>(xa), wy = fy - static_cast<float>(ya);
+        const float* r0 = template_.ptr<float>(ya) + xa;
+        const float* r1 = template_.ptr<float>(ya + 1) + xa;
+        const float top = r0[0] + wx * (r0[1] - r0[0]), bottom = r1[0] + wx * (r1[1] - r1[0]);
+        out[x] = cv::saturate_cast<uchar>(top + wy * (bottom - top));
+      }
+    }
   }
 
   /// The whole working image searched (through the pyramid where the template has room for a level, else by
@@ -571,30 +669,46 @@ class Dtm final : public DtmTracker {
     return judge(f.grey, minima, t);
   }
 
-  /// The best of a search's minima. With `verify`, each is verified (`verify`, the full-turn retry when its u is
-  /// above the typical level; none for the turned template's `proposal`, found at its angle) and its evidence is
-  /// e = u + coherence_weight·(1 − coherence); the lowest e wins. Without, the cheapest (the first).
-  Candidate judge(const cv::Mat& grey, const std::vector<MatchResult>& minima, const DtmThresholds& t,
-                  const MatchResult* proposal = nullptr) {
+  /// The best of a search's minima. With `verify`, each is judged (`judge_one`, the full-turn retry when its u is
+  /// above the typical level) and the lowest evidence wins. Without, the cheapest (the first).
+  Candidate judge(const cv::Mat& grey, const std::vector<MatchResult>& minima, const DtmThresholds& t) {
     Candidate best;
     if (!params_.verify) {
       best.match = minima.front();
       best.evidence = best.match.found ? best.match.cost : kInf;
       return best;
     }
-    Candidate c;
     for (const MatchResult& m : minima) {
       if (!m.found) continue;
-      c.match = m;
-      c.u = verify(grey, m, &m == proposal ? kInf : t.typical, c.sample, c.angle);
-      if (params_.refine) c.u = refine(grey, c);
-      c.evidence = c.u;
-      if (params_.coherence_weight > 0.0 && std::isfinite(m.coherence)) {
-        c.evidence += params_.coherence_weight * (1.0 - m.coherence);
-      }
+      Candidate c = judge_one(grey, m, t.typical);
       if (c.evidence < best.evidence) std::swap(best, c);
     }
     return best;
+  }
+
+  /// One match verified (`verify`: at the rings' angle, retried over a full turn when its u is above `bound`; at
+  /// `other_angle` too when it is finite, the lower u kept), moved to its lowest u (`refine`), and its evidence
+  /// e = u + coherence_weight·(1 − coherence).
+  Candidate judge_one(const cv::Mat& grey, const MatchResult& m, double bound, double other_angle = kNaN) {
+    Candidate c;
+    c.match = m;
+    c.u = verify(grey, m, bound, c.sample, c.angle);
+    if (std::isfinite(other_angle) && other_angle != c.angle) {
+      Disc& other = neighbour_samples_[0];
+      sample_disc(grey, m, other_angle, other);
+      const double u = disagreement(other);
+      if (u < c.u) {
+        c.u = u;
+        c.angle = other_angle;
+        std::swap(c.sample, other);
+      }
+    }
+    if (params_.refine) c.u = refine(grey, c);
+    c.evidence = c.u;
+    if (params_.coherence_weight > 0.0 && std::isfinite(m.coherence)) {
+      c.evidence += params_.coherence_weight * (1.0 - m.coherence);
+    }
+    return c;
   }
 
   /// `pyramid`: the levels of the whole-frame search's coarse stage, L with the template at N/2^L ≥ kPyramidMinSize
@@ -712,26 +826,12 @@ class Dtm final : public DtmTracker {
     return turned_patch(grey, match, std::isfinite(a) ? a : 0.0);
   }
 
-  /// The frame around the sub-pixel match turned by −`angle` degrees, as an (N+2)×(N+2) CV_32F patch.
+  /// The frame around the sub-pixel match turned by −`angle` degrees, as an (N+2)×(N+2) CV_32F patch: sampled
+  /// like the disc (`sample_points`) at the patch's pixels, its pixel-index centre on the match.
   [[nodiscard]] cv::Mat turned_patch(const cv::Mat& grey, const MatchResult& match, double angle) const {
-    // The frame turned by −α about the match (undoing the rotation the template shows there), its pixel-index
-    // centre (continuous centre − ½) mapped onto the centre of the (N+2)² patch.
-    // Only the neighbourhood the turned patch can reach is converted to float (half-diagonal plus a pixel).
-    const int reach = static_cast<int>(std::ceil((size_ + 2) * 0.7072)) + 2;
-    const cv::Rect roi = cv::Rect(static_cast<int>(std::floor(match.centre.x)) - reach,
-                                  static_cast<int>(std::floor(match.centre.y)) - reach, 2 * reach + 1, 2 * reach + 1) &
-                         cv::Rect(0, 0, grey.cols, grey.rows);
-    cv::Mat local;
-    grey(roi).convertTo(local, CV_32F);
-    const cv::Point2f centre(static_cast<float>(match.centre.x - 0.5 - roi.x),
-                             static_cast<float>(match.centre.y - 0.5 - roi.y));
-    cv::Mat warp = cv::getRotationMatrix2D(centre, -angle, 1.0);
-    const double out_centre = (size_ + 2 - 1) / 2.0;
-    warp.at<double>(0, 2) += out_centre - centre.x;
-    warp.at<double>(1, 2) += out_centre - centre.y;
-    cv::Mat patch;  // outside the ROI only where the ROI met the frame's edge: repeating it is the frame's rule
-    cv::warpAffine(local, patch, warp, cv::Size(size_ + 2, size_ + 2), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-    return patch;
+    Disc values;
+    sample_points(grey, match, angle, square_dx_, square_dy_, values);
+    return cv::Mat(size_ + 2, size_ + 2, CV_32F, values.data()).clone();
   }
 
   /// The disagreement of the match with the template once turned back to the template's orientation, the rotation
@@ -857,18 +957,27 @@ class Dtm final : public DtmTracker {
   /// The frame around the sub-pixel match turned by −`angle` degrees, sampled bilinearly (the frame's edge repeated)
   /// at the template's disc pixels in layout order: the disc of `turned_patch` without the rest of the square.
   void sample_disc(const cv::Mat& grey, const MatchResult& match, double angle, Disc& out, double zoom = 1.0) const {
-    const std::size_t count = disc_dx_.size();
+    sample_points(grey, match, angle, disc_dx_, disc_dy_, out, zoom);
+  }
+
+  /// The frame sampled bilinearly (its edge repeated) at the points (dx_i, dy_i) from the match's pixel-index
+  /// centre (continuous centre − ½), turned by `angle` degrees and scaled by `zoom` times the target's zoom in
+  /// the working image.
+  void sample_points(const cv::Mat& grey, const MatchResult& match, double angle, const std::vector<float>& dxs,
+                     const std::vector<float>& dys, Disc& out, double zoom = 1.0) const {
+    const std::size_t count = dxs.size();
     out.resize(count);
     const double rad = angle * std::acos(-1.0) / 180.0;
+    zoom *= zoom_;  // the target's size in the working image over the template's
     const auto c = static_cast<float>(zoom * std::cos(rad)), s = static_cast<float>(zoom * std::sin(rad));
     const auto cx = static_cast<float>(match.centre.x - 0.5), cy = static_cast<float>(match.centre.y - 0.5);
     const int max_x = grey.cols - 1, max_y = grey.rows - 1;
     // Inside the frame with a pixel to spare, no sample needs the edge rule (the common case).
-    const double reach = zoom * size_ / 2.0 + 2.0;
+    const double reach = zoom * (size_ + 2) * 0.7072 + 2.0;  // the square's half-diagonal, with its margin
     const bool inside = cx - reach >= 0 && cy - reach >= 0 && cx + reach <= max_x && cy + reach <= max_y;
     const auto step = static_cast<std::ptrdiff_t>(grey.step[0]);
     if (inside) {
-      sample_inside(grey.data, step, cx, cy, c, s, disc_dx_.data(), disc_dy_.data(), count, out.data());
+      sample_inside(grey.data, step, cx, cy, c, s, dxs.data(), dys.data(), count, out.data());
       return;
     }
     // Near the edge, in blocks: first the sample coordinates (a loop the compiler vectorises), then the four
@@ -878,8 +987,8 @@ class Dtm final : public DtmTracker {
     std::array<float, kBlock> wxs{}, wys{};
     for (std::size_t begin = 0; begin < count; begin += kBlock) {
       const std::size_t n = std::min(kBlock, count - begin);
-      const float* dx = disc_dx_.data() + begin;
-      const float* dy = disc_dy_.data() + begin;
+      const float* dx = dxs.data() + begin;
+      const float* dy = dys.data() + begin;
       for (std::size_t i = 0; i < n; ++i) {
         const float fx = cx + c * dx[i] + s * dy[i], fy = cy - s * dx[i] + c * dy[i];
         int xa = static_cast<int>(fx), ya = static_cast<int>(fy);  // ⌊·⌋: truncation, corrected below zero
@@ -982,6 +1091,17 @@ class Dtm final : public DtmTracker {
     refresh_template_disc();
   }
 
+  /// The working image's resolution (working pixels per frame pixel) for the current scale: base_k / scale, on a
+  /// grid of steps of `scale_step` (the nearest to it). The search is insensitive to a few percent of scale, and
+  /// resampling the window costs as much as searching it: the working image is resampled only when the scale has
+  /// moved half a step away from the grid point it works at (a target at its initial size is never resampled).
+  /// The remainder, zoom_ = scale · k / base_k within (1 + scale_step)^±½, is sampled by the verification, the
+  /// scale estimate and the template update.
+  [[nodiscard]] double working_resolution() const {
+    const double l = std::log1p(params_.scale_step);
+    return base_k_ * std::exp(-std::round(std::log(scale_) / l) * l);
+  }
+
   [[nodiscard]] Box box_at(const Point& centre) const {
     return Box{0.0, 0.0, box_size_.x * scale_, box_size_.y * scale_}.centred_at(centre);
   }
@@ -997,7 +1117,8 @@ class Dtm final : public DtmTracker {
   int size_ = 0;      // N
   Point box_size_;          // the initial box's size, frame pixels
   double base_k_ = 1.0;     // `max_template`: working pixels per frame pixel at scale 1
-  Point offset_;
+  Point offset_;             // the box centre from the square's centre, working pixels at zoom 1
+  double zoom_ = 1.0;       // this frame: the target's size in the working image over the template's
   int frame_index_ = 0;
   bool lost_ = false;
   int coasting_ = 0;
@@ -1005,10 +1126,11 @@ class Dtm final : public DtmTracker {
   std::deque<double> evidence_;            // their evidence e (the decision layer's thresholds)
   Disc template_disc_;                     // the template's disc pixels, see refresh_template_disc
   double last_angle_ = 0.0;                // the angle the last tracking frame's match was turned back by
-  cv::Mat turned_template_, zncc_;         // `turned_proposal`: the turned template and its ZNCC (buffers reused)
+  cv::Mat turned_template_, zncc_;         // `turned_proposal`: the turned template and the ZNCC map of its peak
   Disc first_disc_;                        // the first template's (the scale estimate's anchor)
   double scale_ = 1.0;                     // the target's size over its initial size
   std::vector<float> disc_dx_, disc_dy_;   // their offsets from the square's centre (layout order)
+  std::vector<float> square_dx_, square_dy_;  // the (N+2)² patch's pixels' offsets from its centre (row order)
   std::array<Disc, 8> neighbour_samples_;  // refine's and estimate_scale's samples (buffers kept between frames)
   double prior_evidence_ = kMaxPriorCost;
   double prior_cost_ = kMaxPriorCost;
