@@ -122,7 +122,7 @@ constexpr double kRetryTurnDeg = 15.0;
 /// `refine`: the most one-pixel steps a verified match may move by.
 constexpr int kMaxRefineSteps = 1;
 /// `turned_proposal`: the rings measure the proposal over the positions within this many pixels of it.
-constexpr int kProposalReach = 2;
+constexpr int kProposalReach = 1;
 /// `turned_proposal`: the coarse peaks searched at full resolution.
 constexpr int kProposalCandidates = 3;
 
@@ -1070,21 +1070,29 @@ class Dtm final : public DtmTracker {
       // spread over the disc (the verification's moments).
       const Moments mo = moments(template_disc_, disc_of(patch));
       if (!(mo.var_a > 0.0 && mo.var_b > 0.0)) return;
-      const double ia = 1.0 / std::sqrt(mo.var_a), ib = 1.0 / std::sqrt(mo.var_b);
-      cv::Mat d = (template_ - mo.mean_a) * ia - (patch - mo.mean_b) * ib;
+      const auto ia = static_cast<float>(1.0 / std::sqrt(mo.var_a)), ib = static_cast<float>(1.0 / std::sqrt(mo.var_b));
+      const auto ma = static_cast<float>(mo.mean_a), mb = static_cast<float>(mo.mean_b);
+      CV_Assert(template_.isContinuous() && patch.isContinuous() && patch.total() == template_.total());
+      float* t = template_.ptr<float>();
+      const float* q = patch.ptr<float>();
+      const std::size_t n = template_.total();
+      residuals_.resize(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const float d = (t[i] - ma) * ia - (q[i] - mb) * ib;
+        residuals_[i] = d * d;
+      }
       // The limit: kOutlierSpreads robust standard deviations of the residual, this patch's own (1.4826·MAD,
       // robust while less than half the square is covered). One limit for every pixel: per-pixel spreads would
       // learn an occluder's pixels as unreliable and then let it in.
-      std::vector<float> sq(d.begin<float>(), d.end<float>());
-      for (float& v : sq) v = v * v;
-      const auto mid = sq.begin() + static_cast<std::ptrdiff_t>(sq.size() / 2);
-      std::nth_element(sq.begin(), mid, sq.end());
-      const float base = static_cast<float>(kMadToSigma * kMadToSigma) * *mid;
-      const auto k2 = static_cast<float>(kOutlierSpreads * kOutlierSpreads);
-      const cv::Mat inlier = d.mul(d) <= base * k2;
-      cv::Mat blended;
-      cv::addWeighted(template_, w3, patch, 1.0 - w3, 0.0, blended);
-      blended.copyTo(template_, inlier);
+      sorted_.assign(residuals_.begin(), residuals_.end());
+      const auto mid = sorted_.begin() + static_cast<std::ptrdiff_t>(n / 2);
+      std::nth_element(sorted_.begin(), mid, sorted_.end());
+      const float limit =
+          static_cast<float>(kMadToSigma * kMadToSigma * kOutlierSpreads * kOutlierSpreads) * *mid;
+      const auto keep = static_cast<float>(w3), take = static_cast<float>(1.0 - w3);
+      for (std::size_t i = 0; i < n; ++i) {
+        if (residuals_[i] <= limit) t[i] = keep * t[i] + take * q[i];
+      }
     }
     matcher_->set_template(template_);
     coarse_template_stale_ = true;
@@ -1132,6 +1140,7 @@ class Dtm final : public DtmTracker {
   std::vector<float> disc_dx_, disc_dy_;   // their offsets from the square's centre (layout order)
   std::vector<float> square_dx_, square_dy_;  // the (N+2)² patch's pixels' offsets from its centre (row order)
   std::array<Disc, 8> neighbour_samples_;  // refine's and estimate_scale's samples (buffers kept between frames)
+  std::vector<float> residuals_, sorted_;  // `robust_update`'s squared residuals (buffers kept between frames)
   double prior_evidence_ = kMaxPriorCost;
   double prior_cost_ = kMaxPriorCost;
   double last_distance_ = kNaN;
