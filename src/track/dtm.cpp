@@ -123,8 +123,9 @@ constexpr double kRetryTurnDeg = 15.0;
 constexpr int kMaxRefineSteps = 1;
 /// `turned_proposal`: the rings measure the proposal over the positions within this many pixels of it.
 constexpr int kProposalReach = 1;
-/// `turned_proposal`: the coarse peaks searched at full resolution.
-constexpr int kProposalCandidates = 3;
+/// `turned_proposal`: the coarse peaks searched at full resolution, and how far from each (pixels).
+constexpr int kProposalCandidates = 2;
+constexpr int kProposalFine = 2;
 
 /// `pyramid`: the smallest template side a pyramid level may reduce the template to, and the coarse minima refined.
 constexpr int kPyramidMinSize = 12;
@@ -589,7 +590,9 @@ class Dtm final : public DtmTracker {
         cv::rectangle(map, cv::Rect(peak.x - apart, peak.y - apart, 2 * apart + 1, 2 * apart + 1), cv::Scalar(-2.0),
                       cv::FILLED);
         const cv::Point guess = area.tl() + 2 * peak;
-        const cv::Rect fine = cv::Rect(guess.x - 3, guess.y - 3, 7, 7) & positions;
+        const cv::Rect fine = cv::Rect(guess.x - kProposalFine, guess.y - kProposalFine, 2 * kProposalFine + 1,
+                                       2 * kProposalFine + 1) &
+                              positions;
         const cv::Rect roi = cv::Rect(fine.x, fine.y, fine.width + size_ - 1, fine.height + size_ - 1) &
                              cv::Rect(0, 0, grey.cols, grey.rows);
         if (roi.width < size_ || roi.height < size_) continue;
