@@ -447,7 +447,11 @@ class Dtm final : public DtmTracker {
     // The working image's part around the match, for the scale estimate and the template update.
     const MatchResult local = in_region(f, chosen.match);
     if (params_.scale) {
-      estimate_scale(f.grey, local, params_.verify ? chosen.angle : aligned_rotation(f.grey, local));
+      if (params_.verify) {
+        estimate_scale(f.grey, local, chosen.angle, &chosen.sample);
+      } else {
+        estimate_scale(f.grey, local, aligned_rotation(f.grey, local));
+      }
     }
     r.box = box_at(r.measured);  // at the scale of this frame
     // Eq. (16). The paper's rule (without the verification): when S < S_t. With it: every tracking frame whose
@@ -1031,15 +1035,20 @@ class Dtm final : public DtmTracker {
     return std::isfinite(a) ? a : 0.0;
   }
 
-  /// `scale`: the disagreement of the match (turned by `angle`) sampled at 1/(1 + δ), 1 and 1 + δ times the
+  /// `scale`: the disagreement of the match (turned by `angle`; `at_size`: its sample at 1 when already taken)
+  /// sampled at 1/(1 + δ), 1 and 1 + δ times the
   /// template's size, against the current and the first template (summed); the vertex of the parabola through the
   /// three, in log scale and clamped to ±δ, is the frame's measurement (the current size while neither neighbour
   /// beats it), and the scale moves `scale_rate` of the way to it.
-  void estimate_scale(const cv::Mat& grey, const MatchResult& match, double angle) {
+  void estimate_scale(const cv::Mat& grey, const MatchResult& match, double angle, const Disc* at_size = nullptr) {
     const double l = std::log1p(params_.scale_step);
     std::array<double, 3> u{};
     std::array<const Disc*, 3> samples{};
     for (std::size_t i = 0; i < 3; ++i) {
+      if (i == 1 && at_size) {  // the verification's own sample: the match at the current size
+        samples[i] = at_size;
+        continue;
+      }
       sample_disc(grey, match, angle, neighbour_samples_[i], std::exp((static_cast<double>(i) - 1.0) * l));
       samples[i] = &neighbour_samples_[i];
     }
