@@ -122,7 +122,7 @@ constexpr double kRetryTurnDeg = 15.0;
 /// `refine`: the most one-pixel steps a verified match may move by.
 constexpr int kMaxRefineSteps = 1;
 /// `turned_proposal`: the rings measure the proposal over the positions within this many pixels of it.
-constexpr int kProposalReach = 1;
+constexpr int kProposalReach = 2;
 /// `turned_proposal`: the coarse peaks searched at full resolution, and how far from each (pixels).
 constexpr int kProposalCandidates = 2;
 constexpr int kProposalFine = 2;

@@ -11,11 +11,13 @@
 ///     or coarse to fine on the paper's grid). With `scale`
 ///     the frame is searched resampled by 1/scale, so the target keeps the template's size; with `max_template`
 ///     a target larger than the cap is tracked in the frame resampled so its square has the cap's side.
-///  3. Decide. With `verify` (the default; beyond the paper, docs/dtm.md "The decision layer"): the search's
-///     `candidates` lowest distinct minima (in the window with `turned_proposal`, also the best ZNCC match of the
-///     template turned by the last verified angle) are each turned back to the template's orientation and compared
-///     pixel by pixel (u = 1 − ZNCC over the disc); the lowest u is the match, its evidence e. With m and s the median
-///     and spread of e over the recent tracking frames of this sequence:
+///  3. Decide. With `verify` (the default; beyond the paper, docs/dtm.md "The decision layer"): candidates are
+///     turned back to the template's orientation and compared pixel by pixel (u = 1 − ZNCC over the disc); the
+///     lowest u is the match, its evidence e. In the window with `turned_proposal` the candidates are first the best
+///     ZNCC match of the template turned by the last verified angle and the rings' minimum within a pixel of it,
+///     and the rings' search over the whole window runs only when neither is typical (e > m + 2s); otherwise, and
+///     after a loss, the search's `candidates` lowest distinct minima. With m and s the median and spread of e over
+///     the recent tracking frames of this sequence:
 ///     - e ≤ m + 6s: status `tracking`; the template is blended with the match (Eq. (16), robustly) when
 ///       e ≤ m + 3s, and the scale is re-estimated;
 ///     - else the whole frame is searched in the same frame (`global_check`): its best match with e ≤ m + 3s
@@ -160,7 +162,8 @@ struct DtmParams {
              "the frame reduced by 2^L (the template at ≥ 12 px), the 8 lowest distinct minima there refined at "
              "full resolution within 2^L + 1 px. A full-resolution search of a frame costs frame × template; the "
              "reduced one 1/4^L of it. Replaces `reacquire_search` where the template has room for a level (N ≥ "
-             "24). Typical true.",
+             "24). The turned template's proposal is found the same way (reduced by 2, its 2 best peaks searched "
+             "at full resolution within 2 px). Typical true.",
              "", ""});
     v.field("coarse_candidates", coarse_candidates,
             {"Distinct coarse minima refined by the fine search, ≥ 1. Typical 5.",
@@ -247,11 +250,12 @@ struct DtmParams {
              "runners-up no longer pay (docs/dtm.md, session 13).",
              "", "in [1, 16]"});
     v.field("turned_proposal", turned_proposal,
-            {"With verify: the window search also proposes the best ZNCC match (cv::matchTemplate) of the template "
-             "turned by the last verified angle, beside the rings' minima, and the verification judges it with "
-             "them. Between frames a target turns little, so this proposal keeps the pixels' spatial layout the "
-             "rotation-invariant rings discard (they stay the search after a loss and for a large turn). Typical "
-             "true.",
+            {"With verify: the window search starts from the best ZNCC match of the template turned by the last "
+             "verified angle (coarse to fine with `pyramid`) and the rings' minimum within a pixel of it (their "
+             "phase a second reading of the angle), both verified; when neither is typical (e > m + 2s) the rings "
+             "search the whole window and the best of all is the match. Between frames a target turns little, so "
+             "the proposal keeps the pixels' spatial layout the rotation-invariant rings discard (they stay the "
+             "search on doubt, after a loss and for a large turn). Typical true.",
              "", ""});
     v.field("global_check", global_check,
             {"When the window's best match is not the target's (e above the target's threshold), search the whole "
