@@ -783,6 +783,34 @@ TEST(Dtm, MaxTemplateTracksALargeTargetAtTheCappedResolution) {
   EXPECT_EQ(tracker->template_patch().rows - 2, 10);
 }
 
+TEST(Dtm, TheRingsSearchTheWholeWindowOnlyWhenTheProposalIsInDoubt) {
+  // A textured disc turning 3° per frame over clutter: with the turned template's proposal typical on nearly every
+  // frame, the update searches the proposal's coarse and fine maps and the rings within 2 px of it, not the rings
+  // over all of R_c (35 × 35 positions and more); without the proposal the rings search all of it every frame.
+  const DiscSequence seq;
+  const auto positions = [&](bool proposal, int& whole_window) {
+    DtmParams p;
+    p.turned_proposal = proposal;
+    auto tracker = create_dtm(p);
+    tracker->init(seq.frame(0).image, seq.initial_box());
+    long total = 0;
+    whole_window = 0;
+    for (int t = 1; t <= 40; ++t) {
+      const TrackResult r = tracker->update(seq.frame(t).image);
+      EXPECT_EQ(r.status, Status::tracking) << "frame " << t;
+      EXPECT_LT(error(r, seq.frame(t).centre), 3.0) << "frame " << t;
+      total += tracker->last_search_positions();
+      whole_window += tracker->last_search_positions() >= kSize * kSize ? 1 : 0;
+    }
+    return total;
+  };
+  int with_whole = 0, without_whole = 0;
+  const long with = positions(true, with_whole), without = positions(false, without_whole);
+  EXPECT_EQ(without_whole, 40);
+  EXPECT_LE(with_whole, 4);
+  EXPECT_LT(with, without / 2);
+}
+
 TEST(Dtm, TheTurnedTemplateProposesTheTargetWhereTheRingsMissIt) {
   // A 21 px textured target in a 31 px box over clutter: a third of the square is background that changes as the
   // target moves, so the outer rings' statistics no longer match and the rings' lowest minima miss the target.
