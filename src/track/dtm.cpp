@@ -570,9 +570,9 @@ class Dtm final : public DtmTracker {
       cv::minMaxLoc(zncc_, nullptr, nullptr, nullptr, &best);
     } else {
       // Coarse to fine: the template and the window reduced by 2 give kProposalCandidates distinct peaks (each
-      // outside the others' full-resolution search); each is searched at full resolution within 3 pixels of it, and the best full-resolution
-      // peak is the proposal. A reduced template has a quarter of the pixels, and a peak that stands out only at
-      // full resolution is among the coarse runners-up.
+      // outside the others' full-resolution search); each is searched at full resolution within kProposalFine
+      // pixels of it, and the best full-resolution peak is the proposal. A reduced template has a quarter of the
+      // pixels, and a peak that stands out only at full resolution is among the coarse runners-up.
       // Even sizes: each reduced pixel is the mean of 2×2 (an odd template loses its last row and column).
       cv::Mat coarse, coarse_template;
       const int even = size_ & ~1;
