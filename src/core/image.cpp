@@ -20,8 +20,8 @@ cv::Mat to_grey(const cv::Mat& frame) {
 
 namespace {
 
-/// The taps of one axis of `resample`: output sample i reads input samples first[i] + t (clamped to the input),
-/// t < count, with weights weight[i·count + t] summing to one.
+/// The taps of one axis of `resample`: output sample i reads input samples first[i] + t, t < count (beyond the
+/// input, its edge repeated), with weights weight[i·count + t] summing to one.
 struct Taps {
   int count = 0;
   std::vector<int> first;
@@ -50,37 +50,28 @@ Taps taps(int origin, int n, double k, int input_origin) {
   return t;
 }
 
-}  // namespace
-
-namespace {
-
 /// `resample`'s horizontal pass over one row: out[x] = Σ_j w[x·count + j] · row[first[x] − x0 + j], j < count.
-template <int Count>
-[[gnu::always_inline]] inline void horizontal_taps(const float* row, const int* first, const float* w, int x0, int n,
-                                                   uchar* out) {
+/// Inlined with a constant `count` for the common tap counts, so the inner loop unrolls.
+[[gnu::always_inline]] inline void horizontal_taps(const float* row, const int* first, const float* w, int count,
+                                                   int x0, int n, uchar* out) {
   for (int x = 0; x < n; ++x) {
     const float* r = row + (first[x] - x0);
-    const float* wx = w + static_cast<std::ptrdiff_t>(x) * Count;
+    const float* wx = w + static_cast<std::ptrdiff_t>(x) * count;
     float v = 0.0f;
-    for (int j = 0; j < Count; ++j) v += wx[j] * r[j];
+    for (int j = 0; j < count; ++j) v += wx[j] * r[j];
     out[x] = static_cast<uchar>(v + 0.5f);  // the weights are a convex combination: v is in [0, 255]
   }
 }
 
 TMTRACK_SIMD_CLONES
 void horizontal(const float* row, const Taps& t, int x0, int n, uchar* out) {
+  const int* first = t.first.data();
+  const float* w = t.weight.data();
   switch (t.count) {
-    case 2: return horizontal_taps<2>(row, t.first.data(), t.weight.data(), x0, n, out);
-    case 3: return horizontal_taps<3>(row, t.first.data(), t.weight.data(), x0, n, out);
-    case 4: return horizontal_taps<4>(row, t.first.data(), t.weight.data(), x0, n, out);
-    default: break;
-  }
-  for (int x = 0; x < n; ++x) {
-    const float* r = row + (t.first[static_cast<std::size_t>(x)] - x0);
-    const float* wx = t.weight.data() + static_cast<std::ptrdiff_t>(x) * t.count;
-    float v = 0.0f;
-    for (int j = 0; j < t.count; ++j) v += wx[j] * r[j];
-    out[x] = static_cast<uchar>(v + 0.5f);
+    case 2: return horizontal_taps(row, first, w, 2, x0, n, out);
+    case 3: return horizontal_taps(row, first, w, 3, x0, n, out);
+    case 4: return horizontal_taps(row, first, w, 4, x0, n, out);
+    default: return horizontal_taps(row, first, w, t.count, x0, n, out);
   }
 }
 

@@ -488,14 +488,12 @@ class Dtm final : public DtmTracker {
     m.centre = {m.centre.x - f.region.x, m.centre.y - f.region.y};
     return m;
   }
-  /// True when two matches are at most a pixel apart along both axes.
-  [[nodiscard]] static bool within_pixel(const MatchResult& a, const MatchResult& b) {
-    return std::max(std::abs(a.top_left.x - b.top_left.x), std::abs(a.top_left.y - b.top_left.y)) <= 1;
+  /// How far apart two matches are: the larger of their squares' offsets along the two axes (pixels).
+  [[nodiscard]] static int apart(const MatchResult& a, const MatchResult& b) {
+    return std::max(std::abs(a.top_left.x - b.top_left.x), std::abs(a.top_left.y - b.top_left.y));
   }
-  /// True when two matches are the same place (at most N/2 apart along both axes).
-  [[nodiscard]] bool same_place(const MatchResult& a, const MatchResult& b) const {
-    return std::max(std::abs(a.top_left.x - b.top_left.x), std::abs(a.top_left.y - b.top_left.y)) <= size_ / 2;
-  }
+  /// True when two matches are the same place (at most N/2 apart).
+  [[nodiscard]] bool same_place(const MatchResult& a, const MatchResult& b) const { return apart(a, b) <= size_ / 2; }
 
   SearchOptions base_options() const {
     SearchOptions options;
@@ -528,7 +526,7 @@ class Dtm final : public DtmTracker {
         const MatchResult ring = matcher_->search(grey, near, local, p->top_left);
         last_positions_ += ring.positions;
         if (ring.found) proposed = judge_one(grey, ring, kInf, last_angle_);
-        if (!ring.found || !within_pixel(ring, *p)) {
+        if (!ring.found || apart(ring, *p) > 1) {
           Candidate c = judge_one(grey, *p, kInf);
           if (c.evidence < proposed.evidence) {
             // Its ring cost, so the thresholds on the cost see it like any minimum (measured once it is kept).
@@ -561,13 +559,13 @@ class Dtm final : public DtmTracker {
     if (area.width < size_ || area.height < size_) return std::nullopt;
     turn_template(last_angle_);
     PreparedTemplate full(turned_template_, Correlation::grey);
-    int channels = 1;
-    cv::Point best;  // in zncc_, whose element (0, 0) is the top-left corner `origin`
+    cv::Mat zncc;    // the ZNCC map the peak is in
+    cv::Point best;  // the peak in zncc, whose element (0, 0) is the top-left corner `origin`
     cv::Point origin = area.tl();
     if (!params_.pyramid || size_ / 2 < kPyramidMinSize) {
-      zncc_ = full.correlate(grey(area), &channels);
-      last_positions_ += static_cast<int>(zncc_.total());
-      cv::minMaxLoc(zncc_, nullptr, nullptr, nullptr, &best);
+      zncc = full.correlate(grey(area), nullptr);
+      last_positions_ += static_cast<int>(zncc.total());
+      cv::minMaxLoc(zncc, nullptr, nullptr, nullptr, &best);
     } else {
       // Coarse to fine: the template and the window reduced by 2 give kProposalCandidates distinct peaks (each
       // outside the others' full-resolution search); each is searched at full resolution within kProposalFine
@@ -581,18 +579,19 @@ class Dtm final : public DtmTracker {
       cv::resize(turned_template_(cv::Rect(0, 0, even, even)), coarse_template, cv::Size(even / 2, even / 2), 0, 0,
                  cv::INTER_AREA);
       if (coarse.cols < coarse_template.cols || coarse.rows < coarse_template.rows) return std::nullopt;
-      cv::Mat map = PreparedTemplate(coarse_template, Correlation::grey).correlate(coarse, &channels);
+      cv::Mat map = PreparedTemplate(coarse_template, Correlation::grey).correlate(coarse, nullptr);
       last_positions_ += static_cast<int>(map.total());
       double best_score = -kInf;
-      zncc_.release();
-      const int apart = 2;  // coarse pixels: the next peak is outside this one's full-resolution search
+      // Suppressed around each peak: kProposalFine coarse pixels, twice its full-resolution search's reach, so
+      // the next peak's search does not repeat this one's.
+      const int suppress = kProposalFine;
       for (int k = 0; k < kProposalCandidates; ++k) {
         double score = 0.0;
         cv::Point peak;
         cv::minMaxLoc(map, nullptr, &score, nullptr, &peak);
         if (!(score > -1.0)) break;
-        cv::rectangle(map, cv::Rect(peak.x - apart, peak.y - apart, 2 * apart + 1, 2 * apart + 1), cv::Scalar(-2.0),
-                      cv::FILLED);
+        cv::rectangle(map, cv::Rect(peak.x - suppress, peak.y - suppress, 2 * suppress + 1, 2 * suppress + 1),
+                      cv::Scalar(-2.0), cv::FILLED);
         const cv::Point guess = area.tl() + 2 * peak;
         const cv::Rect fine = cv::Rect(guess.x - kProposalFine, guess.y - kProposalFine, 2 * kProposalFine + 1,
                                        2 * kProposalFine + 1) &
@@ -600,7 +599,7 @@ class Dtm final : public DtmTracker {
         const cv::Rect roi = cv::Rect(fine.x, fine.y, fine.width + size_ - 1, fine.height + size_ - 1) &
                              cv::Rect(0, 0, grey.cols, grey.rows);
         if (roi.width < size_ || roi.height < size_) continue;
-        cv::Mat fine_map = full.correlate(grey(roi), &channels);
+        cv::Mat fine_map = full.correlate(grey(roi), nullptr);
         last_positions_ += static_cast<int>(fine_map.total());
         double fine_score = 0.0;
         cv::Point fine_peak;
@@ -609,19 +608,19 @@ class Dtm final : public DtmTracker {
           best_score = fine_score;
           best = fine_peak;
           origin = roi.tl();
-          zncc_ = fine_map;
+          zncc = fine_map;
         }
       }
-      if (zncc_.empty()) return std::nullopt;
+      if (zncc.empty()) return std::nullopt;
     }
     MatchResult m;
     m.found = true;
     m.top_left = origin + best;
     // Sub-pixel, like the rings' minima: the parabola through the peak's negated scores and its two neighbours
     // along each axis (none at the map's edge).
-    const auto r = [&](int dx, int dy) { return -static_cast<double>(zncc_.at<float>(best.y + dy, best.x + dx)); };
-    const double dx = best.x > 0 && best.x + 1 < zncc_.cols ? parabola_offset(r(-1, 0), r(0, 0), r(1, 0)) : 0.0;
-    const double dy = best.y > 0 && best.y + 1 < zncc_.rows ? parabola_offset(r(0, -1), r(0, 0), r(0, 1)) : 0.0;
+    const auto r = [&](int dx, int dy) { return -static_cast<double>(zncc.at<float>(best.y + dy, best.x + dx)); };
+    const double dx = best.x > 0 && best.x + 1 < zncc.cols ? parabola_offset(r(-1, 0), r(0, 0), r(1, 0)) : 0.0;
+    const double dy = best.y > 0 && best.y + 1 < zncc.rows ? parabola_offset(r(0, -1), r(0, 0), r(0, 1)) : 0.0;
     m.centre = {m.top_left.x + size_ / 2.0 + dx, m.top_left.y + size_ / 2.0 + dy};
     m.rotation = last_angle_;
     return m;
@@ -773,9 +772,8 @@ class Dtm final : public DtmTracker {
     std::sort(refined.begin(), refined.end(), [](const MatchResult& a, const MatchResult& b) { return a.cost < b.cost; });
     std::vector<MatchResult> out;
     for (const MatchResult& m : refined) {
-      const bool distinct = std::all_of(out.begin(), out.end(), [&](const MatchResult& o) {
-        return std::max(std::abs(o.top_left.x - m.top_left.x), std::abs(o.top_left.y - m.top_left.y)) > size_ / 2;
-      });
+      const bool distinct =
+          std::all_of(out.begin(), out.end(), [&](const MatchResult& o) { return !same_place(o, m); });
       if (distinct) out.push_back(m);
       if (static_cast<int>(out.size()) == options.matches) break;
     }
@@ -836,9 +834,9 @@ class Dtm final : public DtmTracker {
   /// The frame around the sub-pixel match turned by −`angle` degrees, as an (N+2)×(N+2) CV_32F patch: sampled
   /// like the disc (`sample_points`) at the patch's pixels, its pixel-index centre on the match.
   [[nodiscard]] cv::Mat turned_patch(const cv::Mat& grey, const MatchResult& match, double angle) const {
-    Disc values;
-    sample_points(grey, match, angle, square_dx_, square_dy_, values);
-    return cv::Mat(size_ + 2, size_ + 2, CV_32F, values.data()).clone();
+    cv::Mat patch(size_ + 2, size_ + 2, CV_32F);  // continuous: its pixels in row order, as square_dx_
+    sample_points(grey, match, angle, square_dx_, square_dy_, patch.ptr<float>());
+    return patch;
   }
 
   /// The disagreement of the match with the template once turned back to the template's orientation, the rotation
@@ -964,16 +962,16 @@ class Dtm final : public DtmTracker {
   /// The frame around the sub-pixel match turned by −`angle` degrees, sampled bilinearly (the frame's edge repeated)
   /// at the template's disc pixels in layout order: the disc of `turned_patch` without the rest of the square.
   void sample_disc(const cv::Mat& grey, const MatchResult& match, double angle, Disc& out, double zoom = 1.0) const {
-    sample_points(grey, match, angle, disc_dx_, disc_dy_, out, zoom);
+    out.resize(disc_dx_.size());
+    sample_points(grey, match, angle, disc_dx_, disc_dy_, out.data(), zoom);
   }
 
   /// The frame sampled bilinearly (its edge repeated) at the points (dx_i, dy_i) from the match's pixel-index
   /// centre (continuous centre − ½), turned by `angle` degrees and scaled by `zoom` times the target's zoom in
-  /// the working image.
+  /// the working image, into out[0 … dxs.size()).
   void sample_points(const cv::Mat& grey, const MatchResult& match, double angle, const std::vector<float>& dxs,
-                     const std::vector<float>& dys, Disc& out, double zoom = 1.0) const {
+                     const std::vector<float>& dys, float* out, double zoom = 1.0) const {
     const std::size_t count = dxs.size();
-    out.resize(count);
     const double rad = angle * std::acos(-1.0) / 180.0;
     zoom *= zoom_;  // the target's size in the working image over the template's
     const auto c = static_cast<float>(zoom * std::cos(rad)), s = static_cast<float>(zoom * std::sin(rad));
@@ -984,7 +982,7 @@ class Dtm final : public DtmTracker {
     const bool inside = cx - reach >= 0 && cy - reach >= 0 && cx + reach <= max_x && cy + reach <= max_y;
     const auto step = static_cast<std::ptrdiff_t>(grey.step[0]);
     if (inside) {
-      sample_inside(grey.data, step, cx, cy, c, s, dxs.data(), dys.data(), count, out.data());
+      sample_inside(grey.data, step, cx, cy, c, s, dxs.data(), dys.data(), count, out);
       return;
     }
     // Near the edge, in blocks: first the sample coordinates (a loop the compiler vectorises), then the four
@@ -1036,10 +1034,10 @@ class Dtm final : public DtmTracker {
   }
 
   /// `scale`: the disagreement of the match (turned by `angle`; `at_size`: its sample at 1 when already taken)
-  /// sampled at 1/(1 + δ), 1 and 1 + δ times the
-  /// template's size, against the current and the first template (summed); the vertex of the parabola through the
-  /// three, in log scale and clamped to ±δ, is the frame's measurement (the current size while neither neighbour
-  /// beats it), and the scale moves `scale_rate` of the way to it.
+  /// sampled at 1/(1 + δ), 1 and 1 + δ times the template's size, against the current and the first template
+  /// (summed); the vertex of the parabola through the three, in log scale and clamped to ±δ, is the frame's
+  /// measurement (the current size while neither neighbour beats it), and the scale moves `scale_rate` of the way
+  /// to it.
   void estimate_scale(const cv::Mat& grey, const MatchResult& match, double angle, const Disc* at_size = nullptr) {
     const double l = std::log1p(params_.scale_step);
     std::array<double, 3> u{};
@@ -1114,7 +1112,8 @@ class Dtm final : public DtmTracker {
   /// The working image's resolution (working pixels per frame pixel) for the current scale: base_k / scale, on a
   /// grid of steps of `scale_step` (the nearest to it). The search is insensitive to a few percent of scale, and
   /// resampling the window costs as much as searching it: the working image is resampled only when the scale has
-  /// moved half a step away from the grid point it works at (a target at its initial size is never resampled).
+  /// moved half a step away from the grid point it works at (a target at its initial size and below the cap is not
+  /// resampled at all).
   /// The remainder, zoom_ = scale · k / base_k within (1 + scale_step)^±½, is sampled by the verification, the
   /// scale estimate and the template update.
   [[nodiscard]] double working_resolution() const {
@@ -1146,7 +1145,7 @@ class Dtm final : public DtmTracker {
   std::deque<double> evidence_;            // their evidence e (the decision layer's thresholds)
   Disc template_disc_;                     // the template's disc pixels, see refresh_template_disc
   double last_angle_ = 0.0;                // the angle the last tracking frame's match was turned back by
-  cv::Mat turned_template_, zncc_;         // `turned_proposal`: the turned template and the ZNCC map of its peak
+  cv::Mat turned_template_;                // `turned_proposal`: the turned template (buffer reused)
   Disc first_disc_;                        // the first template's (the scale estimate's anchor)
   double scale_ = 1.0;                     // the target's size over its initial size
   std::vector<float> disc_dx_, disc_dy_;   // their offsets from the square's centre (layout order)
