@@ -108,6 +108,7 @@ void run_update(benchmark::State& state, const tmtrack::DtmParams& params) {
   }
   state.counters["tracking_share"] = static_cast<double>(tracked) / static_cast<double>(k);
   state.counters["update_share"] = static_cast<double>(updated) / static_cast<double>(k);
+  state.counters["scale"] = tracker->scale();  // the target keeps its size: 1 when the estimate is unbiased
 }
 /// With the defaults.
 void BM_DtmUpdateWindowed(benchmark::State& state) { run_update(state, {}); }

@@ -143,20 +143,22 @@ PreparedTemplate::PreparedTemplate(const cv::Mat& templ, Correlation mode) : mod
     cv::meanStdDev(planes[c], mean, stddev);
     ch.used = mode == Correlation::grey || stddev[0] >= kFlatChannelStd;  // as colour_ncc_map's channel_is_flat
     planes[c].convertTo(ch.zero_mean, CV_32F, 1.0, -mean[0]);
-    double sum = 0.0, squares = 0.0;
-    for (int y = 0; y < ch.zero_mean.rows; ++y) {
-      const float* p = ch.zero_mean.ptr<float>(y);
-      for (int x = 0; x < ch.zero_mean.cols; ++x) sum += p[x];
-    }
-    // The norm from the exact pixels (not the rounded zero-mean floats): Σ T² − (Σ T)² / N.
+    double sum = 0.0;
+    const cv::Mat& zero_mean = ch.zero_mean;  // continuous (just allocated)
+    const float* zm = zero_mean.ptr<float>();
+    for (std::size_t i = 0, count = zero_mean.total(); i < count; ++i) sum += zm[i];
+    // The norm from the exact pixels (not the rounded zero-mean floats): Σ T² − (Σ T)² / N, Σ T² in integers.
+    std::uint64_t squares = 0;
     for (int y = 0; y < planes[c].rows; ++y) {
       const std::uint8_t* p = planes[c].ptr<std::uint8_t>(y);
-      for (int x = 0; x < planes[c].cols; ++x) squares += static_cast<double>(p[x]) * p[x];
+      std::uint32_t row = 0;  // at most 255² · cols: exact for any row shorter than 66 000 pixels
+      for (int x = 0; x < planes[c].cols; ++x) row += static_cast<std::uint32_t>(p[x]) * p[x];
+      squares += row;
     }
     const double n = static_cast<double>(templ.total());
     const double total = mean[0] * n;
     ch.sum = sum;
-    ch.norm = std::sqrt(std::max(squares - total * total / n, 0.0));
+    ch.norm = std::sqrt(std::max(static_cast<double>(squares) - total * total / n, 0.0));
     if (ch.used) ++used_;
   }
   // cv::matchTemplate answers a flat grey template with its own convention; it is left to it.

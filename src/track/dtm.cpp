@@ -64,6 +64,8 @@ DtmParams DtmParams::effective() const {
     p.coherence_weight = 0.0;
     p.robust_update = false;
     p.align_update = false;
+    p.anchor_update = false;
+    p.predict_turn = false;
     p.scale = false;
     p.pyramid = false;
     p.max_template = 0;
@@ -123,6 +125,10 @@ constexpr double kRetryTurnDeg = 15.0;
 constexpr int kMaxRefineSteps = 1;
 /// `turned_proposal`: the rings measure the proposal over the positions within this many pixels of it.
 constexpr int kProposalReach = 2;
+/// The turn per frame (the proposal's predicted angle): fitted over this many consecutive tracking frames, and used
+/// when its slope exceeds this many standard errors (Student's t with 3 degrees of freedom: 3.18 at 95 %).
+constexpr std::size_t kTurnFramePoints = 5;
+constexpr double kTurnSignificance = 3.18;
 /// `turned_proposal`: the coarse peaks searched at full resolution, and how far from each (pixels).
 constexpr int kProposalCandidates = 2;
 constexpr int kProposalFine = 2;
@@ -298,6 +304,11 @@ class Dtm final : public DtmTracker {
     }
     refresh_template_disc();
     first_disc_ = template_disc_;
+    {
+      const double l = std::log1p(params_.scale_step);
+      template_disc(template_, std::exp(0.5 * l), first_scaled_discs_[0]);
+      template_disc(template_, std::exp(-0.5 * l), first_scaled_discs_[1]);
+    }
     scale_ = 1.0;
     zoom_ = 1.0;
     predictor_.reset();
@@ -305,6 +316,7 @@ class Dtm final : public DtmTracker {
     predictor_.add(frame_index_, box.centre());
     lost_ = false;
     last_angle_ = 0.0;
+    forget_turn();
     coasting_ = 0;
     costs_.clear();
     evidence_.clear();
@@ -407,6 +419,7 @@ class Dtm final : public DtmTracker {
       lost_ = true;
       coasting_ = 0;
       r.status = Status::lost;  // no box: the tracker vouches for none
+      forget_turn();
       return r;
     }
 
@@ -421,6 +434,7 @@ class Dtm final : public DtmTracker {
       predictor_.reset();
       predictor_.add(frame_index_, r.measured);
       r.status = Status::reacquired;
+      forget_turn();
       r.box = box_at(r.measured);
       return r;
     }
@@ -433,6 +447,7 @@ class Dtm final : public DtmTracker {
     const double dis = last_distance_ * k;
     if (!params_.verify && predictor_.size() >= 2 && dis > t.distance) {
       r.status = Status::coasting;
+      forget_turn();
       r.box = box_at(r.predicted);
       predictor_.add(frame_index_, r.predicted);
       if (++coasting_ >= params_.max_coasting_frames) lost_ = true;  // search the whole frame next time
@@ -440,17 +455,18 @@ class Dtm final : public DtmTracker {
     }
     coasting_ = 0;
     r.status = Status::tracking;
-    last_angle_ = chosen.angle;
     predictor_.add(frame_index_, r.measured);
     remember(costs_, match.cost);
     if (params_.verify) remember(evidence_, chosen.evidence);
     // The working image's part around the match, for the scale estimate and the template update.
     const MatchResult local = in_region(f, chosen.match);
+    if (params_.verify && params_.align_update && params_.anchor_update) anchor_angle(f.grey, local, chosen);
+    remember_turn(chosen.angle);
     if (params_.scale) {
       if (params_.verify) {
-        estimate_scale(f.grey, local, chosen.angle, &chosen.sample);
+        estimate_scale(f.grey, local, chosen.angle, t.spread, &chosen.sample);
       } else {
-        estimate_scale(f.grey, local, aligned_rotation(f.grey, local));
+        estimate_scale(f.grey, local, aligned_rotation(f.grey, local), t.spread);
       }
     }
     r.box = box_at(r.measured);  // at the scale of this frame
@@ -492,6 +508,10 @@ class Dtm final : public DtmTracker {
   [[nodiscard]] static int apart(const MatchResult& a, const MatchResult& b) {
     return std::max(std::abs(a.top_left.x - b.top_left.x), std::abs(a.top_left.y - b.top_left.y));
   }
+  /// True when two matches' sub-pixel centres are at most a pixel apart along either axis (one match, judged once).
+  [[nodiscard]] static bool within_a_pixel(const MatchResult& a, const MatchResult& b) {
+    return std::max(std::abs(a.centre.x - b.centre.x), std::abs(a.centre.y - b.centre.y)) <= 1.0;
+  }
   /// True when two matches are the same place (at most N/2 apart).
   [[nodiscard]] bool same_place(const MatchResult& a, const MatchResult& b) const { return apart(a, b) <= size_ / 2; }
 
@@ -505,8 +525,8 @@ class Dtm final : public DtmTracker {
   }
 
   /// The window search. With `turned_proposal`, the turned template's proposal first: the rings' minimum within
-  /// kProposalReach pixels of it, judged at the rings' angle and at the last verified one; it is the match when
-  /// its evidence is typical (e ≤ m + 2s). Otherwise, and without it, the rings' search over the whole window:
+  /// kProposalReach pixels of it, judged at the rings' angle and at the predicted one, and the proposal too unless
+  /// their centres are within a pixel; the better is the match when its evidence is typical (e ≤ m + 2s). Otherwise, and without it, the rings' search over the whole window:
   /// its best minimum and up to `candidates` − 1 distinct runners-up whose ring cost is below
   /// `DtmThresholds::runner_up`, judged; the best of those and the proposal is the match (without `verify`: the
   /// rings' minimum).
@@ -525,8 +545,8 @@ class Dtm final : public DtmTracker {
         local.strategy = SearchStrategy::exhaustive;
         const MatchResult ring = matcher_->search(grey, near, local, p->top_left);
         last_positions_ += ring.positions;
-        if (ring.found) proposed = judge_one(grey, ring, kInf, last_angle_);
-        if (!ring.found || apart(ring, *p) > 1) {
+        if (ring.found) proposed = judge_one(grey, ring, kInf, predicted_angle());
+        if (!ring.found || !within_a_pixel(ring, *p)) {
           Candidate c = judge_one(grey, *p, kInf);
           if (c.evidence < proposed.evidence) {
             // Its ring cost, so the thresholds on the cost see it like any minimum (measured once it is kept).
@@ -549,15 +569,61 @@ class Dtm final : public DtmTracker {
     return proposed.evidence < best.evidence ? proposed : best;
   }
 
+  /// The angle of a tracking frame, for the next frame's predicted angle: kept, unwrapped (each the nearest turn of
+  /// the one before), over the last kTurnFramePoints consecutive tracking frames.
+  void remember_turn(double angle) {
+    if (!angle_tracked_) angles_.clear();
+    angles_.push_back(angles_.empty() ? angle : angles_.back() + std::remainder(angle - angles_.back(), 360.0));
+    if (angles_.size() > kTurnFramePoints) angles_.pop_front();
+    angle_velocity_ = params_.predict_turn ? significant_turn(angles_) : 0.0;
+    angle_tracked_ = true;
+    last_angle_ = angle;
+  }
+  /// A frame not tracking: the next tracking frame starts the angles' history again.
+  void forget_turn() {
+    angle_tracked_ = false;
+    angle_velocity_ = 0.0;
+  }
+
+  /// The target's turn per frame: the least-squares slope of the last frames' angles (consecutive tracking
+  /// frames), when it is significant, more than kTurnSignificance standard errors (the residuals' spread); else 0.
+  /// A target that does not turn shows angles scattered by the verification's noise, and turning its proposal by
+  /// that scatter's slope would only add to it.
+  [[nodiscard]] static double significant_turn(const std::deque<double>& angles) {
+    const std::size_t n = angles.size();
+    if (n < kTurnFramePoints) return 0.0;
+    const double mean_t = (static_cast<double>(n) - 1.0) / 2.0;
+    double mean_a = 0.0;
+    for (const double a : angles) mean_a += a / static_cast<double>(n);
+    double stt = 0.0, sta = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double dt = static_cast<double>(i) - mean_t;
+      stt += dt * dt;
+      sta += dt * (angles[i] - mean_a);
+    }
+    const double slope = sta / stt;
+    double residuals = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double r = angles[i] - (mean_a + slope * (static_cast<double>(i) - mean_t));
+      residuals += r * r;
+    }
+    const double standard_error = std::sqrt(residuals / (static_cast<double>(n) - 2.0) / stt);
+    return std::abs(slope) > kTurnSignificance * standard_error ? slope : 0.0;
+  }
+
+  /// The angle this frame's target is expected at (`predict_turn`): the last tracking frame's plus the significant
+  /// turn per frame.
+  [[nodiscard]] double predicted_angle() const { return last_angle_ + angle_velocity_; }
+
   /// `turned_proposal`: the best ZNCC match over `positions` (top-left corners in `grey`) of the template turned
-  /// by the last verified angle, at its sub-pixel peak (none when the window is smaller than the template); its
+  /// by the predicted angle (`predicted_angle`), at its sub-pixel peak (none when the window is smaller than the template); its
   /// ring cost is not measured (NaN).
   std::optional<MatchResult> turned_proposal(const cv::Mat& grey, const cv::Rect& positions) {
     const cv::Rect area = cv::Rect(positions.x, positions.y, positions.width + size_ - 1,
                                    positions.height + size_ - 1) &
                           cv::Rect(0, 0, grey.cols, grey.rows);
     if (area.width < size_ || area.height < size_) return std::nullopt;
-    turn_template(last_angle_);
+    turn_template(predicted_angle());
     PreparedTemplate full(turned_template_, Correlation::grey);
     cv::Mat zncc;    // the ZNCC map the peak is in
     cv::Point best;  // the peak in zncc, whose element (0, 0) is the top-left corner `origin`
@@ -622,7 +688,7 @@ class Dtm final : public DtmTracker {
     const double dx = best.x > 0 && best.x + 1 < zncc.cols ? parabola_offset(r(-1, 0), r(0, 0), r(1, 0)) : 0.0;
     const double dy = best.y > 0 && best.y + 1 < zncc.rows ? parabola_offset(r(0, -1), r(0, 0), r(0, 1)) : 0.0;
     m.centre = {m.top_left.x + size_ / 2.0 + dx, m.top_left.y + size_ / 2.0 + dy};
-    m.rotation = last_angle_;
+    m.rotation = predicted_angle();
     return m;
   }
 
@@ -819,6 +885,7 @@ class Dtm final : public DtmTracker {
     t.typical = m + kTypicalSpreads * s;
     t.reacquire = m + kReacquireSpreads * s;
     t.lost = m + kLostSpreads * s;
+    t.spread = s;
     if (evidence_.size() < kMinCalibrationSamples) t.lost = std::max(t.lost, kUncalibratedLost);
     return t;
   }
@@ -1016,6 +1083,25 @@ class Dtm final : public DtmTracker {
     }
   }
 
+  /// The (N+2)² CV_32F template `templ` sampled bilinearly at the disc's pixels scaled by `zoom` about its centre
+  /// (zoom ≤ 1 + 2/N stays inside it), in layout order.
+  void template_disc(const cv::Mat& templ, double zoom, Disc& out) const {
+    out.resize(disc_dx_.size());
+    const auto centre = static_cast<float>((size_ + 1) / 2.0);
+    const auto z = static_cast<float>(zoom);
+    const auto last = static_cast<float>(size_ + 1);
+    for (std::size_t i = 0; i < disc_dx_.size(); ++i) {
+      const float fx = std::clamp(centre + z * disc_dx_[i], 0.0f, last);
+      const float fy = std::clamp(centre + z * disc_dy_[i], 0.0f, last);
+      const int xa = std::min(static_cast<int>(fx), size_), ya = std::min(static_cast<int>(fy), size_);
+      const float wx = fx - static_cast<float>(xa), wy = fy - static_cast<float>(ya);
+      const float* r0 = templ.ptr<float>(ya) + xa;
+      const float* r1 = templ.ptr<float>(ya + 1) + xa;
+      const float top = r0[0] + wx * (r0[1] - r0[0]), bottom = r1[0] + wx * (r1[1] - r1[0]);
+      out[i] = top + wy * (bottom - top);
+    }
+  }
+
   /// The template's disc pixels in layout order (one side of every verification).
   void refresh_template_disc() { template_disc_ = disc_of(template_); }
 
@@ -1033,30 +1119,70 @@ class Dtm final : public DtmTracker {
     return std::isfinite(a) ? a : 0.0;
   }
 
+  /// `anchor_update`: the chosen match's angle corrected toward the first template (Matthews et al. 2004's drift
+  /// correction, for the angle). The verified angle is measured against the current template, whose own
+  /// orientation is the blend of every update's: each update's angle error moves it by (1 − W3) of that error, a
+  /// random walk that the current template cannot see. Against the sum of both templates' disagreements, at the
+  /// verified angle a and at a ± δ (δ: the turn that moves the disc's rim by one pixel), the angle moves to the
+  /// parabola's vertex, at most δ away; while the first template fits, its basin is the sharper and holds the
+  /// orientation; when it no longer does (the appearance changed), it is flat and the current template decides.
+  /// `c.sample` is re-taken at the new angle (`c.angle`).
+  void anchor_angle(const cv::Mat& grey, const MatchResult& match, Candidate& c) {
+    const double delta = 180.0 / (std::acos(-1.0) * (size_ / 2.0));  // degrees: one pixel at the rim
+    std::array<const Disc*, 3> samples{&neighbour_samples_[0], &c.sample, &neighbour_samples_[1]};
+    sample_disc(grey, match, c.angle - delta, neighbour_samples_[0]);
+    sample_disc(grey, match, c.angle + delta, neighbour_samples_[1]);
+    const std::array<Moments, 3> current = moments(template_disc_, samples), first = moments(first_disc_, samples);
+    std::array<double, 3> u{};
+    for (std::size_t i = 0; i < 3; ++i) u[i] = disagreement(current[i]) + disagreement(first[i]);
+    const double curvature = u[0] - 2.0 * u[1] + u[2];
+    double step = 0.0;  // in units of delta
+    if (curvature > 1e-12) {
+      step = std::clamp(0.5 * (u[0] - u[2]) / curvature, -1.0, 1.0);
+    } else if (std::min(u[0], u[2]) < u[1]) {
+      step = u[0] < u[2] ? -1.0 : 1.0;
+    }
+    if (step == 0.0) return;
+    c.angle += step * delta;
+    sample_disc(grey, match, c.angle, c.sample);
+  }
+
   /// `scale`: the disagreement of the match (turned by `angle`; `at_size`: its sample at 1 when already taken)
-  /// sampled at 1/(1 + δ), 1 and 1 + δ times the template's size, against the current and the first template
-  /// (summed); the vertex of the parabola through the three, in log scale and clamped to ±δ, is the frame's
-  /// measurement (the current size while neither neighbour beats it), and the scale moves `scale_rate` of the way
-  /// to it.
-  void estimate_scale(const cv::Mat& grey, const MatchResult& match, double angle, const Disc* at_size = nullptr) {
+  /// with the current and the first template (summed) at relative sizes 1/(1 + δ), 1 and 1 + δ; the vertex of the
+  /// parabola through the three, in log scale and clamped to ±δ, is the frame's measurement (the current size
+  /// while neither neighbour beats it by more than twice `spread`, the evidence's spread), and the scale moves
+  /// `scale_rate` of the way to it.
+  /// Each relative size is split half and half between the frame's sample (zoom (1 + δ)^±½) and the templates'
+  /// (the inverse): a magnified sample is smoother, and on a frame whose match is a little off a smoother sample
+  /// agrees better, so resampling the frame alone made "smaller" win such frames. And each update teaches the
+  /// template the size it was sampled at, so a measurement bias is not undone by the next frames: it accumulates
+  /// (session 14's estimator walked a constant-size target to 0.25 over 1800 frames). The spread is the noise a
+  /// frame's win must exceed.
+  void estimate_scale(const cv::Mat& grey, const MatchResult& match, double angle, double spread,
+                      const Disc* at_size = nullptr) {
     const double l = std::log1p(params_.scale_step);
     std::array<double, 3> u{};
-    std::array<const Disc*, 3> samples{};
     for (std::size_t i = 0; i < 3; ++i) {
-      if (i == 1 && at_size) {  // the verification's own sample: the match at the current size
-        samples[i] = at_size;
-        continue;
+      const double e = (static_cast<double>(i) - 1.0) * 0.5 * l;  // half the relative scale on each side
+      Disc& sample = neighbour_samples_[i];
+      if (i == 1 && at_size) {
+        sample = *at_size;
+      } else {
+        sample_disc(grey, match, angle, sample, std::exp(e));
       }
-      sample_disc(grey, match, angle, neighbour_samples_[i], std::exp((static_cast<double>(i) - 1.0) * l));
-      samples[i] = &neighbour_samples_[i];
+      if (i == 1) {
+        u[i] = disagreement(template_disc_, sample) + disagreement(first_disc_, sample);
+      } else {
+        template_disc(template_, std::exp(-e), scaled_template_disc_);
+        u[i] = disagreement(scaled_template_disc_, sample) + disagreement(first_scaled_discs_[i / 2], sample);
+      }
     }
-    const std::array<Moments, 3> current = moments(template_disc_, samples), first = moments(first_disc_, samples);
-    for (std::size_t i = 0; i < 3; ++i) u[i] = disagreement(current[i]) + disagreement(first[i]);
-    // The scale changes only when a neighbour beats the current size: a parabola's vertex is biased by any
+    // The scale changes only when a neighbour beats the current size by more than the noise (two spreads of the
+    // evidence, which is one template's u; these are two templates' sums): a parabola's vertex is biased by any
     // asymmetry of the basin (a still target, u = 0 at 1, would drift). Then toward the better side, by the vertex
     // where the three bend upward (at least half a step, the point where that side starts to win), else a full step.
     double step = 0.0;  // in units of l
-    if (std::min(u[0], u[2]) < u[1]) {
+    if (u[1] - std::min(u[0], u[2]) > 2.0 * spread) {
       const double side = u[0] < u[2] ? -1.0 : 1.0;
       const double curvature = u[0] - 2.0 * u[1] + u[2];
       step = curvature > 1e-12 ? side * std::clamp(std::abs(0.5 * (u[0] - u[2]) / curvature), 0.5, 1.0) : side;
@@ -1144,8 +1270,13 @@ class Dtm final : public DtmTracker {
   std::deque<double> costs_;               // ring costs of the accepted tracking frames (the paper's thresholds)
   std::deque<double> evidence_;            // their evidence e (the decision layer's thresholds)
   Disc template_disc_;                     // the template's disc pixels, see refresh_template_disc
+  std::deque<double> angles_;              // the last kTurnFramePoints tracking frames' angles, unwrapped
+  double angle_velocity_ = 0.0;            // their significant turn per frame (significant_turn), else 0
+  bool angle_tracked_ = false;             // the last frame was a tracking frame (its angle is last_angle_)
   double last_angle_ = 0.0;                // the angle the last tracking frame's match was turned back by
   cv::Mat turned_template_;                // `turned_proposal`: the turned template (buffer reused)
+  std::array<Disc, 2> first_scaled_discs_;  // the first template's disc at (1 + scale_step)^(+½, −½)
+  Disc scaled_template_disc_;               // the current template's, at one of those (estimate_scale)
   Disc first_disc_;                        // the first template's (the scale estimate's anchor)
   double scale_ = 1.0;                     // the target's size over its initial size
   std::vector<float> disc_dx_, disc_dy_;   // their offsets from the square's centre (layout order)

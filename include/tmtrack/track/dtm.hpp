@@ -14,12 +14,14 @@
 ///  3. Decide. With `verify` (the default; beyond the paper, docs/dtm.md "The decision layer"): candidates are
 ///     turned back to the template's orientation and compared pixel by pixel (u = 1 − ZNCC over the disc); the
 ///     lowest u is the match, its evidence e. In the window with `turned_proposal` the candidates are first the best
-///     ZNCC match of the template turned by the last verified angle and the rings' minimum within a pixel of it,
+///     ZNCC match of the template turned by the predicted angle (`predict_turn`) and the rings' minimum within two
+///     pixels of it,
 ///     and the rings' search over the whole window runs only when neither is typical (e > m + 2s); otherwise, and
 ///     after a loss, the search's `candidates` lowest distinct minima. With m and s the median and spread of e over
 ///     the recent tracking frames of this sequence:
 ///     - e ≤ m + 6s: status `tracking`; the template is blended with the match (Eq. (16), robustly) when
-///       e ≤ m + 3s, and the scale is re-estimated;
+///       e ≤ m + 3s (turned by the angle corrected toward the first template, `anchor_update`), and the scale
+///       is re-estimated;
 ///     - else the whole frame is searched in the same frame (`global_check`): its best match with e ≤ m + 3s
 ///       and below the window's is taken, status `reacquired`;
 ///     - else `lost`: no box, the predictor is not fed, and the next frames search the whole frame until a match
@@ -91,6 +93,7 @@ struct DtmParams {
   // --- Template update (Section 2.4.1) ----------------------------------------------------------------------------
   double blend_weight = 0.85;
   bool align_update = true;
+  bool anchor_update = true;
 
   // --- Scale (beyond the paper; Cai et al. name it future work) -------------------------------------------------
   bool scale = true;
@@ -111,6 +114,7 @@ struct DtmParams {
   bool verify = true;
   int candidates = 1;
   bool turned_proposal = true;
+  bool predict_turn = true;
   bool global_check = true;
   bool refine = true;
   double coherence_weight = 0.0;
@@ -189,11 +193,20 @@ struct DtmParams {
              "rings' harmonic phase without it) before blending, so a rotating target does not smear the template. "
              "Beyond the paper. Typical true.",
              "", ""});
+    v.field("anchor_update", anchor_update,
+            {"With `verify` and `align_update`: the angle the patch is turned by before blending (and the scale "
+             "estimate's) is corrected toward the first template (Matthews, Ishikawa & Baker 2004, \"The Template "
+             "Update Problem\"): the vertex of the parabola through the disagreements with the current and the first "
+             "template (summed) at the verified angle and one rim pixel either side, at most one rim pixel away. "
+             "Without it the template's orientation drifts as a random walk of the angle's errors, the first "
+             "template stops fitting, and the scale estimate then drifts. Beyond the paper. Typical true.",
+             "", ""});
     v.field("scale", scale,
-            {"Estimate the target's scale every typical tracking frame: the match is verified at 1/(1 + "
-             "scale_step), 1 and 1 + scale_step times the template's size, against the current and the first "
-             "template (the sum of both disagreements); when a neighbour beats the current size, a parabola "
-             "through the three gives the new scale. The frame is then searched resampled by 1/scale, so the "
+            {"Estimate the target's scale every tracking frame: the match is compared at relative sizes 1/(1 + "
+             "scale_step), 1 and 1 + scale_step with the current and the first template (the sum of both "
+             "disagreements; the frame and the templates each sampled half-way, so neither side is the smoother); "
+             "when a neighbour beats the current size by more than twice the evidence's spread, a parabola through "
+             "the three gives the new scale. The frame is then searched resampled by 1/scale, so the "
              "template keeps its N×N pixels, and the box follows the target's size. Needs no `verify`. Typical "
              "true.",
              "", ""});
@@ -257,6 +270,13 @@ struct DtmParams {
              "the proposal keeps the pixels' spatial layout the rotation-invariant rings discard (they stay the "
              "search on doubt, after a loss and for a large turn). Typical true.",
              "", ""});
+    v.field("predict_turn", predict_turn,
+            {"With `turned_proposal`: the template is turned by the angle predicted for this frame, the last "
+             "verified one plus the turn per frame (the least-squares slope of the last 5 tracking frames' angles) "
+             "when that slope is significant (more than 3.18 standard errors, Student's t at 95 %), instead of the "
+             "last angle: a target turning several degrees per frame is proposed where it is, not where it was. "
+             "Beyond the paper. Typical true.",
+             "", ""});
     v.field("global_check", global_check,
             {"When the window's best match is not the target's (e above the target's threshold), search the whole "
              "frame as well and take its best verified match when that has the lower evidence and passes the "
@@ -302,6 +322,7 @@ struct DtmThresholds {
   double typical = 0.0;    ///< verification: evidence e up to this is typical (above it: the full-turn retry)
   double lost = 0.0;       ///< verification: a match with e above this is not the target
   double reacquire = 0.0;  ///< verification: a whole-frame match is accepted, and the template updated, up to this
+  double spread = 0.0;     ///< verification: s, the evidence's robust spread these levels are counted in
 };
 
 /// `dtm` with its internal state exposed for tests and reports.
