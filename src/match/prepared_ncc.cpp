@@ -146,7 +146,14 @@ PreparedTemplate::PreparedTemplate(const cv::Mat& templ, Correlation mode) : mod
     double sum = 0.0;
     const cv::Mat& zero_mean = ch.zero_mean;  // continuous (just allocated)
     const float* zm = zero_mean.ptr<float>();
-    for (std::size_t i = 0, count = zero_mean.total(); i < count; ++i) sum += zm[i];
+    const std::size_t count = zero_mean.total();
+    std::array<double, 4> part{};  // four independent sums: one chain of dependent additions is 4× slower
+    std::size_t i = 0;
+    for (; i + 4 <= count; i += 4) {
+      for (std::size_t k = 0; k < 4; ++k) part[k] += zm[i + k];
+    }
+    for (; i < count; ++i) part[0] += zm[i];
+    sum = (part[0] + part[1]) + (part[2] + part[3]);
     // The norm from the exact pixels (not the rounded zero-mean floats): Σ T² − (Σ T)² / N, Σ T² in integers.
     std::uint64_t squares = 0;
     for (int y = 0; y < planes[c].rows; ++y) {

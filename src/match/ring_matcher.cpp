@@ -858,8 +858,8 @@ std::pair<double, double> RingMatcher::Impl::rotation(int x, int y) {
       const double factor = static_cast<double>(weight[c][k]) * static_cast<double>(inv_count[k]) * inv;
       const std::complex<double> term = factor * harmonic * std::conj(template_harmonic[c][k]);
       acc += term;
-      resultant += std::abs(term);
-      reference += factor * total * std::abs(template_harmonic[c][k]);
+      resultant += std::sqrt(std::norm(term));  // |term| (std::abs of a complex is a slow hypot)
+      reference += factor * total * std::sqrt(std::norm(template_harmonic[c][k]));
     }
   }
   // A flat patch (or one symmetric about its centre) leaves only rounding: |acc| ~ 1e-16 · reference.

@@ -119,6 +119,8 @@ constexpr double kUncalibratedLost = 0.5;
 /// `robust_update`: a pixel whose standardised residual against the template is beyond this many robust standard
 /// deviations of the residuals keeps its template value.
 constexpr double kOutlierSpreads = 3.0;
+/// `robust_update`: the residuals' median is taken over every this-many-th pixel of the square.
+constexpr std::size_t kMedianStride = 3;
 /// The angle step (degrees) of the verification's retry over a full turn.
 constexpr double kRetryTurnDeg = 15.0;
 /// `refine`: the most one-pixel steps a verified match may move by.
@@ -183,6 +185,46 @@ using Disc = std::vector<float>;
 /// The pixel at `p` (low byte) and its right neighbour (high byte): the compiler makes it one 16-bit load.
 [[gnu::always_inline]] inline std::int32_t pixel_pair(const uchar* p) {
   return static_cast<std::int32_t>(p[0]) | static_cast<std::int32_t>(p[1]) << 8;
+}
+
+/// The origin disc_sums measures values from.
+constexpr double kSumOrigin = 128.0;
+
+/// Σx, Σx² and Σxy, with x = b[i] − 128 and y = a[i] − 128 over i < n, into sums[0 … 3): 8-bit values held as
+/// floats, centred (the moments do not depend on the origin, and centred lanes keep their sums of a few hundred
+/// squares exact to 1e-7). Eight lanes at a time in float, the lanes' totals in double; one running double sum is
+/// a chain of dependent additions several times slower.
+TMTRACK_SIMD_CLONES void disc_sums(const float* a, const float* b, std::size_t n, double* sums) {
+  using F8 = simd::Lanes<16>::F32;
+  constexpr std::size_t kLanes = 8;
+  const F8 origin = F8{} + static_cast<float>(kSumOrigin);
+  F8 sx{}, sxx{}, sxy{};
+  std::size_t i = 0;
+  for (; i + kLanes <= n; i += kLanes) {
+    F8 x, y;
+    simd::load(x, b + i);
+    simd::load(y, a + i);
+    x -= origin;
+    y -= origin;
+    sx += x;
+    sxx += x * x;
+    sxy += x * y;
+  }
+  double tx = 0.0, txx = 0.0, txy = 0.0;
+  for (std::size_t k = 0; k < kLanes; ++k) {
+    tx += sx[k];
+    txx += sxx[k];
+    txy += sxy[k];
+  }
+  for (; i < n; ++i) {
+    const double x = b[i] - kSumOrigin, y = a[i] - kSumOrigin;
+    tx += x;
+    txx += x * x;
+    txy += x * y;
+  }
+  sums[0] = tx;
+  sums[1] = txx;
+  sums[2] = txy;
 }
 
 /// Bilinear samples of the 8-bit image at `data` (row step `step`) at the points (cx + c·dx_i + s·dy_i,
@@ -298,17 +340,21 @@ class Dtm final : public DtmTracker {
         square_dy_.push_back(static_cast<float>(y - (size_ + 1) / 2.0));
       }
     }
+    disc_index_.clear();
     for (const cv::Point& p : matcher_->layout().pixels()) {
       disc_dx_.push_back(static_cast<float>(p.x) - half);
       disc_dy_.push_back(static_cast<float>(p.y) - half);
+      disc_index_.push_back((p.y + 1) * (size_ + 2) + p.x + 1);
+    }
+    {
+      const double l = std::log1p(params_.scale_step);
+      scaled_taps_[0] = template_taps(std::exp(0.5 * l));
+      scaled_taps_[1] = template_taps(std::exp(-0.5 * l));
     }
     refresh_template_disc();
     first_disc_ = template_disc_;
-    {
-      const double l = std::log1p(params_.scale_step);
-      template_disc(template_, std::exp(0.5 * l), first_scaled_discs_[0]);
-      template_disc(template_, std::exp(-0.5 * l), first_scaled_discs_[1]);
-    }
+    template_disc(template_, scaled_taps_[0], first_scaled_discs_[0]);
+    template_disc(template_, scaled_taps_[1], first_scaled_discs_[1]);
     scale_ = 1.0;
     zoom_ = 1.0;
     predictor_.reset();
@@ -703,6 +749,13 @@ class Dtm final : public DtmTracker {
     const auto centre = static_cast<float>((size_ + 1) / 2.0);  // the square's centre in the (N+2)² template
     const auto half = static_cast<float>((size_ - 1) / 2.0);
     const auto last = static_cast<float>(size_ + 1);
+    // Row by row: the sample coordinates first (a loop the compiler vectorises), then the four reads of each.
+    CV_Assert(template_.isContinuous());
+    const float* t = template_.ptr<float>();
+    const std::ptrdiff_t row = size_ + 2;
+    turn_index_.resize(static_cast<std::size_t>(size_));
+    turn_wx_.resize(static_cast<std::size_t>(size_));
+    turn_wy_.resize(static_cast<std::size_t>(size_));
     for (int y = 0; y < size_; ++y) {
       uchar* out = turned_template_.ptr<uchar>(y);
       const float dy = static_cast<float>(y) - half;
@@ -711,11 +764,16 @@ class Dtm final : public DtmTracker {
         const float fx = std::clamp(centre + c * dx - s * dy, 0.0f, last);
         const float fy = std::clamp(centre + s * dx + c * dy, 0.0f, last);
         const int xa = std::min(static_cast<int>(fx), size_), ya = std::min(static_cast<int>(fy), size_);
-        const float wx = fx - static_cast<float>(xa), wy = fy - static_cast<float>(ya);
-        const float* r0 = template_.ptr<float>(ya) + xa;
-        const float* r1 = template_.ptr<float>(ya + 1) + xa;
-        const float top = r0[0] + wx * (r0[1] - r0[0]), bottom = r1[0] + wx * (r1[1] - r1[0]);
-        out[x] = cv::saturate_cast<uchar>(top + wy * (bottom - top));
+        turn_index_[x] = ya * static_cast<int>(row) + xa;
+        turn_wx_[x] = fx - static_cast<float>(xa);
+        turn_wy_[x] = fy - static_cast<float>(ya);
+      }
+      for (int x = 0; x < size_; ++x) {
+        const float* r0 = t + turn_index_[x];
+        const float wx = turn_wx_[x];
+        const float top = r0[0] + wx * (r0[1] - r0[0]), bottom = r0[row] + wx * (r0[row + 1] - r0[row]);
+        const float v = top + turn_wy_[x] * (bottom - top);
+        out[x] = static_cast<uchar>(std::clamp(v + 0.5f, 0.0f, 255.0f));  // rounded, as saturate_cast
       }
     }
   }
@@ -993,35 +1051,26 @@ class Dtm final : public DtmTracker {
   [[nodiscard]] Moments moments(const Disc& reference, const Disc& sample) const {
     return moments<1>(reference, {&sample})[0];
   }
-  /// The moments of several samples (of one size) against one reference in one pass over the disc: each sample's
-  /// sums are the same, in the same order, as alone (so the same values), and the reference's are shared. One
-  /// sample's six sums make a chain of dependent additions; the samples' are independent and overlap.
+  /// The moments of several samples (of one size) against one reference (the reference's sums taken once).
   template <std::size_t S>
   [[nodiscard]] std::array<Moments, S> moments(const Disc& reference,
                                                const std::array<const Disc*, S>& samples) const {
     const std::size_t count = samples[0]->size();
     const auto sw = static_cast<double>(count);
-    double sa = 0.0, saa = 0.0;
-    std::array<double, S> sb{}, sbb{}, sab{};
-    for (std::size_t i = 0; i < count; ++i) {
-      const double a = reference[i];
-      sa += a;
-      saa += a * a;
-      for (std::size_t j = 0; j < S; ++j) {
-        const double b = (*samples[j])[i];
-        sb[j] += b;
-        sbb[j] += b * b;
-        sab[j] += a * b;
-      }
-    }
+    std::array<double, 3> ref{};
+    disc_sums(reference.data(), reference.data(), count, ref.data());
+    const double ma = ref[0] / sw;  // the reference's centred mean
     std::array<Moments, S> out;
     for (std::size_t j = 0; j < S; ++j) {
+      std::array<double, 3> v{};
+      disc_sums(reference.data(), samples[j]->data(), count, v.data());
+      const double mb = v[0] / sw;
       Moments& m = out[j];
-      m.mean_a = sa / sw;
-      m.mean_b = sb[j] / sw;
-      m.var_a = saa / sw - m.mean_a * m.mean_a;
-      m.var_b = sbb[j] / sw - m.mean_b * m.mean_b;
-      m.cov = sab[j] / sw - m.mean_a * m.mean_b;
+      m.mean_a = ma + kSumOrigin;
+      m.mean_b = mb + kSumOrigin;
+      m.var_a = ref[1] / sw - ma * ma;
+      m.var_b = v[1] / sw - mb * mb;
+      m.cov = v[2] / sw - ma * mb;
     }
     return out;
   }
@@ -1083,22 +1132,37 @@ class Dtm final : public DtmTracker {
     }
   }
 
-  /// The (N+2)² CV_32F template `templ` sampled bilinearly at the disc's pixels scaled by `zoom` about its centre
-  /// (zoom ≤ 1 + 2/N stays inside it), in layout order.
-  void template_disc(const cv::Mat& templ, double zoom, Disc& out) const {
-    out.resize(disc_dx_.size());
-    const auto centre = static_cast<float>((size_ + 1) / 2.0);
-    const auto z = static_cast<float>(zoom);
-    const auto last = static_cast<float>(size_ + 1);
+  /// Bilinear taps into an (N+2)² CV_32F template at the disc's pixels scaled by `zoom` about its centre (zoom ≤
+  /// 1 + 2/N stays inside it; beyond, the edge is repeated), in layout order: fixed for a template size and zoom.
+  struct Taps {
+    std::vector<int> index;         // the top-left tap's element index
+    std::vector<float> wx, wy;      // the bilinear weights
+  };
+  [[nodiscard]] Taps template_taps(double zoom) const {
+    Taps t;
+    const double centre = (size_ + 1) / 2.0;
+    const double last = size_ + 1;
     for (std::size_t i = 0; i < disc_dx_.size(); ++i) {
-      const float fx = std::clamp(centre + z * disc_dx_[i], 0.0f, last);
-      const float fy = std::clamp(centre + z * disc_dy_[i], 0.0f, last);
+      const double fx = std::clamp(centre + zoom * disc_dx_[i], 0.0, last);
+      const double fy = std::clamp(centre + zoom * disc_dy_[i], 0.0, last);
       const int xa = std::min(static_cast<int>(fx), size_), ya = std::min(static_cast<int>(fy), size_);
-      const float wx = fx - static_cast<float>(xa), wy = fy - static_cast<float>(ya);
-      const float* r0 = templ.ptr<float>(ya) + xa;
-      const float* r1 = templ.ptr<float>(ya + 1) + xa;
-      const float top = r0[0] + wx * (r0[1] - r0[0]), bottom = r1[0] + wx * (r1[1] - r1[0]);
-      out[i] = top + wy * (bottom - top);
+      t.index.push_back(ya * (size_ + 2) + xa);
+      t.wx.push_back(static_cast<float>(fx - xa));
+      t.wy.push_back(static_cast<float>(fy - ya));
+    }
+    return t;
+  }
+  /// The template `templ` (continuous (N+2)² CV_32F) at `taps`, in layout order.
+  void template_disc(const cv::Mat& templ, const Taps& taps, Disc& out) const {
+    CV_Assert(templ.isContinuous() && templ.cols == size_ + 2);
+    const float* p = templ.ptr<float>();
+    const std::ptrdiff_t row = size_ + 2;
+    out.resize(taps.index.size());
+    for (std::size_t i = 0; i < taps.index.size(); ++i) {
+      const float* r0 = p + taps.index[i];
+      const float top = r0[0] + taps.wx[i] * (r0[1] - r0[0]);
+      const float bottom = r0[row] + taps.wx[i] * (r0[row + 1] - r0[row]);
+      out[i] = top + taps.wy[i] * (bottom - top);
     }
   }
 
@@ -1107,9 +1171,10 @@ class Dtm final : public DtmTracker {
 
   /// The disc pixels of an (N+2)×(N+2) CV_32F patch like the template, in layout order.
   [[nodiscard]] Disc disc_of(const cv::Mat& patch) const {
-    const auto pixels = matcher_->layout().pixels();
-    Disc disc(pixels.size());
-    for (std::size_t i = 0; i < pixels.size(); ++i) disc[i] = patch.at<float>(pixels[i].y + 1, pixels[i].x + 1);
+    CV_Assert(patch.isContinuous() && patch.cols == size_ + 2);
+    const float* p = patch.ptr<float>();
+    Disc disc(disc_index_.size());
+    for (std::size_t i = 0; i < disc_index_.size(); ++i) disc[i] = p[disc_index_[i]];
     return disc;
   }
 
@@ -1173,7 +1238,7 @@ class Dtm final : public DtmTracker {
       if (i == 1) {
         u[i] = disagreement(template_disc_, sample) + disagreement(first_disc_, sample);
       } else {
-        template_disc(template_, std::exp(-e), scaled_template_disc_);
+        template_disc(template_, scaled_taps_[i / 2], scaled_template_disc_);
         u[i] = disagreement(scaled_template_disc_, sample) + disagreement(first_scaled_discs_[i / 2], sample);
       }
     }
@@ -1220,14 +1285,18 @@ class Dtm final : public DtmTracker {
       // The limit: kOutlierSpreads robust standard deviations of the residual, this patch's own (1.4826·MAD,
       // robust while less than half the square is covered). One limit for every pixel: per-pixel spreads would
       // learn an occluder's pixels as unreliable and then let it in.
-      sorted_.assign(residuals_.begin(), residuals_.end());
-      const auto mid = sorted_.begin() + static_cast<std::ptrdiff_t>(n / 2);
+      // The median from every kMedianStride-th pixel (a third of the square, in every row): the same robust level
+      // within a few percent, at a third of the selection's cost.
+      sorted_.clear();
+      for (std::size_t i = 0; i < n; i += kMedianStride) sorted_.push_back(residuals_[i]);
+      const auto mid = sorted_.begin() + static_cast<std::ptrdiff_t>(sorted_.size() / 2);
       std::nth_element(sorted_.begin(), mid, sorted_.end());
       const float limit =
           static_cast<float>(kMadToSigma * kMadToSigma * kOutlierSpreads * kOutlierSpreads) * *mid;
       const auto keep = static_cast<float>(w3), take = static_cast<float>(1.0 - w3);
       for (std::size_t i = 0; i < n; ++i) {
-        if (residuals_[i] <= limit) t[i] = keep * t[i] + take * q[i];
+        const float blended = keep * t[i] + take * q[i];
+        t[i] = residuals_[i] <= limit ? blended : t[i];
       }
     }
     matcher_->set_template(template_);
@@ -1279,6 +1348,10 @@ class Dtm final : public DtmTracker {
   Disc scaled_template_disc_;               // the current template's, at one of those (estimate_scale)
   Disc first_disc_;                        // the first template's (the scale estimate's anchor)
   double scale_ = 1.0;                     // the target's size over its initial size
+  std::vector<int> turn_index_;            // turn_template's per-row taps (buffers kept between frames)
+  std::vector<float> turn_wx_, turn_wy_;
+  std::vector<int> disc_index_;            // their element indices in an (N+2)² patch
+  std::array<Taps, 2> scaled_taps_;        // estimate_scale's templates at (1 + scale_step)^(+½, −½)
   std::vector<float> disc_dx_, disc_dy_;   // their offsets from the square's centre (layout order)
   std::vector<float> square_dx_, square_dy_;  // the (N+2)² patch's pixels' offsets from its centre (row order)
   std::array<Disc, 8> neighbour_samples_;  // refine's and estimate_scale's samples (buffers kept between frames)
