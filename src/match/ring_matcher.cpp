@@ -631,11 +631,21 @@ RingMatcher::Impl::ChannelStats RingMatcher::Impl::describe(const std::vector<do
   // The same statistics as ring_channel_profile, from the precomputed unit vectors (no trigonometry here).
   const int rings = layout.ring_count();
   ChannelStats out;
-  double total = 0.0, total_sq = 0.0;
-  for (const double x : v) {
-    total += x;
-    total_sq += x * x;
+  // Four partial sums each (one running sum is a chain of dependent additions).
+  std::array<double, 4> part{}, part_sq{};
+  std::size_t i = 0;
+  for (; i + 4 <= v.size(); i += 4) {
+    for (std::size_t k = 0; k < 4; ++k) {
+      part[k] += v[i + k];
+      part_sq[k] += v[i + k] * v[i + k];
+    }
   }
+  for (; i < v.size(); ++i) {
+    part[0] += v[i];
+    part_sq[0] += v[i] * v[i];
+  }
+  const double total = (part[0] + part[1]) + (part[2] + part[3]);
+  const double total_sq = (part_sq[0] + part_sq[1]) + (part_sq[2] + part_sq[3]);
   const double count = layout.disc_pixel_count();
   const double mean = total / count;
   const double spread = normalisation == RingNormalisation::standardised
@@ -643,18 +653,24 @@ RingMatcher::Impl::ChannelStats RingMatcher::Impl::describe(const std::vector<do
                             : mean;
   const double scale = std::max(spread, kRingMinContrast);
   for (int k = 0; k < rings; ++k) {
-    double sum_k = 0.0;
-    std::complex<double> harmonic;
-    for (int j = ring_begin[static_cast<std::size_t>(k)]; j < ring_begin[static_cast<std::size_t>(k) + 1]; ++j) {
-      const double x = v[static_cast<std::size_t>(j)];
-      sum_k += x;
-      harmonic += x * unit[static_cast<std::size_t>(j)];
+    // Two interleaved partial sums of each (the ring's pixels alternate between them).
+    std::array<double, 2> ring_sum{}, re{}, im{};
+    const auto begin = static_cast<std::size_t>(ring_begin[static_cast<std::size_t>(k)]);
+    const auto end = static_cast<std::size_t>(ring_begin[static_cast<std::size_t>(k) + 1]);
+    for (std::size_t j = begin; j < end; ++j) {
+      const double x = v[j];
+      const std::size_t h = (j - begin) & 1;
+      ring_sum[h] += x;
+      re[h] += x * unit[j].real();
+      im[h] += x * unit[j].imag();
     }
+    const double sum_k = ring_sum[0] + ring_sum[1];
+    const std::complex<double> harmonic(re[0] + re[1], im[0] + im[1]);
     const double nk = layout.ring_pixel_count(k);
     out.ring_mean.push_back(sum_k / nk);
     out.mean.push_back((sum_k / nk - mean) / scale);
     out.harmonic.push_back(harmonic / (nk * scale));
-    out.dipole.push_back(std::abs(out.harmonic.back()));
+    out.dipole.push_back(std::sqrt(std::norm(out.harmonic.back())));  // |·| without the slow hypot
   }
   return out;
 }

@@ -120,7 +120,7 @@ constexpr double kUncalibratedLost = 0.5;
 /// deviations of the residuals keeps its template value.
 constexpr double kOutlierSpreads = 3.0;
 /// `robust_update`: the residuals' median is taken over every this-many-th pixel of the square.
-constexpr std::size_t kMedianStride = 3;
+constexpr std::size_t kMedianStride = 5;
 /// The angle step (degrees) of the verification's retry over a full turn.
 constexpr double kRetryTurnDeg = 15.0;
 /// `refine`: the most one-pixel steps a verified match may move by.
@@ -991,43 +991,55 @@ class Dtm final : public DtmTracker {
     return best;
   }
 
-  /// The verified match moved to where its disagreement u is lowest: one-pixel steps to the best of the eight
-  /// neighbours (the match's angle kept) while that lowers u, at most kMaxRefineSteps. The rings' cost is
+  /// The verified match moved to where its disagreement u is lowest: one-pixel steps toward the lower neighbours
+  /// (along each axis, and the diagonal between) while that lowers u, at most kMaxRefineSteps, the match's angle
+  /// kept. The rings' cost is
   /// rotation-invariant and so flat across a few pixels of the target; u is not. Returns the refined u.
   double refine(const cv::Mat& grey, Candidate& c) {
     for (int step = 0; step < kMaxRefineSteps; ++step) {
-      // The eight neighbours sampled first, then their moments in one pass (see the batched `moments`).
-      std::array<cv::Point, 8> moves;
-      std::array<const Disc*, 8> samples{};
-      std::size_t n = 0;
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          if (dx == 0 && dy == 0) continue;
-          MatchResult moved = c.match;
-          moved.centre = {moved.centre.x + dx, moved.centre.y + dy};
-          sample_disc(grey, moved, c.angle, neighbour_samples_[n]);
-          moves[n] = {dx, dy};
-          samples[n] = &neighbour_samples_[n];
-          ++n;
-        }
+      // The four neighbours along the axes (their moments in one pass, see the batched `moments`); each axis moves
+      // to its better neighbour when that lowers u, and a move along both is kept only when the diagonal it
+      // reaches (sampled then) is lower still: the eight neighbours' answer in a basin, from five samples or four.
+      static const std::array<cv::Point, 4> kAxes = {cv::Point(-1, 0), cv::Point(1, 0), cv::Point(0, -1),
+                                                     cv::Point(0, 1)};
+      std::array<const Disc*, 4> samples{};
+      for (std::size_t i = 0; i < kAxes.size(); ++i) {
+        sample_disc(grey, moved(c.match, kAxes[i]), c.angle, neighbour_samples_[i]);
+        samples[i] = &neighbour_samples_[i];
       }
-      const std::array<Moments, 8> m = moments(template_disc_, samples);
-      std::size_t best_i = n;  // none: no neighbour lowers u
-      double best = c.u;
-      for (std::size_t i = 0; i < n; ++i) {
-        const double u = disagreement(m[i]);
-        if (u < best) {
-          best = u;
-          best_i = i;
+      const std::array<Moments, 4> m = moments(template_disc_, samples);
+      std::array<double, 4> u{};
+      for (std::size_t i = 0; i < 4; ++i) u[i] = disagreement(m[i]);
+      const std::size_t x = u[0] < u[1] ? 0 : 1, y = u[2] < u[3] ? 2 : 3;  // each axis's better side
+      const bool move_x = u[x] < c.u, move_y = u[y] < c.u;
+      std::size_t best_i = 4;  // none: no neighbour lowers u
+      if (move_x && move_y) {
+        sample_disc(grey, moved(c.match, kAxes[x] + kAxes[y]), c.angle, neighbour_samples_[4]);
+        const double diagonal = disagreement(neighbour_samples_[4]);
+        best_i = u[x] < u[y] ? x : y;
+        if (diagonal < u[best_i]) {
+          c.match = moved(c.match, kAxes[x] + kAxes[y]);
+          c.u = diagonal;
+          std::swap(c.sample, neighbour_samples_[4]);
+          continue;
         }
+      } else if (move_x) {
+        best_i = x;
+      } else if (move_y) {
+        best_i = y;
       }
-      if (best_i == n) break;
-      c.match.centre = {c.match.centre.x + moves[best_i].x, c.match.centre.y + moves[best_i].y};
-      c.match.top_left += moves[best_i];
-      c.u = best;
+      if (best_i == 4) break;
+      c.match = moved(c.match, kAxes[best_i]);
+      c.u = u[best_i];
       std::swap(c.sample, neighbour_samples_[best_i]);  // c.sample's buffer is reused for a later neighbour
     }
     return c.u;
+  }
+  /// The match moved by whole pixels.
+  [[nodiscard]] static MatchResult moved(MatchResult m, cv::Point d) {
+    m.centre = {m.centre.x + d.x, m.centre.y + d.y};
+    m.top_left += d;
+    return m;
   }
 
   /// The disagreement of an aligned patch with the template over the inscribed disc (the pixels a rotation keeps
@@ -1285,8 +1297,8 @@ class Dtm final : public DtmTracker {
       // The limit: kOutlierSpreads robust standard deviations of the residual, this patch's own (1.4826·MAD,
       // robust while less than half the square is covered). One limit for every pixel: per-pixel spreads would
       // learn an occluder's pixels as unreliable and then let it in.
-      // The median from every kMedianStride-th pixel (a third of the square, in every row): the same robust level
-      // within a few percent, at a third of the selection's cost.
+      // The median from every kMedianStride-th pixel (a fifth of the square, spread over every row: 274 of the
+      // 1 369 pixels of a 35 px template): the same robust level within a few percent, at a fifth of the cost.
       sorted_.clear();
       for (std::size_t i = 0; i < n; i += kMedianStride) sorted_.push_back(residuals_[i]);
       const auto mid = sorted_.begin() + static_cast<std::ptrdiff_t>(sorted_.size() / 2);

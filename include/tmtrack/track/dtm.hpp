@@ -284,8 +284,8 @@ struct DtmParams {
              "instead of the next. Typical true.",
              "", ""});
     v.field("refine", refine,
-            {"Move each verified minimum by one-pixel steps to where its disagreement u with the template is lowest "
-             "(at most 4 steps): the rings' cost is rotation-invariant and nearly flat over a few pixels of the "
+            {"Move each verified minimum by a one-pixel step (along x, y or both) to where its disagreement u with "
+             "the template is lower: the rings' cost is rotation-invariant and nearly flat over a few pixels of the "
              "target, the verification is not. Typical true.",
              "", ""});
     v.field("coherence_weight", coherence_weight,
