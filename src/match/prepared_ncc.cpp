@@ -124,12 +124,16 @@ void normalise_row(const float* raw, const double* s, const double* q, double te
 
 }  // namespace
 
-PreparedTemplate::PreparedTemplate(const cv::Mat& templ, Correlation mode) : mode_(mode) {
+PreparedTemplate::PreparedTemplate(const cv::Mat& templ, Correlation mode) { assign(templ, mode); }
+
+void PreparedTemplate::assign(const cv::Mat& templ, Correlation mode) {
+  mode_ = mode;
+  used_ = 0;
   const int channels = mode == Correlation::colour ? 3 : 1;
   if (templ.empty() || templ.depth() != CV_8U || templ.channels() != channels) {
     throw Error("PreparedTemplate: expected a non-empty 8-bit template with " + std::to_string(channels) + " channels");
   }
-  original_ = templ.clone();
+  templ.copyTo(original_);  // into the same buffer when the size is the same
   std::array<cv::Mat, 3> planes;
   if (channels == 1) {
     planes[0] = original_;
@@ -139,6 +143,7 @@ PreparedTemplate::PreparedTemplate(const cv::Mat& templ, Correlation mode) : mod
   channels_.resize(static_cast<std::size_t>(channels));
   for (int c = 0; c < channels; ++c) {
     Channel& ch = channels_[static_cast<std::size_t>(c)];
+    ch.spectra.clear();  // a new template: its spectra are computed again when needed
     cv::Scalar mean, stddev;
     cv::meanStdDev(planes[c], mean, stddev);
     ch.used = mode == Correlation::grey || stddev[0] >= kFlatChannelStd;  // as colour_ncc_map's channel_is_flat

@@ -21,6 +21,8 @@ class PreparedTemplate {
   /// `templ`: non-empty, 8-bit, one channel for `Correlation::grey`, three for `Correlation::colour` (throws `Error`
   /// otherwise).
   PreparedTemplate(const cv::Mat& templ, Correlation mode);
+  /// As constructing it anew for `templ`, keeping the per-call buffers (a template replaced every frame).
+  void assign(const cv::Mat& templ, Correlation mode);
 
   [[nodiscard]] bool empty() const { return original_.empty(); }
   [[nodiscard]] cv::Size size() const { return original_.size(); }

@@ -271,7 +271,8 @@ struct Robust {
 
 Robust robust(const std::deque<double>& values) {
   if (values.empty()) return {};
-  std::vector<double> v(values.begin(), values.end());
+  thread_local std::vector<double> v;  // scratch: called a few times per frame
+  v.assign(values.begin(), values.end());
   const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
   std::nth_element(v.begin(), mid, v.end());
   const double median = *mid;
@@ -670,7 +671,8 @@ class Dtm final : public DtmTracker {
                           cv::Rect(0, 0, grey.cols, grey.rows);
     if (area.width < size_ || area.height < size_) return std::nullopt;
     turn_template(predicted_angle());
-    PreparedTemplate full(turned_template_, Correlation::grey);
+    PreparedTemplate& full = prepared_turned_;
+    full.assign(turned_template_, Correlation::grey);
     cv::Mat zncc;    // the ZNCC map the peak is in
     cv::Point best;  // the peak in zncc, whose element (0, 0) is the top-left corner `origin`
     cv::Point origin = area.tl();
@@ -691,7 +693,8 @@ class Dtm final : public DtmTracker {
       cv::resize(turned_template_(cv::Rect(0, 0, even, even)), coarse_template, cv::Size(even / 2, even / 2), 0, 0,
                  cv::INTER_AREA);
       if (coarse.cols < coarse_template.cols || coarse.rows < coarse_template.rows) return std::nullopt;
-      cv::Mat map = PreparedTemplate(coarse_template, Correlation::grey).correlate(coarse, nullptr);
+      prepared_coarse_.assign(coarse_template, Correlation::grey);
+      cv::Mat map = prepared_coarse_.correlate(coarse, nullptr);
       last_positions_ += static_cast<int>(map.total());
       double best_score = -kInf;
       // Suppressed around each peak: kProposalFine coarse pixels, twice its full-resolution search's reach, so
@@ -1360,6 +1363,7 @@ class Dtm final : public DtmTracker {
   Disc scaled_template_disc_;               // the current template's, at one of those (estimate_scale)
   Disc first_disc_;                        // the first template's (the scale estimate's anchor)
   double scale_ = 1.0;                     // the target's size over its initial size
+  PreparedTemplate prepared_turned_, prepared_coarse_;  // the proposal's templates (buffers kept between frames)
   std::vector<int> turn_index_;            // turn_template's per-row taps (buffers kept between frames)
   std::vector<float> turn_wx_, turn_wy_;
   std::vector<int> disc_index_;            // their element indices in an (N+2)² patch
