@@ -274,22 +274,36 @@ void PreparedTemplate::channel_ncc(int c, const cv::Mat& image, const Plan& plan
   column_squares_.assign(static_cast<std::size_t>(image.cols), 0);
   box_sums_.resize(static_cast<std::size_t>(result.width));
   box_squares_.resize(static_cast<std::size_t>(result.width));
-  for (int y = 0; y < th; ++y) {
-    const std::uint8_t* row = image.ptr<std::uint8_t>(y) + c;
-    for (int x = 0; x < image.cols; ++x) {
-      const int v = row[x * channels];
-      column_sums_[x] += v;
-      column_squares_[x] += v * v;
+  const auto add_rows = [&](int stride) {  // stride: the channel count, a constant per call for the compiler
+    for (int y = 0; y < th; ++y) {
+      const std::uint8_t* row = image.ptr<std::uint8_t>(y) + c;
+      for (int x = 0; x < image.cols; ++x) {
+        const int v = row[x * stride];
+        column_sums_[x] += v;
+        column_squares_[x] += v * v;
+      }
     }
+  };
+  if (channels == 1) {
+    add_rows(1);
+  } else {
+    add_rows(channels);
   }
   for (int y = 0; y < result.height; ++y) {
     if (y > 0) {
       const std::uint8_t* leaving = image.ptr<std::uint8_t>(y - 1) + c;
       const std::uint8_t* entering = image.ptr<std::uint8_t>(y + th - 1) + c;
-      for (int x = 0; x < image.cols; ++x) {
-        const int a = entering[x * channels], b = leaving[x * channels];
-        column_sums_[x] += a - b;
-        column_squares_[x] += a * a - b * b;
+      const auto update = [&](int stride) {
+        for (int x = 0; x < image.cols; ++x) {
+          const int a = entering[x * stride], b = leaving[x * stride];
+          column_sums_[x] += a - b;
+          column_squares_[x] += a * a - b * b;
+        }
+      };
+      if (channels == 1) {
+        update(1);
+      } else {
+        update(channels);
       }
     }
     std::int64_t sum = 0, squares = 0;

@@ -517,6 +517,7 @@ struct RingMatcher::Impl {
   std::array<std::vector<float>, 2> template_ring_mean;              // raw ring means (pixel-wise NSAD)
   std::array<std::vector<std::complex<double>>, 2> template_harmonic;  // normalised first harmonics
   std::vector<std::complex<double>> unit;  // e^{iφ_j} per disc pixel, ring order (0 at the centre)
+  std::vector<double> unit_x, unit_y;      // its real and imaginary parts (describe's vectorised sums)
 
   /// One channel's per-ring statistics from its values in ring order.
   struct ChannelStats {
@@ -534,6 +535,7 @@ struct RingMatcher::Impl {
   std::vector<std::uint32_t> sum_sq;
   int group_rows = 1;
   std::vector<std::int32_t> offsets, dipole_offsets;
+  std::ptrdiff_t offsets_stride = -1;  // the row stride offsets, dipole_offsets, disc and nested were computed for
   std::vector<DiscRun> disc;
   std::vector<DiscRun> nested;  // see KernelInput::nested
   std::vector<std::int32_t> nested_begin;
@@ -575,6 +577,8 @@ RingMatcher::Impl::Impl(int size, const RingCriterionParams& p) : layout(size), 
       const double d = std::hypot(dx, dy);
       dipole_pixel.push_back(j);
       unit.emplace_back(d > 0.0 ? dx / d : 0.0, d > 0.0 ? dy / d : 0.0);
+      unit_x.push_back(unit.back().real());
+      unit_y.push_back(unit.back().imag());
       dipole_cosine.push_back(d > 0.0 ? static_cast<float>(dx / d) : 0.0f);
       dipole_sine.push_back(d > 0.0 ? static_cast<float>(dy / d) : 0.0f);
     }
@@ -653,19 +657,27 @@ RingMatcher::Impl::ChannelStats RingMatcher::Impl::describe(const std::vector<do
                             : mean;
   const double scale = std::max(spread, kRingMinContrast);
   for (int k = 0; k < rings; ++k) {
-    // Two interleaved partial sums of each (the ring's pixels alternate between them).
-    std::array<double, 2> ring_sum{}, re{}, im{};
+    // Four partial sums of each, four pixels at a time (one running sum is a chain of dependent additions).
+    std::array<double, 4> ring_sum{}, re{}, im{};
     const auto begin = static_cast<std::size_t>(ring_begin[static_cast<std::size_t>(k)]);
     const auto end = static_cast<std::size_t>(ring_begin[static_cast<std::size_t>(k) + 1]);
-    for (std::size_t j = begin; j < end; ++j) {
-      const double x = v[j];
-      const std::size_t h = (j - begin) & 1;
-      ring_sum[h] += x;
-      re[h] += x * unit[j].real();
-      im[h] += x * unit[j].imag();
+    std::size_t j = begin;
+    for (; j + 4 <= end; j += 4) {
+      for (std::size_t h = 0; h < 4; ++h) {
+        const double x = v[j + h];
+        ring_sum[h] += x;
+        re[h] += x * unit_x[j + h];
+        im[h] += x * unit_y[j + h];
+      }
     }
-    const double sum_k = ring_sum[0] + ring_sum[1];
-    const std::complex<double> harmonic(re[0] + re[1], im[0] + im[1]);
+    for (; j < end; ++j) {
+      ring_sum[0] += v[j];
+      re[0] += v[j] * unit_x[j];
+      im[0] += v[j] * unit_y[j];
+    }
+    const auto total4 = [](const std::array<double, 4>& a) { return (a[0] + a[1]) + (a[2] + a[3]); };
+    const double sum_k = total4(ring_sum);
+    const std::complex<double> harmonic(total4(re), total4(im));
     const double nk = layout.ring_pixel_count(k);
     out.ring_mean.push_back(sum_k / nk);
     out.mean.push_back((sum_k / nk - mean) / scale);
@@ -746,11 +758,13 @@ void RingMatcher::Impl::prepare(const cv::Mat& grey, const cv::Rect& valid) {
     std::fill(gradient_sum + frame_cols + 1, gradient_sum + width + 1, s1);
     std::fill(grey_sq + frame_cols + 1, grey_sq + width + 1, q);
   }
+  group_rows = std::max(1, 65535 / (255 * n));
+  if (offsets_stride == stride) return;  // the offsets below depend on the buffers' row stride alone
+  offsets_stride = stride;
   offsets.clear();
   for (const cv::Point& p : layout.pixels()) offsets.push_back(static_cast<std::int32_t>(p.y * stride + p.x));
   dipole_offsets.clear();
   for (const std::int32_t j : dipole_pixel) dipole_offsets.push_back(j < 0 ? 0 : offsets[static_cast<std::size_t>(j)]);
-  group_rows = std::max(1, 65535 / (255 * n));
   disc.clear();
   for (const DiscRow& row : layout.disc_rows()) {
     disc.push_back({static_cast<std::int32_t>(row.row * prefix_stride), row.first_col, row.last_col + 1});

@@ -227,6 +227,19 @@ TMTRACK_SIMD_CLONES void disc_sums(const float* a, const float* b, std::size_t n
   sums[2] = txy;
 }
 
+/// A disc the samples are compared with (a template's), with its own sums (disc_sums) taken once.
+struct Reference {
+  Disc disc;
+  double sx = 0.0, sxx = 0.0;  // Σ(v − 128) and Σ(v − 128)²
+  /// After `disc` changes.
+  void update() {
+    std::array<double, 3> sums{};
+    disc_sums(disc.data(), disc.data(), disc.size(), sums.data());
+    sx = sums[0];
+    sxx = sums[1];
+  }
+};
+
 /// Bilinear samples of the 8-bit image at `data` (row step `step`) at the points (cx + c·dx_i + s·dy_i,
 /// cy − s·dx_i + c·dy_i), i < count, into `out`; every point's pixel and its right and lower neighbours must be
 /// inside the image. Eight points at a time (the verification samples a few thousand points per frame, and the
@@ -354,8 +367,7 @@ class Dtm final : public DtmTracker {
     }
     refresh_template_disc();
     first_disc_ = template_disc_;
-    template_disc(template_, scaled_taps_[0], first_scaled_discs_[0]);
-    template_disc(template_, scaled_taps_[1], first_scaled_discs_[1]);
+    for (std::size_t i = 0; i < 2; ++i) template_disc(template_, scaled_taps_[i], first_scaled_discs_[i]);
     scale_ = 1.0;
     zoom_ = 1.0;
     predictor_.reset();
@@ -751,7 +763,7 @@ class Dtm final : public DtmTracker {
     const auto c = static_cast<float>(std::cos(rad)), s = static_cast<float>(std::sin(rad));
     const auto centre = static_cast<float>((size_ + 1) / 2.0);  // the square's centre in the (N+2)² template
     const auto half = static_cast<float>((size_ - 1) / 2.0);
-    const auto last = static_cast<float>(size_ + 1);
+    const float inner_last = static_cast<float>(size_ + 1) - 1e-3f;
     // Row by row: the sample coordinates first (a loop the compiler vectorises), then the four reads of each.
     CV_Assert(template_.isContinuous());
     const float* t = template_.ptr<float>();
@@ -762,14 +774,20 @@ class Dtm final : public DtmTracker {
     for (int y = 0; y < size_; ++y) {
       uchar* out = turned_template_.ptr<uchar>(y);
       const float dy = static_cast<float>(y) - half;
+      // Clamped a thousandth short of the last pixel, so its tap and the next stay inside with no integer clamp
+      // (the loop vectorises; at the clamped edge the sample is the edge pixel to a thousandth of a grey level).
+      const int stride = static_cast<int>(row);
+      int* index = turn_index_.data();
+      float* wxs = turn_wx_.data();
+      float* wys = turn_wy_.data();
       for (int x = 0; x < size_; ++x) {
         const float dx = static_cast<float>(x) - half;
-        const float fx = std::clamp(centre + c * dx - s * dy, 0.0f, last);
-        const float fy = std::clamp(centre + s * dx + c * dy, 0.0f, last);
-        const int xa = std::min(static_cast<int>(fx), size_), ya = std::min(static_cast<int>(fy), size_);
-        turn_index_[x] = ya * static_cast<int>(row) + xa;
-        turn_wx_[x] = fx - static_cast<float>(xa);
-        turn_wy_[x] = fy - static_cast<float>(ya);
+        const float fx = std::clamp(centre + c * dx - s * dy, 0.0f, inner_last);
+        const float fy = std::clamp(centre + s * dx + c * dy, 0.0f, inner_last);
+        const int xa = static_cast<int>(fx), ya = static_cast<int>(fy);
+        index[x] = ya * stride + xa;
+        wxs[x] = fx - static_cast<float>(xa);
+        wys[x] = fy - static_cast<float>(ya);
       }
       for (int x = 0; x < size_; ++x) {
         const float* r0 = t + turn_index_[x];
@@ -1048,7 +1066,7 @@ class Dtm final : public DtmTracker {
   /// The disagreement of an aligned patch with the template over the inscribed disc (the pixels a rotation keeps
   /// inside the square): 1 − ZNCC, 0 = the same up to gain and offset, 1 when either is flat.
   [[nodiscard]] double disagreement(const Disc& sample) const { return disagreement(template_disc_, sample); }
-  [[nodiscard]] double disagreement(const Disc& reference, const Disc& sample) const {
+  [[nodiscard]] double disagreement(const Reference& reference, const Disc& sample) const {
     return disagreement(moments(reference, sample));
   }
   struct Moments;
@@ -1063,27 +1081,25 @@ class Dtm final : public DtmTracker {
     double mean_a = 0.0, mean_b = 0.0, var_a = 0.0, var_b = 0.0, cov = 0.0;
   };
   [[nodiscard]] Moments moments(const Disc& sample) const { return moments(template_disc_, sample); }
-  [[nodiscard]] Moments moments(const Disc& reference, const Disc& sample) const {
+  [[nodiscard]] Moments moments(const Reference& reference, const Disc& sample) const {
     return moments<1>(reference, {&sample})[0];
   }
   /// The moments of several samples (of one size) against one reference (the reference's sums taken once).
   template <std::size_t S>
-  [[nodiscard]] std::array<Moments, S> moments(const Disc& reference,
+  [[nodiscard]] std::array<Moments, S> moments(const Reference& reference,
                                                const std::array<const Disc*, S>& samples) const {
     const std::size_t count = samples[0]->size();
     const auto sw = static_cast<double>(count);
-    std::array<double, 3> ref{};
-    disc_sums(reference.data(), reference.data(), count, ref.data());
-    const double ma = ref[0] / sw;  // the reference's centred mean
+    const double ma = reference.sx / sw;  // the reference's centred mean
     std::array<Moments, S> out;
     for (std::size_t j = 0; j < S; ++j) {
       std::array<double, 3> v{};
-      disc_sums(reference.data(), samples[j]->data(), count, v.data());
+      disc_sums(reference.disc.data(), samples[j]->data(), count, v.data());
       const double mb = v[0] / sw;
       Moments& m = out[j];
       m.mean_a = ma + kSumOrigin;
       m.mean_b = mb + kSumOrigin;
-      m.var_a = ref[1] / sw - ma * ma;
+      m.var_a = reference.sxx / sw - ma * ma;
       m.var_b = v[1] / sw - mb * mb;
       m.cov = v[2] / sw - ma * mb;
     }
@@ -1167,8 +1183,9 @@ class Dtm final : public DtmTracker {
     }
     return t;
   }
-  /// The template `templ` (continuous (N+2)² CV_32F) at `taps`, in layout order.
-  void template_disc(const cv::Mat& templ, const Taps& taps, Disc& out) const {
+  /// The template `templ` (continuous (N+2)² CV_32F) at `taps`, in layout order, as a reference.
+  void template_disc(const cv::Mat& templ, const Taps& taps, Reference& reference) const {
+    Disc& out = reference.disc;
     CV_Assert(templ.isContinuous() && templ.cols == size_ + 2);
     const float* p = templ.ptr<float>();
     const std::ptrdiff_t row = size_ + 2;
@@ -1179,10 +1196,14 @@ class Dtm final : public DtmTracker {
       const float bottom = r0[row] + taps.wx[i] * (r0[row + 1] - r0[row]);
       out[i] = top + taps.wy[i] * (bottom - top);
     }
+    reference.update();
   }
 
   /// The template's disc pixels in layout order (one side of every verification).
-  void refresh_template_disc() { template_disc_ = disc_of(template_); }
+  void refresh_template_disc() {
+    template_disc_.disc = disc_of(template_);
+    template_disc_.update();
+  }
 
   /// The disc pixels of an (N+2)×(N+2) CV_32F patch like the template, in layout order.
   [[nodiscard]] Disc disc_of(const cv::Mat& patch) const {
@@ -1353,15 +1374,15 @@ class Dtm final : public DtmTracker {
   int coasting_ = 0;
   std::deque<double> costs_;               // ring costs of the accepted tracking frames (the paper's thresholds)
   std::deque<double> evidence_;            // their evidence e (the decision layer's thresholds)
-  Disc template_disc_;                     // the template's disc pixels, see refresh_template_disc
+  Reference template_disc_;                     // the template's disc pixels, see refresh_template_disc
   std::deque<double> angles_;              // the last kTurnFramePoints tracking frames' angles, unwrapped
   double angle_velocity_ = 0.0;            // their significant turn per frame (significant_turn), else 0
   bool angle_tracked_ = false;             // the last frame was a tracking frame (its angle is last_angle_)
   double last_angle_ = 0.0;                // the angle the last tracking frame's match was turned back by
   cv::Mat turned_template_;                // `turned_proposal`: the turned template (buffer reused)
-  std::array<Disc, 2> first_scaled_discs_;  // the first template's disc at (1 + scale_step)^(+½, −½)
-  Disc scaled_template_disc_;               // the current template's, at one of those (estimate_scale)
-  Disc first_disc_;                        // the first template's (the scale estimate's anchor)
+  std::array<Reference, 2> first_scaled_discs_;  // the first template's disc at (1 + scale_step)^(+½, −½)
+  Reference scaled_template_disc_;               // the current template's, at one of those (estimate_scale)
+  Reference first_disc_;                        // the first template's (the scale estimate's anchor)
   double scale_ = 1.0;                     // the target's size over its initial size
   PreparedTemplate prepared_turned_, prepared_coarse_;  // the proposal's templates (buffers kept between frames)
   std::vector<int> turn_index_;            // turn_template's per-row taps (buffers kept between frames)
