@@ -617,14 +617,18 @@ RingMatcher::Impl::Impl(int size, const RingCriterionParams& p) : layout(size), 
 
 std::array<std::vector<double>, 2> RingMatcher::Impl::sample(const cv::Mat& patch) const {
   const int n = layout.size();
-  cv::Mat grey;
-  patch(cv::Rect(1, 1, n, n)).convertTo(grey, CV_64F);
-  cv::Mat levels(n, n, CV_16UC1);
+  thread_local cv::Mat levels;  // scratch: a template is set every tracking frame
+  levels.create(n, n, CV_16UC1);
   detail::gradient_levels(patch, cv::Rect(1, 1, n, n), params.gradient, levels.ptr<std::uint16_t>(0),
                           static_cast<std::ptrdiff_t>(levels.step1()));
+  const auto pixels = layout.pixels();
   std::array<std::vector<double>, 2> values;
-  for (const cv::Point& p : layout.pixels()) {
-    values[0].push_back(grey.at<double>(p.y, p.x));
+  values[0].reserve(pixels.size());
+  values[1].reserve(pixels.size());
+  const bool floats = patch.depth() == CV_32F;
+  for (const cv::Point& p : pixels) {
+    values[0].push_back(floats ? static_cast<double>(patch.at<float>(p.y + 1, p.x + 1))
+                               : static_cast<double>(patch.at<std::uint8_t>(p.y + 1, p.x + 1)));
     values[1].push_back(levels.at<std::uint16_t>(p.y, p.x));
   }
   return values;
