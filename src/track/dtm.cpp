@@ -1310,13 +1310,14 @@ class Dtm final : public DtmTracker {
       const auto ia = static_cast<float>(1.0 / std::sqrt(mo.var_a)), ib = static_cast<float>(1.0 / std::sqrt(mo.var_b));
       const auto ma = static_cast<float>(mo.mean_a), mb = static_cast<float>(mo.mean_b);
       CV_Assert(template_.isContinuous() && patch.isContinuous() && patch.total() == template_.total());
-      float* t = template_.ptr<float>();
-      const float* q = patch.ptr<float>();
+      float* __restrict t = template_.ptr<float>();  // three distinct buffers: the loops below vectorise
+      const float* __restrict q = patch.ptr<float>();
       const std::size_t n = template_.total();
       residuals_.resize(n);
+      float* __restrict residual = residuals_.data();
       for (std::size_t i = 0; i < n; ++i) {
         const float d = (t[i] - ma) * ia - (q[i] - mb) * ib;
-        residuals_[i] = d * d;
+        residual[i] = d * d;
       }
       // The limit: kOutlierSpreads robust standard deviations of the residual, this patch's own (1.4826·MAD,
       // robust while less than half the square is covered). One limit for every pixel: per-pixel spreads would
@@ -1324,7 +1325,7 @@ class Dtm final : public DtmTracker {
       // The median from every kMedianStride-th pixel (a fifth of the square, spread over every row: 274 of the
       // 1 369 pixels of a 35 px template): the same robust level within a few percent, at a fifth of the cost.
       sorted_.clear();
-      for (std::size_t i = 0; i < n; i += kMedianStride) sorted_.push_back(residuals_[i]);
+      for (std::size_t i = 0; i < n; i += kMedianStride) sorted_.push_back(residual[i]);
       const auto mid = sorted_.begin() + static_cast<std::ptrdiff_t>(sorted_.size() / 2);
       std::nth_element(sorted_.begin(), mid, sorted_.end());
       const float limit =
@@ -1332,7 +1333,7 @@ class Dtm final : public DtmTracker {
       const auto keep = static_cast<float>(w3), take = static_cast<float>(1.0 - w3);
       for (std::size_t i = 0; i < n; ++i) {
         const float blended = keep * t[i] + take * q[i];
-        t[i] = residuals_[i] <= limit ? blended : t[i];
+        t[i] = residual[i] <= limit ? blended : t[i];
       }
     }
     matcher_->set_template(template_);
