@@ -360,14 +360,8 @@ class Dtm final : public DtmTracker {
       disc_dy_.push_back(static_cast<float>(p.y) - half);
       disc_index_.push_back((p.y + 1) * (size_ + 2) + p.x + 1);
     }
-    {
-      const double l = std::log1p(params_.scale_step);
-      scaled_taps_[0] = template_taps(std::exp(0.5 * l));
-      scaled_taps_[1] = template_taps(std::exp(-0.5 * l));
-    }
     refresh_template_disc();
     first_disc_ = template_disc_;
-    for (std::size_t i = 0; i < 2; ++i) template_disc(template_, scaled_taps_[i], first_scaled_discs_[i]);
     scale_ = 1.0;
     zoom_ = 1.0;
     predictor_.reset();
@@ -523,9 +517,9 @@ class Dtm final : public DtmTracker {
     remember_turn(chosen.angle);
     if (params_.scale) {
       if (params_.verify) {
-        estimate_scale(f.grey, local, chosen.angle, t.spread, &chosen.sample);
+        estimate_scale(f.grey, local, chosen.angle, &chosen.sample);
       } else {
-        estimate_scale(f.grey, local, aligned_rotation(f.grey, local), t.spread);
+        estimate_scale(f.grey, local, aligned_rotation(f.grey, local));
       }
     }
     r.box = box_at(r.measured);  // at the scale of this frame
@@ -964,7 +958,6 @@ class Dtm final : public DtmTracker {
     t.typical = m + kTypicalSpreads * s;
     t.reacquire = m + kReacquireSpreads * s;
     t.lost = m + kLostSpreads * s;
-    t.spread = s;
     if (evidence_.size() < kMinCalibrationSamples) t.lost = std::max(t.lost, kUncalibratedLost);
     return t;
   }
@@ -1163,42 +1156,6 @@ class Dtm final : public DtmTracker {
     }
   }
 
-  /// Bilinear taps into an (N+2)² CV_32F template at the disc's pixels scaled by `zoom` about its centre (zoom ≤
-  /// 1 + 2/N stays inside it; beyond, the edge is repeated), in layout order: fixed for a template size and zoom.
-  struct Taps {
-    std::vector<int> index;         // the top-left tap's element index
-    std::vector<float> wx, wy;      // the bilinear weights
-  };
-  [[nodiscard]] Taps template_taps(double zoom) const {
-    Taps t;
-    const double centre = (size_ + 1) / 2.0;
-    const double last = size_ + 1;
-    for (std::size_t i = 0; i < disc_dx_.size(); ++i) {
-      const double fx = std::clamp(centre + zoom * disc_dx_[i], 0.0, last);
-      const double fy = std::clamp(centre + zoom * disc_dy_[i], 0.0, last);
-      const int xa = std::min(static_cast<int>(fx), size_), ya = std::min(static_cast<int>(fy), size_);
-      t.index.push_back(ya * (size_ + 2) + xa);
-      t.wx.push_back(static_cast<float>(fx - xa));
-      t.wy.push_back(static_cast<float>(fy - ya));
-    }
-    return t;
-  }
-  /// The template `templ` (continuous (N+2)² CV_32F) at `taps`, in layout order, as a reference.
-  void template_disc(const cv::Mat& templ, const Taps& taps, Reference& reference) const {
-    Disc& out = reference.disc;
-    CV_Assert(templ.isContinuous() && templ.cols == size_ + 2);
-    const float* p = templ.ptr<float>();
-    const std::ptrdiff_t row = size_ + 2;
-    out.resize(taps.index.size());
-    for (std::size_t i = 0; i < taps.index.size(); ++i) {
-      const float* r0 = p + taps.index[i];
-      const float top = r0[0] + taps.wx[i] * (r0[1] - r0[0]);
-      const float bottom = r0[row] + taps.wx[i] * (r0[row + 1] - r0[row]);
-      out[i] = top + taps.wy[i] * (bottom - top);
-    }
-    reference.update();
-  }
-
   /// The template's disc pixels in layout order (one side of every verification).
   void refresh_template_disc() {
     template_disc_.disc = disc_of(template_);
@@ -1249,41 +1206,31 @@ class Dtm final : public DtmTracker {
   }
 
   /// `scale`: the disagreement of the match (turned by `angle`; `at_size`: its sample at 1 when already taken)
-  /// with the current and the first template (summed) at relative sizes 1/(1 + δ), 1 and 1 + δ; the vertex of the
-  /// parabola through the three, in log scale and clamped to ±δ, is the frame's measurement (the current size
-  /// while neither neighbour beats it by more than twice `spread`, the evidence's spread), and the scale moves
-  /// `scale_rate` of the way to it.
-  /// Each relative size is split half and half between the frame's sample (zoom (1 + δ)^±½) and the templates'
-  /// (the inverse): a magnified sample is smoother, and on a frame whose match is a little off a smoother sample
-  /// agrees better, so resampling the frame alone made "smaller" win such frames. And each update teaches the
-  /// template the size it was sampled at, so a measurement bias is not undone by the next frames: it accumulates
-  /// (session 14's estimator walked a constant-size target to 0.25 over 1800 frames). The spread is the noise a
-  /// frame's win must exceed.
-  void estimate_scale(const cv::Mat& grey, const MatchResult& match, double angle, double spread,
-                      const Disc* at_size = nullptr) {
+  /// sampled at 1/(1 + δ), 1 and 1 + δ times the template's size, against the current and the first template
+  /// (summed); the vertex of the parabola through the three, in log scale and clamped to ±δ, is the frame's
+  /// measurement (the current size while neither neighbour beats it), and the scale moves `scale_rate` of the way
+  /// to it. The first template is the anchor: each update teaches the current template the size it was sampled
+  /// at, so the current template alone would follow any error; the first holds while the update's orientation is
+  /// anchored to it (`anchor_update`).
+  void estimate_scale(const cv::Mat& grey, const MatchResult& match, double angle, const Disc* at_size = nullptr) {
     const double l = std::log1p(params_.scale_step);
     std::array<double, 3> u{};
+    std::array<const Disc*, 3> samples{};
     for (std::size_t i = 0; i < 3; ++i) {
-      const double e = (static_cast<double>(i) - 1.0) * 0.5 * l;  // half the relative scale on each side
-      Disc& sample = neighbour_samples_[i];
-      if (i == 1 && at_size) {
-        sample = *at_size;
-      } else {
-        sample_disc(grey, match, angle, sample, std::exp(e));
+      if (i == 1 && at_size) {  // the verification's own sample: the match at the current size
+        samples[i] = at_size;
+        continue;
       }
-      if (i == 1) {
-        u[i] = disagreement(template_disc_, sample) + disagreement(first_disc_, sample);
-      } else {
-        template_disc(template_, scaled_taps_[i / 2], scaled_template_disc_);
-        u[i] = disagreement(scaled_template_disc_, sample) + disagreement(first_scaled_discs_[i / 2], sample);
-      }
+      sample_disc(grey, match, angle, neighbour_samples_[i], std::exp((static_cast<double>(i) - 1.0) * l));
+      samples[i] = &neighbour_samples_[i];
     }
-    // The scale changes only when a neighbour beats the current size by more than the noise (two spreads of the
-    // evidence, which is one template's u; these are two templates' sums): a parabola's vertex is biased by any
+    const std::array<Moments, 3> current = moments(template_disc_, samples), first = moments(first_disc_, samples);
+    for (std::size_t i = 0; i < 3; ++i) u[i] = disagreement(current[i]) + disagreement(first[i]);
+    // The scale changes only when a neighbour beats the current size: a parabola's vertex is biased by any
     // asymmetry of the basin (a still target, u = 0 at 1, would drift). Then toward the better side, by the vertex
     // where the three bend upward (at least half a step, the point where that side starts to win), else a full step.
     double step = 0.0;  // in units of l
-    if (u[1] - std::min(u[0], u[2]) > 2.0 * spread) {
+    if (std::min(u[0], u[2]) < u[1]) {
       const double side = u[0] < u[2] ? -1.0 : 1.0;
       const double curvature = u[0] - 2.0 * u[1] + u[2];
       step = curvature > 1e-12 ? side * std::clamp(std::abs(0.5 * (u[0] - u[2]) / curvature), 0.5, 1.0) : side;
@@ -1381,15 +1328,12 @@ class Dtm final : public DtmTracker {
   bool angle_tracked_ = false;             // the last frame was a tracking frame (its angle is last_angle_)
   double last_angle_ = 0.0;                // the angle the last tracking frame's match was turned back by
   cv::Mat turned_template_;                // `turned_proposal`: the turned template (buffer reused)
-  std::array<Reference, 2> first_scaled_discs_;  // the first template's disc at (1 + scale_step)^(+½, −½)
-  Reference scaled_template_disc_;               // the current template's, at one of those (estimate_scale)
   Reference first_disc_;                        // the first template's (the scale estimate's anchor)
   double scale_ = 1.0;                     // the target's size over its initial size
   PreparedTemplate prepared_turned_, prepared_coarse_;  // the proposal's templates (buffers kept between frames)
   std::vector<int> turn_index_;            // turn_template's per-row taps (buffers kept between frames)
   std::vector<float> turn_wx_, turn_wy_;
   std::vector<int> disc_index_;            // their element indices in an (N+2)² patch
-  std::array<Taps, 2> scaled_taps_;        // estimate_scale's templates at (1 + scale_step)^(+½, −½)
   std::vector<float> disc_dx_, disc_dy_;   // their offsets from the square's centre (layout order)
   std::vector<float> square_dx_, square_dy_;  // the (N+2)² patch's pixels' offsets from its centre (row order)
   std::array<Disc, 8> neighbour_samples_;  // refine's and estimate_scale's samples (buffers kept between frames)

@@ -513,51 +513,40 @@ TEST(Dtm, TheProposalIsTurnedByThePredictedTurn) {
   EXPECT_GE(without, 4);
 }
 
-// A constant-size target for 3000 frames (the benchmark's sequence: 60 px, 1280×960, 7.5° per frame). The scale
-// estimate measures, every frame, whether the target looks larger or smaller than the template; its errors on
-// frames whose match is a little off are not symmetric (a magnified sample is smoother and forgives a
-// misregistration), and each update teaches the template the scale it was sampled at. Session 14's estimator
-// walked to the lower bound, 0.25, by frame 1800 and lost the target; with the frame and the templates each
-// sampled half-way and a step taken only when the neighbour's win exceeds the evidence's spread, it stays at 1.
-TEST(Dtm, ScaleEstimateHoldsAConstantSizeTargetOverALongRun) {
-  const LapScene scene(60, 7.5, {1280, 960});
-  auto tracker = create_dtm();
+// A constant-size target for 3000 frames (the benchmark's sequence: 60 px, 1280×960, 7.5° per frame). Each update
+// turns the matched patch back by the verified angle, measured against the current template; without
+// `anchor_update` the template's own orientation is a random walk of those angles' errors, the first template
+// (the scale estimate's anchor) stops fitting, and session 14's tracker walked this target's scale to 0.25 by frame
+// 1800 and lost it. With the defaults the scale stays within 3 % of 1 and the box within 3 px on every frame; with
+// `anchor_update` off, or `predict_turn` off (the proposal turned by the last angle, 7.5° behind), it loses the
+// target on some frames.
+struct LongRun {
+  double worst_scale = 0.0;  // max |log scale|
+  double worst_error = 0.0;  // px; infinite on a frame without a box
+};
+LongRun run_long(const DtmParams& p) {
+  static const LapScene scene(60, 7.5, {1280, 960});
+  auto tracker = create_dtm(p);
   tracker->init(scene.frame(0), scene.box());
-  double worst_scale = 0.0, worst_error = 0.0;
+  LongRun run;
   for (int t = 1; t <= 3000; ++t) {
     const TrackResult r = tracker->update(scene.frame(t));
-    worst_scale = std::max(worst_scale, std::abs(std::log(tracker->scale())));
-    worst_error = std::max(worst_error, r.box ? error(r, scene.centre(t)) : 1e9);
+    run.worst_scale = std::max(run.worst_scale, std::abs(std::log(tracker->scale())));
+    run.worst_error = std::max(run.worst_error, error(r, scene.centre(t)));  // infinite without a box
   }
-  EXPECT_LT(worst_scale, std::log(1.03));
-  EXPECT_LT(worst_error, 3.0);
+  return run;
 }
 
-// The same disc at 35 px for 25 laps: without the anchor the template's orientation follows the errors of every
-// update's angle, a random walk, and it no longer fits the first template at the angle the track reports; with it
-// the template stays the first one's orientation.
-TEST(Dtm, TheAnchorKeepsTheTemplatesOrientation) {
-  const LapScene scene(35, 7.5);
-  const auto drift = [&](bool anchor) {
-    DtmParams p;
-    p.anchor_update = anchor;
-    auto tracker = create_dtm(p);
-    tracker->init(scene.frame(0), scene.box());
-    const cv::Mat first = tracker->template_patch();
-    for (int t = 1; t <= 25 * LapScene::kPeriod; ++t) tracker->update(scene.frame(t));
-    // Frame 25 × 48 is frame 0: the template should look like the first one again, unturned.
-    cv::Mat a, b, mask(first.size(), CV_8U, cv::Scalar(0));
-    cv::circle(mask, cv::Point(first.cols / 2, first.rows / 2), 35 / 2 - 1, cv::Scalar(255), -1);
-    cv::Scalar ma, sa, mb, sb;
-    const cv::Mat now = tracker->template_patch();
-    cv::meanStdDev(first, ma, sa, mask);
-    cv::meanStdDev(now, mb, sb, mask);
-    cv::Mat prod;
-    cv::multiply(first - ma[0], now - mb[0], prod);
-    return 1.0 - cv::mean(prod, mask)[0] / (sa[0] * sb[0]);  // 1 − ZNCC over the disc
-  };
-  const double with = drift(true), without = drift(false);
-  EXPECT_LT(with, 0.5 * without);  // measured: 0.008 with, 0.046 without
+TEST(Dtm, AConstantSizeTargetIsHeldOverALongRun) {
+  const LongRun on = run_long({});
+  EXPECT_LT(on.worst_scale, std::log(1.03));
+  EXPECT_LT(on.worst_error, 3.0);
+  DtmParams unanchored;
+  unanchored.anchor_update = false;
+  EXPECT_GT(run_long(unanchored).worst_error, 3.0);
+  DtmParams unpredicted;
+  unpredicted.predict_turn = false;
+  EXPECT_GT(run_long(unpredicted).worst_error, 3.0);
 }
 
 // After a loss the whole frame is searched through the pyramid: the reduced template over the reduced frame, its

@@ -202,11 +202,10 @@ struct DtmParams {
              "template stops fitting, and the scale estimate then drifts. Beyond the paper. Typical true.",
              "", ""});
     v.field("scale", scale,
-            {"Estimate the target's scale every tracking frame: the match is compared at relative sizes 1/(1 + "
-             "scale_step), 1 and 1 + scale_step with the current and the first template (the sum of both "
-             "disagreements; the frame and the templates each sampled half-way, so neither side is the smoother); "
-             "when a neighbour beats the current size by more than twice the evidence's spread, a parabola through "
-             "the three gives the new scale. The frame is then searched resampled by 1/scale, so the "
+            {"Estimate the target's scale every tracking frame: the match is verified at 1/(1 + "
+             "scale_step), 1 and 1 + scale_step times the template's size, against the current and the first "
+             "template (the sum of both disagreements); when a neighbour beats the current size, a parabola "
+             "through the three gives the new scale. The frame is then searched resampled by 1/scale, so the "
              "template keeps its N×N pixels, and the box follows the target's size. Needs no `verify`. Typical "
              "true.",
              "", ""});
@@ -322,7 +321,6 @@ struct DtmThresholds {
   double typical = 0.0;    ///< verification: evidence e up to this is typical (above it: the full-turn retry)
   double lost = 0.0;       ///< verification: a match with e above this is not the target
   double reacquire = 0.0;  ///< verification: a whole-frame match is accepted, and the template updated, up to this
-  double spread = 0.0;     ///< verification: s, the evidence's robust spread these levels are counted in
 };
 
 /// `dtm` with its internal state exposed for tests and reports.
