@@ -262,8 +262,9 @@ struct DtmParams {
              "runners-up no longer pay (docs/dtm.md, session 13).",
              "", "in [1, 16]"});
     v.field("turned_proposal", turned_proposal,
-            {"With verify: the window search starts from the best ZNCC match of the template turned by the last "
-             "verified angle (coarse to fine with `pyramid`) and the rings' minimum within a pixel of it (their "
+            {"With verify: the window search starts from the best ZNCC match of the template turned by the "
+             "predicted angle (`predict_turn`; coarse to fine with `pyramid`) and the rings' minimum within 2 px of "
+             "it (their "
              "phase a second reading of the angle), both verified; when neither is typical (e > m + 2s) the rings "
              "search the whole window and the best of all is the match. Between frames a target turns little, so "
              "the proposal keeps the pixels' spatial layout the rotation-invariant rings discard (they stay the "
