@@ -124,7 +124,9 @@ void normalise_row(const float* raw, const double* s, const double* q, double te
 
 }  // namespace
 
-PreparedTemplate::PreparedTemplate(const cv::Mat& templ, Correlation mode) { assign(templ, mode); }
+PreparedTemplate::PreparedTemplate(const cv::Mat& templ, Correlation mode) {
+  assign(templ, mode);
+}
 
 void PreparedTemplate::assign(const cv::Mat& templ, Correlation mode) {
   mode_ = mode;

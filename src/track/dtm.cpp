@@ -579,10 +579,10 @@ class Dtm final : public DtmTracker {
 
   /// The window search. With `turned_proposal`, the turned template's proposal first: the rings' minimum within
   /// kProposalReach pixels of it, judged at the rings' angle and at the predicted one, and the proposal too unless
-  /// their centres are within a pixel; the better is the match when its evidence is typical (e ≤ m + 2s). Otherwise, and without it, the rings' search over the whole window:
-  /// its best minimum and up to `candidates` − 1 distinct runners-up whose ring cost is below
-  /// `DtmThresholds::runner_up`, judged; the best of those and the proposal is the match (without `verify`: the
-  /// rings' minimum).
+  /// their centres are within a pixel; the better is the match when its evidence is typical (e ≤ m + 2s).
+  /// Otherwise, and without it, the rings' search over the whole window: its best minimum and up to `candidates` − 1
+  /// distinct runners-up whose ring cost is below `DtmThresholds::runner_up`, judged; the best of those and the
+  /// proposal is the match (without `verify`: the rings' minimum).
   Candidate search_window(const cv::Mat& grey, const cv::Rect& positions, cv::Point hint, const DtmThresholds& t) {
     SearchOptions options = base_options();
     Candidate proposed;
@@ -625,16 +625,14 @@ class Dtm final : public DtmTracker {
   /// The angle of a tracking frame, for the next frame's predicted angle: kept, unwrapped (each the nearest turn of
   /// the one before), over the last kTurnFramePoints consecutive tracking frames.
   void remember_turn(double angle) {
-    if (!angle_tracked_) angles_.clear();
     angles_.push_back(angles_.empty() ? angle : angles_.back() + std::remainder(angle - angles_.back(), 360.0));
     if (angles_.size() > kTurnFramePoints) angles_.pop_front();
     angle_velocity_ = params_.predict_turn ? significant_turn(angles_) : 0.0;
-    angle_tracked_ = true;
     last_angle_ = angle;
   }
   /// A frame not tracking: the next tracking frame starts the angles' history again.
   void forget_turn() {
-    angle_tracked_ = false;
+    angles_.clear();
     angle_velocity_ = 0.0;
   }
 
@@ -669,8 +667,8 @@ class Dtm final : public DtmTracker {
   [[nodiscard]] double predicted_angle() const { return last_angle_ + angle_velocity_; }
 
   /// `turned_proposal`: the best ZNCC match over `positions` (top-left corners in `grey`) of the template turned
-  /// by the predicted angle (`predicted_angle`), at its sub-pixel peak (none when the window is smaller than the template); its
-  /// ring cost is not measured (NaN).
+  /// by the predicted angle (`predicted_angle`), at its sub-pixel peak (none when the window is smaller than the
+  /// template); its ring cost is not measured (NaN).
   std::optional<MatchResult> turned_proposal(const cv::Mat& grey, const cv::Rect& positions) {
     const cv::Rect area = cv::Rect(positions.x, positions.y, positions.width + size_ - 1,
                                    positions.height + size_ - 1) &
@@ -765,15 +763,15 @@ class Dtm final : public DtmTracker {
     turn_index_.resize(static_cast<std::size_t>(size_));
     turn_wx_.resize(static_cast<std::size_t>(size_));
     turn_wy_.resize(static_cast<std::size_t>(size_));
+    int* index = turn_index_.data();
+    float* wxs = turn_wx_.data();
+    float* wys = turn_wy_.data();
+    const int stride = static_cast<int>(row);
     for (int y = 0; y < size_; ++y) {
       uchar* out = turned_template_.ptr<uchar>(y);
       const float dy = static_cast<float>(y) - half;
       // Clamped a thousandth short of the last pixel, so its tap and the next stay inside with no integer clamp
       // (the loop vectorises; at the clamped edge the sample is the edge pixel to a thousandth of a grey level).
-      const int stride = static_cast<int>(row);
-      int* index = turn_index_.data();
-      float* wxs = turn_wx_.data();
-      float* wys = turn_wy_.data();
       for (int x = 0; x < size_; ++x) {
         const float dx = static_cast<float>(x) - half;
         const float fx = std::clamp(centre + c * dx - s * dy, 0.0f, inner_last);
@@ -784,10 +782,10 @@ class Dtm final : public DtmTracker {
         wys[x] = fy - static_cast<float>(ya);
       }
       for (int x = 0; x < size_; ++x) {
-        const float* r0 = t + turn_index_[x];
-        const float wx = turn_wx_[x];
+        const float* r0 = t + index[x];
+        const float wx = wxs[x];
         const float top = r0[0] + wx * (r0[1] - r0[0]), bottom = r0[row] + wx * (r0[row + 1] - r0[row]);
-        const float v = top + turn_wy_[x] * (bottom - top);
+        const float v = top + wys[x] * (bottom - top);
         out[x] = static_cast<uchar>(std::clamp(v + 0.5f, 0.0f, 255.0f));  // rounded, as saturate_cast
       }
     }
@@ -1322,13 +1320,12 @@ class Dtm final : public DtmTracker {
   int coasting_ = 0;
   std::deque<double> costs_;               // ring costs of the accepted tracking frames (the paper's thresholds)
   std::deque<double> evidence_;            // their evidence e (the decision layer's thresholds)
-  Reference template_disc_;                     // the template's disc pixels, see refresh_template_disc
+  Reference template_disc_;                // the template's disc pixels, see refresh_template_disc
   std::deque<double> angles_;              // the last kTurnFramePoints tracking frames' angles, unwrapped
   double angle_velocity_ = 0.0;            // their significant turn per frame (significant_turn), else 0
-  bool angle_tracked_ = false;             // the last frame was a tracking frame (its angle is last_angle_)
   double last_angle_ = 0.0;                // the angle the last tracking frame's match was turned back by
   cv::Mat turned_template_;                // `turned_proposal`: the turned template (buffer reused)
-  Reference first_disc_;                        // the first template's (the scale estimate's anchor)
+  Reference first_disc_;                   // the first template's (the scale estimate's anchor)
   double scale_ = 1.0;                     // the target's size over its initial size
   PreparedTemplate prepared_turned_, prepared_coarse_;  // the proposal's templates (buffers kept between frames)
   std::vector<int> turn_index_;            // turn_template's per-row taps (buffers kept between frames)
