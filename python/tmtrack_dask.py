@@ -163,6 +163,11 @@ def main(argv):
         reply(ran=ran, failed=failed, result_bytes=result_bytes, seconds=time.perf_counter() - started,
               error="interrupted")
         return 4
+    except OSError as e:  # Dask's CommClosedError and the socket errors under it: the scheduler went away mid-call
+        log("the scheduler's connection closed: %s: %s" % (type(e).__name__, e))
+        reply(ran=ran, failed=failed, result_bytes=result_bytes, seconds=time.perf_counter() - started,
+              error=lost_message(scheduler, ran + len(failed), len(tasks)))
+        return 3
     except Exception as e:  # anything else from Dask: say what, keep what finished
         reply(ran=ran, failed=failed, result_bytes=result_bytes, seconds=time.perf_counter() - started,
               error="--scheduler %s: the Dask run stopped: %s: %s; finished pairs are kept, run the same command "

@@ -263,3 +263,49 @@ def test_missing_dask_names_the_debian_packages(cli, dataset, tmp_path):
                         "tcp://127.0.0.1:1"], capture_output=True, text=True, timeout=120, env=env)
     assert r.returncode != 0
     assert "python3-dask python3-distributed" in r.stdout + r.stderr, r.stdout + r.stderr
+
+
+def test_a_connection_closed_while_waiting_is_the_lost_scheduler(tmp_path, monkeypatch, capsys):
+    """Whether a killed scheduler shows as a cancelled future or as a closed connection inside `distributed.wait`
+    is a race (both happened on this machine); the driver must report both as the lost scheduler. The closed
+    connection, made certain here: a client whose wait raises Dask's CommClosedError."""
+    import distributed
+    from distributed.comm.core import CommClosedError
+
+    import tmtrack_dask
+
+    class Future:
+        status = "pending"
+
+    class Client:
+        status = "running"
+
+        def __init__(self, address, timeout):
+            pass
+
+        def scheduler_info(self):
+            return {"workers": {"w1": {}}}
+
+        def submit(self, *args, **kwargs):
+            return Future()
+
+        def cancel(self, futures):
+            pass
+
+        def close(self, timeout):
+            pass
+
+    def wait(*args, **kwargs):
+        raise CommClosedError("in <TCP (closed) ConnectionPool.gather>: ConnectionResetError: [Errno 104]")
+
+    monkeypatch.setattr(tmtrack_dask, "die_with_parent", lambda: None)  # this is pytest's process
+    monkeypatch.setattr(distributed, "Client", Client)
+    monkeypatch.setattr(distributed, "wait", wait)
+    request = tmp_path / "request.json"
+    task = {"tracker": "tm", "key": "k", "label": "tm", "overrides": {}, "sequence": "s", "sequence_dir": "d"}
+    request.write_text(json.dumps({"scheduler": "tcp://127.0.0.1:1", "module_dir": str(tmp_path),
+                                   "out": str(tmp_path), "tasks": [task, task]}))
+    assert tmtrack_dask.main(["tmtrack_dask.py", str(request)]) == 3
+    line = [x for x in capsys.readouterr().out.splitlines() if x.startswith(tmtrack_dask.REPLY_TAG)][-1]
+    error = json.loads(line[len(tmtrack_dask.REPLY_TAG):])["error"]
+    assert "the connection to the Dask scheduler was lost mid-run (0 of 2 tasks done here)" in error, error
