@@ -276,6 +276,65 @@ TMTRACK_SIMD_CLONES void sample_inside(const uchar* data, std::ptrdiff_t step, f
   for (; i < count; ++i) out[i] = bilinear_inside(data, step, cx + c * dx[i] + s * dy[i], cy - s * dx[i] + c * dy[i]);
 }
 
+/// out[i] = p[index[i]], i < n: a disc's pixels gathered from its square.
+TMTRACK_SIMD_CLONES void gather(const float* __restrict p, const int* __restrict index, std::size_t n,
+                                float* __restrict out) {
+  for (std::size_t i = 0; i < n; ++i) out[i] = p[index[i]];
+}
+
+/// The size×size square of the (size+2)² float template `t` turned about its centre by (c, s) = (cos, sin) of the
+/// angle, bilinearly, rounded to 8 bits into `out` (row step `out_step`); `index`, `wxs`, `wys`: size floats of
+/// scratch. The sample coordinates are clamped a thousandth short of the last pixel, so every tap and the next
+/// stay inside with no integer clamp (at the clamped edge the sample is the edge pixel to a thousandth of a grey
+/// level).
+TMTRACK_SIMD_CLONES void turn_square(const float* __restrict t, int size, float c, float s, int* __restrict index,
+                                     float* __restrict wxs, float* __restrict wys, uchar* out,
+                                     std::ptrdiff_t out_step) {
+  const auto centre = static_cast<float>((size + 1) / 2.0);  // the square's centre in the (N+2)² template
+  const auto half = static_cast<float>((size - 1) / 2.0);
+  const float inner_last = static_cast<float>(size + 1) - 1e-3f;
+  const int row = size + 2;
+  for (int y = 0; y < size; ++y, out += out_step) {
+    const float dy = static_cast<float>(y) - half;
+    // Row by row: the sample coordinates first, then the four reads of each.
+    for (int x = 0; x < size; ++x) {
+      const float dx = static_cast<float>(x) - half;
+      const float fx = std::clamp(centre + c * dx - s * dy, 0.0f, inner_last);
+      const float fy = std::clamp(centre + s * dx + c * dy, 0.0f, inner_last);
+      const int xa = static_cast<int>(fx), ya = static_cast<int>(fy);
+      index[x] = ya * row + xa;
+      wxs[x] = fx - static_cast<float>(xa);
+      wys[x] = fy - static_cast<float>(ya);
+    }
+    for (int x = 0; x < size; ++x) {
+      const int at = index[x];
+      const float wx = wxs[x];
+      const float top = t[at] + wx * (t[at + 1] - t[at]), bottom = t[at + row] + wx * (t[at + row + 1] - t[at + row]);
+      const float v = top + wys[x] * (bottom - top);
+      out[x] = static_cast<uchar>(std::clamp(v + 0.5f, 0.0f, 255.0f));  // rounded, as saturate_cast
+    }
+  }
+}
+
+/// residual[i] = ((t[i] − ma)·ia − (q[i] − mb)·ib)², i < n: template and patch each standardised.
+TMTRACK_SIMD_CLONES void squared_residuals(const float* __restrict t, const float* __restrict q, std::size_t n,
+                                           float ma, float ia, float mb, float ib, float* __restrict residual) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const float d = (t[i] - ma) * ia - (q[i] - mb) * ib;
+    residual[i] = d * d;
+  }
+}
+
+/// t[i] = keep·t[i] + take·q[i] where residual[i] ≤ limit, i < n (elsewhere t[i] is kept).
+TMTRACK_SIMD_CLONES void blend_inliers(float* __restrict t, const float* __restrict q,
+                                       const float* __restrict residual, std::size_t n, float keep, float take,
+                                       float limit) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const float blended = keep * t[i] + take * q[i];
+    t[i] = residual[i] <= limit ? blended : t[i];
+  }
+}
+
 /// Median and scaled MAD of a sample.
 struct Robust {
   double median = kNaN;
@@ -752,43 +811,13 @@ class Dtm final : public DtmTracker {
   void turn_template(double angle) {
     turned_template_.create(size_, size_, CV_8U);
     const double rad = angle * std::acos(-1.0) / 180.0;
-    const auto c = static_cast<float>(std::cos(rad)), s = static_cast<float>(std::sin(rad));
-    const auto centre = static_cast<float>((size_ + 1) / 2.0);  // the square's centre in the (N+2)² template
-    const auto half = static_cast<float>((size_ - 1) / 2.0);
-    const float inner_last = static_cast<float>(size_ + 1) - 1e-3f;
-    // Row by row: the sample coordinates first (a loop the compiler vectorises), then the four reads of each.
     CV_Assert(template_.isContinuous());
-    const float* t = template_.ptr<float>();
-    const std::ptrdiff_t row = size_ + 2;
     turn_index_.resize(static_cast<std::size_t>(size_));
     turn_wx_.resize(static_cast<std::size_t>(size_));
     turn_wy_.resize(static_cast<std::size_t>(size_));
-    int* index = turn_index_.data();
-    float* wxs = turn_wx_.data();
-    float* wys = turn_wy_.data();
-    const int stride = static_cast<int>(row);
-    for (int y = 0; y < size_; ++y) {
-      uchar* out = turned_template_.ptr<uchar>(y);
-      const float dy = static_cast<float>(y) - half;
-      // Clamped a thousandth short of the last pixel, so its tap and the next stay inside with no integer clamp
-      // (the loop vectorises; at the clamped edge the sample is the edge pixel to a thousandth of a grey level).
-      for (int x = 0; x < size_; ++x) {
-        const float dx = static_cast<float>(x) - half;
-        const float fx = std::clamp(centre + c * dx - s * dy, 0.0f, inner_last);
-        const float fy = std::clamp(centre + s * dx + c * dy, 0.0f, inner_last);
-        const int xa = static_cast<int>(fx), ya = static_cast<int>(fy);
-        index[x] = ya * stride + xa;
-        wxs[x] = fx - static_cast<float>(xa);
-        wys[x] = fy - static_cast<float>(ya);
-      }
-      for (int x = 0; x < size_; ++x) {
-        const float* r0 = t + index[x];
-        const float wx = wxs[x];
-        const float top = r0[0] + wx * (r0[1] - r0[0]), bottom = r0[row] + wx * (r0[row + 1] - r0[row]);
-        const float v = top + wys[x] * (bottom - top);
-        out[x] = static_cast<uchar>(std::clamp(v + 0.5f, 0.0f, 255.0f));  // rounded, as saturate_cast
-      }
-    }
+    turn_square(template_.ptr<float>(), size_, static_cast<float>(std::cos(rad)), static_cast<float>(std::sin(rad)),
+                turn_index_.data(), turn_wx_.data(), turn_wy_.data(), turned_template_.data,
+                static_cast<std::ptrdiff_t>(turned_template_.step[0]));
   }
 
   /// The whole working image searched (through the pyramid where the template has room for a level, else by
@@ -1165,7 +1194,7 @@ class Dtm final : public DtmTracker {
     CV_Assert(patch.isContinuous() && patch.cols == size_ + 2);
     const float* p = patch.ptr<float>();
     Disc disc(disc_index_.size());
-    for (std::size_t i = 0; i < disc_index_.size(); ++i) disc[i] = p[disc_index_[i]];
+    gather(p, disc_index_.data(), disc.size(), disc.data());
     return disc;
   }
 
@@ -1255,15 +1284,12 @@ class Dtm final : public DtmTracker {
       const auto ia = static_cast<float>(1.0 / std::sqrt(mo.var_a)), ib = static_cast<float>(1.0 / std::sqrt(mo.var_b));
       const auto ma = static_cast<float>(mo.mean_a), mb = static_cast<float>(mo.mean_b);
       CV_Assert(template_.isContinuous() && patch.isContinuous() && patch.total() == template_.total());
-      float* __restrict t = template_.ptr<float>();  // three distinct buffers: the loops below vectorise
-      const float* __restrict q = patch.ptr<float>();
+      float* t = template_.ptr<float>();
+      const float* q = patch.ptr<float>();
       const std::size_t n = template_.total();
       residuals_.resize(n);
-      float* __restrict residual = residuals_.data();
-      for (std::size_t i = 0; i < n; ++i) {
-        const float d = (t[i] - ma) * ia - (q[i] - mb) * ib;
-        residual[i] = d * d;
-      }
+      const float* residual = residuals_.data();
+      squared_residuals(t, q, n, ma, ia, mb, ib, residuals_.data());
       // The limit: kOutlierSpreads robust standard deviations of the residual, this patch's own (1.4826·MAD,
       // robust while less than half the square is covered). One limit for every pixel: per-pixel spreads would
       // learn an occluder's pixels as unreliable and then let it in.
@@ -1275,11 +1301,7 @@ class Dtm final : public DtmTracker {
       std::nth_element(sorted_.begin(), mid, sorted_.end());
       const float limit =
           static_cast<float>(kMadToSigma * kMadToSigma * kOutlierSpreads * kOutlierSpreads) * *mid;
-      const auto keep = static_cast<float>(w3), take = static_cast<float>(1.0 - w3);
-      for (std::size_t i = 0; i < n; ++i) {
-        const float blended = keep * t[i] + take * q[i];
-        t[i] = residual[i] <= limit ? blended : t[i];
-      }
+      blend_inliers(t, q, residual, n, static_cast<float>(w3), static_cast<float>(1.0 - w3), limit);
     }
     matcher_->set_template(template_);
     coarse_template_stale_ = true;
