@@ -14,8 +14,15 @@
 
 #if defined(__x86_64__) && defined(__GNUC__) && defined(__linux__)
 #define TMTRACK_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
+// A function written twice, once with AVX2 intrinsics (`TMTRACK_SIMD_AVX2`, inside `#if TMTRACK_SIMD_DISPATCH`) and
+// once portably (`TMTRACK_SIMD_DEFAULT`): the loader picks one, as for the clones.
+#define TMTRACK_SIMD_DISPATCH 1
+#define TMTRACK_SIMD_DEFAULT __attribute__((target("default")))
+#define TMTRACK_SIMD_AVX2 __attribute__((target("avx2")))
 #else
 #define TMTRACK_SIMD_CLONES
+#define TMTRACK_SIMD_DISPATCH 0
+#define TMTRACK_SIMD_DEFAULT
 #endif
 
 namespace tmtrack::simd {

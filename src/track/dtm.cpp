@@ -13,6 +13,9 @@
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 #include "core/image.hpp"
 #include "match/prepared_ncc.hpp"
@@ -240,41 +243,81 @@ struct Reference {
   }
 };
 
-/// Bilinear samples of the 8-bit image at `data` (row step `step`) at the points (cx + c·dx_i + s·dy_i,
-/// cy − s·dx_i + c·dy_i), i < count, into `out`; every point's pixel and its right and lower neighbours must be
-/// inside the image. Eight points at a time (the verification samples a few thousand points per frame, and the
-/// scalar reads were most of its cost); a pixel and its right neighbour are read as one 16-bit value, and the
-/// lanes are built in registers (scalar stores reloaded as one vector would stall on store forwarding). The
-/// arithmetic is bilinear_inside's, lane by lane, so the samples do not depend on the instruction set.
-TMTRACK_SIMD_CLONES void sample_inside(const uchar* data, std::ptrdiff_t step, float cx, float cy, float c, float s,
-                                       const float* dx, const float* dy, std::size_t count, float* out) {
+/// Eight points of sample_inside: their pixels' offsets in the image and their bilinear weights.
+struct SampleLanes {
+  simd::I32V at;
+  simd::F32V wx, wy;
+};
+[[gnu::always_inline]] inline SampleLanes sample_lanes(std::ptrdiff_t step, float cx, float cy, float c, float s,
+                                                       const float* dx, const float* dy) {
   using simd::F32V;
   using simd::I32V;
+  F32V vdx, vdy;
+  simd::load(vdx, dx);
+  simd::load(vdy, dy);
+  const F32V fx = cx + c * vdx + s * vdy, fy = cy - s * vdx + c * vdy;
+  I32V xa = __builtin_convertvector(fx, I32V), ya = __builtin_convertvector(fy, I32V);
+  xa += fx < __builtin_convertvector(xa, F32V);  // a true comparison is −1: ⌊·⌋ below zero
+  ya += fy < __builtin_convertvector(ya, F32V);
+  return {ya * static_cast<std::int32_t>(step) + xa, fx - __builtin_convertvector(xa, F32V),
+          fy - __builtin_convertvector(ya, F32V)};
+}
+/// The bilinear values of eight points from their pixels and right neighbours in the row (p0) and the row below
+/// (p1), each lane the pixel in its low byte and the neighbour in the next (higher bytes ignored), into out[0 … 8):
+/// the arithmetic of bilinear_inside, lane by lane. (Vectors by reference: the ABI must not depend on the
+/// instruction set.)
+[[gnu::always_inline]] inline void bilinear_lanes(const simd::I32V& p0, const simd::I32V& p1, const SampleLanes& l,
+                                                  float* out) {
+  using simd::F32V;
+  using simd::I32V;
+  const I32V a0 = p0 & 0xff, b0 = (p0 >> 8) & 0xff, a1 = p1 & 0xff, b1 = (p1 >> 8) & 0xff;
+  const F32V top = __builtin_convertvector(a0, F32V) + l.wx * __builtin_convertvector(b0 - a0, F32V);
+  const F32V bottom = __builtin_convertvector(a1, F32V) + l.wx * __builtin_convertvector(b1 - a1, F32V);
+  const F32V v = top + l.wy * (bottom - top);
+  std::memcpy(out, &v, sizeof v);
+}
+
+/// Bilinear samples of the 8-bit image at `data` (row step `step`) at the points (cx + c·dx_i + s·dy_i,
+/// cy − s·dx_i + c·dy_i), i < count, into `out`; every point's pixel and its right and lower neighbours must be
+/// inside the image, and two bytes more to the right of each (the AVX2 version reads four bytes at a time; the
+/// callers keep a margin of two pixels). Eight points at a time (the verification samples ~10 000 points per
+/// frame, and scalar reads were most of its cost). Portably, a pixel and its right neighbour are read as one
+/// 16-bit value and the lanes built in registers (scalar stores reloaded as one vector would stall on store
+/// forwarding); with AVX2, by two gathers. The arithmetic is bilinear_inside's, lane by lane, so the samples do
+/// not depend on the instruction set.
+TMTRACK_SIMD_DEFAULT void sample_inside(const uchar* data, std::ptrdiff_t step, float cx, float cy, float c, float s,
+                                        const float* dx, const float* dy, std::size_t count, float* out) {
   std::size_t i = 0;
   for (; i + 8 <= count; i += 8) {
-    F32V vdx, vdy;
-    simd::load(vdx, dx + i);
-    simd::load(vdy, dy + i);
-    const F32V fx = cx + c * vdx + s * vdy, fy = cy - s * vdx + c * vdy;
-    I32V xa = __builtin_convertvector(fx, I32V), ya = __builtin_convertvector(fy, I32V);
-    xa += fx < __builtin_convertvector(xa, F32V);  // a true comparison is −1: ⌊·⌋ below zero
-    ya += fy < __builtin_convertvector(ya, F32V);
-    const F32V wx = fx - __builtin_convertvector(xa, F32V), wy = fy - __builtin_convertvector(ya, F32V);
-    const I32V at = ya * static_cast<std::int32_t>(step) + xa;
-    const auto st = static_cast<std::int32_t>(step);
-    const I32V p0 = {pixel_pair(data + at[0]), pixel_pair(data + at[1]), pixel_pair(data + at[2]), pixel_pair(data + at[3]),
-                     pixel_pair(data + at[4]), pixel_pair(data + at[5]), pixel_pair(data + at[6]), pixel_pair(data + at[7])};
-    const I32V p1 = {pixel_pair(data + at[0] + st), pixel_pair(data + at[1] + st), pixel_pair(data + at[2] + st),
-                     pixel_pair(data + at[3] + st), pixel_pair(data + at[4] + st), pixel_pair(data + at[5] + st),
-                     pixel_pair(data + at[6] + st), pixel_pair(data + at[7] + st)};
-    const I32V a0 = p0 & 0xff, b0 = p0 >> 8, a1 = p1 & 0xff, b1 = p1 >> 8;
-    const F32V top = __builtin_convertvector(a0, F32V) + wx * __builtin_convertvector(b0 - a0, F32V);
-    const F32V bottom = __builtin_convertvector(a1, F32V) + wx * __builtin_convertvector(b1 - a1, F32V);
-    const F32V v = top + wy * (bottom - top);
-    std::memcpy(out + i, &v, sizeof v);
+    const SampleLanes l = sample_lanes(step, cx, cy, c, s, dx + i, dy + i);
+    const simd::I32V& at = l.at;
+    const std::ptrdiff_t st = step;
+    const simd::I32V p0 = {pixel_pair(data + at[0]), pixel_pair(data + at[1]), pixel_pair(data + at[2]),
+                           pixel_pair(data + at[3]), pixel_pair(data + at[4]), pixel_pair(data + at[5]),
+                           pixel_pair(data + at[6]), pixel_pair(data + at[7])};
+    const simd::I32V p1 = {pixel_pair(data + at[0] + st), pixel_pair(data + at[1] + st), pixel_pair(data + at[2] + st),
+                           pixel_pair(data + at[3] + st), pixel_pair(data + at[4] + st), pixel_pair(data + at[5] + st),
+                           pixel_pair(data + at[6] + st), pixel_pair(data + at[7] + st)};
+    bilinear_lanes(p0, p1, l, out + i);
   }
   for (; i < count; ++i) out[i] = bilinear_inside(data, step, cx + c * dx[i] + s * dy[i], cy - s * dx[i] + c * dy[i]);
 }
+#if TMTRACK_SIMD_DISPATCH
+TMTRACK_SIMD_AVX2 void sample_inside(const uchar* data, std::ptrdiff_t step, float cx, float cy, float c, float s,
+                                     const float* dx, const float* dy, std::size_t count, float* out) {
+  std::size_t i = 0;
+  const auto* row0 = reinterpret_cast<const int*>(data);
+  const auto* row1 = reinterpret_cast<const int*>(data + step);
+  for (; i + 8 <= count; i += 8) {
+    const SampleLanes l = sample_lanes(step, cx, cy, c, s, dx + i, dy + i);
+    const auto at = reinterpret_cast<__m256i>(l.at);
+    const auto p0 = reinterpret_cast<simd::I32V>(_mm256_i32gather_epi32(row0, at, 1));
+    const auto p1 = reinterpret_cast<simd::I32V>(_mm256_i32gather_epi32(row1, at, 1));
+    bilinear_lanes(p0, p1, l, out + i);
+  }
+  for (; i < count; ++i) out[i] = bilinear_inside(data, step, cx + c * dx[i] + s * dy[i], cy - s * dx[i] + c * dy[i]);
+}
+#endif
 
 /// out[i] = p[index[i]], i < n: a disc's pixels gathered from its square.
 TMTRACK_SIMD_CLONES void gather(const float* __restrict p, const int* __restrict index, std::size_t n,
@@ -329,7 +372,17 @@ TMTRACK_SIMD_CLONES void squared_residuals(const float* __restrict t, const floa
 TMTRACK_SIMD_CLONES void blend_inliers(float* __restrict t, const float* __restrict q,
                                        const float* __restrict residual, std::size_t n, float keep, float take,
                                        float limit) {
-  for (std::size_t i = 0; i < n; ++i) {
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {  // written in lanes: GCC keeps the scalar loop's select as a branch
+    simd::F32V vt, vq, vr;
+    simd::load(vt, t + i);
+    simd::load(vq, q + i);
+    simd::load(vr, residual + i);
+    const simd::F32V blended = keep * vt + take * vq;
+    const simd::F32V v = vr <= limit ? blended : vt;
+    std::memcpy(t + i, &v, sizeof v);
+  }
+  for (; i < n; ++i) {
     const float blended = keep * t[i] + take * q[i];
     t[i] = residual[i] <= limit ? blended : t[i];
   }
