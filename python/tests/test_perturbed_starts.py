@@ -32,3 +32,26 @@ def test_a_folder_without_sequences_is_an_error(tmp_path):
     done = subprocess.run([sys.executable, str(SCRIPT), str(tmp_path)], capture_output=True, text=True)
     assert done.returncode != 0
     assert "no OTB sequence" in done.stderr
+
+
+def test_thirteen_and_sre_starts(cli, otb_folder, tmp_path):
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("perturbed_starts", SCRIPT)
+    ps = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(ps)
+    assert len(ps.STARTS["13"]) == 13 and len(set(ps.STARTS["13"])) == 13
+    assert len(ps.STARTS["sre"]) == 12
+    box = (10.0, 20.0, 40.0, 30.0)  # centre (30, 35)
+    assert ps.start_box(box, (2, -1)) == (12.0, 19.0, 40.0, 30.0)
+    x, y, w, h = ps.start_box(box, (0.1, -0.1, 1.0))  # the centre moved by 10 % of the size
+    assert (x + w / 2, y + h / 2, w, h) == (34.0, 32.0, 40.0, 30.0)
+    x, y, w, h = ps.start_box(box, (0.0, 0.0, 0.8))  # scaled about the centre
+    assert abs(x + w / 2 - 30.0) < 1e-12 and abs(y + h / 2 - 35.0) < 1e-12 and (w, h) == (32.0, 24.0)
+    dataset = tmp_path / "data"
+    dataset.mkdir()
+    shutil.copytree(otb_folder, dataset / "sat")
+    out = tmp_path / "sre.json"
+    subprocess.run([sys.executable, str(SCRIPT), str(dataset), "-t", "tm", "-j", "2", "--starts", "sre",
+                    "--tmtrack", cli, "--json", str(out)], check=True, capture_output=True, text=True)
+    result = json.loads(out.read_text())
+    assert len(result["auc"]["sat"]) == 12 and len(result["starts"]) == 12
