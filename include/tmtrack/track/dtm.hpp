@@ -117,6 +117,7 @@ struct DtmParams {
   bool predict_turn = true;
   bool global_check = true;
   bool refine = true;
+  bool motion_prior = true;
   double coherence_weight = 0.0;
   bool robust_update = true;
 
@@ -288,6 +289,14 @@ struct DtmParams {
              "the template is lower: the rings' cost is rotation-invariant and nearly flat over a few pixels of the "
              "target, the verification is not. Typical true.",
              "", ""});
+    v.field("motion_prior", motion_prior,
+            {"Judge the window's matches by their evidence plus the cost of their distance d from the predicted "
+             "position, s·min(d²/(2·D_t²), 2): s the spread of the evidence, D_t the paper's sudden-change "
+             "distance (N/4, or distance_threshold), a jump anywhere costing at most 2 spreads (the typical band's "
+             "width; a truncated Gaussian, robust to a real jump). A look-alike far from where the target is "
+             "expected must agree better by that much; the turned proposal's peak is chosen the same way. The "
+             "whole-frame searches (re-acquisition, the global check) have none. Beyond the paper. Typical true.",
+             "", ""});
     v.field("coherence_weight", coherence_weight,
             {"Weight of the rings' disagreement on one rotation, 1 − coherence (MatchResult::coherence), added to "
              "e, ≥ 0: a mirror image or a texture that only shares the rings' statistics has rings turned "
@@ -322,6 +331,8 @@ struct DtmThresholds {
   double typical = 0.0;    ///< verification: evidence e up to this is typical (above it: the full-turn retry)
   double lost = 0.0;       ///< verification: a match with e above this is not the target
   double reacquire = 0.0;  ///< verification: a whole-frame match is accepted, and the template updated, up to this
+  double spread = 0.0;     ///< verification: s, the spread of the evidence e the thresholds above are m + k·s of
+  double motion_sigma = 0.0;  ///< `motion_prior`: its σ (D_t), working pixels (0 without the prior)
 };
 
 /// `dtm` with its internal state exposed for tests and reports.
