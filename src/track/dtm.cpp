@@ -887,8 +887,10 @@ class Dtm final : public DtmTracker {
   }
 
   /// The peak of a ZNCC map whose element (x, y) scores the square at top-left origin + spacing·(x, y) (in the grey
-  /// image's coordinates, `spacing` its pixels per map element), less the motion prior's cost at that square's
-  /// centre: the map's maximum without the prior. `score` receives the map's own value there (not the prior's).
+  /// image's coordinates, `spacing` its pixels per map element): the maximum of the map less the motion prior's
+  /// cost at each square's centre, then, uphill on the map itself, its own local maximum there (the prior chooses
+  /// which peak, the map places it: a broad peak is not pulled toward the prediction). The map's maximum without
+  /// the prior. `score` receives the map's value at the peak.
   [[nodiscard]] cv::Point peak(const cv::Mat& map, cv::Point origin, int spacing, const MotionPrior& prior,
                                double& score) const {
     cv::Point at;
@@ -906,6 +908,21 @@ class Dtm final : public DtmTracker {
           best = v;
           at = {x, y};
         }
+      }
+    }
+    for (bool climbed = true; climbed;) {  // steepest ascent over the eight neighbours
+      climbed = false;
+      cv::Point next = at;
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const cv::Point q(at.x + dx, at.y + dy);
+          if (q.x < 0 || q.y < 0 || q.x >= map.cols || q.y >= map.rows) continue;
+          if (map.at<float>(q) > map.at<float>(next)) next = q;
+        }
+      }
+      if (next != at) {
+        at = next;
+        climbed = true;
       }
     }
     score = map.at<float>(at);
