@@ -518,7 +518,8 @@ TEST(Dtm, TheProposalIsTurnedByThePredictedTurn) {
 // `anchor_update` the template's own orientation is a random walk of those angles' errors, the first template
 // (the scale estimate's anchor) stops fitting, and session 14's tracker walked this target's scale to 0.25 by frame
 // 1800 and lost it. With the defaults the scale stays within half a percent of 1 (measured: exactly 1) and the box
-// within 3 px on all but a few frames (measured: 9 of 3000, lost at one phase of the lap and found again at once).
+// within 3 px on all but a few frames (measured: every frame; 9 of 3000 with `motion_prior`, lost at one phase of
+// the lap, where the match is a pixel off with every setting, and found again at once).
 // With `anchor_update` off the scale walks away from 1 (measured: 1.4 %); with `predict_turn` off (the proposal
 // turned by the last angle, 7.5° behind) the box is off on many frames (measured: 134).
 struct LongRun {

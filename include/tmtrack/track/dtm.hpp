@@ -117,7 +117,7 @@ struct DtmParams {
   bool predict_turn = true;
   bool global_check = true;
   bool refine = true;
-  bool motion_prior = true;
+  bool motion_prior = false;
   double coherence_weight = 0.0;
   bool robust_update = true;
 
@@ -295,7 +295,8 @@ struct DtmParams {
              "distance (N/4, or distance_threshold), a jump anywhere costing at most 2 spreads (the typical band's "
              "width; a truncated Gaussian, robust to a real jump). A look-alike far from where the target is "
              "expected must agree better by that much; the turned proposal's peak is chosen the same way. The "
-             "whole-frame searches (re-acquisition, the global check) have none. Beyond the paper. Typical true.",
+             "whole-frame searches (re-acquisition, the global check) have none. Beyond the paper. Off by default: "
+             "on the real sequences it paid on the development half only (docs/dtm.md, session 16). Typical false.",
              "", ""});
     v.field("coherence_weight", coherence_weight,
             {"Weight of the rings' disagreement on one rotation, 1 − coherence (MatchResult::coherence), added to "
