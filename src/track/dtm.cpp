@@ -584,7 +584,7 @@ class Dtm final : public DtmTracker {
         MotionPrior prior;
         if (params_.verify && params_.motion_prior) {
           prior.predicted = {square_centre.x - region.x, square_centre.y - region.y};
-          prior.inv_two_var = 1.0 / (2.0 * t.motion_sigma * t.motion_sigma);
+          prior.inv_two_var = 1.0 / (2.0 * t.distance * t.distance);  // σ = D_t
           prior.weight = t.spread;
         }
         chosen = search_window(f.grey, positions - region.tl(), hint - region.tl(), t, prior);
@@ -1116,7 +1116,6 @@ class Dtm final : public DtmTracker {
     t.lost = m + kLostSpreads * s;
     if (evidence_.size() < kMinCalibrationSamples) t.lost = std::max(t.lost, kUncalibratedLost);
     t.spread = s;
-    if (params_.verify && params_.motion_prior) t.motion_sigma = t.distance;
     return t;
   }
 

@@ -333,7 +333,6 @@ struct DtmThresholds {
   double lost = 0.0;       ///< verification: a match with e above this is not the target
   double reacquire = 0.0;  ///< verification: a whole-frame match is accepted, and the template updated, up to this
   double spread = 0.0;     ///< verification: s, the spread of the evidence e the thresholds above are m + k·s of
-  double motion_sigma = 0.0;  ///< `motion_prior`: its σ (D_t), working pixels (0 without the prior)
 };
 
 /// `dtm` with its internal state exposed for tests and reports.
