@@ -15,7 +15,8 @@ gtest_discover_tests(tmtrack_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # Soak runs (hours of frames, minutes of wall time however loaded the machine): their own executable and the CTest
 # label `soak`, which `make test` excludes; `make soak` runs them alone, with an hour per test.
-add_executable(tmtrack_soak_tests ${CMAKE_CURRENT_SOURCE_DIR}/soak/test_cli_soak.cpp)
+add_executable(tmtrack_soak_tests ${CMAKE_CURRENT_SOURCE_DIR}/soak/test_cli_soak.cpp
+                                  ${CMAKE_CURRENT_SOURCE_DIR}/soak/test_tld_boxes.cpp)
 add_dependencies(tmtrack_soak_tests tmtrack_cli)
 target_link_libraries(tmtrack_soak_tests PRIVATE tmtrack GTest::gtest_main nlohmann_json::nlohmann_json tmtrack_warnings)
 target_include_directories(tmtrack_soak_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

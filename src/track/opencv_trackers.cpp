@@ -1,6 +1,9 @@
 #include "tmtrack/track/opencv_trackers.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
+#include <string>
 #include <type_traits>
 
 #include <opencv2/tracking.hpp>
@@ -50,34 +53,89 @@ void MedianFlowParams::validate() const {
 
 namespace {
 
+/// Why OpenCV would not survive `init` on `box` (clipped to the frame) in a `frame`-sized image, or empty if it
+/// would: a check per tracker, for the OpenCV 4.6 trackers that crash or hang on some boxes instead of refusing them.
+using InitCheck = std::function<std::string(cv::Size frame, const cv::Rect2d& box)>;
+
 /// OpenCV 4.6's MIL loops forever in init on boxes under about 20 pixels or 1 pixel wide (measured: 4×4, 2×6 and
 /// 1×100 never return; 3×6, 4×5 and 2×20 do), so tmtrack refuses boxes below 3×3 pixels or 20 pixels in area.
-constexpr int kMilMinSide = 3;
-constexpr int kMilMinArea = 20;
+std::string mil_init_check(cv::Size /*frame*/, const cv::Rect2d& box) {
+  constexpr int kMinSide = 3;
+  constexpr int kMinArea = 20;
+  const cv::Rect pixels = box;
+  if (std::min(pixels.width, pixels.height) >= kMinSide && pixels.area() >= kMinArea) return {};
+  return "the initial box must be at least 3x3 pixels and 20 pixels in area inside the frame (OpenCV's MIL never "
+         "returns from init on smaller ones), got " + std::to_string(pixels.width) + "x" +
+         std::to_string(pixels.height) + "; give a larger box";
+}
 
-/// OpenCV 4.6's TLD dereferences a null pointer in init (SIGSEGV, found by fuzz_update) on wide, short boxes that
-/// cover more than about 58 % of the frame's width (measured: 70×20 and 70×4 in a 120×68 frame, 140×20 and 230×30
-/// in 240×136 crash; 60×4, 60×20, 120×10, 130×10 and 140×25 do not), so tmtrack refuses TLD boxes wider or taller
-/// than half the frame.
-constexpr double kTldMaxFrameFraction = 0.5;
+/// OpenCV 4.6's TLD (tldTracker.cpp, tldModel.cpp, tldDetector.cpp) scales the frame by s = 20 / min(w, h) when
+/// s > 1, so that the box's smaller side is 20 pixels, and builds a scan grid of windows the shape of the box. The
+/// grid's loop tests the window's height against the frame's width and its width against the frame's height (the two
+/// are swapped), so a box wider than the scaled frame is tall, or taller than it is wide, gives an empty grid, which
+/// init then indexes (SIGSEGV, found by fuzz_update). And init draws negatives from the grid until it has 300 with an
+/// overlap under 0.2 with the box: forever when no window has one. This replays that arithmetic (checked against
+/// OpenCV itself on 600 random frames and boxes, each in a child process: every crash, hang and success predicted).
+std::string tld_init_check(cv::Size frame, const cv::Rect2d& box) {
+  constexpr double kMinSide = 20.0;      // TLD's smallest window side
+  constexpr double kScaleStep = 1.2;     // TrackerTLD::Params::scaleStep
+  constexpr double kMaxNegOverlap = 0.2; // TrackerTLD::Params::NExpertThreshold
+  const double min_dim = std::min(box.width, box.height);
+  const double scale = kMinSide / min_dim;
+  const double min_w = static_cast<int>(box.width * kMinSide / min_dim);
+  const double min_h = static_cast<int>(box.height * kMinSide / min_dim);
+  double cols = frame.width, rows = frame.height;
+  cv::Rect2d scaled = box;
+  if (scale > 1.0) {
+    cols = cvRound(frame.width * scale);
+    rows = cvRound(frame.height * scale);
+    scaled = cv::Rect2d(box.x * scale, box.y * scale, box.width * scale, box.height * scale);
+  }
+  bool any_window = false;
+  for (double h = min_h, w = min_w; h < cols && w < rows;) {
+    for (double x = 0; x + w + 1.0 <= cols; x += 0.1 * w) {
+      for (double y = 0; y + h + 1.0 <= rows; y += 0.1 * h) {
+        any_window = true;
+        const cv::Rect2d window(x, y, w, h);
+        const double common = (window & scaled).area();
+        if (common / (window.area() + scaled.area() - common) < kMaxNegOverlap) return {};
+      }
+    }
+    if (h <= min_h) {  // the grid's scales: down from the box's to 20 pixels, then up from 1.2 times it
+      h /= kScaleStep;
+      w /= kScaleStep;
+      if (h < kMinSide || w < kMinSide) {
+        h = min_h * kScaleStep;
+        w = min_w * kScaleStep;
+      }
+    } else {
+      h *= kScaleStep;
+      w *= kScaleStep;
+    }
+  }
+  const std::string shape = std::to_string(static_cast<int>(box.width)) + "x" +
+                            std::to_string(static_cast<int>(box.height)) + " in the " + std::to_string(frame.width) +
+                            "x" + std::to_string(frame.height) + " frame";
+  if (!any_window) {
+    return "OpenCV's TLD crashes on this box's shape, " + shape +
+           " (its scan grid is empty when the box scaled to a 20-pixel short side is wider than the scaled frame is "
+           "tall, or taller than it is wide); give a box closer to square";
+  }
+  return "OpenCV's TLD never returns from init on this box, " + shape +
+         " (no window of its scan grid lies outside the box); give a smaller box";
+}
 
 /// Adapts an OpenCV tracker: `Api` is `cv::Tracker` (current API, integer boxes) or `cv::legacy::Tracker` (sub-pixel
 /// boxes, `Rect` is then `cv::Rect2d`). Grey frames are passed as BGR: KCF's colour-names features fail on one channel.
-/// The initial box is clipped to the frame; a box smaller than `min_side` x `min_side` or `min_area` pixels inside the
-/// frame is refused with an Error (OpenCV's MIL never returns from init on a box under about 20 pixels), and so is a
-/// box OpenCV itself refuses. An OpenCV exception during update (a legacy tracker whose own box left the frame)
-/// reports the frame as lost instead of escaping.
+/// The initial box is clipped to the frame; a box the tracker's `InitCheck` says OpenCV would crash or hang on is
+/// refused with an Error, and so is a box OpenCV itself refuses. An OpenCV exception during update (a legacy tracker
+/// whose own box left the frame) reports the frame as lost instead of escaping.
 template <typename Api, typename Rect>
 class OpenCvTracker final : public Tracker {
  public:
   OpenCvTracker(std::string_view name, std::vector<ParamEntry> params, std::function<cv::Ptr<Api>()> make,
-                int min_side = 1, int min_area = 1, double max_frame_fraction = 1.0)
-      : name_(name),
-        params_(std::move(params)),
-        make_(std::move(make)),
-        min_side_(min_side),
-        min_area_(min_area),
-        max_frame_fraction_(max_frame_fraction) {}
+                InitCheck check = {})
+      : name_(name), params_(std::move(params)), make_(std::move(make)), check_(std::move(check)) {}
 
   std::string_view name() const override { return name_; }
   std::vector<ParamEntry> params() const override { return params_; }
@@ -85,22 +143,14 @@ class OpenCvTracker final : public Tracker {
  protected:
   void do_init(const cv::Mat& frame, const Box& box) override {
     const cv::Rect pixels = box.to_rect() & cv::Rect(0, 0, frame.cols, frame.rows);
-    if (std::min(pixels.width, pixels.height) < min_side_ || pixels.area() < min_area_) {
-      throw Error(std::string(name_) + ": the initial box must be at least " + std::to_string(min_side_) + "x" +
-                  std::to_string(min_side_) + " pixels and " + std::to_string(min_area_) +
-                  " pixels in area inside the frame, got " + std::to_string(pixels.width) + "x" +
-                  std::to_string(pixels.height) + "; give a larger box");
-    }
-    if (pixels.width > max_frame_fraction_ * frame.cols || pixels.height > max_frame_fraction_ * frame.rows) {
-      throw Error(std::string(name_) + ": the initial box must cover at most " +
-                  std::to_string(static_cast<int>(std::lround(100.0 * max_frame_fraction_))) +
-                  " % of the frame along each axis (OpenCV's tracker crashes on larger ones), got " +
-                  std::to_string(pixels.width) + "x" + std::to_string(pixels.height) + " in the " +
-                  std::to_string(frame.cols) + "x" + std::to_string(frame.rows) + " frame; give a smaller box");
-    }
     Rect rect = pixels;
     if constexpr (std::is_same_v<Rect, cv::Rect2d>) {  // keep the sub-pixel box, clipped to the frame
       rect = box.to_rect2d() & cv::Rect2d(0, 0, frame.cols, frame.rows);
+    }
+    if (check_) {
+      if (const std::string why = check_(frame.size(), cv::Rect2d(rect)); !why.empty()) {
+        throw Error(std::string(name_) + ": " + why, ErrorKind::invalid_value);
+      }
     }
     tracker_ = make_();
     try {
@@ -134,9 +184,7 @@ class OpenCvTracker final : public Tracker {
   std::string_view name_;
   std::vector<ParamEntry> params_;
   std::function<cv::Ptr<Api>()> make_;
-  int min_side_;
-  int min_area_;
-  double max_frame_fraction_;  // of the frame's width and height
+  InitCheck check_;
   cv::Ptr<Api> tracker_;
 };
 
@@ -190,7 +238,7 @@ std::unique_ptr<Tracker> create_mil_tracker(const MilParams& p) {
     cv_params.samplerTrackMaxNegNum = p.sampler_track_max_neg_num;
     cv_params.featureSetNumFeatures = p.feature_set_num_features;
     return cv::TrackerMIL::create(cv_params);
-  }, kMilMinSide, kMilMinArea);
+  }, mil_init_check);
 }
 
 std::unique_ptr<Tracker> create_mosse_tracker(const MosseParams& p) {
@@ -214,7 +262,7 @@ std::unique_ptr<Tracker> create_medianflow_tracker(const MedianFlowParams& p) {
 std::unique_ptr<Tracker> create_tld_tracker(const TldParams& p) {
   p.validate();
   return std::make_unique<LegacyOpenCvTracker>(
-      "tld", param_entries(p), [] { return cv::legacy::TrackerTLD::create(); }, 1, 1, kTldMaxFrameFraction);
+      "tld", param_entries(p), [] { return cv::legacy::TrackerTLD::create(); }, tld_init_check);
 }
 
 }  // namespace tmtrack
