@@ -70,6 +70,7 @@ DtmParams DtmParams::effective() const {
     p.anchor_update = false;
     p.predict_turn = false;
     p.motion_prior = false;
+    p.hold_distinct = false;
     p.scale = false;
     p.pyramid = false;
     p.max_template = 0;
@@ -143,6 +144,8 @@ constexpr int kProposalFine = 2;
 constexpr int kPyramidMinSize = 12;
 constexpr int kPyramidCandidates = 8;
 
+/// `hold_distinct`: the other minima of the window judged as rivals.
+constexpr int kDistinctRivals = 3;
 /// `motion_prior`: a jump costs at most this many spreads of the evidence (the typical band's width).
 constexpr double kJumpSpreads = kTypicalSpreads;
 
@@ -604,7 +607,11 @@ class Dtm final : public DtmTracker {
           }
         }
       }
-      if (params_.verify && chosen.evidence > t.lost) chosen = {};
+      if (params_.verify && chosen.evidence > t.lost &&
+          !(params_.hold_distinct && chosen.found() && f.region.area() > 0 && status == Status::tracking &&
+            stands_out(f.grey, positions - f.region.tl(), in_region(f, chosen.match), chosen.evidence, t))) {
+        chosen = {};
+      }
       if (!params_.verify && chosen.found() && chosen.match.cost > t.occlusion) chosen = {};
     }
     if (!chosen.found()) {
@@ -648,8 +655,14 @@ class Dtm final : public DtmTracker {
     coasting_ = 0;
     r.status = Status::tracking;
     predictor_.add(frame_index_, r.measured);
-    remember(costs_, match.cost);
-    if (params_.verify) remember(evidence_, chosen.evidence);
+    // A match held past the target's threshold (`hold_distinct`) is the target, but not a typical frame of it: the
+    // calibration leaves it out (the thresholds it is judged by would widen), and it is past the template update's
+    // bar; its position, angle and scale are measured as on any tracking frame.
+    const bool held = params_.verify && chosen.evidence > t.lost;
+    if (!held) {
+      remember(costs_, match.cost);
+      if (params_.verify) remember(evidence_, chosen.evidence);
+    }
     // The working image's part around the match, for the scale estimate and the template update.
     const MatchResult local = in_region(f, chosen.match);
     if (params_.verify && params_.align_update && params_.anchor_update) anchor_angle(f.grey, local, chosen);
@@ -966,6 +979,28 @@ class Dtm final : public DtmTracker {
     return judge(f.grey, minima, t, MotionPrior{});
   }
 
+  /// `hold_distinct`: true when a match (in the coordinates of `grey`, the window's region) stands out from the
+  /// window's other minima: its evidence `e` is nearer the target's typical level m than the best rival's, the
+  /// lowest evidence r of up to kDistinctRivals distinct other minima of the rings' cost over `positions` (any
+  /// cost: the runner-up filter would leave out exactly the minima that look like an occluded target), e < (m+r)/2.
+  /// False when there is no other minimum: then nothing shows that the match stands out.
+  bool stands_out(const cv::Mat& grey, const cv::Rect& positions, const MatchResult& match, double e,
+                  const DtmThresholds& t) {
+    SearchOptions options = base_options();
+    options.strategy = SearchStrategy::exhaustive;
+    options.matches = kDistinctRivals + 1;
+    const cv::Rect reach = positions & cv::Rect(0, 0, grey.cols - size_ + 1, grey.rows - size_ + 1);
+    if (reach.empty()) return false;
+    const std::vector<MatchResult> minima = matcher_->search_minima(grey, reach, options, match.top_left);
+    last_positions_ += minima.front().positions;
+    double rival = kInf;
+    for (const MatchResult& m : minima) {
+      if (!m.found || same_place(m, match)) continue;
+      rival = std::min(rival, judge_one(grey, m, t.typical, MotionPrior{}).evidence);
+    }
+    return std::isfinite(rival) && e < (t.level + rival) / 2.0;
+  }
+
   /// The best of a search's minima. With `verify`, each is judged (`judge_one`, the full-turn retry when its u is
   /// above the typical level) and the lowest evidence wins. Without, the cheapest (the first).
   Candidate judge(const cv::Mat& grey, const std::vector<MatchResult>& minima, const DtmThresholds& t,
@@ -1115,6 +1150,7 @@ class Dtm final : public DtmTracker {
     t.reacquire = m + kReacquireSpreads * s;
     t.lost = m + kLostSpreads * s;
     if (evidence_.size() < kMinCalibrationSamples) t.lost = std::max(t.lost, kUncalibratedLost);
+    t.level = m;
     t.spread = s;
     return t;
   }

@@ -493,7 +493,8 @@ class LapScene {
 
 // A 60 px target turning 7.5° per frame: at the last frame's angle its template is 4 px off at the rim, and the
 // proposal misses it on some frames of every lap; turned by the predicted angle, it tracks every frame (the
-// benchmark's 1280×960 frames: 6 frames of 192 missed without the prediction, 0 with).
+// benchmark's 1280×960 frames: 1 frame of 192 missed without the prediction, 0 with; 6 without it before
+// `hold_distinct` held five of them).
 TEST(Dtm, TheProposalIsTurnedByThePredictedTurn) {
   const LapScene scene(60, 7.5, {1280, 960});
   const auto not_tracking = [&](bool predict) {
@@ -510,7 +511,7 @@ TEST(Dtm, TheProposalIsTurnedByThePredictedTurn) {
   };
   const int with = not_tracking(true), without = not_tracking(false);
   EXPECT_EQ(with, 0);
-  EXPECT_GE(without, 4);
+  EXPECT_GE(without, 1);
 }
 
 // A constant-size target for 3000 frames (the benchmark's sequence: 60 px, 1280×960, 7.5° per frame). Each update
@@ -521,7 +522,8 @@ TEST(Dtm, TheProposalIsTurnedByThePredictedTurn) {
 // within 3 px on all but a few frames (measured: every frame; 9 of 3000 with `motion_prior`, lost at one phase of
 // the lap, where the match is a pixel off with every setting, and found again at once).
 // With `anchor_update` off the scale walks away from 1 (measured: 1.4 %); with `predict_turn` off (the proposal
-// turned by the last angle, 7.5° behind) the box is off on many frames (measured: 134).
+// turned by the last angle, 7.5° behind) the box is off on many frames (measured: 60; 137 before `hold_distinct`
+// held the frames where the proposal is a few pixels off but still stands out).
 struct LongRun {
   double worst_scale = 0.0;  // max |log scale|
   int missed = 0;            // frames without a box, or with the box 3 px or more off
@@ -548,7 +550,7 @@ TEST(Dtm, AConstantSizeTargetIsHeldOverALongRun) {
   EXPECT_GT(run_long(unanchored).worst_scale, std::log(1.01));
   DtmParams unpredicted;
   unpredicted.predict_turn = false;
-  EXPECT_GT(run_long(unpredicted).missed, 100);
+  EXPECT_GT(run_long(unpredicted).missed, 30);
 }
 
 // After a loss the whole frame is searched through the pyramid: the reduced template over the reduced frame, its
@@ -1006,6 +1008,36 @@ TEST(Dtm, TheMotionPriorKeepsTheTargetWhereAnEqualTwinIsInTheWindow) {
   };
   EXPECT_EQ(away(true), 0);
   EXPECT_GE(away(false), 8);  // measured: 17 of the 40
+}
+
+}  // namespace
+}  // namespace tmtrack
+
+namespace tmtrack {
+namespace {
+
+// A target over a background that changes behind it: a textured square in the middle of its box, over black space,
+// while a lit limb (the Earth's, in the `satellite` scene: grey 80) sweeps across the frame and under the target. Half of
+// the box is background, so the evidence against the space-backed template rises far past the calm period's level
+// though nothing covers the target; it still stands out from everything else in its window.
+TEST(Dtm, ABackgroundChangingBehindTheTargetDoesNotEndTheTrack) {
+  const cv::Mat texture = clutter({25, 25}, 91);
+  const auto centre = [](int t) { return Point{80.0 + 1.5 * t, 100.0 + 0.5 * t}; };
+  const auto frame = [&](int t) {
+    cv::Mat image(200, 260, CV_8U, cv::Scalar(8));
+    const int limb = 40 + 6 * t;  // left of it, the lit Earth
+    if (limb > 0) image(cv::Rect(0, 0, std::min(limb, image.cols), image.rows)).setTo(cv::Scalar(80));
+    const Point c = centre(t);
+    texture.copyTo(image(cv::Rect(static_cast<int>(std::lround(c.x - 12.5)), static_cast<int>(std::lround(c.y - 12.5)),
+                                  25, 25)));
+    return with_noise(image, 3.0, t);
+  };
+  DtmParams hold, no_hold;
+  no_hold.hold_distinct = false;
+  // Measured: the evidence rises from 0.005 to 0.25 against a target threshold of 0.15, while the best rival in the
+  // window stays at 0.55-0.63. Held on all 40 frames; without `hold_distinct`, lost from frame 9 on (8 of 40 held).
+  EXPECT_EQ(frames_held(hold, frame, centre, kSize, 40), 40);
+  EXPECT_LE(frames_held(no_hold, frame, centre, kSize, 40), 20);
 }
 
 }  // namespace

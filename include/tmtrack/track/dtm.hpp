@@ -24,6 +24,9 @@
 ///       is re-estimated;
 ///     - else the whole frame is searched in the same frame (`global_check`): its best match with e ≤ m + 3s
 ///       and below the window's is taken, status `reacquired`;
+///     - else, when the window's match stands out from its window's other minima (`hold_distinct`:
+///       e < (m + r)/2, r the best rival's evidence), `tracking`, without a template update or a calibration
+///       sample;
 ///     - else `lost`: no box, the predictor is not fed, and the next frames search the whole frame until a match
 ///       with e ≤ m + 3s is found (`reacquired`, the predictor restarts from it).
 ///     Without `verify`, the paper's rules on the ring cost d_M: d_M > T_d is `lost`; after a loss d_M ≤ T_d is
@@ -118,6 +121,7 @@ struct DtmParams {
   bool global_check = true;
   bool refine = true;
   bool motion_prior = false;
+  bool hold_distinct = true;
   double coherence_weight = 0.0;
   bool robust_update = true;
 
@@ -298,6 +302,16 @@ struct DtmParams {
              "whole-frame searches (re-acquisition, the global check) have none. Beyond the paper. Off by default: "
              "on the real sequences it paid on the development half only (docs/dtm.md, session 16). Typical false.",
              "", ""});
+    v.field("hold_distinct", hold_distinct,
+            {"A window match whose evidence is past the target's threshold (e > m + 6s) is still the target while it "
+             "stands out from the window's other minima: its evidence e nearer the target's typical level m than "
+             "the best rival's r (e < (m + r)/2, the rivals being up to 3 other distinct minima of the rings' cost "
+             "in the window, verified). The frame is then `tracking`: its position, angle and scale are measured, "
+             "but it neither updates the template nor enters the thresholds' calibration. A loss then needs "
+             "evidence that the target is gone (nothing in the window stands out), not only a cost past a calm "
+             "period's level, so a background changing behind the target does not end the track. Beyond the "
+             "paper. Typical true.",
+             "", ""});
     v.field("coherence_weight", coherence_weight,
             {"Weight of the rings' disagreement on one rotation, 1 − coherence (MatchResult::coherence), added to "
              "e, ≥ 0: a mirror image or a texture that only shares the rings' statistics has rings turned "
@@ -332,6 +346,7 @@ struct DtmThresholds {
   double typical = 0.0;    ///< verification: evidence e up to this is typical (above it: the full-turn retry)
   double lost = 0.0;       ///< verification: a match with e above this is not the target
   double reacquire = 0.0;  ///< verification: a whole-frame match is accepted, and the template updated, up to this
+  double level = 0.0;      ///< verification: m, the typical evidence e (its median) the thresholds above are m + k·s of
   double spread = 0.0;     ///< verification: s, the spread of the evidence e the thresholds above are m + k·s of
 };
 
