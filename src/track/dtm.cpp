@@ -655,14 +655,19 @@ class Dtm final : public DtmTracker {
     coasting_ = 0;
     r.status = Status::tracking;
     predictor_.add(frame_index_, r.measured);
-    // A match held past the target's threshold (`hold_distinct`) is the target, but not a typical frame of it: the
-    // calibration leaves it out (the thresholds it is judged by would widen), and it is past the template update's
-    // bar; its position, angle and scale are measured as on any tracking frame.
+    // A match held past the target's threshold (`hold_distinct`) places the target, and that is all it is trusted
+    // for: it is not a typical frame of it (partly covered, or changed), so it feeds the predictor and the angle's
+    // history but neither the calibration (the thresholds it is judged by would widen), nor the scale (a partly
+    // covered target's size is misread: occlusion seed 202 was then found again five frames late), the
+    // orientation's anchor or the template.
     const bool held = params_.verify && chosen.evidence > t.lost;
-    if (!held) {
-      remember(costs_, match.cost);
-      if (params_.verify) remember(evidence_, chosen.evidence);
+    r.box = box_at(r.measured);
+    if (held) {
+      remember_turn(chosen.angle);
+      return r;
     }
+    remember(costs_, match.cost);
+    if (params_.verify) remember(evidence_, chosen.evidence);
     // The working image's part around the match, for the scale estimate and the template update.
     const MatchResult local = in_region(f, chosen.match);
     if (params_.verify && params_.align_update && params_.anchor_update) anchor_angle(f.grey, local, chosen);

@@ -74,8 +74,9 @@ std::string mil_init_check(cv::Size /*frame*/, const cv::Rect2d& box) {
 /// grid's loop tests the window's height against the frame's width and its width against the frame's height (the two
 /// are swapped), so a box wider than the scaled frame is tall, or taller than it is wide, gives an empty grid, which
 /// init then indexes (SIGSEGV, found by fuzz_update). And init draws negatives from the grid until it has 300 with an
-/// overlap under 0.2 with the box: forever when no window has one. This replays that arithmetic (checked against
-/// OpenCV itself on 600 random frames and boxes, each in a child process: every crash, hang and success predicted).
+/// overlap under 0.2 with the box: forever when no window has one. This replays that arithmetic; the soak test
+/// TldSoak.RefusesExactlyTheBoxesOpenCvCrashesOrHangsOn checks it against OpenCV itself on random frames and boxes,
+/// each in a child process (session 17: 600 of 600 crashes, hangs and successes predicted).
 std::string tld_init_check(cv::Size frame, const cv::Rect2d& box) {
   constexpr double kMinSide = 20.0;      // TLD's smallest window side
   constexpr double kScaleStep = 1.2;     // TrackerTLD::Params::scaleStep

@@ -306,8 +306,8 @@ struct DtmParams {
             {"A window match whose evidence is past the target's threshold (e > m + 6s) is still the target while it "
              "stands out from the window's other minima: its evidence e nearer the target's typical level m than "
              "the best rival's r (e < (m + r)/2, the rivals being up to 3 other distinct minima of the rings' cost "
-             "in the window, verified). The frame is then `tracking`: its position, angle and scale are measured, "
-             "but it neither updates the template nor enters the thresholds' calibration. A loss then needs "
+             "in the window, verified). The frame is then `tracking`: its position and angle are measured, but it "
+             "updates neither the scale, nor the template, nor the thresholds' calibration. A loss then needs "
              "evidence that the target is gone (nothing in the window stands out), not only a cost past a calm "
              "period's level, so a background changing behind the target does not end the track. Beyond the "
              "paper. Typical true.",
