@@ -69,7 +69,6 @@ DtmParams DtmParams::effective() const {
     p.align_update = false;
     p.anchor_update = false;
     p.predict_turn = false;
-    p.motion_prior = false;
     p.hold_distinct = false;
     p.scale = false;
     p.pyramid = false;
@@ -146,8 +145,6 @@ constexpr int kPyramidCandidates = 8;
 
 /// `hold_distinct`: the other minima of the window judged as rivals.
 constexpr int kDistinctRivals = 3;
-/// `motion_prior`: a jump costs at most this many spreads of the evidence (the typical band's width).
-constexpr double kJumpSpreads = kTypicalSpreads;
 
 /// The range of the scale estimate (target size over its initial size): the working image is the frame resampled
 /// by its inverse, so 4 (a target grown 4×) works at a quarter of the frame's resolution and 0.25 at 4 times it.
@@ -417,27 +414,10 @@ Robust robust(const std::deque<double>& values) {
 struct Candidate {
   MatchResult match;      // in the coordinates of the grey image searched
   double evidence = kInf;  // e: u, plus the coherence term
-  double posterior = kInf;  // e plus the motion prior's cost (`motion_prior`, in the window; else e)
   double u = kNaN;         // u against the current template
   double angle = 0.0;      // the angle the match was turned back by
   Disc sample;             // the match turned back, over the disc
   [[nodiscard]] bool found() const { return match.found; }
-};
-
-/// `motion_prior`: the cost, in evidence units, of a match whose square is centred at (x, y) in the grey image
-/// searched: s·min(d²/(2σ²), kJumpSpreads), d its distance from the predicted centre. 0 everywhere when off
-/// (weight 0): the whole-frame searches, the paper's rules.
-struct MotionPrior {
-  Point predicted;           // the square's predicted centre in the grey image searched
-  double inv_two_var = 0.0;  // 1/(2σ²), per squared working pixel
-  double weight = 0.0;       // s, the evidence's spread
-  [[nodiscard]] bool active() const { return weight > 0.0; }
-  [[nodiscard]] double operator()(double x, double y) const {
-    if (!active()) return 0.0;
-    const double dx = x - predicted.x, dy = y - predicted.y;
-    return weight * std::min((dx * dx + dy * dy) * inv_two_var, kJumpSpreads);
-  }
-  [[nodiscard]] double operator()(const MatchResult& m) const { return (*this)(m.centre.x, m.centre.y); }
 };
 
 class Dtm final : public DtmTracker {
@@ -584,13 +564,7 @@ class Dtm final : public DtmTracker {
       if (!region.empty()) {
         f.region = region;
         f.grey = working_grey(frame, region, k);
-        MotionPrior prior;
-        if (params_.verify && params_.motion_prior) {
-          prior.predicted = {square_centre.x - region.x, square_centre.y - region.y};
-          prior.inv_two_var = 1.0 / (2.0 * t.distance * t.distance);  // σ = D_t
-          prior.weight = t.spread;
-        }
-        chosen = search_window(f.grey, positions - region.tl(), hint - region.tl(), t, prior);
+        chosen = search_window(f.grey, positions - region.tl(), hint - region.tl(), t);
         if (chosen.found()) shift(chosen, region.tl());
       }
       if (params_.verify && params_.global_check && !(chosen.evidence <= t.lost)) {
@@ -740,12 +714,11 @@ class Dtm final : public DtmTracker {
   /// Otherwise, and without it, the rings' search over the whole window: its best minimum and up to `candidates` − 1
   /// distinct runners-up whose ring cost is below `DtmThresholds::runner_up`, judged; the best of those and the
   /// proposal is the match (without `verify`: the rings' minimum).
-  Candidate search_window(const cv::Mat& grey, const cv::Rect& positions, cv::Point hint, const DtmThresholds& t,
-                          const MotionPrior& prior) {
+  Candidate search_window(const cv::Mat& grey, const cv::Rect& positions, cv::Point hint, const DtmThresholds& t) {
     SearchOptions options = base_options();
     Candidate proposed;
     if (params_.verify && params_.turned_proposal) {
-      if (const std::optional<MatchResult> p = turned_proposal(grey, positions, prior)) {
+      if (const std::optional<MatchResult> p = turned_proposal(grey, positions)) {
         // The proposal, and the rings' minimum near it: the ZNCC over the square keeps the pixels' layout, the
         // rings' cost over the disc ignores the square's corners (often background, which biases the ZNCC peak)
         // and their phase is a second reading of the angle. Both judged; the rings' alone when within a pixel.
@@ -756,10 +729,10 @@ class Dtm final : public DtmTracker {
         local.strategy = SearchStrategy::exhaustive;
         const MatchResult ring = matcher_->search(grey, near, local, p->top_left);
         last_positions_ += ring.positions;
-        if (ring.found) proposed = judge_one(grey, ring, kInf, prior, predicted_angle());
+        if (ring.found) proposed = judge_one(grey, ring, kInf, predicted_angle());
         if (!ring.found || !within_a_pixel(ring, *p)) {
-          Candidate c = judge_one(grey, *p, kInf, prior);
-          if (c.posterior < proposed.posterior) {
+          Candidate c = judge_one(grey, *p, kInf);
+          if (c.evidence < proposed.evidence) {
             // Its ring cost, so the thresholds on the cost see it like any minimum (measured once it is kept).
             // (At the frame's edge the refined square may reach past it: then at the nearest square inside.)
             const cv::Point at(std::clamp(c.match.top_left.x, 0, grey.cols - size_),
@@ -768,7 +741,7 @@ class Dtm final : public DtmTracker {
             std::swap(proposed, c);
           }
         }
-        if (proposed.posterior <= t.typical) return proposed;
+        if (proposed.evidence <= t.typical) return proposed;
       }
     }
     options.strategy = params_.window_search;
@@ -776,8 +749,8 @@ class Dtm final : public DtmTracker {
     options.runner_up_max_cost = t.runner_up;
     const std::vector<MatchResult> minima = matcher_->search_minima(grey, positions, options, hint);
     last_positions_ += minima.front().positions;
-    Candidate best = judge(grey, minima, t, prior);
-    return proposed.posterior < best.posterior ? proposed : best;
+    Candidate best = judge(grey, minima, t);
+    return proposed.evidence < best.evidence ? proposed : best;
   }
 
   /// The angle of a tracking frame, for the next frame's predicted angle: kept, unwrapped (each the nearest turn of
@@ -827,8 +800,7 @@ class Dtm final : public DtmTracker {
   /// `turned_proposal`: the best ZNCC match over `positions` (top-left corners in `grey`) of the template turned
   /// by the predicted angle (`predicted_angle`), at its sub-pixel peak (none when the window is smaller than the
   /// template); its ring cost is not measured (NaN).
-  std::optional<MatchResult> turned_proposal(const cv::Mat& grey, const cv::Rect& positions,
-                                            const MotionPrior& prior) {
+  std::optional<MatchResult> turned_proposal(const cv::Mat& grey, const cv::Rect& positions) {
     const cv::Rect area = cv::Rect(positions.x, positions.y, positions.width + size_ - 1,
                                    positions.height + size_ - 1) &
                           cv::Rect(0, 0, grey.cols, grey.rows);
@@ -842,8 +814,7 @@ class Dtm final : public DtmTracker {
     if (!params_.pyramid || size_ / 2 < kPyramidMinSize) {
       zncc = full.correlate(grey(area), nullptr);
       last_positions_ += static_cast<int>(zncc.total());
-      double score = 0.0;
-      best = peak(zncc, area.tl(), 1, prior, score);
+      cv::minMaxLoc(zncc, nullptr, nullptr, nullptr, &best);
     } else {
       // Coarse to fine: the template and the window reduced by 2 give kProposalCandidates distinct peaks (each
       // outside the others' full-resolution search); each is searched at full resolution within kProposalFine
@@ -866,7 +837,8 @@ class Dtm final : public DtmTracker {
       const int suppress = kProposalFine;
       for (int k = 0; k < kProposalCandidates; ++k) {
         double score = 0.0;
-        const cv::Point at = peak(map, area.tl(), 2, prior, score);
+        cv::Point at;
+        cv::minMaxLoc(map, nullptr, &score, nullptr, &at);
         if (!(score > -1.0)) break;
         cv::rectangle(map, cv::Rect(at.x - suppress, at.y - suppress, 2 * suppress + 1, 2 * suppress + 1),
                       cv::Scalar(-std::numeric_limits<float>::max()), cv::FILLED);
@@ -880,8 +852,8 @@ class Dtm final : public DtmTracker {
         cv::Mat fine_map = full.correlate(grey(roi), nullptr);
         last_positions_ += static_cast<int>(fine_map.total());
         double fine_score = 0.0;
-        const cv::Point fine_peak = peak(fine_map, roi.tl(), 1, prior, fine_score);
-        fine_score -= prior(roi.x + fine_peak.x + size_ / 2.0, roi.y + fine_peak.y + size_ / 2.0);
+        cv::Point fine_peak;
+        cv::minMaxLoc(fine_map, nullptr, &fine_score, nullptr, &fine_peak);
         if (fine_score > best_score) {
           best_score = fine_score;
           best = fine_peak;
@@ -902,49 +874,6 @@ class Dtm final : public DtmTracker {
     m.centre = {m.top_left.x + size_ / 2.0 + dx, m.top_left.y + size_ / 2.0 + dy};
     m.rotation = predicted_angle();
     return m;
-  }
-
-  /// The peak of a ZNCC map whose element (x, y) scores the square at top-left origin + spacing·(x, y) (in the grey
-  /// image's coordinates, `spacing` its pixels per map element): the maximum of the map less the motion prior's
-  /// cost at each square's centre, then, uphill on the map itself, its own local maximum there (the prior chooses
-  /// which peak, the map places it: a broad peak is not pulled toward the prediction). The map's maximum without
-  /// the prior. `score` receives the map's value at the peak.
-  [[nodiscard]] cv::Point peak(const cv::Mat& map, cv::Point origin, int spacing, const MotionPrior& prior,
-                               double& score) const {
-    cv::Point at;
-    if (!prior.active()) {
-      cv::minMaxLoc(map, nullptr, &score, nullptr, &at);
-      return at;
-    }
-    double best = -kInf;
-    for (int y = 0; y < map.rows; ++y) {
-      const float* row = map.ptr<float>(y);
-      const double cy = origin.y + spacing * y + size_ / 2.0;
-      for (int x = 0; x < map.cols; ++x) {
-        const double v = row[x] - prior(origin.x + spacing * x + size_ / 2.0, cy);
-        if (v > best) {
-          best = v;
-          at = {x, y};
-        }
-      }
-    }
-    for (bool climbed = true; climbed;) {  // steepest ascent over the eight neighbours
-      climbed = false;
-      cv::Point next = at;
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          const cv::Point q(at.x + dx, at.y + dy);
-          if (q.x < 0 || q.y < 0 || q.x >= map.cols || q.y >= map.rows) continue;
-          if (map.at<float>(q) > map.at<float>(next)) next = q;
-        }
-      }
-      if (next != at) {
-        at = next;
-        climbed = true;
-      }
-    }
-    score = map.at<float>(at);
-    return at;
   }
 
   /// turned_template_ = the template's N×N square turned about its centre by `angle` degrees (the inverse of
@@ -981,7 +910,7 @@ class Dtm final : public DtmTracker {
                                                 ? pyramid_search(f.grey, positions, options, hint)
                                                 : matcher_->search_minima(f.grey, positions, options, hint);
     last_positions_ += minima.front().positions;
-    return judge(f.grey, minima, t, MotionPrior{});
+    return judge(f.grey, minima, t);
   }
 
   /// `hold_distinct`: true when a match (in the coordinates of `grey`, the window's region) stands out from the
@@ -1001,26 +930,24 @@ class Dtm final : public DtmTracker {
     double rival = kInf;
     for (const MatchResult& m : minima) {
       if (!m.found || same_place(m, match)) continue;
-      rival = std::min(rival, judge_one(grey, m, t.typical, MotionPrior{}).evidence);
+      rival = std::min(rival, judge_one(grey, m, t.typical).evidence);
     }
     return std::isfinite(rival) && e < (t.level + rival) / 2.0;
   }
 
   /// The best of a search's minima. With `verify`, each is judged (`judge_one`, the full-turn retry when its u is
   /// above the typical level) and the lowest evidence wins. Without, the cheapest (the first).
-  Candidate judge(const cv::Mat& grey, const std::vector<MatchResult>& minima, const DtmThresholds& t,
-                  const MotionPrior& prior) {
+  Candidate judge(const cv::Mat& grey, const std::vector<MatchResult>& minima, const DtmThresholds& t) {
     Candidate best;
     if (!params_.verify) {
       best.match = minima.front();
       best.evidence = best.match.found ? best.match.cost : kInf;
-      best.posterior = best.evidence;
       return best;
     }
     for (const MatchResult& m : minima) {
       if (!m.found) continue;
-      Candidate c = judge_one(grey, m, t.typical, prior);
-      if (c.posterior < best.posterior) std::swap(best, c);
+      Candidate c = judge_one(grey, m, t.typical);
+      if (c.evidence < best.evidence) std::swap(best, c);
     }
     return best;
   }
@@ -1028,8 +955,7 @@ class Dtm final : public DtmTracker {
   /// One match verified (`verify`: at the rings' angle, retried over a full turn when its u is above `bound`; at
   /// `other_angle` too when it is finite, the lower u kept), moved to its lowest u (`refine`), and its evidence
   /// e = u + coherence_weight·(1 − coherence).
-  Candidate judge_one(const cv::Mat& grey, const MatchResult& m, double bound, const MotionPrior& prior,
-                      double other_angle = kNaN) {
+  Candidate judge_one(const cv::Mat& grey, const MatchResult& m, double bound, double other_angle = kNaN) {
     Candidate c;
     c.match = m;
     c.u = verify(grey, m, bound, c.sample, c.angle);
@@ -1048,7 +974,6 @@ class Dtm final : public DtmTracker {
     if (params_.coherence_weight > 0.0 && std::isfinite(m.coherence)) {
       c.evidence += params_.coherence_weight * (1.0 - m.coherence);
     }
-    c.posterior = c.evidence + prior(c.match);
     return c;
   }
 

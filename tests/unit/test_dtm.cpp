@@ -519,8 +519,7 @@ TEST(Dtm, TheProposalIsTurnedByThePredictedTurn) {
 // `anchor_update` the template's own orientation is a random walk of those angles' errors, the first template
 // (the scale estimate's anchor) stops fitting, and session 14's tracker walked this target's scale to 0.25 by frame
 // 1800 and lost it. With the defaults the scale stays within half a percent of 1 (measured: exactly 1) and the box
-// within 3 px on all but a few frames (measured: every frame; 9 of 3000 with `motion_prior`, lost at one phase of
-// the lap, where the match is a pixel off with every setting, and found again at once).
+// within 3 px on all but a few frames (measured: every frame).
 // With `anchor_update` off the scale walks away from 1 (measured: 1.4 %); with `predict_turn` off (the proposal
 // turned by the last angle, 7.5° behind) the box is off on many frames (measured: 60; 137 before `hold_distinct`
 // held the frames where the proposal is a few pixels off but still stands out).
@@ -979,35 +978,6 @@ TEST(Dtm, TheWindowAroundTheLastPositionHoldsATargetWhoseMotionReverses) {
     EXPECT_GE(held(true), 38) << "seed " << seed;
     EXPECT_LE(held(false), 30) << "seed " << seed;
   }
-}
-
-// Two identical targets 40 px apart, both inside the window (3.5 × the box), each frame's noise their only
-// difference: their evidence differs by the noise alone, well within two spreads. With the motion prior the match
-// stays on the tracked one on every frame; judged by the evidence alone it is the twin on some frames (whichever
-// the noise favours: 17 of 40 frames).
-TEST(Dtm, TheMotionPriorKeepsTheTargetWhereAnEqualTwinIsInTheWindow) {
-  const cv::Mat background = clutter({260, 200}, 83);
-  const cv::Mat texture = clutter({kSize, kSize}, 84);
-  const cv::Rect target(60, 80, kSize, kSize), twin(100, 80, kSize, kSize);
-  cv::Mat scene = background.clone();
-  texture.copyTo(scene(target));
-  texture.copyTo(scene(twin));
-  const auto away = [&](bool prior) {
-    DtmParams p;
-    p.motion_prior = prior;
-    p.window_scale = 3.5;
-    p.global_check = false;
-    auto tracker = create_dtm(p);
-    tracker->init(scene, Box{60, 80, kSize, kSize});
-    int n = 0;
-    for (int t = 0; t < 40; ++t) {
-      const TrackResult r = tracker->update(with_noise(scene, 6.0, t));
-      n += error(r, Box{60, 80, kSize, kSize}.centre()) < 3.0 ? 0 : 1;
-    }
-    return n;
-  };
-  EXPECT_EQ(away(true), 0);
-  EXPECT_GE(away(false), 8);  // measured: 17 of the 40
 }
 
 }  // namespace

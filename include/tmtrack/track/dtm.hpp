@@ -120,7 +120,6 @@ struct DtmParams {
   bool predict_turn = true;
   bool global_check = true;
   bool refine = true;
-  bool motion_prior = false;
   bool hold_distinct = true;
   double coherence_weight = 0.0;
   bool robust_update = true;
@@ -292,15 +291,6 @@ struct DtmParams {
             {"Move each verified minimum by a one-pixel step (along x, y or both) to where its disagreement u with "
              "the template is lower: the rings' cost is rotation-invariant and nearly flat over a few pixels of the "
              "target, the verification is not. Typical true.",
-             "", ""});
-    v.field("motion_prior", motion_prior,
-            {"Judge the window's matches by their evidence plus the cost of their distance d from the predicted "
-             "position, s·min(d²/(2·D_t²), 2): s the spread of the evidence, D_t the paper's sudden-change "
-             "distance (N/4, or distance_threshold), a jump anywhere costing at most 2 spreads (the typical band's "
-             "width; a truncated Gaussian, robust to a real jump). A look-alike far from where the target is "
-             "expected must agree better by that much; the turned proposal's peak is chosen the same way. The "
-             "whole-frame searches (re-acquisition, the global check) have none. Beyond the paper. Off by default: "
-             "on the real sequences it paid on the development half only (docs/dtm.md, session 16). Typical false.",
              "", ""});
     v.field("hold_distinct", hold_distinct,
             {"A window match whose evidence is past the target's threshold (e > m + 6s) is still the target while it "
