@@ -401,10 +401,9 @@ class Dtm final : public DtmTracker {
     // history but neither the calibration (the thresholds it is judged by would widen), nor the scale (a partly
     // covered target's size is misread: occlusion seed 202 was then found again five frames late), the
     // orientation's anchor or the template.
-    const bool held = params_.verify && chosen.evidence > t.lost;
-    r.box = box_at(r.measured);
-    if (held) {
+    if (params_.verify && chosen.evidence > t.lost) {  // held
       remember_turn(chosen.angle);
+      r.box = box_at(r.measured);
       return r;
     }
     remember(costs_, match.cost);
