@@ -980,16 +980,10 @@ TEST(Dtm, TheWindowAroundTheLastPositionHoldsATargetWhoseMotionReverses) {
   }
 }
 
-}  // namespace
-}  // namespace tmtrack
-
-namespace tmtrack {
-namespace {
-
 // A target over a background that changes behind it: a textured square in the middle of its box, over black space,
-// while a lit limb (the Earth's, in the `satellite` scene: grey 80) sweeps across the frame and under the target. Half of
-// the box is background, so the evidence against the space-backed template rises far past the calm period's level
-// though nothing covers the target; it still stands out from everything else in its window.
+// while a lit limb (the Earth's, in the `satellite` scene: grey 80) sweeps across the frame and under the target.
+// Half of the box is background, so the evidence against the space-backed template rises far past the calm period's
+// level though nothing covers the target; it still stands out from everything else in its window.
 TEST(Dtm, ABackgroundChangingBehindTheTargetDoesNotEndTheTrack) {
   const cv::Mat texture = clutter({25, 25}, 91);
   const auto centre = [](int t) { return Point{80.0 + 1.5 * t, 100.0 + 0.5 * t}; };
