@@ -304,6 +304,7 @@ class Dtm final : public DtmTracker {
 
     Candidate chosen;
     Status status = Status::tracking;
+    bool held = false;  // `hold_distinct`: a window match past the target's threshold, kept
     if (lost_) {
       chosen = search_whole(f, hint, t);
       if (!params_.verify) {
@@ -348,10 +349,11 @@ class Dtm final : public DtmTracker {
           }
         }
       }
-      if (params_.verify && chosen.evidence > t.lost &&
-          !(params_.hold_distinct && chosen.found() && f.region.area() > 0 && status == Status::tracking &&
-            stands_out(f.grey, positions - f.region.tl(), in_region(f, chosen.match), chosen.evidence, t))) {
-        chosen = {};
+      if (params_.verify && chosen.evidence > t.lost) {
+        // Past the target's threshold (a re-acquired match never is): held while it stands out, else lost.
+        held = params_.hold_distinct && chosen.found() &&
+               stands_out(f.grey, positions - f.region.tl(), in_region(f, chosen.match), chosen.evidence, t);
+        if (!held) chosen = {};
       }
       if (!params_.verify && chosen.found() && chosen.match.cost > t.occlusion) chosen = {};
     }
@@ -401,7 +403,7 @@ class Dtm final : public DtmTracker {
     // history but neither the calibration (the thresholds it is judged by would widen), nor the scale (a partly
     // covered target's size is misread: occlusion seed 202 was then found again five frames late), the
     // orientation's anchor or the template.
-    if (params_.verify && chosen.evidence > t.lost) {  // held
+    if (held) {
       remember_turn(chosen.angle);
       r.box = box_at(r.measured);
       return r;
