@@ -16,6 +16,7 @@
 
 #include "match/prepared_ncc.hpp"
 #include "match/subpixel.hpp"
+#include "track/dtm_disc.hpp"
 #include "track/dtm_kernels.hpp"
 #include "tmtrack/core/error.hpp"
 #include "tmtrack/match/similarity.hpp"
@@ -83,13 +84,11 @@ constexpr int kDistinctRivals = 3;
 constexpr double kMinScale = 0.25;
 constexpr double kMaxScale = 8.0;
 
+using dtm_disc::Moments;
+using dtm_disc::moments;
 using dtm_kernels::blend_inliers;
 using dtm_kernels::Disc;
-using dtm_kernels::disc_sums;
-using dtm_kernels::gather;
-using dtm_kernels::kSumOrigin;
 using dtm_kernels::Reference;
-using dtm_kernels::sample_inside;
 using dtm_kernels::squared_residuals;
 using dtm_kernels::turn_square;
 using dtm_kernels::working_grey;
@@ -162,23 +161,7 @@ class Dtm final : public DtmTracker {
     template_ = patch_with_margin(grey, square, size_);
     matcher_->set_template(template_);
     coarse_template_stale_ = true;
-    const auto half = static_cast<float>((size_ - 1) / 2.0);  // the disc pixels' offsets from the square's centre
-    disc_dx_.clear();
-    disc_dy_.clear();
-    square_dx_.clear();
-    square_dy_.clear();
-    for (int y = 0; y < size_ + 2; ++y) {  // the (N+2)² patch's pixels from its centre, row by row
-      for (int x = 0; x < size_ + 2; ++x) {
-        square_dx_.push_back(static_cast<float>(x - (size_ + 1) / 2.0));
-        square_dy_.push_back(static_cast<float>(y - (size_ + 1) / 2.0));
-      }
-    }
-    disc_index_.clear();
-    for (const cv::Point& p : matcher_->layout().pixels()) {
-      disc_dx_.push_back(static_cast<float>(p.x) - half);
-      disc_dy_.push_back(static_cast<float>(p.y) - half);
-      disc_index_.push_back((p.y + 1) * (size_ + 2) + p.x + 1);
-    }
+    geometry_ = dtm_disc::Geometry(size_, matcher_->layout());
     refresh_template_disc();
     first_disc_ = template_disc_;
     scale_ = 1.0;
@@ -797,12 +780,10 @@ class Dtm final : public DtmTracker {
     return turned_patch(grey, match, std::isfinite(a) ? a : 0.0);
   }
 
-  /// The frame around the sub-pixel match turned by −`angle` degrees, as an (N+2)×(N+2) CV_32F patch: sampled
-  /// like the disc (`sample_points`) at the patch's pixels, its pixel-index centre on the match.
+  /// The frame around the sub-pixel match turned by −`angle` degrees, as an (N+2)×(N+2) CV_32F patch like the
+  /// template (at the target's zoom in the working image).
   [[nodiscard]] cv::Mat turned_patch(const cv::Mat& grey, const MatchResult& match, double angle) const {
-    cv::Mat patch(size_ + 2, size_ + 2, CV_32F);  // continuous: its pixels in row order, as square_dx_
-    sample_points(grey, match, angle, square_dx_, square_dy_, patch.ptr<float>());
-    return patch;
+    return geometry_.turned_patch(grey, match, angle, zoom_);
   }
 
   /// The disagreement of the match with the template once turned back to the template's orientation, the rotation
@@ -850,7 +831,7 @@ class Dtm final : public DtmTracker {
       }
       const std::array<Moments, 4> m = moments(template_disc_, samples);
       std::array<double, 4> u{};
-      for (std::size_t i = 0; i < 4; ++i) u[i] = disagreement(m[i]);
+      for (std::size_t i = 0; i < 4; ++i) u[i] = dtm_disc::disagreement(m[i]);
       const std::size_t x = u[0] < u[1] ? 0 : 1, y = u[2] < u[3] ? 2 : 3;  // each axis's better side
       const bool move_x = u[x] < c.u, move_y = u[y] < c.u;
       std::size_t best_i = 4;  // none: no neighbour lowers u
@@ -883,119 +864,19 @@ class Dtm final : public DtmTracker {
     return m;
   }
 
-  /// The disagreement of an aligned patch with the template over the inscribed disc (the pixels a rotation keeps
-  /// inside the square): 1 − ZNCC, 0 = the same up to gain and offset, 1 when either is flat.
-  [[nodiscard]] double disagreement(const Disc& sample) const { return disagreement(template_disc_, sample); }
-  [[nodiscard]] double disagreement(const Reference& reference, const Disc& sample) const {
-    return disagreement(moments(reference, sample));
-  }
-  struct Moments;
-  [[nodiscard]] static double disagreement(const Moments& m) {
-    const double floor = kRingMinContrast * kRingMinContrast;
-    if (!(m.var_a > floor && m.var_b > floor)) return 1.0;
-    return 1.0 - m.cov / std::sqrt(m.var_a * m.var_b);
-  }
+  /// The disagreement of an aligned sample with the template over the disc (dtm_disc::disagreement).
+  [[nodiscard]] double disagreement(const Disc& sample) const { return dtm_disc::disagreement(template_disc_, sample); }
 
-  /// Means, variances and covariance of the template (a) and an aligned patch (b) over the disc.
-  struct Moments {
-    double mean_a = 0.0, mean_b = 0.0, var_a = 0.0, var_b = 0.0, cov = 0.0;
-  };
-  [[nodiscard]] Moments moments(const Disc& sample) const { return moments(template_disc_, sample); }
-  [[nodiscard]] Moments moments(const Reference& reference, const Disc& sample) const {
-    return moments<1>(reference, {&sample})[0];
-  }
-  /// The moments of several samples (of one size) against one reference (the reference's sums taken once).
-  template <std::size_t S>
-  [[nodiscard]] std::array<Moments, S> moments(const Reference& reference,
-                                               const std::array<const Disc*, S>& samples) const {
-    const std::size_t count = samples[0]->size();
-    const auto sw = static_cast<double>(count);
-    const double ma = reference.sx / sw;  // the reference's centred mean
-    std::array<Moments, S> out;
-    for (std::size_t j = 0; j < S; ++j) {
-      std::array<double, 3> v{};
-      disc_sums(reference.disc.data(), samples[j]->data(), count, v.data());
-      const double mb = v[0] / sw;
-      Moments& m = out[j];
-      m.mean_a = ma + kSumOrigin;
-      m.mean_b = mb + kSumOrigin;
-      m.var_a = reference.sxx / sw - ma * ma;
-      m.var_b = v[1] / sw - mb * mb;
-      m.cov = v[2] / sw - ma * mb;
-    }
-    return out;
-  }
-
-  /// The frame around the sub-pixel match turned by −`angle` degrees, sampled bilinearly (the frame's edge repeated)
-  /// at the template's disc pixels in layout order: the disc of `turned_patch` without the rest of the square.
+  /// The frame around the sub-pixel match turned by −`angle` degrees at the template's disc pixels, scaled by
+  /// `zoom` times the target's zoom in the working image.
   void sample_disc(const cv::Mat& grey, const MatchResult& match, double angle, Disc& out, double zoom = 1.0) const {
-    out.resize(disc_dx_.size());
-    sample_points(grey, match, angle, disc_dx_, disc_dy_, out.data(), zoom);
-  }
-
-  /// The frame sampled bilinearly (its edge repeated) at the points (dx_i, dy_i) from the match's pixel-index
-  /// centre (continuous centre − ½), turned by `angle` degrees and scaled by `zoom` times the target's zoom in
-  /// the working image, into out[0 … dxs.size()).
-  void sample_points(const cv::Mat& grey, const MatchResult& match, double angle, const std::vector<float>& dxs,
-                     const std::vector<float>& dys, float* out, double zoom = 1.0) const {
-    const std::size_t count = dxs.size();
-    const double rad = angle * std::acos(-1.0) / 180.0;
-    zoom *= zoom_;  // the target's size in the working image over the template's
-    const auto c = static_cast<float>(zoom * std::cos(rad)), s = static_cast<float>(zoom * std::sin(rad));
-    const auto cx = static_cast<float>(match.centre.x - 0.5), cy = static_cast<float>(match.centre.y - 0.5);
-    const int max_x = grey.cols - 1, max_y = grey.rows - 1;
-    // Inside the frame with a pixel to spare, no sample needs the edge rule (the common case).
-    const double reach = zoom * (size_ + 2) * 0.7072 + 2.0;  // the square's half-diagonal, with its margin
-    const bool inside = cx - reach >= 0 && cy - reach >= 0 && cx + reach <= max_x && cy + reach <= max_y;
-    const auto step = static_cast<std::ptrdiff_t>(grey.step[0]);
-    if (inside) {
-      sample_inside(grey.data, step, cx, cy, c, s, dxs.data(), dys.data(), count, out);
-      return;
-    }
-    // Near the edge, in blocks: first the sample coordinates (a loop the compiler vectorises), then the four
-    // reads of each, clamped to the frame.
-    constexpr std::size_t kBlock = 256;
-    std::array<int, kBlock> xs{}, ys{};
-    std::array<float, kBlock> wxs{}, wys{};
-    for (std::size_t begin = 0; begin < count; begin += kBlock) {
-      const std::size_t n = std::min(kBlock, count - begin);
-      const float* dx = dxs.data() + begin;
-      const float* dy = dys.data() + begin;
-      for (std::size_t i = 0; i < n; ++i) {
-        const float fx = cx + c * dx[i] + s * dy[i], fy = cy - s * dx[i] + c * dy[i];
-        int xa = static_cast<int>(fx), ya = static_cast<int>(fy);  // ⌊·⌋: truncation, corrected below zero
-        xa -= fx < static_cast<float>(xa) ? 1 : 0;
-        ya -= fy < static_cast<float>(ya) ? 1 : 0;
-        xs[i] = xa;
-        ys[i] = ya;
-        wxs[i] = fx - static_cast<float>(xa);
-        wys[i] = fy - static_cast<float>(ya);
-      }
-      for (std::size_t i = 0; i < n; ++i) {
-        const int xa = std::clamp(xs[i], 0, max_x), xb = std::clamp(xs[i] + 1, 0, max_x);
-        const int ya = std::clamp(ys[i], 0, max_y), yb = std::clamp(ys[i] + 1, 0, max_y);
-        const uchar* r0 = grey.data + ya * step;
-        const uchar* r1 = grey.data + yb * step;
-        const float top = static_cast<float>(r0[xa]) + wxs[i] * static_cast<float>(r0[xb] - r0[xa]);
-        const float bottom = static_cast<float>(r1[xa]) + wxs[i] * static_cast<float>(r1[xb] - r1[xa]);
-        out[begin + i] = top + wys[i] * (bottom - top);
-      }
-    }
+    geometry_.sample_disc(grey, match, angle, zoom * zoom_, out);
   }
 
   /// The template's disc pixels in layout order (one side of every verification).
   void refresh_template_disc() {
-    template_disc_.disc = disc_of(template_);
+    template_disc_.disc = geometry_.disc_of(template_);
     template_disc_.update();
-  }
-
-  /// The disc pixels of an (N+2)×(N+2) CV_32F patch like the template, in layout order.
-  [[nodiscard]] Disc disc_of(const cv::Mat& patch) const {
-    CV_Assert(patch.isContinuous() && patch.cols == size_ + 2);
-    const float* p = patch.ptr<float>();
-    Disc disc(disc_index_.size());
-    gather(p, disc_index_.data(), disc.size(), disc.data());
-    return disc;
   }
 
   /// The rotation of the template at the match by the rings' first harmonics (0 when they carry no phase).
@@ -1019,7 +900,7 @@ class Dtm final : public DtmTracker {
     sample_disc(grey, match, c.angle + delta, neighbour_samples_[1]);
     const std::array<Moments, 3> current = moments(template_disc_, samples), first = moments(first_disc_, samples);
     std::array<double, 3> u{};
-    for (std::size_t i = 0; i < 3; ++i) u[i] = disagreement(current[i]) + disagreement(first[i]);
+    for (std::size_t i = 0; i < 3; ++i) u[i] = dtm_disc::disagreement(current[i]) + dtm_disc::disagreement(first[i]);
     const double curvature = u[0] - 2.0 * u[1] + u[2];
     double step = 0.0;  // in units of delta
     if (curvature > 1e-12) {
@@ -1052,7 +933,7 @@ class Dtm final : public DtmTracker {
       samples[i] = &neighbour_samples_[i];
     }
     const std::array<Moments, 3> current = moments(template_disc_, samples), first = moments(first_disc_, samples);
-    for (std::size_t i = 0; i < 3; ++i) u[i] = disagreement(current[i]) + disagreement(first[i]);
+    for (std::size_t i = 0; i < 3; ++i) u[i] = dtm_disc::disagreement(current[i]) + dtm_disc::disagreement(first[i]);
     // The scale changes only when a neighbour beats the current size: a parabola's vertex is biased by any
     // asymmetry of the basin (a still target, u = 0 at 1, would drift). Then toward the better side, by the vertex
     // where the three bend upward (at least half a step, the point where that side starts to win), else a full step.
@@ -1079,7 +960,7 @@ class Dtm final : public DtmTracker {
     } else {
       // Standardised residual per pixel of the square: patch and template each brought to zero mean and unit
       // spread over the disc (the verification's moments).
-      const Moments mo = moments(template_disc_, disc_of(patch));
+      const Moments mo = moments(template_disc_, geometry_.disc_of(patch));
       if (!(mo.var_a > 0.0 && mo.var_b > 0.0)) return;
       const auto ia = static_cast<float>(1.0 / std::sqrt(mo.var_a)), ib = static_cast<float>(1.0 / std::sqrt(mo.var_b));
       const auto ma = static_cast<float>(mo.mean_a), mb = static_cast<float>(mo.mean_b);
@@ -1152,9 +1033,7 @@ class Dtm final : public DtmTracker {
   PreparedTemplate prepared_turned_, prepared_coarse_;  // the proposal's templates (buffers kept between frames)
   std::vector<int> turn_index_;            // turn_template's per-row taps (buffers kept between frames)
   std::vector<float> turn_wx_, turn_wy_;
-  std::vector<int> disc_index_;            // their element indices in an (N+2)² patch
-  std::vector<float> disc_dx_, disc_dy_;   // their offsets from the square's centre (layout order)
-  std::vector<float> square_dx_, square_dy_;  // the (N+2)² patch's pixels' offsets from its centre (row order)
+  dtm_disc::Geometry geometry_;            // where the verification samples the template's disc and square
   std::array<Disc, 8> neighbour_samples_;  // refine's and estimate_scale's samples (buffers kept between frames)
   std::vector<float> residuals_, sorted_;  // `robust_update`'s squared residuals (buffers kept between frames)
   double prior_evidence_ = kMaxPriorCost;
