@@ -14,10 +14,9 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "match/prepared_ncc.hpp"
-#include "match/subpixel.hpp"
 #include "track/dtm_disc.hpp"
 #include "track/dtm_kernels.hpp"
+#include "track/dtm_proposal.hpp"
 #include "tmtrack/core/error.hpp"
 #include "tmtrack/match/similarity.hpp"
 
@@ -64,13 +63,6 @@ constexpr double kRetryTurnDeg = 15.0;
 constexpr int kMaxRefineSteps = 1;
 /// `turned_proposal`: the rings measure the proposal over the positions within this many pixels of it.
 constexpr int kProposalReach = 2;
-/// The turn per frame (the proposal's predicted angle): fitted over this many consecutive tracking frames, and used
-/// when its slope exceeds this many standard errors (Student's t with 3 degrees of freedom: 3.18 at 95 %).
-constexpr std::size_t kTurnFramePoints = 5;
-constexpr double kTurnSignificance = 3.18;
-/// `turned_proposal`: the coarse peaks searched at full resolution, and how far from each (pixels).
-constexpr int kProposalCandidates = 2;
-constexpr int kProposalFine = 2;
 
 /// `pyramid`: the smallest template side a pyramid level may reduce the template to, and the coarse minima refined.
 constexpr int kPyramidMinSize = 12;
@@ -90,7 +82,6 @@ using dtm_kernels::blend_inliers;
 using dtm_kernels::Disc;
 using dtm_kernels::Reference;
 using dtm_kernels::squared_residuals;
-using dtm_kernels::turn_square;
 using dtm_kernels::working_grey;
 using dtm_kernels::working_rect;
 
@@ -125,7 +116,10 @@ struct Candidate {
 class Dtm final : public DtmTracker {
  public:
   explicit Dtm(const DtmParams& params)
-      : declared_(params), params_(params.effective()), predictor_(params_.predictor_params()) {}
+      : declared_(params),
+        params_(params.effective()),
+        predictor_(params_.predictor_params()),
+        turn_(params_.predict_turn) {}
 
   std::string_view name() const override { return "dtm"; }
   std::vector<ParamEntry> params() const override { return param_entries(declared_); }
@@ -170,8 +164,7 @@ class Dtm final : public DtmTracker {
     frame_index_ = 0;
     predictor_.add(frame_index_, box.centre());
     lost_ = false;
-    last_angle_ = 0.0;
-    forget_turn();
+    turn_.reset();
     coasting_ = 0;
     costs_.clear();
     evidence_.clear();
@@ -280,7 +273,7 @@ class Dtm final : public DtmTracker {
       lost_ = true;
       coasting_ = 0;
       r.status = Status::lost;  // no box: the tracker vouches for none
-      forget_turn();
+      turn_.forget();
       return r;
     }
 
@@ -295,7 +288,7 @@ class Dtm final : public DtmTracker {
       predictor_.reset();
       predictor_.add(frame_index_, r.measured);
       r.status = Status::reacquired;
-      forget_turn();
+      turn_.forget();
       r.box = box_at(r.measured);
       return r;
     }
@@ -308,7 +301,7 @@ class Dtm final : public DtmTracker {
     const double dis = last_distance_ * k;
     if (!params_.verify && predictor_.size() >= 2 && dis > t.distance) {
       r.status = Status::coasting;
-      forget_turn();
+      turn_.forget();
       r.box = box_at(r.predicted);
       predictor_.add(frame_index_, r.predicted);
       if (++coasting_ >= params_.max_coasting_frames) lost_ = true;  // search the whole frame next time
@@ -323,7 +316,7 @@ class Dtm final : public DtmTracker {
     // covered target's size is misread: occlusion seed 202 was then found again five frames late), the
     // orientation's anchor or the template.
     if (held) {
-      remember_turn(chosen.angle);
+      turn_.remember(chosen.angle);
       r.box = box_at(r.measured);
       return r;
     }
@@ -332,7 +325,7 @@ class Dtm final : public DtmTracker {
     // The working image's part around the match, for the scale estimate and the template update.
     const MatchResult local = in_region(f, chosen.match);
     if (params_.verify && params_.align_update && params_.anchor_update) anchor_angle(f.grey, local, chosen);
-    remember_turn(chosen.angle);
+    turn_.remember(chosen.angle);
     if (params_.scale) {
       if (params_.verify) {
         estimate_scale(f.grey, local, chosen.angle, &chosen.sample);
@@ -405,7 +398,9 @@ class Dtm final : public DtmTracker {
     SearchOptions options = base_options();
     Candidate proposed;
     if (params_.verify && params_.turned_proposal) {
-      if (const std::optional<MatchResult> p = turned_proposal(grey, positions)) {
+      if (const std::optional<MatchResult> p =
+            proposal_.find(grey, positions, template_, size_, turn_.predicted(),
+                           params_.pyramid && size_ / 2 >= kPyramidMinSize, last_positions_)) {
         // The proposal, and the rings' minimum near it: the ZNCC over the square keeps the pixels' layout, the
         // rings' cost over the disc ignores the square's corners (often background, which biases the ZNCC peak)
         // and their phase is a second reading of the angle. Both judged; the rings' alone when within a pixel.
@@ -416,7 +411,7 @@ class Dtm final : public DtmTracker {
         local.strategy = SearchStrategy::exhaustive;
         const MatchResult ring = matcher_->search(grey, near, local, p->top_left);
         last_positions_ += ring.positions;
-        if (ring.found) proposed = judge_one(grey, ring, kInf, predicted_angle());
+        if (ring.found) proposed = judge_one(grey, ring, kInf, turn_.predicted());
         if (!ring.found || !within_a_pixel(ring, *p)) {
           Candidate c = judge_one(grey, *p, kInf);
           if (c.evidence < proposed.evidence) {
@@ -438,145 +433,6 @@ class Dtm final : public DtmTracker {
     last_positions_ += minima.front().positions;
     Candidate best = judge(grey, minima, t);
     return proposed.evidence < best.evidence ? proposed : best;
-  }
-
-  /// The angle of a tracking frame, for the next frame's predicted angle: kept, unwrapped (each the nearest turn of
-  /// the one before), over the last kTurnFramePoints consecutive tracking frames.
-  void remember_turn(double angle) {
-    angles_.push_back(angles_.empty() ? angle : angles_.back() + std::remainder(angle - angles_.back(), 360.0));
-    if (angles_.size() > kTurnFramePoints) angles_.pop_front();
-    angle_velocity_ = params_.predict_turn ? significant_turn(angles_) : 0.0;
-    last_angle_ = angle;
-  }
-  /// A frame not tracking: the next tracking frame starts the angles' history again.
-  void forget_turn() {
-    angles_.clear();
-    angle_velocity_ = 0.0;
-  }
-
-  /// The target's turn per frame: the least-squares slope of the last frames' angles (consecutive tracking
-  /// frames), when it is significant, more than kTurnSignificance standard errors (the residuals' spread); else 0.
-  /// A target that does not turn shows angles scattered by the verification's noise, and turning its proposal by
-  /// that scatter's slope would only add to it.
-  [[nodiscard]] static double significant_turn(const std::deque<double>& angles) {
-    const std::size_t n = angles.size();
-    if (n < kTurnFramePoints) return 0.0;
-    const double mean_t = (static_cast<double>(n) - 1.0) / 2.0;
-    double mean_a = 0.0;
-    for (const double a : angles) mean_a += a / static_cast<double>(n);
-    double stt = 0.0, sta = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double dt = static_cast<double>(i) - mean_t;
-      stt += dt * dt;
-      sta += dt * (angles[i] - mean_a);
-    }
-    const double slope = sta / stt;
-    double residuals = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double r = angles[i] - (mean_a + slope * (static_cast<double>(i) - mean_t));
-      residuals += r * r;
-    }
-    const double standard_error = std::sqrt(residuals / (static_cast<double>(n) - 2.0) / stt);
-    return std::abs(slope) > kTurnSignificance * standard_error ? slope : 0.0;
-  }
-
-  /// The angle this frame's target is expected at (`predict_turn`): the last tracking frame's plus the significant
-  /// turn per frame.
-  [[nodiscard]] double predicted_angle() const { return last_angle_ + angle_velocity_; }
-
-  /// `turned_proposal`: the best ZNCC match over `positions` (top-left corners in `grey`) of the template turned
-  /// by the predicted angle (`predicted_angle`), at its sub-pixel peak (none when the window is smaller than the
-  /// template); its ring cost is not measured (NaN).
-  std::optional<MatchResult> turned_proposal(const cv::Mat& grey, const cv::Rect& positions) {
-    const cv::Rect area = cv::Rect(positions.x, positions.y, positions.width + size_ - 1,
-                                   positions.height + size_ - 1) &
-                          cv::Rect(0, 0, grey.cols, grey.rows);
-    if (area.width < size_ || area.height < size_) return std::nullopt;
-    turn_template(predicted_angle());
-    PreparedTemplate& full = prepared_turned_;
-    full.assign(turned_template_, Correlation::grey);
-    cv::Mat zncc;    // the ZNCC map the peak is in
-    cv::Point best;  // the peak in zncc, whose element (0, 0) is the top-left corner `origin`
-    cv::Point origin = area.tl();
-    if (!params_.pyramid || size_ / 2 < kPyramidMinSize) {
-      zncc = full.correlate(grey(area), nullptr);
-      last_positions_ += static_cast<int>(zncc.total());
-      cv::minMaxLoc(zncc, nullptr, nullptr, nullptr, &best);
-    } else {
-      // Coarse to fine: the template and the window reduced by 2 give kProposalCandidates distinct peaks (each
-      // outside the others' full-resolution search); each is searched at full resolution within kProposalFine
-      // pixels of it, and the best full-resolution peak is the proposal. A reduced template has a quarter of the
-      // pixels, and a peak that stands out only at full resolution is among the coarse runners-up.
-      // Even sizes: each reduced pixel is the mean of 2×2 (an odd template loses its last row and column).
-      cv::Mat coarse, coarse_template;
-      const int even = size_ & ~1;
-      cv::resize(grey(cv::Rect(area.x, area.y, area.width & ~1, area.height & ~1)), coarse,
-                 cv::Size(area.width / 2, area.height / 2), 0, 0, cv::INTER_AREA);
-      cv::resize(turned_template_(cv::Rect(0, 0, even, even)), coarse_template, cv::Size(even / 2, even / 2), 0, 0,
-                 cv::INTER_AREA);
-      if (coarse.cols < coarse_template.cols || coarse.rows < coarse_template.rows) return std::nullopt;
-      prepared_coarse_.assign(coarse_template, Correlation::grey);
-      cv::Mat map = prepared_coarse_.correlate(coarse, nullptr);
-      last_positions_ += static_cast<int>(map.total());
-      double best_score = -kInf;
-      // Suppressed around each peak: kProposalFine coarse pixels, twice its full-resolution search's reach, so
-      // the next peak's search does not repeat this one's.
-      const int suppress = kProposalFine;
-      for (int k = 0; k < kProposalCandidates; ++k) {
-        double score = 0.0;
-        cv::Point at;
-        cv::minMaxLoc(map, nullptr, &score, nullptr, &at);
-        if (!(score > -1.0)) break;
-        cv::rectangle(map, cv::Rect(at.x - suppress, at.y - suppress, 2 * suppress + 1, 2 * suppress + 1),
-                      cv::Scalar(-std::numeric_limits<float>::max()), cv::FILLED);
-        const cv::Point guess = area.tl() + 2 * at;
-        const cv::Rect fine = cv::Rect(guess.x - kProposalFine, guess.y - kProposalFine, 2 * kProposalFine + 1,
-                                       2 * kProposalFine + 1) &
-                              positions;
-        const cv::Rect roi = cv::Rect(fine.x, fine.y, fine.width + size_ - 1, fine.height + size_ - 1) &
-                             cv::Rect(0, 0, grey.cols, grey.rows);
-        if (roi.width < size_ || roi.height < size_) continue;
-        cv::Mat fine_map = full.correlate(grey(roi), nullptr);
-        last_positions_ += static_cast<int>(fine_map.total());
-        double fine_score = 0.0;
-        cv::Point fine_peak;
-        cv::minMaxLoc(fine_map, nullptr, &fine_score, nullptr, &fine_peak);
-        if (fine_score > best_score) {
-          best_score = fine_score;
-          best = fine_peak;
-          origin = roi.tl();
-          zncc = fine_map;
-        }
-      }
-      if (zncc.empty()) return std::nullopt;
-    }
-    MatchResult m;
-    m.found = true;
-    m.top_left = origin + best;
-    // Sub-pixel, like the rings' minima: the parabola through the peak's negated scores and its two neighbours
-    // along each axis (none at the map's edge).
-    const auto r = [&](int dx, int dy) { return -static_cast<double>(zncc.at<float>(best.y + dy, best.x + dx)); };
-    const double dx = best.x > 0 && best.x + 1 < zncc.cols ? parabola_offset(r(-1, 0), r(0, 0), r(1, 0)) : 0.0;
-    const double dy = best.y > 0 && best.y + 1 < zncc.rows ? parabola_offset(r(0, -1), r(0, 0), r(0, 1)) : 0.0;
-    m.centre = {m.top_left.x + size_ / 2.0 + dx, m.top_left.y + size_ / 2.0 + dy};
-    m.rotation = predicted_angle();
-    return m;
-  }
-
-  /// turned_template_ = the template's N×N square turned about its centre by `angle` degrees (the inverse of
-  /// turned_patch's turn), 8-bit like the grey image so the ZNCC compares like with like: bilinear samples of the
-  /// (N+2)² template, its margin included, the edge repeated beyond it. Made every frame: the template is
-  /// blended, and the angle changes, on nearly every tracking frame.
-  void turn_template(double angle) {
-    turned_template_.create(size_, size_, CV_8U);
-    const double rad = angle * std::acos(-1.0) / 180.0;
-    CV_Assert(template_.isContinuous());
-    turn_index_.resize(static_cast<std::size_t>(size_));
-    turn_wx_.resize(static_cast<std::size_t>(size_));
-    turn_wy_.resize(static_cast<std::size_t>(size_));
-    turn_square(template_.ptr<float>(), size_, static_cast<float>(std::cos(rad)), static_cast<float>(std::sin(rad)),
-                turn_index_.data(), turn_wx_.data(), turn_wy_.data(), turned_template_.data,
-                static_cast<std::ptrdiff_t>(turned_template_.step[0]));
   }
 
   /// The whole working image searched (through the pyramid where the template has room for a level, else by
@@ -1024,15 +880,10 @@ class Dtm final : public DtmTracker {
   std::deque<double> costs_;               // ring costs of the accepted tracking frames (the paper's thresholds)
   std::deque<double> evidence_;            // their evidence e (the decision layer's thresholds)
   Reference template_disc_;                // the template's disc pixels, see refresh_template_disc
-  std::deque<double> angles_;              // the last kTurnFramePoints tracking frames' angles, unwrapped
-  double angle_velocity_ = 0.0;            // their significant turn per frame (significant_turn), else 0
-  double last_angle_ = 0.0;                // the angle the last tracking frame's match was turned back by
-  cv::Mat turned_template_;                // `turned_proposal`: the turned template (buffer reused)
   Reference first_disc_;                   // the first template's (the scale estimate's anchor)
   double scale_ = 1.0;                     // the target's size over its initial size
-  PreparedTemplate prepared_turned_, prepared_coarse_;  // the proposal's templates (buffers kept between frames)
-  std::vector<int> turn_index_;            // turn_template's per-row taps (buffers kept between frames)
-  std::vector<float> turn_wx_, turn_wy_;
+  dtm_proposal::TurnPredictor turn_;       // the angle the target is expected at (`predict_turn`)
+  dtm_proposal::TurnedProposal proposal_;  // `turned_proposal`
   dtm_disc::Geometry geometry_;            // where the verification samples the template's disc and square
   std::array<Disc, 8> neighbour_samples_;  // refine's and estimate_scale's samples (buffers kept between frames)
   std::vector<float> residuals_, sorted_;  // `robust_update`'s squared residuals (buffers kept between frames)
