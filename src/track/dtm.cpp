@@ -42,9 +42,6 @@ constexpr double kDistanceFraction = 0.25;
 constexpr double kTypicalSpreads = 2.0;
 constexpr double kReacquireSpreads = 3.0;
 constexpr double kLostSpreads = 6.0;
-/// The window's runners-up are verified when their ring cost is at most the median ring cost of the recent tracking
-/// frames plus this many spreads.
-constexpr double kRunnerUpSpreads = 3.0;
 /// The spread s is at least this fraction of the level m: in a calm period the MAD of e collapses (a still
 /// synthetic target gives e within ±5 % for many frames), and thresholds a hair above m would call every
 /// later frame atypical. With it the thresholds are at least 1.5, 1.75 and 2.5 × m.
@@ -68,6 +65,8 @@ constexpr int kProposalReach = 2;
 constexpr int kPyramidMinSize = 12;
 constexpr int kPyramidCandidates = 8;
 
+/// The whole frame's lowest distinct minima verified (with `verify`).
+constexpr int kWholeFrameCandidates = 3;
 /// `hold_distinct`: the other minima of the window judged as rivals.
 constexpr int kDistinctRivals = 3;
 
@@ -106,7 +105,7 @@ Robust robust(const std::deque<double>& values) {
 /// A search's minimum with its verification (see Dtm::judge).
 struct Candidate {
   MatchResult match;      // in the coordinates of the grey image searched
-  double evidence = kInf;  // e: u, plus the coherence term
+  double evidence = kInf;  // e: u (with `verify`), else the ring cost
   double u = kNaN;         // u against the current template
   double angle = 0.0;      // the angle the match was turned back by
   Disc sample;             // the match turned back, over the disc
@@ -391,9 +390,8 @@ class Dtm final : public DtmTracker {
   /// The window search. With `turned_proposal`, the turned template's proposal first: the rings' minimum within
   /// kProposalReach pixels of it, judged at the rings' angle and at the predicted one, and the proposal too unless
   /// their centres are within a pixel; the better is the match when its evidence is typical (e ≤ m + 2s).
-  /// Otherwise, and without it, the rings' search over the whole window: its best minimum and up to `candidates` − 1
-  /// distinct runners-up whose ring cost is below `DtmThresholds::runner_up`, judged; the best of those and the
-  /// proposal is the match (without `verify`: the rings' minimum).
+  /// Otherwise, and without it, the rings' search over the whole window: its minimum, judged; the better of it and
+  /// the proposal is the match (without `verify`: the rings' minimum).
   Candidate search_window(const cv::Mat& grey, const cv::Rect& positions, cv::Point hint, const DtmThresholds& t) {
     SearchOptions options = base_options();
     Candidate proposed;
@@ -427,8 +425,6 @@ class Dtm final : public DtmTracker {
       }
     }
     options.strategy = params_.window_search;
-    options.matches = params_.verify ? params_.candidates : 1;
-    options.runner_up_max_cost = t.runner_up;
     const std::vector<MatchResult> minima = matcher_->search_minima(grey, positions, options, hint);
     last_positions_ += minima.front().positions;
     Candidate best = judge(grey, minima, t);
@@ -436,7 +432,7 @@ class Dtm final : public DtmTracker {
   }
 
   /// The whole working image searched (through the pyramid where the template has room for a level, else by
-  /// `reacquire_search`): its `candidates` lowest distinct minima, the best judged. Converts the whole working
+  /// `reacquire_search`): its kWholeFrameCandidates lowest distinct minima, the best judged. Converts the whole working
   /// image to grey in `f` (once per frame).
   Candidate search_whole(Frame& f, cv::Point hint, const DtmThresholds& t) {
     if (f.region != f.working) {
@@ -447,7 +443,7 @@ class Dtm final : public DtmTracker {
     options.strategy = params_.reacquire_search;
     options.coarse_step = t.coarse_step;
     if (options.coarse_step <= 1) options.strategy = SearchStrategy::exhaustive;
-    options.matches = params_.verify ? std::max(params_.candidates, 3) : 1;
+    options.matches = params_.verify ? kWholeFrameCandidates : 1;
     const cv::Rect positions(0, 0, f.grey.cols, f.grey.rows);
     const std::vector<MatchResult> minima = pyramid_levels() > 0
                                                 ? pyramid_search(f.grey, positions, options, hint)
@@ -496,8 +492,8 @@ class Dtm final : public DtmTracker {
   }
 
   /// One match verified (`verify`: at the rings' angle, retried over a full turn when its u is above `bound`; at
-  /// `other_angle` too when it is finite, the lower u kept), moved to its lowest u (`refine`), and its evidence
-  /// e = u + coherence_weight·(1 − coherence).
+  /// `other_angle` too when it is finite, the lower u kept), moved to its lowest u (`refine`); its evidence e is
+  /// that u.
   Candidate judge_one(const cv::Mat& grey, const MatchResult& m, double bound, double other_angle = kNaN) {
     Candidate c;
     c.match = m;
@@ -514,9 +510,6 @@ class Dtm final : public DtmTracker {
     }
     if (params_.refine) c.u = refine(grey, c);
     c.evidence = c.u;
-    if (params_.coherence_weight > 0.0 && std::isfinite(m.coherence)) {
-      c.evidence += params_.coherence_weight * (1.0 - m.coherence);
-    }
     return c;
   }
 
@@ -613,8 +606,6 @@ class Dtm final : public DtmTracker {
                    : std::max(params_.update_ratio * cost.median, cost.median + 2.0 * cost.sigma);
     t.distance = params_.distance_threshold > 0.0 ? params_.distance_threshold : kDistanceFraction * size_;
     t.coarse_step = params_.coarse_step > 0 ? params_.coarse_step : automatic_coarse_step(size_);
-    // A runner-up can be the target only when its ring cost is one the target usually has (median + 3 spreads).
-    t.runner_up = cost.median + kRunnerUpSpreads * std::max(cost.sigma, kMinRelativeSpread * cost.median);
     // The decision layer's, on the evidence e.
     const Robust e = statistics(evidence_, prior_evidence_);
     const double m = e.median;

@@ -1,7 +1,6 @@
 // DtmParams: validation, the paper preset and the parts' parameter structs (the fields and their meaning are in
 // include/tmtrack/track/dtm.hpp).
 #include <array>
-#include <cmath>
 #include <string>
 
 #include "tmtrack/match/rings.hpp"
@@ -27,9 +26,6 @@ void DtmParams::validate() const {
   require(max_coasting_frames >= 1, "dtm.max_coasting_frames", max_coasting_frames, ">= 1");
   require(max_template == 0 || max_template >= kMinRingTemplateSize, "dtm.max_template", max_template,
           ">= " + std::to_string(kMinRingTemplateSize) + " (0 = off)");
-  require(candidates >= 1 && candidates <= 16, "dtm.candidates", candidates, "in [1, 16]");
-  require(std::isfinite(coherence_weight) && coherence_weight >= 0.0, "dtm.coherence_weight", coherence_weight,
-          ">= 0 (0 = off)");
 }
 
 template <>
@@ -44,10 +40,8 @@ DtmParams DtmParams::effective() const {
     p.verify = false;
     p.global_check = false;
     p.refine = false;
-    p.candidates = 1;
     p.turned_proposal = false;
     p.window_covers_last = false;
-    p.coherence_weight = 0.0;
     p.robust_update = false;
     p.align_update = false;
     p.anchor_update = false;

@@ -364,7 +364,6 @@ TEST(Dtm, PaperPresetTurnsEveryExtensionOffAndSearchesCoarseToFine) {
   EXPECT_FALSE(e.align_update);
   EXPECT_FALSE(e.robust_update);
   EXPECT_FALSE(e.global_check);
-  EXPECT_EQ(e.candidates, 1);
   EXPECT_FALSE(e.turned_proposal);
   EXPECT_FALSE(e.window_covers_last);
   EXPECT_FALSE(e.scale);
@@ -584,37 +583,6 @@ TEST(Dtm, PyramidReacquiresWhereTheFullSearchDoesAtAQuarterOfThePositions) {
   EXPECT_LT(error(b, {box.centre().x + 60, box.centre().y + 45}), 1.0);
   EXPECT_GT(without, 50000);  // (320 − 35 + 1) × (240 − 35 + 1) positions
   EXPECT_LT(with_pyramid, 0.35 * without);
-}
-
-TEST(Dtm, TheWindowsRunnersUpAreVerifiedAndTheOneThatAgreesIsTheMatch) {
-  // A mirror image of the template, noise-free, 30 px from the target, inside R_c: it has the template's ring
-  // statistics exactly, so the ring criterion prefers it to the noisy target itself. Verifying the window's three
-  // best minima keeps dtm on the target; taking the ring criterion's best alone (candidates = 1) jumps to it.
-  const cv::Mat scene = clutter({240, 200}, 51);
-  const cv::Rect target(60, 80, kSize, kSize);
-  const cv::Rect twin_at(95, 80, kSize, kSize);
-  cv::Mat mirrored;
-  cv::flip(scene(target), mirrored, 1);
-  const auto run = [&](int candidates) {
-    DtmParams p;
-    p.candidates = candidates;
-    p.turned_proposal = false;  // it proposes the target as well: the runners-up alone are under test
-    p.scale = false;
-    p.window_scale = 3.0;  // the twin 35 px away is inside the window
-    auto tracker = create_dtm(p);
-    cv::Mat first = scene.clone();
-    tracker->init(first, Box{60, 80, kSize, kSize});
-    double worst = 0.0;
-    for (int t = 0; t < 10; ++t) {
-      cv::Mat frame = with_noise(scene, 20.0, t);
-      mirrored.copyTo(frame(twin_at));  // the twin without noise
-      const TrackResult r = tracker->update(frame);
-      worst = std::max(worst, error(r, Box{60, 80, kSize, kSize}.centre()));
-    }
-    return worst;
-  };
-  EXPECT_LT(run(3), 1.0);
-  EXPECT_GT(run(1), 20.0) << "with the ring criterion's best alone the twin is the match";
 }
 
 TEST(Dtm, ATargetThatLeftTheWindowIsFoundInTheSameFrame) {

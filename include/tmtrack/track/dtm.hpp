@@ -17,7 +17,7 @@
 ///     ZNCC match of the template turned by the predicted angle (`predict_turn`) and the rings' minimum within two
 ///     pixels of it,
 ///     and the rings' search over the whole window runs only when neither is typical (e > m + 2s); otherwise, and
-///     after a loss, the search's `candidates` lowest distinct minima. With m and s the median and spread of e over
+///     after a loss, the search's 3 lowest distinct minima (the window's: its minimum). With m and s the median and spread of e over
 ///     the recent tracking frames of this sequence:
 ///     - e ≤ m + 6s: status `tracking`; the template is blended with the match (Eq. (16), robustly) when
 ///       e ≤ m + 3s (turned by the angle corrected toward the first template, `anchor_update`), and the scale
@@ -115,13 +115,11 @@ struct DtmParams {
 
   // --- The decision layer (beyond the paper) ----------------------------------------------------------------------
   bool verify = true;
-  int candidates = 1;
   bool turned_proposal = true;
   bool predict_turn = true;
   bool global_check = true;
   bool refine = true;
   bool hold_distinct = true;
-  double coherence_weight = 0.0;
   bool robust_update = true;
 
   /// Lists the fields with their meaning, unit and valid range (`tmtrack trackers dtm`, `tmtrack params dtm`).
@@ -251,8 +249,8 @@ struct DtmParams {
             {"Coasting frames in a row after which the next frame searches the whole frame, ≥ 1. Typical 5.",
              "", ">= 1"});
     v.field("verify", verify,
-            {"Decide by verification: each of the `candidates` lowest distinct minima of a search is turned back "
-             "to the template's orientation (the rings' harmonic phase, with a full-turn retry) and compared pixel "
+            {"Decide by verification: the candidates of a search (the window's minimum and proposal, the whole "
+             "frame's 3 lowest distinct minima) are each turned back to the template's orientation (the rings' harmonic phase, with a full-turn retry) and compared pixel "
              "by pixel, u = 1 − ZNCC over the disc with the template: its evidence e. The lowest e is the match. It "
              "is accepted by thresholds on e measured in this sequence (median m and spread s of e over the recent "
              "tracking frames): the target's while tracking up to m + 6s; after a loss, and for a template update, "
@@ -260,11 +258,6 @@ struct DtmParams {
              "candidate's angle is retried over a full turn). Without it: the paper's rules (T_d, D_t, S_t on the "
              "ring cost). Typical true.",
              "", ""});
-    v.field("candidates", candidates,
-            {"Distinct minima of a window search that are verified, ≥ 1 (pairwise more than N/2 apart; the whole "
-             "frame's search verifies at least 3). Typical 1: with the turned template's proposal the window's "
-             "runners-up no longer pay (docs/dtm.md, session 13).",
-             "", "in [1, 16]"});
     v.field("turned_proposal", turned_proposal,
             {"With verify: the window search starts from the best ZNCC match of the template turned by the "
              "predicted angle (`predict_turn`; coarse to fine with `pyramid`) and the rings' minimum within 2 px of "
@@ -302,11 +295,6 @@ struct DtmParams {
              "period's level, so a background changing behind the target does not end the track. Beyond the "
              "paper. Typical true.",
              "", ""});
-    v.field("coherence_weight", coherence_weight,
-            {"Weight of the rings' disagreement on one rotation, 1 − coherence (MatchResult::coherence), added to "
-             "e, ≥ 0: a mirror image or a texture that only shares the rings' statistics has rings turned "
-             "independently. 0 = off.",
-             "", ">= 0 (0 = off)"});
     v.field("robust_update", robust_update,
             {"Blend only the pixels of the match that agree with the template: a pixel whose standardised residual "
              "is more than 3 robust standard deviations of the patch's residuals keeps its template value. An "
@@ -317,7 +305,7 @@ struct DtmParams {
   /// Throws `Error` naming the field (as "dtm.<field>"), its value and the rule it breaks.
   void validate() const;
   /// These parameters with the preset applied. `paper`: verify, align_update, robust_update, scale,
-  /// max_template and pyramid off (with verify the decision layer's global check and candidates), and the whole frame
+  /// max_template and pyramid off (with verify the decision layer's checks), and the whole frame
   /// searched coarse to fine on the grid `coarse_step` (0: automatic_coarse_step(N)).
   [[nodiscard]] DtmParams effective() const;
 
@@ -331,7 +319,6 @@ struct DtmThresholds {
   double occlusion = 0.0;  ///< T_d, cost units (the paper's rules, without `verify`)
   double update = 0.0;     ///< 1/S_t: the template is updated above this cost
   double distance = 0.0;   ///< D_t, pixels (the paper's rules, without `verify`)
-  double runner_up = 0.0;  ///< verification: a window's runner-up is verified when its ring cost is below this
   int coarse_step = 1;     ///< the coarse step of the whole-frame coarse-to-fine search (1: exhaustive)
   double typical = 0.0;    ///< verification: evidence e up to this is typical (above it: the full-turn retry)
   double lost = 0.0;       ///< verification: a match with e above this is not the target
