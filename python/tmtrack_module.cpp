@@ -26,6 +26,7 @@
 #include "tmtrack/servo/pd_controller.hpp"
 #include "tmtrack/sim/scene_source.hpp"
 #include "tmtrack/sim/scenes.hpp"
+#include "tmtrack/track/dtm.hpp"
 #include "tmtrack/track/tracker.hpp"
 #include "tmtrack/version.hpp"
 
@@ -223,6 +224,26 @@ class PyTracker {
   }
 
   [[nodiscard]] std::string name() const { return std::string(tracker_->name()); }
+  /// `dtm`'s thresholds for the next frame (DtmThresholds), None for the other trackers.
+  [[nodiscard]] py::object thresholds() {
+    std::lock_guard lock(mutex_);
+    const auto* dtm = dynamic_cast<const DtmTracker*>(tracker_.get());
+    if (!dtm) return py::none();
+    const DtmThresholds t = dtm->thresholds();
+    py::dict d;
+    d["typical"] = t.typical;
+    d["reacquire"] = t.reacquire;
+    d["lost"] = t.lost;
+    d["level"] = t.level;
+    d["spread"] = t.spread;
+    d["measured_spread"] = t.measured_spread;
+    d["first_frame"] = t.first_frame;
+    d["occlusion"] = t.occlusion;
+    d["update"] = t.update;
+    d["distance"] = t.distance;
+    d["coarse_step"] = t.coarse_step;
+    return d;
+  }
   [[nodiscard]] py::dict params() const {
     py::dict d;
     for (const ParamEntry& e : tracker_->params()) d[py::str(e.name)] = typed_value(e);
@@ -360,6 +381,10 @@ PYBIND11_MODULE(tmtrack, m) {
            "Tracks into the next frame (same size as init's) and returns a Result. Releases the GIL.")
       .def_property_readonly("name", &PyTracker::name)
       .def("params", &PyTracker::params, "The parameters in use, name -> value.")
+      .def("thresholds", &PyTracker::thresholds,
+           "dtm: the decision thresholds for the next frame (typical, reacquire, lost = level + 2, 3, 6 x spread; "
+           "measured_spread: the spread before its floors, NaN until 5 frames; the paper's occlusion, update, "
+           "distance, coarse_step). None for the other trackers.")
       .def("__repr__", [](const PyTracker& t) { return "tmtrack.Tracker('" + t.name() + "')"; });
 
   m.def(

@@ -46,6 +46,27 @@ def test_result_has_the_fields_of_the_csv():
     assert "tmtrack.Result(status=" in repr(r)
 
 
+def test_dtm_reports_its_thresholds_and_what_set_their_spread():
+    scene, frames = scene_frames(frames=12)
+    assert tmtrack.create("tm").thresholds() is None
+    tracker = tmtrack.create("dtm")
+    tracker.init(frames[0], scene.truth(1)["box"])
+    seen = []
+    for frame in frames[1:]:
+        t = tracker.thresholds()
+        seen.append(t)
+        assert t["typical"] == pytest.approx(t["level"] + 2 * t["spread"])
+        assert t["reacquire"] == pytest.approx(t["level"] + 3 * t["spread"])
+        assert t["lost"] >= t["level"] + 6 * t["spread"] - 1e-12
+        assert t["spread"] >= max(t["level"], t["first_frame"]) / 4 - 1e-12  # the two floors
+        assert 0.0 < t["first_frame"] <= 0.1
+        tracker.update(frame)
+    # Until 5 tracking frames are measured the spread is not; then it is, and s is at least what was measured.
+    assert math.isnan(seen[0]["measured_spread"])
+    assert not math.isnan(seen[-1]["measured_spread"])
+    assert seen[-1]["spread"] >= seen[-1]["measured_spread"]
+
+
 def test_params_come_from_the_one_field_list():
     fields = tmtrack.params("rtm")
     by_name = {f["name"]: f for f in fields}

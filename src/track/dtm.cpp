@@ -616,6 +616,8 @@ class Dtm final : public DtmTracker {
     if (evidence_.size() < kMinCalibrationSamples) t.lost = std::max(t.lost, kUncalibratedLost);
     t.level = m;
     t.spread = s;
+    if (evidence_.size() >= kMinCalibrationSamples) t.measured_spread = e.sigma;
+    t.first_frame = prior_evidence_;
     return t;
   }
 

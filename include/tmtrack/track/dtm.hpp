@@ -43,6 +43,7 @@
 /// box, at least 7×7 pixels. With `scale` the box follows the target's size (see DtmParams::scale); without it (and
 /// in the paper preset) the box keeps its initial size, as in the paper.
 
+#include <limits>
 #include <memory>
 #include <span>
 #include <string_view>
@@ -325,6 +326,12 @@ struct DtmThresholds {
   double reacquire = 0.0;  ///< verification: a whole-frame match is accepted, and the template updated, up to this
   double level = 0.0;      ///< verification: m, the typical evidence e (its median) the thresholds above are m + k·s of
   double spread = 0.0;     ///< verification: s, the spread of the evidence e the thresholds above are m + k·s of
+  /// verification: the spread s as measured (the scaled MAD of e over the recent tracking frames) before its floors
+  /// (a quarter of m, a quarter of the first frame's one-pixel disagreement); NaN until 5 frames are measured.
+  /// s > measured_spread: a floor set s.
+  double measured_spread = std::numeric_limits<double>::quiet_NaN();
+  /// verification: the first frame's one-pixel misregistration disagreement u₁ (the prior of m, s ≥ u₁/4).
+  double first_frame = 0.0;
 };
 
 /// `dtm` with its internal state exposed for tests and reports.
