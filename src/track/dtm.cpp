@@ -14,6 +14,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "match/ring_pyramid.hpp"
 #include "track/dtm_disc.hpp"
 #include "track/dtm_kernels.hpp"
 #include "track/dtm_proposal.hpp"
@@ -60,10 +61,6 @@ constexpr double kRetryTurnDeg = 15.0;
 constexpr int kMaxRefineSteps = 1;
 /// `turned_proposal`: the rings measure the proposal over the positions within this many pixels of it.
 constexpr int kProposalReach = 2;
-
-/// `pyramid`: the smallest template side a pyramid level may reduce the template to, and the coarse minima refined.
-constexpr int kPyramidMinSize = 12;
-constexpr int kPyramidCandidates = 8;
 
 /// The whole frame's lowest distinct minima verified (with `verify`).
 constexpr int kWholeFrameCandidates = 3;
@@ -153,7 +150,7 @@ class Dtm final : public DtmTracker {
     matcher_.emplace(size_, params_.criterion_params());
     template_ = patch_with_margin(grey, square, size_);
     matcher_->set_template(template_);
-    coarse_template_stale_ = true;
+    pyramid_.invalidate();
     geometry_ = dtm_disc::Geometry(size_, matcher_->layout());
     refresh_template_disc();
     first_disc_ = template_disc_;
@@ -398,7 +395,7 @@ class Dtm final : public DtmTracker {
     if (params_.verify && params_.turned_proposal) {
       if (const std::optional<MatchResult> p =
             proposal_.find(grey, positions, template_, size_, turn_.predicted(),
-                           params_.pyramid && size_ / 2 >= kPyramidMinSize, last_positions_)) {
+                           params_.pyramid && size_ / 2 >= RingPyramid::kMinSize, last_positions_)) {
         // The proposal, and the rings' minimum near it: the ZNCC over the square keeps the pixels' layout, the
         // rings' cost over the disc ignores the square's corners (often background, which biases the ZNCC peak)
         // and their phase is a second reading of the angle. Both judged; the rings' alone when within a pixel.
@@ -446,7 +443,7 @@ class Dtm final : public DtmTracker {
     options.matches = params_.verify ? kWholeFrameCandidates : 1;
     const cv::Rect positions(0, 0, f.grey.cols, f.grey.rows);
     const std::vector<MatchResult> minima = pyramid_levels() > 0
-                                                ? pyramid_search(f.grey, positions, options, hint)
+                                                ? pyramid_.search(*matcher_, template_, params_.criterion_params(), f.grey, positions, options, hint)
                                                 : matcher_->search_minima(f.grey, positions, options, hint);
     last_positions_ += minima.front().positions;
     return judge(f.grey, minima, t);
@@ -513,70 +510,9 @@ class Dtm final : public DtmTracker {
     return c;
   }
 
-  /// `pyramid`: the levels of the whole-frame search's coarse stage, L with the template at N/2^L ≥ kPyramidMinSize
-  /// pixels (0: no pyramid, the template is too small for one level).
-  [[nodiscard]] int pyramid_levels() const {
-    if (!params_.pyramid) return 0;
-    int levels = 0;
-    while ((size_ >> (levels + 1)) >= kPyramidMinSize) ++levels;
-    return levels;
-  }
-
-  /// The whole-frame search through a pyramid (`pyramid`): the ring criterion with the template reduced by f = 2^L
-  /// over the frame reduced by f gives kPyramidCandidates distinct minima; each is refined at full resolution over
-  /// the positions within f + 1 pixels of it (with `options`: its bound, its sub-pixel fit), and the best
-  /// `options.matches` distinct results are returned, cheapest first (one with found = false when none is). The
-  /// cost is about 1/f² of the full search plus a few small windows.
-  std::vector<MatchResult> pyramid_search(const cv::Mat& grey, const cv::Rect& positions, const SearchOptions& options,
-                                          cv::Point hint) {
-    const int levels = pyramid_levels();
-    const int f = 1 << levels;
-    const int coarse_size = size_ >> levels;
-    if (!coarse_matcher_ || coarse_matcher_->layout().size() != coarse_size || coarse_template_stale_) {
-      coarse_matcher_.emplace(coarse_size, params_.criterion_params());
-      cv::Mat coarse_template;
-      cv::resize(template_, coarse_template, cv::Size(coarse_size + 2, coarse_size + 2), 0, 0, cv::INTER_AREA);
-      coarse_matcher_->set_template(coarse_template);
-      coarse_template_stale_ = false;
-    }
-    cv::Mat coarse;
-    cv::resize(grey, coarse, cv::Size(grey.cols / f, grey.rows / f), 0, 0, cv::INTER_AREA);
-    SearchOptions coarse_options;
-    coarse_options.strategy = SearchStrategy::exhaustive;
-    coarse_options.subpixel = false;
-    coarse_options.matches = kPyramidCandidates;
-    const cv::Rect coarse_positions(positions.x / f, positions.y / f, positions.width / f + 1, positions.height / f + 1);
-    std::vector<MatchResult> refined;
-    const std::vector<MatchResult> minima =
-        coarse_matcher_->search_minima(coarse, coarse_positions, coarse_options, cv::Point(hint.x / f, hint.y / f));
-    int visited = minima.front().positions;  // the coarse search's, then every refinement's
-    for (const MatchResult& m : minima) {
-      if (!m.found) continue;
-      // The coarse square's centre, at full resolution, and the full-size square there.
-      const double cx = f * (m.top_left.x + coarse_size / 2.0), cy = f * (m.top_left.y + coarse_size / 2.0);
-      const cv::Point at(static_cast<int>(std::lround(cx - size_ / 2.0)), static_cast<int>(std::lround(cy - size_ / 2.0)));
-      const int r = f + 1;
-      const cv::Rect window = cv::Rect(at.x - r, at.y - r, 2 * r + 1, 2 * r + 1) & positions;
-      if (window.empty()) continue;
-      SearchOptions fine = options;
-      fine.strategy = SearchStrategy::exhaustive;
-      fine.matches = 1;
-      const MatchResult best = matcher_->search(grey, window, fine, at);
-      visited += best.positions;
-      if (best.found) refined.push_back(best);
-    }
-    std::sort(refined.begin(), refined.end(), [](const MatchResult& a, const MatchResult& b) { return a.cost < b.cost; });
-    std::vector<MatchResult> out;
-    for (const MatchResult& m : refined) {
-      const bool distinct =
-          std::all_of(out.begin(), out.end(), [&](const MatchResult& o) { return !same_place(o, m); });
-      if (distinct) out.push_back(m);
-      if (static_cast<int>(out.size()) == options.matches) break;
-    }
-    if (out.empty()) out.push_back(MatchResult{});
-    for (MatchResult& m : out) m.positions = visited;
-    return out;
-  }
+  /// `pyramid`: the levels of the whole-frame search's coarse stage (0: no pyramid, or the template is too small for
+  /// one level).
+  [[nodiscard]] int pyramid_levels() const { return params_.pyramid ? RingPyramid::levels(size_) : 0; }
 
   void remember(std::deque<double>& values, double v) const {
     values.push_back(v);
@@ -834,7 +770,7 @@ class Dtm final : public DtmTracker {
       blend_inliers(t, q, residual, n, static_cast<float>(w3), static_cast<float>(1.0 - w3), limit);
     }
     matcher_->set_template(template_);
-    coarse_template_stale_ = true;
+    pyramid_.invalidate();
     refresh_template_disc();
   }
 
@@ -857,8 +793,7 @@ class Dtm final : public DtmTracker {
   DtmParams declared_;  // as given (reported)
   DtmParams params_;    // with the preset applied
   std::optional<RingMatcher> matcher_;
-  std::optional<RingMatcher> coarse_matcher_;  // `pyramid`: the template reduced, for the whole-frame search
-  bool coarse_template_stale_ = true;
+  RingPyramid pyramid_;                    // `pyramid`: the whole-frame search
   int last_positions_ = 0;  // positions the last update's searches visited
   LeastSquaresPredictor predictor_;
   cv::Mat template_;  // (N+2)×(N+2) CV_32F
