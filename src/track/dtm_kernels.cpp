@@ -147,6 +147,11 @@ TMTRACK_SIMD_DEFAULT void sample_inside_impl(const uchar* data, std::ptrdiff_t s
   for (; i < count; ++i) out[i] = bilinear_inside(data, step, cx + c * dx[i] + s * dy[i], cy - s * dx[i] + c * dy[i]);
 }
 #if TMTRACK_SIMD_DISPATCH
+#if defined(__clang__)
+// Clang does not count the dispatcher's call as a use of this version (and rejects `maybe_unused` on it).
+#pragma clang diagnostic push
+#pragma clang diagnostic ignored "-Wunused-function"
+#endif
 TMTRACK_SIMD_AVX2 void sample_inside_impl(const uchar* data, std::ptrdiff_t step, float cx, float cy, float c, float s,
                                      const float* dx, const float* dy, std::size_t count, float* out) {
   std::size_t i = 0;
@@ -161,6 +166,9 @@ TMTRACK_SIMD_AVX2 void sample_inside_impl(const uchar* data, std::ptrdiff_t step
   }
   for (; i < count; ++i) out[i] = bilinear_inside(data, step, cx + c * dx[i] + s * dy[i], cy - s * dx[i] + c * dy[i]);
 }
+#if defined(__clang__)
+#pragma clang diagnostic pop
+#endif
 #endif
 
 /// out[i] = p[index[i]], i < n: a disc's pixels gathered from its square.
