@@ -30,7 +30,7 @@ target_compile_definitions(tmtrack_cli PRIVATE TMTRACK_PYTHON_EXECUTABLE="${Pyth
 # The Python tests (pytest, Debian's python3-pytest), one CTest test per file, in `make test`: the module from
 # build/python, the CLI for the agreement tests.
 if(TMTRACK_BUILD_TESTS)
-  foreach(name api cli_agreement dask_eval perturbed_starts)
+  foreach(name api cli_agreement dask_eval dtm_thresholds perturbed_starts)
     add_test(NAME PyTmtrack.${name}
              COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
                      ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_${name}.py)

@@ -55,24 +55,36 @@ def main():
     if not folders:
         sys.exit(f"dtm_thresholds.py: no OTB-layout sequence (a folder with groundtruth_rect.txt) in {args.datasets}")
     params = parse_set(args.set)
+    try:
+        tmtrack.create("dtm", params=params)
+    except (KeyError, ValueError) as e:
+        sys.exit(f"dtm_thresholds.py: --set: {e.args[0] if e.args else e}")
     total = dict.fromkeys(SOURCES, 0)
     print(f"{'sequence':28}" + "".join(f"{s:>14}" for s in SOURCES))
     for folder in folders:
-        seq = tmtrack.open_sequence(str(folder))
-        truth = seq.groundtruth
         tracker = tmtrack.create("dtm", params=params)
         counts = dict.fromkeys(SOURCES, 0)
-        for i, frame in enumerate(seq):
-            if i == 0:
-                tracker.init(frame, truth[0])
-                continue
-            counts[source(tracker.thresholds())] += 1  # the thresholds this frame is judged by
-            tracker.update(frame)
+        try:
+            seq = tmtrack.open_sequence(str(folder))
+            truth = seq.groundtruth
+            for i, frame in enumerate(seq):
+                if i == 0:
+                    if not truth or truth[0] is None:
+                        raise ValueError("its first frame has no ground-truth box to start from")
+                    tracker.init(frame, truth[0])
+                    continue
+                counts[source(tracker.thresholds())] += 1  # the thresholds this frame is judged by
+                tracker.update(frame)
+        except (RuntimeError, ValueError) as e:
+            sys.exit(f"dtm_thresholds.py: sequence {folder}: {e}")
+        if not any(counts.values()):
+            print(f"{folder.name:28} (one frame: nothing to count)")
+            continue
         n = sum(counts.values())
         print(f"{folder.name:28}" + "".join(f"{counts[s]:>8} {100 * counts[s] / n:3.0f} %" for s in SOURCES))
         for s in SOURCES:
             total[s] += counts[s]
-    n = sum(total.values())
+    n = max(1, sum(total.values()))
     print(f"{'all frames':28}" + "".join(f"{total[s]:>8} {100 * total[s] / n:3.0f} %" for s in SOURCES))
 
 
