@@ -15,10 +15,10 @@
 ///     turned back to the template's orientation and compared pixel by pixel (u = 1 − ZNCC over the disc); the
 ///     lowest u is the match, its evidence e. In the window with `turned_proposal` the candidates are first the best
 ///     ZNCC match of the template turned by the predicted angle (`predict_turn`) and the rings' minimum within two
-///     pixels of it,
-///     and the rings' search over the whole window runs only when neither is typical (e > m + 2s); otherwise, and
-///     after a loss, the search's 3 lowest distinct minima (the window's: its minimum). With m and s the median and spread of e over
-///     the recent tracking frames of this sequence:
+///     pixels of it, and the rings' minimum over the whole window is added only when neither is typical
+///     (e > m + 2s); without the proposal, the window's minimum; in the whole frame (after a loss, or the check
+///     below), its 3 lowest distinct minima. With m and s the median and spread of e over the recent tracking
+///     frames of this sequence:
 ///     - e ≤ m + 6s: status `tracking`; the template is blended with the match (Eq. (16), robustly) when
 ///       e ≤ m + 3s (turned by the angle corrected toward the first template, `anchor_update`), and the scale
 ///       is re-estimated;
