@@ -3,7 +3,8 @@
 // target is completely hidden, and is tracking it again at most 3 frames after it is fully visible again — on seeds
 // and frame sizes other than the ones it was developed on (1–13 at 480×360, 640×480, 800×600, 1024×768, 1280×960).
 // The session-9 decision layer was developed on these 12 cases (and the 19 real sequences); its held-out scene
-// runs (occlusion 701–730, satellite 701–710, the conditions on 711–720) are in docs/dtm.md, "What it shows".
+// runs (occlusion 701–730, satellite 701–710, the conditions on 711–720) are in docs/dtm-log.md; today's fresh
+// ranges in docs/dtm.md, "What it shows".
 #include <gtest/gtest.h>
 
 #include <ostream>
