@@ -102,8 +102,7 @@ Robust robust(const std::deque<double>& values) {
 /// A search's minimum with its verification (see Dtm::judge).
 struct Candidate {
   MatchResult match;      // in the coordinates of the grey image searched
-  double evidence = kInf;  // e: u (with `verify`), else the ring cost
-  double u = kNaN;         // u against the current template
+  double evidence = kInf;  // e: with `verify` its u = 1 − ZNCC against the current template, else the ring cost
   double angle = 0.0;      // the angle the match was turned back by
   Disc sample;             // the match turned back, over the disc
   [[nodiscard]] bool found() const { return match.found; }
@@ -277,7 +276,7 @@ class Dtm final : public DtmTracker {
     r.measured = {(match.centre.x + offset.x) / k, (match.centre.y + offset.y) / k};
     r.cost = match.cost;
     r.score = 1.0 / (1.0 + match.cost / kDtmScoreScale);
-    last_agreement_ = 1.0 - chosen.u;
+    last_agreement_ = params_.verify ? 1.0 - chosen.evidence : kNaN;
     if (status == Status::reacquired) {
       lost_ = false;
       coasting_ = 0;
@@ -494,19 +493,18 @@ class Dtm final : public DtmTracker {
   Candidate judge_one(const cv::Mat& grey, const MatchResult& m, double bound, double other_angle = kNaN) {
     Candidate c;
     c.match = m;
-    c.u = verify(grey, m, bound, c.sample, c.angle);
+    c.evidence = verify(grey, m, bound, c.sample, c.angle);
     if (std::isfinite(other_angle) && other_angle != c.angle) {
       Disc& other = neighbour_samples_[0];
       sample_disc(grey, m, other_angle, other);
       const double u = disagreement(other);
-      if (u < c.u) {
-        c.u = u;
+      if (u < c.evidence) {
+        c.evidence = u;
         c.angle = other_angle;
         std::swap(c.sample, other);
       }
     }
-    if (params_.refine) c.u = refine(grey, c);
-    c.evidence = c.u;
+    if (params_.refine) refine(grey, c);
     return c;
   }
 
@@ -600,9 +598,9 @@ class Dtm final : public DtmTracker {
 
   /// The verified match moved to where its disagreement u is lowest: one-pixel steps toward the lower neighbours
   /// (along each axis, and the diagonal between) while that lowers u, at most kMaxRefineSteps, the match's angle
-  /// kept. The rings' cost is rotation-invariant and so flat across a few pixels of the target; u is not. Returns
-  /// the refined u.
-  double refine(const cv::Mat& grey, Candidate& c) {
+  /// kept, `c.evidence` its u there. The rings' cost is rotation-invariant and so flat across a few pixels of the
+  /// target; u is not.
+  void refine(const cv::Mat& grey, Candidate& c) {
     for (int step = 0; step < kMaxRefineSteps; ++step) {
       // The four neighbours along the axes (their moments in one pass, see the batched `moments`); each axis moves
       // to its better neighbour when that lowers u, and a move along both is kept only when the diagonal it
@@ -618,7 +616,7 @@ class Dtm final : public DtmTracker {
       std::array<double, 4> u{};
       for (std::size_t i = 0; i < 4; ++i) u[i] = dtm_disc::disagreement(m[i]);
       const std::size_t x = u[0] < u[1] ? 0 : 1, y = u[2] < u[3] ? 2 : 3;  // each axis's better side
-      const bool move_x = u[x] < c.u, move_y = u[y] < c.u;
+      const bool move_x = u[x] < c.evidence, move_y = u[y] < c.evidence;
       std::size_t best_i = 4;  // none: no neighbour lowers u
       if (move_x && move_y) {
         sample_disc(grey, moved(c.match, kAxes[x] + kAxes[y]), c.angle, neighbour_samples_[4]);
@@ -626,7 +624,7 @@ class Dtm final : public DtmTracker {
         best_i = u[x] < u[y] ? x : y;
         if (diagonal < u[best_i]) {
           c.match = moved(c.match, kAxes[x] + kAxes[y]);
-          c.u = diagonal;
+          c.evidence = diagonal;
           std::swap(c.sample, neighbour_samples_[4]);
           continue;
         }
@@ -637,10 +635,9 @@ class Dtm final : public DtmTracker {
       }
       if (best_i == 4) break;
       c.match = moved(c.match, kAxes[best_i]);
-      c.u = u[best_i];
+      c.evidence = u[best_i];
       std::swap(c.sample, neighbour_samples_[best_i]);  // c.sample's buffer is reused for a later neighbour
     }
-    return c.u;
   }
   /// The match moved by whole pixels.
   [[nodiscard]] static MatchResult moved(MatchResult m, cv::Point d) {
