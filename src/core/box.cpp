@@ -15,6 +15,15 @@ bool inside(const Box& box, cv::Size image_size) {
          box.y + box.height <= image_size.height;
 }
 
+double iou(const Box& a, const Box& b) {
+  if (!a.valid() || !b.valid()) return 0.0;
+  const double ix = std::min(a.x + a.width, b.x + b.width) - std::max(a.x, b.x);
+  const double iy = std::min(a.y + a.height, b.y + b.height) - std::max(a.y, b.y);
+  if (ix <= 0.0 || iy <= 0.0) return 0.0;
+  const double inter = ix * iy;
+  return inter / (a.area() + b.area() - inter);
+}
+
 Box clip(const Box& box, cv::Size image_size) {
   const double x0 = std::max(box.x, 0.0);
   const double y0 = std::max(box.y, 0.0);

@@ -7,15 +7,6 @@
 
 namespace tmtrack {
 
-double iou(const Box& a, const Box& b) {
-  if (!a.valid() || !b.valid()) return 0.0;
-  const double ix = std::min(a.x + a.width, b.x + b.width) - std::max(a.x, b.x);
-  const double iy = std::min(a.y + a.height, b.y + b.height) - std::max(a.y, b.y);
-  if (ix <= 0.0 || iy <= 0.0) return 0.0;
-  const double inter = ix * iy;
-  return inter / (a.area() + b.area() - inter);
-}
-
 double centre_error(const Box& a, const Box& b) { return distance(a.centre(), b.centre()); }
 
 double normalised_centre_error(const Box& result, const Box& truth) {

@@ -69,6 +69,23 @@ constexpr int kDistinctRivals = 3;
 
 /// The range of the scale estimate (target size over its initial size): the working image is the frame resampled
 /// by its inverse, so 4 (a target grown 4×) works at a quarter of the frame's resolution and 0.25 at 4 times it.
+// `target_model`: a box is claimed (tracking) when the target model's confidence, a probability, is at least one
+// half: the box is then more likely on the target than not.
+constexpr double kClaimConfidence = 0.5;
+// `redetect`: the whole-frame detection looks for the target at its current size and this factor either side.
+constexpr double kRedetectStep = 1.25;
+// `redetect`: while the decision layer still follows a box, the target model searches the whole frame once its
+// box has gone unclaimed this many frames in a row (a one-frame dip of the confidence is not a loss: DTB70_Surfing06
+// frame 57, 0.499, was on the target, and the search then jumped to a look-alike). A constant, set by hand.
+constexpr int kDoubtFrames = 3;
+// `redetect`: a whole-frame detection is accepted at this confidence, when it is this much more confident than the
+// best detection elsewhere (IoU below kSamePlaceOverlap). Chosen on the development half of ../shared/datasets (the
+// first 10 sequences; every 4th frame, detections at the true size): the least strict pair whose accepted
+// detections were on the target (IoU >= 0.1) in at least 97.5 % of the frames (0.975 there; held out 1.000,
+// 32 % of the frames accepted). Without the margin, 0.78 / 0.89 (docs/dtm.md "Re-detection").
+constexpr double kRedetectConfidence = 0.9;
+constexpr double kRedetectMargin = 0.1;
+constexpr double kSamePlaceOverlap = 0.3;
 constexpr double kMinScale = 0.25;
 constexpr double kMaxScale = 8.0;
 
@@ -153,6 +170,7 @@ class Dtm final : public DtmTracker {
     geometry_ = dtm_disc::Geometry(size_, matcher_->layout());
     refresh_template_disc();
     first_disc_ = template_disc_;
+    first_template_ = template_.clone();
     scale_ = 1.0;
     zoom_ = 1.0;
     predictor_.reset();
@@ -164,6 +182,11 @@ class Dtm final : public DtmTracker {
     costs_.clear();
     evidence_.clear();
     last_distance_ = kNaN;
+    model_ = TargetModel({params_.model_appearance, params_.model_colour});
+    model_.init(frame, box);
+    claimed_ = true;
+    unclaimed_run_ = 0;
+    last_angle_ = 0.0;
     // Priors of the typical cost and disagreement: a one-pixel misregistration of the template in its own frame.
     double sum = 0.0, u_sum = 0.0;
     int count = 0;
@@ -184,7 +207,33 @@ class Dtm final : public DtmTracker {
     prior_evidence_ = std::clamp(u_sum / 4.0, kMinPriorCost, kMaxPriorCost);
   }
 
+  /// One frame: the decision layer's result (`decide`), its claim judged by the target model (`target_model`).
   TrackResult do_update(const cv::Mat& frame) override {
+    TrackResult r = decide(frame);
+    if (!params_.target_model) return r;
+    const bool claimed = r.box && (r.status == Status::tracking || r.status == Status::reacquired);
+    if (!claimed) {
+      claimed_ = false;
+      ++unclaimed_run_;
+      if (!r.box) r.score = 0.0;
+      return r;
+    }
+    const TargetEvidence e = model_.judge(frame, *r.box, last_angle_);
+    r.score = e.confidence;
+    if (e.confidence < kClaimConfidence) {
+      r.status = Status::lost;  // the box is kept: the tracker follows it, but does not vouch for it
+      claimed_ = false;
+      ++unclaimed_run_;
+    } else {
+      if (!claimed_) r.status = Status::reacquired;
+      claimed_ = true;
+      unclaimed_run_ = 0;
+    }
+    return r;
+  }
+
+  /// The decision layer's result for one frame (status, box, score from the ring cost).
+  TrackResult decide(const cv::Mat& frame) {
     ++frame_index_;
     TrackResult r;
     r.score = 0.0;  // until a match is found: no confidence
@@ -220,6 +269,9 @@ class Dtm final : public DtmTracker {
         chosen = {};
       }
       status = Status::reacquired;
+      if (!chosen.found() && redetecting()) {
+        if (const std::optional<TargetDetection> d = redetect(frame, std::nullopt)) return restart_at(*d, r);
+      }
     } else {
       // R_c: window_scale × the box, centred on the prediction; the box may move by (scale − 1)·size / 2 each way.
       // With `window_covers_last`, the bounding rectangle of that and the same window around the last position.
@@ -263,6 +315,12 @@ class Dtm final : public DtmTracker {
         if (!held) chosen = {};
       }
       if (!params_.verify && chosen.found() && chosen.match.cost > t.occlusion) chosen = {};
+      if (unclaimed_run_ >= kDoubtFrames && redetecting()) {
+        // The last frame's box was not the target's by the target model: it searches the whole frame itself.
+        std::optional<Box> current;
+        if (chosen.found()) current = box_at({(chosen.match.centre.x + offset.x) / k, (chosen.match.centre.y + offset.y) / k});
+        if (const std::optional<TargetDetection> d = redetect(frame, current)) return restart_at(*d, r);
+      }
     }
     if (!chosen.found()) {
       lost_ = true;
@@ -272,6 +330,7 @@ class Dtm final : public DtmTracker {
       return r;
     }
 
+    last_angle_ = chosen.angle;
     const MatchResult& match = chosen.match;  // working coordinates of the whole image
     r.measured = {(match.centre.x + offset.x) / k, (match.centre.y + offset.y) / k};
     r.cost = match.cost;
@@ -320,6 +379,7 @@ class Dtm final : public DtmTracker {
     // The working image's part around the match, for the scale estimate and the template update.
     const MatchResult local = in_region(f, chosen.match);
     if (params_.verify && params_.align_update && params_.anchor_update) anchor_angle(f.grey, local, chosen);
+    last_angle_ = chosen.angle;  // as corrected toward the first template (`anchor_update`)
     turn_.remember(chosen.angle);
     if (params_.scale) {
       if (params_.verify) {
@@ -783,6 +843,56 @@ class Dtm final : public DtmTracker {
     return base_k_ * std::exp(-std::round(std::log(scale_) / l) * l);
   }
 
+  /// `redetect`: the target model searches the whole frame after a loss, or after a frame it did not vouch for.
+  [[nodiscard]] bool redetecting() const { return params_.target_model && params_.redetect && model_.initialised(); }
+
+  /// The target model's most confident whole-frame detection at the current size and a step either side
+  /// (kRedetectStep), and at the first frame's size: returned when its confidence is at least kRedetectConfidence
+  /// and kRedetectMargin above the most confident detection elsewhere, and, when the tracker has a `current` box,
+  /// more confident than that box and elsewhere (IoU < ½).
+  std::optional<TargetDetection> redetect(const cv::Mat& frame, const std::optional<Box>& current) {
+    const cv::Size2d now(box_size_.x * scale_, box_size_.y * scale_);
+    std::vector<cv::Size2d> sizes = {now, now * (1.0 / kRedetectStep), now * kRedetectStep};
+    if (std::abs(std::log(scale_)) > std::log(kRedetectStep) / 2.0) sizes.emplace_back(box_size_.x, box_size_.y);
+    const std::vector<TargetDetection> found = model_.detect(frame, sizes);
+    if (found.empty() || found.front().evidence.confidence < kRedetectConfidence) return std::nullopt;
+    const TargetDetection& best = found.front();
+    // The best of a whole frame's search is the best of many chances: it must also stand out from the most
+    // confident detection elsewhere (the same place at another size is not a rival).
+    for (std::size_t i = 1; i < found.size(); ++i) {
+      if (iou(found[i].box, best.box) >= kSamePlaceOverlap) continue;
+      if (best.evidence.confidence - found[i].evidence.confidence < kRedetectMargin) return std::nullopt;
+      break;
+    }
+    if (current) {
+      if (iou(best.box, *current) >= 0.5) return std::nullopt;
+      if (best.evidence.confidence <= model_.judge(frame, *current).confidence) return std::nullopt;
+    }
+    return best;
+  }
+
+  /// Restarts the track at a detection of the target model: its size sets the scale, the template is the first
+  /// frame's again, the predictor and the angle's history start afresh. The frame's result: `reacquired` there.
+  TrackResult restart_at(const TargetDetection& d, TrackResult& r) {
+    scale_ = std::clamp(std::sqrt(d.box.width * d.box.height / (box_size_.x * box_size_.y)), kMinScale, kMaxScale);
+    template_ = first_template_.clone();
+    matcher_->set_template(template_);
+    pyramid_.invalidate();
+    refresh_template_disc();
+    lost_ = false;
+    coasting_ = 0;
+    turn_.reset();
+    last_angle_ = 0.0;
+    r.measured = d.box.centre();
+    predictor_.reset();
+    predictor_.add(frame_index_, r.measured);
+    r.box = box_at(r.measured);
+    r.status = Status::reacquired;
+    r.score = d.evidence.confidence;
+    r.template_updated = true;
+    return r;
+  }
+
   [[nodiscard]] Box box_at(const Point& centre) const {
     return Box{0.0, 0.0, box_size_.x * scale_, box_size_.y * scale_}.centred_at(centre);
   }
@@ -790,10 +900,15 @@ class Dtm final : public DtmTracker {
   DtmParams declared_;  // as given (reported)
   DtmParams params_;    // with the preset applied
   std::optional<RingMatcher> matcher_;
+  TargetModel model_;  // `target_model`: the first frame's memory that judges the claim
+  bool claimed_ = true;  // the last frame was claimed (tracking or reacquired)
+  int unclaimed_run_ = 0;  // frames in a row not claimed
+  double last_angle_ = 0.0;  // the last match's angle (degrees; the target model judges its box turned back by it)
   RingPyramid pyramid_;                    // `pyramid`: the whole-frame search
   int last_positions_ = 0;  // positions the last update's searches visited
   LeastSquaresPredictor predictor_;
   cv::Mat template_;  // (N+2)×(N+2) CV_32F
+  cv::Mat first_template_;  // the template as `init` captured it (`redetect` restarts from it)
   int size_ = 0;      // N
   Point box_size_;          // the initial box's size, frame pixels
   double base_k_ = 1.0;     // `max_template`: working pixels per frame pixel at scale 1

@@ -50,6 +50,7 @@ DtmParams DtmParams::effective() const {
     p.scale = false;
     p.pyramid = false;
     p.max_template = 0;
+    p.target_model = false;
     p.reacquire_search = SearchStrategy::coarse_to_fine;
   }
   return p;

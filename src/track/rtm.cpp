@@ -55,15 +55,6 @@ void RtmParams::validate() const {
 
 namespace {
 
-/// Intersection over union of two boxes (0 when either is empty).
-double iou(const Box& a, const Box& b) {
-  const double w = std::min(a.x + a.width, b.x + b.width) - std::max(a.x, b.x);
-  const double h = std::min(a.y + a.height, b.y + b.height) - std::max(a.y, b.y);
-  if (w <= 0.0 || h <= 0.0) return 0.0;
-  const double inter = w * h;
-  return inter / (a.area() + b.area() - inter);
-}
-
 /// Resizing needs the template's bottom edge at least this many rows below the horizon.
 constexpr double kMinRowsBelowHorizon = 1.0;
 /// Resized templates smaller than this (pixels, either side) are not matched.

@@ -63,6 +63,9 @@ struct Box {
 /// True when `box` is valid and lies entirely inside an image of `image_size` (touching the border is allowed).
 bool inside(const Box& box, cv::Size image_size);
 
+/// Intersection over union of two boxes (0 when either is invalid or they do not overlap).
+double iou(const Box& a, const Box& b);
+
 /// The part of `box` inside an image of `image_size` (may be invalid when they do not overlap).
 Box clip(const Box& box, cv::Size image_size);
 

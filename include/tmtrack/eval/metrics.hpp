@@ -27,8 +27,7 @@
 
 namespace tmtrack {
 
-/// Intersection over union of two boxes (0 when either is invalid or they do not overlap).
-double iou(const Box& a, const Box& b);
+// iou(a, b): core/box.hpp.
 
 /// Euclidean distance between the centres of two boxes, in pixels.
 double centre_error(const Box& a, const Box& b);

@@ -34,10 +34,15 @@
 ///     `max_coasting_frames` the whole frame is searched); otherwise `tracking`, and the template is blended when
 ///     S = 1/M_h < S_t. T_d and S_t calibrate themselves from the recent costs, D_t = N/4, unless given.
 ///
-/// TrackResult: `box` = the template's box centred on the reported centre (none when lost); `predicted`,
-/// `measured` (the match before any decision) and `cost` (M_h of the match; none on a lost frame); `score` = 1 / (1 + M_h / 0.1)
-/// = S / (S + 10): 1 for a perfect match, ½ at M_h = 0.1, typical tracking 0.4–0.8, clutter below 0.3, and 0 when
-/// no match was found at all.
+/// With `target_model` (the default) the claim is then judged by a memory of the first frame that the template's
+/// updates do not move (target_model.hpp): the score is its confidence that the box is on the target, and a box
+/// it gives less than one half is reported `lost` (with its box; the tracker follows it on, and says `reacquired`
+/// when the confidence returns).
+///
+/// TrackResult: `box` = the initial box's size (times the scale) centred on the reported centre (none when the
+/// decision layer lost the target); `predicted`, `measured` (the match before any decision) and `cost` (M_h of the
+/// match; none on a lost frame); `score` = the target model's confidence, or without it 1 / (1 + M_h / 0.1) = S / (S
+/// + 10): 1 for a perfect match, ½ at M_h = 0.1; 0 when no match was found at all.
 ///
 /// Input frames: 8-bit grey or BGR (converted to grey). The template is the largest centred square of the initial
 /// box, at least 7×7 pixels. With `scale` the box follows the target's size (see DtmParams::scale); without it (and
@@ -52,6 +57,7 @@
 #include "tmtrack/match/ring_criterion.hpp"
 #include "tmtrack/match/ring_matcher.hpp"
 #include "tmtrack/predict/least_squares.hpp"
+#include "tmtrack/track/target_model.hpp"
 #include "tmtrack/track/tracker.hpp"
 
 namespace tmtrack {
@@ -122,6 +128,12 @@ struct DtmParams {
   bool refine = true;
   bool hold_distinct = true;
   bool robust_update = true;
+
+  // --- The target model: what the status and the score say (beyond the papers; target_model.hpp) ---------------
+  bool target_model = true;
+  bool model_appearance = TargetModelParams{}.appearance;
+  bool model_colour = TargetModelParams{}.colour;
+  bool redetect = true;
 
   /// Lists the fields with their meaning, unit and valid range (`tmtrack trackers dtm`, `tmtrack params dtm`).
   void visit(FieldVisitor& v) {
@@ -301,6 +313,32 @@ struct DtmParams {
              "is more than 3 robust standard deviations of the patch's residuals keeps its template value. An "
              "occluder arriving over the target changes its part of the square abruptly and stays out of the "
              "template; a change of the whole appearance moves every pixel a little and is blended. Typical true.",
+             "", ""});
+    v.field("target_model", target_model,
+            {"The status and the score come from the target model (include/tmtrack/track/target_model.hpp): a "
+             "memory of the first frame's box, its appearance and its colours against its surroundings, that does "
+             "not follow the template's updates. The score is its confidence that the box is on the target, in [0, "
+             "1]; a box it gives less than one half is reported with the status `lost` (the tracker still follows "
+             "it, and says `reacquired` when the confidence returns). Without it the status is the decision "
+             "layer's and the score 1 / (1 + M_h / 0.1). Beyond the papers. Typical true.",
+             "", ""});
+    v.field("model_appearance", model_appearance,
+            {"With `target_model`: the appearance term, ZNCC of the box (at its aspect ratio, at most 32×32 pixels) "
+             "with the first frame's box. Typical true.",
+             "", ""});
+    v.field("model_colour", model_colour,
+            {"With `target_model`: the colour term (Mishra et al. 2013's three-channel evidence as a discriminative "
+             "model): the mean likelihood that a pixel's colour is the target's, inside the box minus around it, "
+             "from the first frame's histograms of the box and its surroundings (16 levels per channel). Colour "
+             "frames only. Typical true.",
+             "", ""});
+    v.field("redetect", redetect,
+            {"With `target_model`: after a loss, and once the target model has not vouched for the box 3 frames in a "
+             "row, it searches the whole frame with the first frame's appearance at the current size, "
+             "1.25 times either side and the first frame's size (TargetModel::detect), and the track restarts at "
+             "its most confident detection (status `reacquired`, the first template again) when its confidence is "
+             "at least 0.9, 0.1 above the best detection elsewhere, and above the tracker's own box's, elsewhere. "
+             "Typical true.",
              "", ""});
   }
   /// Throws `Error` naming the field (as "dtm.<field>"), its value and the rule it breaks.
