@@ -54,6 +54,15 @@ std::vector<std::string> default_trackers() {
 }
 
 
+/// The run figures' tracker when `--figures-tracker` is not given: the project's own tracker listed first (dtm, rtm,
+/// tm: the figures are those of Cai et al. 2015, about template matching), else the first result set.
+std::string default_figures_tracker(const std::vector<ResultSet>& sets) {
+  for (const auto& s : sets) {
+    if (s.tracker == "dtm" || s.tracker == "rtm" || s.tracker == "tm") return s.label;
+  }
+  return sets.front().label;
+}
+
 /// One `--sweep section.field=v1,v2,...`: the assignments it stands for, one per value.
 std::vector<std::string> sweep_axis(const std::string& item) {
   const auto eq = item.find('=');
@@ -271,7 +280,7 @@ void run_eval(const EvalOptions& o) {
   const std::vector<std::filesystem::path> plots = write_summary_plots(summary, out / "plots");
 
   std::optional<RunFigures> figures;
-  const std::string figures_tracker = !o.figures_tracker.empty() ? o.figures_tracker : sets.front().label;
+  const std::string figures_tracker = !o.figures_tracker.empty() ? o.figures_tracker : default_figures_tracker(sets);
   const std::string figures_sequence = !o.figures_sequence.empty() ? o.figures_sequence : sequences.front().name;
   // A tracker is named by its label ("dtm", "dtm@KEY") or by its name (its first result set).
   const auto find_set = [&](const std::string& name) -> const ResultSet* {
@@ -296,7 +305,8 @@ void run_eval(const EvalOptions& o) {
                                   figures_tracker, o.figures_baseline, out / "plots");
     }
   }
-  if (!o.figures_sequence.empty() && !figures) {
+  // Interrupted before that pair finished: the figures are simply not there (exit 3 below says why).
+  if (!o.figures_sequence.empty() && !figures && !interrupt_flag().load()) {
     throw Error("--figures-sequence '" + o.figures_sequence + "': no results of " + figures_tracker +
                 " on that sequence under " + out.string());
   }
@@ -348,7 +358,8 @@ void add_eval_command(CLI::App& app) {
   cmd->add_flag("--force", o->force, "Re-run pairs whose results already exist");
   cmd->add_option("--figures-sequence", o->figures_sequence,
                   "Sequence for the paper-style run figures (default: the first)");
-  cmd->add_option("--figures-tracker", o->figures_tracker, "Tracker of the run figures (default: the first)");
+  cmd->add_option("--figures-tracker", o->figures_tracker,
+                  "Tracker of the run figures (default: the first of dtm, rtm, tm listed, else the first)");
   cmd->add_option("--figures-baseline", o->figures_baseline, "Baseline of the time-per-frame figure")
       ->capture_default_str();
   cmd->callback([o] {

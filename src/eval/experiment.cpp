@@ -1,6 +1,7 @@
 #include "tmtrack/eval/experiment.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <mutex>
 #include <numeric>
@@ -73,6 +74,14 @@ AggregateResult aggregate(const std::string& tracker, const std::vector<const Se
   a.fps /= n;
   for (auto& v : a.success) v /= n;
   for (auto& v : a.precision) v /= n;
+  std::vector<const LongTermSequence*> long_term;
+  for (const auto* r : results) {
+    if (!r->has_claims) continue;
+    ++a.claim_sequences;
+    a.claims.add(r->claims);
+    long_term.push_back(&r->long_term);
+  }
+  a.long_term = long_term_scores(long_term);
   a.timed_frames = times.size();
   if (!times.empty()) {
     const TimingStats t = timing_stats(std::move(times));
@@ -83,6 +92,36 @@ AggregateResult aggregate(const std::string& tracker, const std::vector<const Se
 }
 
 }  // namespace
+
+std::vector<ClaimFrame> claim_frames(const std::vector<TrackCsvRow>& rows, std::optional<std::size_t> iou_column,
+                                     const std::vector<std::optional<Box>>& truth) {
+  std::size_t n = truth.size();
+  for (const auto& r : rows) n = std::max(n, r.frame);
+  std::vector<const TrackCsvRow*> by_frame(n, nullptr);
+  for (const auto& r : rows) {
+    if (r.frame >= 1) by_frame[r.frame - 1] = &r;
+  }
+  std::vector<ClaimFrame> frames;
+  frames.reserve(n > 0 ? n - 1 : 0);
+  for (std::size_t i = 1; i < n; ++i) {  // the first frame is the initial box: not a claim
+    const std::optional<Box>& t = i < truth.size() ? truth[i] : std::nullopt;
+    const bool visible = t && t->valid();
+    ClaimFrame f;
+    if (const TrackCsvRow* r = by_frame[i]) {
+      f.claimed = r->status == Status::tracking || r->status == Status::reacquired;
+      f.score = r->score;
+      if (iou_column && *iou_column < r->extra.size()) {
+        f.overlap = r->extra[*iou_column];
+      } else {
+        f.overlap = visible ? (r->box ? iou(*r->box, *t) : 0.0) : NAN;
+      }
+    } else {
+      f.overlap = visible ? 0.0 : NAN;  // no record: unclaimed, no box
+    }
+    frames.push_back(f);
+  }
+  return frames;
+}
 
 std::uint64_t fnv1a64(std::string_view text) {
   std::uint64_t h = 14695981039346656037ull;  // FNV-1a offset basis and prime, 64 bits
@@ -180,12 +219,16 @@ bool run_result_task(const DatasetSequence& seq, const ResultSet& set, const fs:
   const RunResult run = run_tracker(*tracker, *s.frames, *s.groundtruth.front(), run_options);
   if (run.interrupted) return false;  // leave no partial result: the pair runs again next time
 
-  std::string times, csv = track_csv_header();
+  // The `iou` column: what the claim measures read (metrics.hpp), beside the status and score of the same row.
+  static constexpr std::string_view kIouColumn[] = {"iou"};
+  std::string times, csv = track_csv_header(kIouColumn);
   for (const auto& f : run.frames) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.6f\n", f.result.update_ms / 1000.0);
     times += buf;
-    csv += track_csv_row(f);
+    const std::optional<Box>& truth = f.index < s.groundtruth.size() ? s.groundtruth[f.index] : std::nullopt;
+    const double overlap[] = {truth && truth->valid() ? (f.result.box ? iou(*f.result.box, *truth) : 0.0) : NAN};
+    csv += track_csv_row(f, overlap);
   }
   write_result_params(out_dir, set);
   // The boxes file is written last: its presence marks the pair as done.
@@ -307,6 +350,19 @@ EvaluationSummary score_experiment(const fs::path& out_dir, const std::vector<Da
           r.update_ms.reserve(times.size() - 1);
           for (auto it = times.begin() + 1; it != times.end(); ++it) r.update_ms.push_back(*it * 1000.0);
         }
+      }
+      const fs::path frames_file = result_path(out_dir, set, s.name, "_frames");
+      if (fs::exists(frames_file, ec)) {
+        std::vector<std::string> extra;
+        const std::vector<TrackCsvRow> rows = read_track_csv(frames_file, &extra);
+        const auto column = std::find(extra.begin(), extra.end(), "iou");
+        const std::optional<std::size_t> iou_column =
+            column == extra.end() ? std::nullopt : std::optional<std::size_t>(column - extra.begin());
+        const std::vector<ClaimFrame> frames = claim_frames(rows, iou_column, truth[s.name]);
+        r.has_claims = true;
+        r.claims = score_claims(frames);
+        r.long_term = LongTermSequence(frames);
+        r.long_term_best = long_term_scores({&r.long_term}).best;
       }
       summary.per_sequence.push_back(r);
     }

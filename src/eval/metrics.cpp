@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numeric>
 
@@ -97,6 +98,111 @@ DetectionScores score_detections(const std::vector<std::vector<Box>>& detections
       }
     }
     s.frames_found += found ? 1 : 0;
+  }
+  return s;
+}
+
+}  // namespace tmtrack
+
+namespace tmtrack {
+
+LongTermSequence::LongTermSequence(const std::vector<ClaimFrame>& frames) {
+  std::vector<std::pair<double, double>> predictions;  // score, IoU
+  for (const ClaimFrame& f : frames) {
+    visible_ += f.visible() ? 1 : 0;
+    if (!f.claimed) continue;
+    predictions.emplace_back(std::isnan(f.score) ? 1.0 : f.score, f.visible() ? f.overlap : 0.0);
+  }
+  std::sort(predictions.begin(), predictions.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  scores_.reserve(predictions.size());
+  iou_prefix_.reserve(predictions.size() + 1);
+  iou_prefix_.push_back(0.0);
+  for (const auto& [score, overlap] : predictions) {
+    scores_.push_back(score);
+    iou_prefix_.push_back(iou_prefix_.back() + overlap);
+    if (thresholds_.empty() || thresholds_.back() != score) thresholds_.push_back(score);
+  }
+}
+
+LongTermPoint LongTermSequence::at(double threshold) const {
+  LongTermPoint p;
+  p.threshold = threshold;
+  // scores_ is descending: the predictions with score >= threshold are its first k.
+  const auto k = static_cast<std::size_t>(
+      std::upper_bound(scores_.begin(), scores_.end(), threshold, std::greater<>()) - scores_.begin());
+  if (k == 0) return p;  // no prediction passes: Pr 1, Re 0 (the VOT toolkit's convention)
+  p.precision = iou_prefix_[k] / static_cast<double>(k);
+  p.recall = visible_ ? iou_prefix_[k] / static_cast<double>(visible_) : 0.0;
+  p.f = p.precision + p.recall > 0.0 ? 2.0 * p.precision * p.recall / (p.precision + p.recall) : 0.0;
+  return p;
+}
+
+LongTermScores long_term_scores(const std::vector<const LongTermSequence*>& sequences) {
+  std::vector<const LongTermSequence*> used;
+  std::vector<double> thresholds;
+  for (const auto* s : sequences) {
+    if (!s || s->visible() == 0) continue;
+    used.push_back(s);
+    thresholds.insert(thresholds.end(), s->thresholds().begin(), s->thresholds().end());
+  }
+  std::sort(thresholds.begin(), thresholds.end(), std::greater<>());
+  thresholds.erase(std::unique(thresholds.begin(), thresholds.end()), thresholds.end());
+  LongTermScores out;
+  out.curve.reserve(thresholds.size());
+  for (const double t : thresholds) {
+    LongTermPoint p;
+    p.threshold = t;
+    p.precision = 0.0;
+    for (const auto* s : used) {
+      const LongTermPoint q = s->at(t);
+      p.precision += q.precision;
+      p.recall += q.recall;
+    }
+    p.precision /= static_cast<double>(used.size());
+    p.recall /= static_cast<double>(used.size());
+    p.f = p.precision + p.recall > 0.0 ? 2.0 * p.precision * p.recall / (p.precision + p.recall) : 0.0;
+    if (p.f > out.best.f) out.best = p;  // strictly greater: among ties the highest threshold stays
+    out.curve.push_back(p);
+  }
+  return out;
+}
+
+double ClaimScores::false_claim_rate() const {
+  return claimed ? static_cast<double>(false_claims) / static_cast<double>(claimed)
+                 : std::numeric_limits<double>::quiet_NaN();
+}
+
+double ClaimScores::missed_rate() const {
+  return unclaimed ? static_cast<double>(missed) / static_cast<double>(unclaimed)
+                   : std::numeric_limits<double>::quiet_NaN();
+}
+
+void ClaimScores::add(const ClaimScores& o) {
+  frames += o.frames;
+  visible += o.visible;
+  claimed += o.claimed;
+  false_claims += o.false_claims;
+  unclaimed += o.unclaimed;
+  missed += o.missed;
+  claimed_absent += o.claimed_absent;
+}
+
+ClaimScores score_claims(const std::vector<ClaimFrame>& frames) {
+  ClaimScores s;
+  for (const ClaimFrame& f : frames) {
+    ++s.frames;
+    if (!f.visible()) {
+      s.claimed_absent += f.claimed ? 1 : 0;
+      continue;
+    }
+    ++s.visible;
+    if (f.claimed) {
+      ++s.claimed;
+      s.false_claims += f.overlap < kFalseClaimIou ? 1 : 0;
+    } else {
+      ++s.unclaimed;
+      s.missed += f.overlap >= kMissedIou ? 1 : 0;
+    }
   }
   return s;
 }

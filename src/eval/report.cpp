@@ -75,10 +75,29 @@ std::size_t attribute_sequences(const std::vector<AggregateResult>& list) {
   return n;
 }
 
-json aggregate_json(const AggregateResult& a) {
+/// A number, or null when it is not finite (a rate without frames, a threshold no prediction reaches).
+json finite_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+/// The claim measures of a sequence or of pooled sequences, as JSON keys (metrics.hpp defines them).
+void add_claims_json(json& j, const ClaimScores& c, const LongTermPoint& best, bool present) {
+  j["claimed_frames"] = present ? json(c.claimed) : json(nullptr);
+  j["false_claims"] = present ? json(c.false_claims) : json(nullptr);
+  j["false_claim_rate"] = present ? finite_or_null(c.false_claim_rate()) : json(nullptr);
+  j["unclaimed_frames"] = present ? json(c.unclaimed) : json(nullptr);
+  j["missed_frames"] = present ? json(c.missed) : json(nullptr);
+  j["missed_rate"] = present ? finite_or_null(c.missed_rate()) : json(nullptr);
+  j["claimed_without_truth"] = present ? json(c.claimed_absent) : json(nullptr);
+  j["visible_frames"] = present ? json(c.visible) : json(nullptr);
+  j["lt_precision"] = present ? json(best.precision) : json(nullptr);
+  j["lt_recall"] = present ? json(best.recall) : json(nullptr);
+  j["lt_f"] = present ? json(best.f) : json(nullptr);
+  j["lt_threshold"] = present ? finite_or_null(best.threshold) : json(nullptr);
+}
+
+json aggregate_json(const AggregateResult& a, bool with_curve = false) {
   // Without a sequence there is no figure: null, not a 0 that reads as a measured failure.
   const auto value = [&](double v) { return a.sequences ? json(v) : json(nullptr); };
-  return {{"sequences", a.sequences},
+  json j = {{"sequences", a.sequences},
           {"auc", value(a.auc)},
           {"precision20", value(a.precision20)},
           {"normalized_precision", value(a.normalised_precision)},
@@ -92,6 +111,49 @@ json aggregate_json(const AggregateResult& a) {
           {"frames_scored", a.frames_scored},
           {"success_curve", a.success},
           {"precision_curve", a.precision}};
+  j["claim_sequences"] = a.claim_sequences;
+  add_claims_json(j, a.claims, a.long_term.best, a.claim_sequences > 0);
+  if (with_curve) {
+    json t = json::array(), pr = json::array(), re = json::array(), f = json::array();
+    for (const auto& p : a.long_term.curve) {
+      t.push_back(p.threshold);
+      pr.push_back(p.precision);
+      re.push_back(p.recall);
+      f.push_back(p.f);
+    }
+    j["long_term_curve"] = {{"threshold", t}, {"precision", pr}, {"recall", re}, {"f", f}};
+  }
+  return j;
+}
+
+/// "38.9 % (1241/3188)": a rate with its counts; "–" without frames.
+std::string rate_text(std::size_t part, std::size_t whole) {
+  if (whole == 0) return "–";
+  return fixed(100.0 * static_cast<double>(part) / static_cast<double>(whole), 1) + " % (" + std::to_string(part) +
+         "/" + std::to_string(whole) + ")";
+}
+
+std::string false_claim_text(const AggregateResult& a) {
+  return a.claim_sequences ? rate_text(a.claims.false_claims, a.claims.claimed) : "–";
+}
+std::string missed_text(const AggregateResult& a) {
+  return a.claim_sequences ? rate_text(a.claims.missed, a.claims.unclaimed) : "–";
+}
+std::string lt_text(const AggregateResult& a, double v) { return a.claim_sequences ? fixed(v) : "–"; }
+
+/// The time per frame of an aggregate, ms (frame-weighted), or "–" without a timed frame.
+std::string ms_text(const AggregateResult& a) { return a.timed_frames ? fixed(a.mean_ms, 2) : "–"; }
+
+/// A per-sequence table of the claim measures: false-claim rate, missed rate, long-term F.
+enum class ClaimColumn { false_claim, missed, lt_f };
+std::string claim_cell(const SequenceResult* r, ClaimColumn c) {
+  if (!r || !r->has_claims) return "–";
+  switch (c) {
+    case ClaimColumn::false_claim: return rate_text(r->claims.false_claims, r->claims.claimed);
+    case ClaimColumn::missed: return rate_text(r->claims.missed, r->claims.unclaimed);
+    case ClaimColumn::lt_f: return fixed(r->long_term_best.f);
+  }
+  return "–";
 }
 
 std::vector<double> range_of(std::size_t n, double step) {
@@ -211,14 +273,21 @@ std::string summary_json(const EvaluationSummary& s, const RunContext& context) 
                   "overall accuracy figures are means over sequences; mean_ms_per_frame and p99_ms_per_frame are "
                   "over every frame after the first of every sequence (frame-weighted, lost frames included); fps "
                   "is the mean of per-sequence fps (kept for compatibility); result_lines counts result lines, "
-                  "frames_scored the frames with a valid ground-truth box";
+                  "frames_scored the frames with a valid ground-truth box. Status (from each pair's _frames.csv, frames after the "
+                  "first): a frame is claimed when the status is tracking or reacquired (OpenCV trackers: update() "
+                  "returned true); frames without ground truth are left out of the rates; false_claim_rate = claimed "
+                  "frames with IoU < 0.1 / claimed frames; missed_rate = unclaimed frames whose box (none: IoU 0) has "
+                  "IoU >= 0.5 / unclaimed frames; lt_precision/lt_recall/lt_f: VOT long-term (Lukezic et al. 2018) "
+                  "at the threshold lt_threshold over the scores that maximises F (a NaN score on a claimed frame = "
+                  "1); overall: counts pooled over sequences, Pr(t) and Re(t) averaged over sequences at each t, then "
+                  "F (long_term_curve)";
   j["date"] = context.date;
   j["machine"] = context.machine;
   j["command"] = context.command;
   j["trackers"] = s.trackers;
   j["sequences"] = s.sequences;
   json overall = json::object();
-  for (const auto& a : s.overall) overall[a.tracker] = aggregate_json(a);
+  for (const auto& a : s.overall) overall[a.tracker] = aggregate_json(a, true);
   j["overall"] = overall;
   json attributes = json::object();
   for (const auto& [attribute, list] : s.per_attribute) {
@@ -229,17 +298,19 @@ std::string summary_json(const EvaluationSummary& s, const RunContext& context) 
   j["per_attribute"] = attributes;
   json per_sequence = json::array();
   for (const auto& r : s.per_sequence) {
-    per_sequence.push_back({{"tracker", r.tracker},
-                            {"sequence", r.sequence},
-                            {"frames", r.frames},
-                            {"result_lines", r.frames},
-                            {"frames_scored", r.scores.frames_scored},
-                            {"auc", r.scores.auc},
-                            {"precision20", r.scores.precision20},
-                            {"normalized_precision", r.scores.normalised_precision_auc},
-                            {"mean_iou", r.scores.mean_iou},
-                            {"fps", r.fps},
-                            {"mean_update_ms", r.mean_update_ms}});
+    json one = {{"tracker", r.tracker},
+                {"sequence", r.sequence},
+                {"frames", r.frames},
+                {"result_lines", r.frames},
+                {"frames_scored", r.scores.frames_scored},
+                {"auc", r.scores.auc},
+                {"precision20", r.scores.precision20},
+                {"normalized_precision", r.scores.normalised_precision_auc},
+                {"mean_iou", r.scores.mean_iou},
+                {"fps", r.fps},
+                {"mean_update_ms", r.mean_update_ms}};
+    add_claims_json(one, r.claims, r.long_term_best, r.has_claims);
+    per_sequence.push_back(one);
   }
   j["per_sequence"] = per_sequence;
   j["missing"] = s.missing;
@@ -270,7 +341,10 @@ std::string summary_json(const EvaluationSummary& s, const RunContext& context) 
                         {"sequences", a ? a->sequences : 0},
                         {"auc", scored ? json(a->auc) : json(nullptr)},
                         {"precision20", scored ? json(a->precision20) : json(nullptr)},
-                        {"fps", a ? a->fps : 0.0}});
+                        {"false_claim_rate", a && a->claim_sequences ? finite_or_null(a->claims.false_claim_rate())
+                                                                     : json(nullptr)},
+                        {"lt_f", a && a->claim_sequences ? json(a->long_term.best.f) : json(nullptr)},
+                        {"mean_ms_per_frame", a && a->timed_frames ? json(a->mean_ms) : json(nullptr)}});
     }
     j["sweep"] = points;
   }
@@ -283,21 +357,39 @@ std::string summary_markdown(const EvaluationSummary& s, const RunContext& conte
      << "OTB one-pass protocol; accuracy = mean over the sequences each tracker has results on (`sequences`; "
      << s.sequences.size() << " in the dataset" << sequences_note(s) << "). Speed: the tracker's "
      << "update time per frame over every frame after the first of every sequence (frame-weighted, lost frames "
-     << "included), its mean and p99; `fps (seq. mean)` is the mean of per-sequence fps, which short, near-instant "
-     << "sequences dominate. Frames: result lines / frames scored (with a valid ground-truth box).\n\n";
-  md << "| tracker | sequences | success AUC | precision@20 | norm. precision | mean IoU | ms/frame | p99 ms | fps "
-     << "(seq. mean) | frames (results / scored) |\n"
-     << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+     << "included), its mean and p99. Frames: result lines / frames scored (with a valid ground-truth box). "
+     << "Status (frames after the first, with ground truth): *false-claim* = frames claimed (`tracking`/"
+     << "`reacquired`) with IoU < 0.1, of the claimed frames; *missed* = unclaimed frames (`coasting`/`lost`) whose "
+     << "box has IoU >= 0.5, of the unclaimed frames; counts pooled over the sequences. *LT Pr/Re/F*: VOT long-term "
+     << "precision, recall and F (Lukežič et al. 2018) at the score threshold that maximises F; overall, Pr and Re "
+     << "are averaged over the sequences at each threshold.\n\n";
+  md << "| tracker | sequences | success AUC | precision@20 | norm. precision | mean IoU | false-claim | missed | "
+     << "LT Pr | LT Re | LT F | ms/frame | p99 ms | frames (results / scored) |\n"
+     << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   std::vector<const AggregateResult*> order;
   for (const auto& a : s.overall) order.push_back(&a);
   std::sort(order.begin(), order.end(), [](const auto* a, const auto* b) { return a->auc > b->auc; });
   for (const auto* a : order) {
     md << "| " << a->tracker << " | " << a->sequences << " | " << figure(*a, a->auc) << " | "
        << figure(*a, a->precision20) << " | " << figure(*a, a->normalised_precision) << " | "
-       << figure(*a, a->mean_iou) << " | " << (a->timed_frames ? fixed(a->mean_ms, 2) : "–") << " | "
-       << (a->timed_frames ? fixed(a->p99_ms, 2) : "–") << " | " << (a->timed_frames ? fixed(a->fps, 1) : "–")
-       << " | " << a->result_lines << " / " << a->frames_scored << " |\n";
+       << figure(*a, a->mean_iou) << " | " << false_claim_text(*a) << " | " << missed_text(*a) << " | "
+       << lt_text(*a, a->long_term.best.precision) << " | " << lt_text(*a, a->long_term.best.recall) << " | "
+       << lt_text(*a, a->long_term.best.f) << " | " << ms_text(*a) << " | "
+       << (a->timed_frames ? fixed(a->p99_ms, 2) : "–") << " | " << a->result_lines << " / " << a->frames_scored
+       << " |\n";
   }
+  const auto claim_table = [&](const char* title, ClaimColumn column) {
+    md << "\n" << title << ":\n\n| sequence |";
+    for (const auto& t : s.trackers) md << " " << t << " |";
+    md << "\n|---|";
+    for (std::size_t i = 0; i < s.trackers.size(); ++i) md << "---:|";
+    md << "\n";
+    for (const auto& seq : s.sequences) {
+      md << "| " << seq << " |";
+      for (const auto& t : s.trackers) md << " " << claim_cell(find_result(s, t, seq), column) << " |";
+      md << "\n";
+    }
+  };
   md << "\nSuccess AUC per sequence:\n\n| sequence |";
   for (const auto& t : s.trackers) md << " " << t << " |";
   md << "\n|---|";
@@ -321,6 +413,10 @@ std::string summary_markdown(const EvaluationSummary& s, const RunContext& conte
     }
     md << "\n";
   }
+  claim_table("False-claim rate per sequence (claimed frames with IoU < 0.1 / claimed frames)",
+              ClaimColumn::false_claim);
+  claim_table("Missed rate per sequence (unclaimed frames with IoU >= 0.5 / unclaimed frames)", ClaimColumn::missed);
+  claim_table("Long-term F per sequence (over the sequence's own score thresholds)", ClaimColumn::lt_f);
   if (!s.per_attribute.empty()) {
     md << "\nSuccess AUC per attribute (number of sequences in brackets):\n\n| attribute |";
     for (const auto& t : s.trackers) md << " " << t << " |";
@@ -349,13 +445,14 @@ std::string summary_markdown(const EvaluationSummary& s, const RunContext& conte
     md << "| " << set.label << " | " << set.key << " | " << assignments_text(overrides_of(set)) << " |\n";
   }
   if (has_sweep(s)) {
-    md << "\nSweep points:\n\n| tracker | key | parameters that vary | success AUC | precision@20 | fps (seq. mean) |\n"
-       << "|---|---|---|---:|---:|---:|\n";
+    md << "\nSweep points:\n\n| tracker | key | parameters that vary | success AUC | precision@20 | false-claim | "
+       << "LT F | ms/frame |\n|---|---|---|---:|---:|---:|---:|---:|\n";
     for (const auto& set : s.sets) {
       const AggregateResult* a = overall_of(s, set.label);
       md << "| " << set.label << " | " << set.key << " | " << varying_text(s, set) << " | "
          << (a ? figure(*a, a->auc) : "–") << " | " << (a ? figure(*a, a->precision20) : "–") << " | "
-         << (a && a->timed_frames ? fixed(a->fps, 1) : "–") << " |\n";
+         << (a ? false_claim_text(*a) : "–") << " | " << (a ? lt_text(*a, a->long_term.best.f) : "–") << " | "
+         << (a ? ms_text(*a) : "–") << " |\n";
     }
   }
   return md.str();
@@ -371,7 +468,20 @@ std::vector<fs::path> write_summary_plots(const EvaluationSummary& s, const fs::
                   std::nullopt,
                   {{0, 1}},
                   true};
+  LineChart long_term{"Long-term precision-recall (VOT-LT; F maximum in brackets)", "long-term recall",
+                      "long-term precision", {{0, 1}}, {{0, 1}}};
   for (const auto& a : s.overall) {
+    if (a.claim_sequences && !a.long_term.curve.empty()) {
+      // A constant score (OpenCV's trackers) gives one point: a marker, not a line.
+      Series curve{a.tracker + " [F " + fixed(a.long_term.best.f) + "]", {}, {},
+                   a.long_term.curve.size() == 1 ? Series::Style::markers : Series::Style::lines_points};
+      for (const auto& p : a.long_term.curve) {
+        curve.x.push_back(p.recall);
+        curve.y.push_back(p.precision);
+      }
+      long_term.series.push_back(std::move(curve));
+    }
+    if (!a.sequences) continue;  // no result: no curve (a row of zeros would read as a measured failure)
     const std::vector<double> sy(a.success.begin(), a.success.end());
     const std::vector<double> py(a.precision.begin(), a.precision.end());
     success.series.push_back({a.tracker + " [" + fixed(a.auc) + "]", range_of(kSuccessPoints, 0.05), sy});
@@ -390,13 +500,31 @@ std::vector<fs::path> write_summary_plots(const EvaluationSummary& s, const fs::
     }
     bars.series.emplace_back(t, values);
   }
-  write_png(success, dir / "success.png");
-  write_png(precision, dir / "precision.png");
-  write_png(bars, dir / "auc_per_sequence.png");
-  write_png(speed, dir / "speed_vs_accuracy.png");
-  for (const char* name : {"success.png", "precision.png", "auc_per_sequence.png", "speed_vs_accuracy.png"}) {
+  // A chart without anything to draw (an evaluation interrupted before any pair finished) is not written.
+  const auto drawable = [](const LineChart& c) {
+    for (const auto& se : c.series) {
+      for (std::size_t k = 0; k < se.x.size() && k < se.y.size(); ++k) {
+        if (std::isfinite(se.x[k]) && std::isfinite(se.y[k])) return true;
+      }
+    }
+    return false;
+  };
+  const auto line = [&](const LineChart& chart, const char* name) {
+    if (!drawable(chart)) return;
+    write_png(chart, dir / name);
     written.push_back(dir / name);
+  };
+  line(success, "success.png");
+  line(precision, "precision.png");
+  const bool any_bar = std::any_of(bars.series.begin(), bars.series.end(), [](const auto& se) {
+    return std::any_of(se.second.begin(), se.second.end(), [](double v) { return std::isfinite(v); });
+  });
+  if (any_bar) {
+    write_png(bars, dir / "auc_per_sequence.png");
+    written.push_back(dir / "auc_per_sequence.png");
   }
+  line(speed, "speed_vs_accuracy.png");
+  line(long_term, "long_term_pr.png");
   return written;
 }
 
@@ -417,7 +545,9 @@ RunFigures write_run_figures(const fs::path& run_csv, const fs::path& baseline_c
       gx.push_back(truth[r.frame - 1]->centre().x);
       gy.push_back(truth[r.frame - 1]->centre().y);
     }
-    if (is_finite(r.predicted) && is_finite(r.measured)) {
+    // A lost frame's prediction is an extrapolation the tracker does not act on (it runs far out of the frame):
+    // left out of the prediction error and the path.
+    if (r.status != Status::lost && is_finite(r.predicted) && is_finite(r.measured)) {
       eframe.push_back(k);
       ex.push_back(std::abs(r.predicted.x - r.measured.x));
       ey.push_back(std::abs(r.predicted.y - r.measured.y));
@@ -470,9 +600,13 @@ RunFigures write_run_figures(const fs::path& run_csv, const fs::path& baseline_c
     time.series.push_back({baseline, bframe, bms});
   }
   const std::string stem = "run_" + tracker + "_" + sequence;
-  const std::vector<std::pair<const LineChart*, std::string>> charts = {
-      {&cx, "_centroid_x.png"}, {&cy, "_centroid_y.png"}, {&err, "_prediction_error.png"},
-      {&path, "_path.png"},     {&time, "_time.png"}};
+  // A tracker without predictions (tm, OpenCV's) gets no prediction figures rather than empty panels.
+  std::vector<std::pair<const LineChart*, std::string>> charts = {{&cx, "_centroid_x.png"}, {&cy, "_centroid_y.png"}};
+  if (f.predicted_frames > 0) {
+    charts.emplace_back(&err, "_prediction_error.png");
+    charts.emplace_back(&path, "_path.png");
+  }
+  charts.emplace_back(&time, "_time.png");
   for (const auto& [chart, suffix] : charts) {
     const fs::path png = dir / (stem + suffix);
     write_png(*chart, png);
@@ -499,29 +633,39 @@ std::string summary_html(const EvaluationSummary& s, const RunContext& context, 
     << html_escape(context.machine) << ".<br>Command: <code>" << html_escape(context.command) << "</code><br>"
     << "Protocol: OTB one-pass; success AUC over IoU thresholds 0..1 step 0.05 (IoU strictly above), precision at 20 "
     << "px; overall figures are means over the sequences each tracker has results on (column <i>sequences</i>; "
-    << s.sequences.size() << " in the dataset" << html_escape(sequences_note(s)) << ").</p>\n";
+    << s.sequences.size() << " in the dataset" << html_escape(sequences_note(s)) << "). Speed: update time per "
+    << "frame over every frame after the first (frame-weighted, lost frames included).<br>"
+    << "Status (frames after the first, with ground truth; counts pooled over the sequences): <i>false-claim</i> = "
+    << "frames claimed (<code>tracking</code>/<code>reacquired</code>; OpenCV trackers: <code>update()</code> true) "
+    << "with IoU &lt; 0.1, of the claimed frames; <i>missed</i> = unclaimed frames (<code>coasting</code>/"
+    << "<code>lost</code>) whose box has IoU &ge; 0.5, of the unclaimed frames; <i>LT Pr/Re/F</i> = VOT long-term "
+    << "precision, recall and F (Lukežič et al. 2018) at the score threshold that maximises F, Pr and Re averaged "
+    << "over the sequences at each threshold.</p>\n";
   h << "<h2>Overall</h2>\n<table id=\"overall\"><tr><th>tracker</th><th>sequences</th><th>success AUC</th>"
-    << "<th>precision@20</th><th>norm. precision</th><th>mean IoU</th><th>ms/frame</th><th>p99 ms</th>"
-    << "<th>fps (seq. mean)</th></tr>\n";
+    << "<th>precision@20</th><th>norm. precision</th><th>mean IoU</th><th>false-claim</th><th>missed</th>"
+    << "<th>LT Pr</th><th>LT Re</th><th>LT F</th><th>ms/frame</th><th>p99 ms</th></tr>\n";
   double best_auc = 0;
   for (const auto& a : s.overall) best_auc = std::max(best_auc, a.auc);
   for (const auto& a : s.overall) {
     h << "<tr" << (a.sequences && a.auc == best_auc ? " class=\"best\"" : "") << "><td>" << html_escape(a.tracker)
       << "</td><td>" << a.sequences << "</td><td>" << figure(a, a.auc) << "</td><td>" << figure(a, a.precision20)
       << "</td><td>" << figure(a, a.normalised_precision) << "</td><td>" << figure(a, a.mean_iou) << "</td><td>"
-      << (a.timed_frames ? fixed(a.mean_ms, 2) : "–") << "</td><td>" << (a.timed_frames ? fixed(a.p99_ms, 2) : "–")
-      << "</td><td>" << (a.timed_frames ? fixed(a.fps, 1) : "–") << "</td></tr>\n";
+      << false_claim_text(a) << "</td><td>" << missed_text(a) << "</td><td>"
+      << lt_text(a, a.long_term.best.precision) << "</td><td>" << lt_text(a, a.long_term.best.recall)
+      << "</td><td>" << lt_text(a, a.long_term.best.f) << "</td><td>" << ms_text(a) << "</td><td>"
+      << (a.timed_frames ? fixed(a.p99_ms, 2) : "–") << "</td></tr>\n";
   }
   h << "</table>\n";
   if (has_sweep(s)) {
     h << "<h2>Sweep</h2>\n<table id=\"sweep\"><tr><th>tracker</th><th>key</th><th>parameters that vary</th>"
-      << "<th>success AUC</th><th>precision@20</th><th>fps (seq. mean)</th></tr>\n";
+      << "<th>success AUC</th><th>precision@20</th><th>false-claim</th><th>LT F</th><th>ms/frame</th></tr>\n";
     for (const auto& set : s.sets) {
       const AggregateResult* a = overall_of(s, set.label);
       h << "<tr><td>" << html_escape(set.label) << "</td><td>" << set.key << "</td><td>"
         << html_escape(varying_text(s, set)) << "</td><td>" << (a ? figure(*a, a->auc) : "–")
-        << "</td><td>" << (a ? figure(*a, a->precision20) : "–") << "</td><td>"
-        << (a && a->timed_frames ? fixed(a->fps, 1) : "–") << "</td></tr>\n";
+        << "</td><td>" << (a ? figure(*a, a->precision20) : "–") << "</td><td>" << (a ? false_claim_text(*a) : "–")
+        << "</td><td>" << (a ? lt_text(*a, a->long_term.best.f) : "–") << "</td><td>" << (a ? ms_text(*a) : "–")
+        << "</td></tr>\n";
     }
     h << "</table>\n";
   }
@@ -554,6 +698,22 @@ std::string summary_html(const EvaluationSummary& s, const RunContext& context, 
     h << "</tr>\n";
   }
   h << "</table>\n";
+  const auto claim_table = [&](const char* id, const char* title, ClaimColumn column) {
+    h << "<h2>" << title << "</h2>\n<table id=\"" << id << "\"><tr><th>sequence</th>";
+    for (const auto& t : s.trackers) h << "<th>" << html_escape(t) << "</th>";
+    h << "</tr>\n";
+    for (const auto& seq : s.sequences) {
+      h << "<tr><td>" << html_escape(seq) << "</td>";
+      for (const auto& t : s.trackers) h << "<td>" << claim_cell(find_result(s, t, seq), column) << "</td>";
+      h << "</tr>\n";
+    }
+    h << "</table>\n";
+  };
+  claim_table("per-sequence-false-claim", "Per sequence (false-claim rate: claimed frames with IoU &lt; 0.1)",
+              ClaimColumn::false_claim);
+  claim_table("per-sequence-missed", "Per sequence (missed rate: unclaimed frames with IoU &ge; 0.5)",
+              ClaimColumn::missed);
+  claim_table("per-sequence-lt-f", "Per sequence (long-term F)", ClaimColumn::lt_f);
   if (!s.per_attribute.empty()) {
     h << "<h2>Per attribute (success AUC)</h2>\n<table id=\"per-attribute\"><tr><th>attribute</th>";
     for (const auto& t : s.trackers) h << "<th>" << html_escape(t) << "</th>";
@@ -567,11 +727,16 @@ std::string summary_html(const EvaluationSummary& s, const RunContext& context, 
   }
   if (figures) {
     h << "<h2>Paper-style figures: " << html_escape(figures->tracker) << " on " << html_escape(figures->sequence)
-      << "</h2>\n<p>Prediction error over " << figures->predicted_frames << " predicted frames: x max "
-      << fixed(figures->max_err_x, 2) << " px, mean " << fixed(figures->mean_err_x, 2) << " px; y max "
-      << fixed(figures->max_err_y, 2) << " px, mean " << fixed(figures->mean_err_y, 2) << " px; distance max "
-      << fixed(figures->max_err_d, 2) << " px, mean " << fixed(figures->mean_err_d, 2) << " px. Mean update time "
-      << fixed(figures->mean_ms, 2) << " ms (" << html_escape(figures->tracker) << ")";
+      << "</h2>\n<p>";
+    if (figures->predicted_frames > 0) {
+      h << "Prediction error over " << figures->predicted_frames << " predicted frames (lost frames left out): x max "
+        << fixed(figures->max_err_x, 2) << " px, mean " << fixed(figures->mean_err_x, 2) << " px; y max "
+        << fixed(figures->max_err_y, 2) << " px, mean " << fixed(figures->mean_err_y, 2) << " px; distance max "
+        << fixed(figures->max_err_d, 2) << " px, mean " << fixed(figures->mean_err_d, 2) << " px. ";
+    } else {
+      h << html_escape(figures->tracker) << " makes no predictions: no prediction figures. ";
+    }
+    h << "Mean update time " << fixed(figures->mean_ms, 2) << " ms (" << html_escape(figures->tracker) << ")";
     if (figures->baseline_mean_ms) {
       h << " vs " << fixed(*figures->baseline_mean_ms, 2) << " ms (" << html_escape(figures->baseline) << ")";
     } else if (figures->baseline != figures->tracker) {

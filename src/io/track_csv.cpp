@@ -65,17 +65,19 @@ std::string track_csv_row(const FrameRecord& f, std::span<const double> extra_va
   return row + "\n";
 }
 
-std::vector<TrackCsvRow> read_track_csv(const std::filesystem::path& path) {
+std::vector<TrackCsvRow> read_track_csv(const std::filesystem::path& path, std::vector<std::string>* extra_columns) {
+  static constexpr std::size_t kColumns = 22;  // frame ... error
   const std::string text = read_text_file(path);
   std::vector<TrackCsvRow> rows;
   std::size_t start = 0, line_number = 0;
+  if (extra_columns) extra_columns->clear();
   while (start < text.size()) {
     std::size_t end = text.find('\n', start);
     if (end == std::string::npos) end = text.size();
     const std::string line = text.substr(start, end - start);
     start = end + 1;
     ++line_number;
-    if (line_number == 1 || line.empty()) continue;
+    if (line.empty()) continue;
     std::vector<std::string> cells;
     std::size_t a = 0;
     while (true) {
@@ -83,6 +85,10 @@ std::vector<TrackCsvRow> read_track_csv(const std::filesystem::path& path) {
       cells.push_back(line.substr(a, comma == std::string::npos ? std::string::npos : comma - a));
       if (comma == std::string::npos) break;
       a = comma + 1;
+    }
+    if (line_number == 1) {
+      if (extra_columns && cells.size() > kColumns) extra_columns->assign(cells.begin() + kColumns, cells.end());
+      continue;
     }
     try {
       if (cells.size() < 21) throw Error("expected 22 columns, found " + std::to_string(cells.size()));
@@ -97,6 +103,7 @@ std::vector<TrackCsvRow> read_track_csv(const std::filesystem::path& path) {
       r.measured = {parse_double(cells[14]), parse_double(cells[15])};
       r.cost = parse_double(cells[18]);
       r.template_updated = cells[20] == "1";
+      for (std::size_t i = kColumns; i < cells.size(); ++i) r.extra.push_back(parse_double(cells[i]));
       rows.push_back(r);
     } catch (const Error& e) {
       throw Error(path.string() + ":" + std::to_string(line_number) + ": " + e.what());

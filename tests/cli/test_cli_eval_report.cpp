@@ -10,6 +10,8 @@
 #include "cli_runner.hpp"
 #include "tmtrack/eval/experiment.hpp"
 #include "tmtrack/eval/plot.hpp"
+#include "tmtrack/eval/report.hpp"
+#include "tmtrack/io/track_csv.hpp"
 #include "tmtrack/io/files.hpp"
 #include "tmtrack/sim/scenes.hpp"
 
@@ -108,6 +110,87 @@ TEST(CliEvalInterrupted, MeansAreOverTheFinishedSequencesAndSaySo) {
   EXPECT_NE(md.find("2 in the dataset; 1 of 2 with results for csrt"), std::string::npos) << md;
   EXPECT_NE(md.find("| csrt | 1 | "), std::string::npos) << md;
   fs::remove_all(root);
+}
+
+// Interrupted before any pair finished (issue 31 item 2): exit 3 as the README promises, the summaries written with
+// what there is (nothing), and no chart that cannot be drawn (it made gnuplot fail: "x range is invalid", exit 1).
+TEST(CliEvalInterrupted, BeforeAnyPairFinishedExits3AndDrawsNoEmptyChart) {
+  const fs::path root = fresh_dir("eval_interrupted_early");
+  SceneOptions options;
+  options.size = {240, 180};
+  options.frames = 1500;  // csrt takes seconds on it: the signal arrives mid-run
+  write_scene(*make_scene(SceneKind::satellite, options), root / "data" / "long");
+  const fs::path out = root / "out";
+  // params.json is written before any pair runs.
+  const CliResult r = interrupt_cli("eval " + (root / "data").string() + " --trackers csrt --figures-sequence long -o " +
+                                        out.string(),
+                                    result_dir(out, make_result_set("csrt")) / "params.json", 1, 0.5, root);
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_EQ(r.output.find("gnuplot failed"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("csrt on long interrupted"), std::string::npos) << r.output;
+  const auto j = nlohmann::json::parse(read_text_file(out / "summary.json"));
+  EXPECT_EQ(j["overall"]["csrt"]["sequences"], 0);
+  EXPECT_TRUE(j["overall"]["csrt"]["auc"].is_null());
+  EXPECT_TRUE(j["overall"]["csrt"]["false_claim_rate"].is_null());
+  EXPECT_EQ(j["missing"], nlohmann::json::array({"csrt/long"}));
+  EXPECT_NE(read_text_file(out / "summary.md").find("| csrt | 0 | – |"), std::string::npos);
+  const std::string html = read_text_file(out / "report.html");
+  EXPECT_NE(html.find("0 of 1 with results for csrt"), std::string::npos);
+  EXPECT_EQ(html.find("<img"), std::string::npos);  // nothing to draw, nothing embedded
+  for (const char* png : {"success.png", "precision.png", "auc_per_sequence.png", "speed_vs_accuracy.png",
+                          "long_term_pr.png"}) {
+    EXPECT_FALSE(fs::exists(out / "plots" / png)) << png;
+  }
+  fs::remove_all(root);
+}
+
+// The run figures (issue 31 item 13): by default of the project's own tracker, not of the first listed; a tracker
+// without predictions gets no prediction figures (they were empty "no data" panels).
+TEST(CliEvalFigures, DefaultToTheProjectsOwnTrackerWithoutEmptyPanels) {
+  const fs::path root = fresh_dir("eval_figures");
+  SceneOptions options;
+  options.size = {240, 180};
+  options.frames = 12;
+  write_scene(*make_scene(SceneKind::satellite, options), root / "data" / "sat");
+  const fs::path out = root / "out";
+  const CliResult r = run_cli("eval " + (root / "data").string() + " --trackers kcf,tm -o " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string html = read_text_file(out / "report.html");
+  EXPECT_NE(html.find("Paper-style figures: tm on sat"), std::string::npos);
+  EXPECT_NE(html.find("tm makes no predictions"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "plots" / "run_tm_sat_centroid_x.png"));
+  EXPECT_TRUE(fs::exists(out / "plots" / "run_tm_sat_time.png"));
+  EXPECT_FALSE(fs::exists(out / "plots" / "run_tm_sat_prediction_error.png"));
+  EXPECT_FALSE(fs::exists(out / "plots" / "run_tm_sat_path.png"));
+  EXPECT_FALSE(fs::exists(out / "plots" / "run_kcf_sat_centroid_x.png"));
+  fs::remove_all(root);
+}
+
+// A lost frame's prediction (dtm's ran out to y = -1500 px on a 704x400 frame) is not part of the prediction error
+// or the path: the figures and their statistics are those of the frames the tracker acted on.
+TEST(RunFigures, LeaveOutThePredictionsOfLostFrames) {
+  const fs::path dir = fresh_dir("run_figures_lost");
+  std::string csv = track_csv_header();
+  for (std::size_t i = 0; i < 5; ++i) {
+    FrameRecord f;
+    f.index = i;
+    f.name = "frame " + std::to_string(i + 1);
+    f.result.status = i == 3 ? Status::lost : Status::tracking;
+    if (f.result.status != Status::lost) f.result.box = Box{100.0 + static_cast<double>(i), 100, 20, 20};
+    f.result.measured = {110.0 + static_cast<double>(i), 110};
+    f.result.predicted = i == 3 ? Point{110, -1500} : Point{111.0 + static_cast<double>(i), 110};
+    f.result.update_ms = 1.0;
+    csv += track_csv_row(f);
+  }
+  write_file_atomic(dir / "run.csv", csv);
+  const BoxSequence truth(5, Box{100, 100, 20, 20});
+  const RunFigures f = write_run_figures(dir / "run.csv", dir / "none.csv", truth, "seq", "dtm", "tm", dir);
+  EXPECT_EQ(f.predicted_frames, 4u);
+  EXPECT_DOUBLE_EQ(f.max_err_y, 0.0);
+  EXPECT_DOUBLE_EQ(f.max_err_d, 1.0);
+  EXPECT_TRUE(fs::exists(dir / "run_dtm_seq_path.png"));
+  EXPECT_TRUE(fs::exists(dir / "run_dtm_seq_prediction_error.png"));
+  fs::remove_all(dir);
 }
 
 TEST(CliEvalHelp, DocumentsTheResultLayout) {

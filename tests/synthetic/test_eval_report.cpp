@@ -102,10 +102,14 @@ TEST_F(EvalReport, SpeedIsFrameWeightedAndBothFrameCountsAreNamed) {
     EXPECT_TRUE(r.contains("frames_scored")) << r;
   }
   const std::string md = read_text_file(root_ / "out" / "summary.md");
-  EXPECT_NE(md.find("| tracker | sequences | success AUC | precision@20 | norm. precision | mean IoU | ms/frame | "
-                    "p99 ms | fps (seq. mean) | frames (results / scored) |"),
+  EXPECT_NE(md.find("| tracker | sequences | success AUC | precision@20 | norm. precision | mean IoU | false-claim | "
+                    "missed | LT Pr | LT Re | LT F | ms/frame | p99 ms | frames (results / scored) |"),
             std::string::npos)
       << md;
+  // The mean of per-sequence fps (which short, near-instant sequences dominate: issue 31 item 20) is not printed as
+  // a speed; the time per frame is.
+  EXPECT_EQ(md.find("fps"), std::string::npos) << md;
+  EXPECT_EQ(read_text_file(root_ / "out" / "report.html").find("fps"), std::string::npos);
 }
 
 TEST_F(EvalReport, SecondRunSkipsPairsAlreadyDone) {
@@ -115,7 +119,7 @@ TEST_F(EvalReport, SecondRunSkipsPairsAlreadyDone) {
 
 TEST_F(EvalReport, PlotsArePngImages) {
   for (const char* name : {"success.png", "precision.png", "auc_per_sequence.png", "speed_vs_accuracy.png",
-                           "run_tm_ground_centroid_x.png", "run_tm_ground_time.png"}) {
+                           "long_term_pr.png", "run_tm_ground_centroid_x.png", "run_tm_ground_time.png"}) {
     const cv::Mat png = cv::imread((root_ / "out" / "plots" / name).string());
     EXPECT_FALSE(png.empty()) << name;
     EXPECT_GT(png.cols, 400) << name;
@@ -134,8 +138,9 @@ TEST_F(EvalReport, HeadlessChromiumRendersEveryPlot) {
                               (root_ / "out" / "report.html").string() + " > " + dom.string() + " 2>/dev/null";
   ASSERT_EQ(std::system(command.c_str()), 0);
   const std::string html = read_text_file(dom);
-  // 4 summary plots + 5 run figures, all decoded by the browser.
-  EXPECT_NE(html.find("9 of 9 plots rendered"), std::string::npos) << html.substr(html.find("render-check"), 120);
+  // 5 summary plots (success, precision, AUC per sequence, speed, long-term precision-recall) + 3 run figures of tm
+  // (centroid x and y, time; tm makes no predictions: no prediction figures), all decoded by the browser.
+  EXPECT_NE(html.find("8 of 8 plots rendered"), std::string::npos) << html.substr(html.find("render-check"), 120);
   EXPECT_NE(html.find("<table id=\"overall\">"), std::string::npos);
 }
 

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <vector>
 
 #include "tmtrack/eval/metrics.hpp"
 
@@ -88,6 +90,103 @@ TEST(DetectionScores, CountsDetectionsOnAndOffTheTarget) {
   EXPECT_NEAR(s.precision(), 2.0 / 3.0, 1e-12);
   EXPECT_DOUBLE_EQ(DetectionScores{}.precision(), 1.0);
   EXPECT_DOUBLE_EQ(DetectionScores{}.recall(), 0.0);
+}
+
+}  // namespace
+}  // namespace tmtrack
+
+namespace tmtrack {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Seven frames after the first, one of each case: claimed on/off the target (one with a NaN score), unclaimed
+// without a box and with a box on the target, claimed and unclaimed where the ground truth is absent.
+std::vector<ClaimFrame> seven_frames() {
+  return {{true, 0.9, 0.8}, {true, 0.5, 0.05}, {true, kNaN, 0.6}, {false, 0.2, 0.0},
+          {false, 0.3, 0.7}, {true, 0.5, kNaN}, {false, kNaN, kNaN}};
+}
+
+TEST(ClaimScores, CountsAndRatesByHand) {
+  const ClaimScores s = score_claims(seven_frames());
+  EXPECT_EQ(s.frames, 7u);
+  EXPECT_EQ(s.visible, 5u);
+  EXPECT_EQ(s.claimed, 3u);
+  EXPECT_EQ(s.false_claims, 1u);   // IoU 0.05 < 0.1
+  EXPECT_EQ(s.unclaimed, 2u);
+  EXPECT_EQ(s.missed, 1u);         // the unclaimed box at IoU 0.7
+  EXPECT_EQ(s.claimed_absent, 1u);  // not in either rate
+  EXPECT_DOUBLE_EQ(s.false_claim_rate(), 1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(s.missed_rate(), 0.5);
+}
+
+TEST(ClaimScores, ThresholdsAreStrictBelowAndInclusiveAbove) {
+  // IoU exactly 0.1 on a claimed frame is not false; exactly 0.5 on an unclaimed one is missed.
+  const ClaimScores s = score_claims({{true, 1.0, kFalseClaimIou}, {false, 1.0, kMissedIou}});
+  EXPECT_EQ(s.false_claims, 0u);
+  EXPECT_EQ(s.missed, 1u);
+}
+
+TEST(ClaimScores, RatesWithoutFramesAreNaNAndPoolingAddsCounts) {
+  const ClaimScores none = score_claims({{false, kNaN, kNaN}});
+  EXPECT_TRUE(std::isnan(none.false_claim_rate()));
+  EXPECT_TRUE(std::isnan(none.missed_rate()));
+  ClaimScores pooled = score_claims(seven_frames());
+  pooled.add(score_claims({{true, 1.0, 0.0}, {true, 1.0, 0.9}}));
+  EXPECT_EQ(pooled.claimed, 5u);
+  EXPECT_EQ(pooled.false_claims, 2u);
+  EXPECT_DOUBLE_EQ(pooled.false_claim_rate(), 2.0 / 5.0);  // pooled: the ratio of the pooled counts
+}
+
+TEST(LongTerm, OneSequenceByHand) {
+  // Predictions (score, IoU): (1 [NaN], 0.6), (0.9, 0.8), (0.5, 0.05), (0.5, 0 [truth absent]); 5 visible frames.
+  const LongTermSequence seq(seven_frames());
+  EXPECT_EQ(seq.visible(), 5u);
+  EXPECT_EQ(seq.thresholds(), (std::vector<double>{1.0, 0.9, 0.5}));
+  const LongTermScores s = long_term_scores({&seq});
+  ASSERT_EQ(s.curve.size(), 3u);
+  EXPECT_DOUBLE_EQ(s.curve[0].precision, 0.6);
+  EXPECT_DOUBLE_EQ(s.curve[0].recall, 0.6 / 5.0);
+  EXPECT_NEAR(s.curve[0].f, 0.2, 1e-12);
+  EXPECT_NEAR(s.curve[1].precision, 0.7, 1e-12);
+  EXPECT_NEAR(s.curve[1].recall, 1.4 / 5.0, 1e-12);
+  EXPECT_NEAR(s.curve[1].f, 0.4, 1e-12);
+  EXPECT_NEAR(s.curve[2].precision, 1.45 / 4.0, 1e-12);  // the absent-truth prediction counts IoU 0
+  EXPECT_NEAR(s.curve[2].recall, 1.45 / 5.0, 1e-12);
+  EXPECT_DOUBLE_EQ(s.best.threshold, 0.9);
+  EXPECT_NEAR(s.best.f, 0.4, 1e-12);
+  // Above every score nothing passes: Pr 1, Re 0 (the VOT toolkit's convention).
+  const LongTermPoint above = seq.at(2.0);
+  EXPECT_DOUBLE_EQ(above.precision, 1.0);
+  EXPECT_DOUBLE_EQ(above.recall, 0.0);
+  EXPECT_DOUBLE_EQ(above.f, 0.0);
+}
+
+TEST(LongTerm, OverallAveragesPrecisionAndRecallPerThresholdThenTakesF) {
+  const LongTermSequence a(seven_frames());
+  const LongTermSequence b({{true, 0.7, 1.0}, {false, kNaN, 0.0}});  // one prediction, 2 visible frames
+  const LongTermSequence empty({{false, kNaN, kNaN}});               // no visible frame: left out
+  const LongTermScores s = long_term_scores({&a, &b, &empty});
+  ASSERT_EQ(s.curve.size(), 4u);  // the union of thresholds: 1, 0.9, 0.7, 0.5
+  // τ = 1: a (0.6, 0.12), b nothing passes (1, 0).
+  EXPECT_NEAR(s.curve[0].precision, 0.8, 1e-12);
+  EXPECT_NEAR(s.curve[0].recall, 0.06, 1e-12);
+  // τ = 0.7: a (0.7, 0.28), b (1, 0.5) → Pr 0.85, Re 0.39.
+  EXPECT_DOUBLE_EQ(s.curve[2].threshold, 0.7);
+  EXPECT_NEAR(s.curve[2].precision, 0.85, 1e-12);
+  EXPECT_NEAR(s.curve[2].recall, 0.39, 1e-12);
+  EXPECT_DOUBLE_EQ(s.best.threshold, 0.7);
+  EXPECT_NEAR(s.best.f, 2 * 0.85 * 0.39 / 1.24, 1e-12);
+  // Not the mean of the per-sequence F (0.4 and 2/3: 0.5333).
+  EXPECT_GT(std::abs(s.best.f - (0.4 + 2.0 / 3.0) / 2.0), 1e-3);
+}
+
+TEST(LongTerm, NoPredictionGivesTheEmptyCurve) {
+  const LongTermSequence never({{false, 0.1, 0.9}, {false, 0.1, 0.8}});
+  const LongTermScores s = long_term_scores({&never});
+  EXPECT_TRUE(s.curve.empty());
+  EXPECT_DOUBLE_EQ(s.best.f, 0.0);
+  EXPECT_DOUBLE_EQ(s.best.recall, 0.0);
 }
 
 }  // namespace

@@ -7,8 +7,13 @@
 /// OUT/results/<tracker>/<KEY>/params.json           the tracker and every parameter (defaults + overrides)
 /// OUT/results/<tracker>/<KEY>/<sequence>.txt         OTB boxes, 1-based, one line per frame (first = initial box)
 /// OUT/results/<tracker>/<KEY>/<sequence>_time.txt    seconds per frame, one line per frame (first = init)
-/// OUT/results/<tracker>/<KEY>/<sequence>_frames.csv  the per-frame CSV of io/track_csv.hpp
+/// OUT/results/<tracker>/<KEY>/<sequence>_frames.csv  the per-frame CSV of io/track_csv.hpp, plus a column `iou`
+///                                                     (IoU with the ground truth; 0 without a box, nan where
+///                                                     the ground truth is absent)
 /// ```
+/// The claim measures (metrics.hpp: false-claim and missed rates, long-term Pr/Re/F) are computed from the
+/// `_frames.csv` rows alone: `status`, `score` and `iou` (for older files without `iou`, the IoU of the row's box
+/// with the ground truth).
 /// A (result set, sequence) pair whose `.txt` and `_time.txt` exist is skipped, so an interrupted evaluation
 /// resumes; results of other parameters live under another key and are never reused. (Results of the layout before
 /// keys, `OUT/results/<tracker>/<sequence>.txt`, are not read.)
@@ -25,6 +30,7 @@
 
 #include "tmtrack/core/params.hpp"
 #include "tmtrack/eval/metrics.hpp"
+#include "tmtrack/io/track_csv.hpp"
 
 namespace tmtrack {
 
@@ -115,7 +121,19 @@ struct SequenceResult {
   double fps = 0.0;          ///< 1 / mean update time over frames 2..N
   double mean_update_ms = 0.0;
   std::vector<double> update_ms;  ///< the update time of each of frames 2..N, ms (from `_time.txt`)
+  /// True when the pair has a `_frames.csv`: the claim measures below exist.
+  bool has_claims = false;
+  ClaimScores claims;                ///< false-claim and missed counts of frames 2..N
+  LongTermSequence long_term;        ///< Pr(τ), Re(τ) of frames 2..N
+  LongTermPoint long_term_best;      ///< this sequence's F-maximising point (over its own scores)
 };
+
+/// The frames 2..N of a `_frames.csv` as the claim measures see them: `rows` with their `iou` column at
+/// `iou_column` (an index into `TrackCsvRow::extra`; none: the IoU of the row's box with `truth`). Frames missing
+/// from `rows` are unclaimed without a box; frames past `truth` have no ground truth.
+std::vector<ClaimFrame> claim_frames(const std::vector<TrackCsvRow>& rows,
+                                     std::optional<std::size_t> iou_column,
+                                     const std::vector<std::optional<Box>>& truth);
 
 /// Averages over a set of sequences (mean of per-sequence figures and curves, the OTB convention), and the update
 /// time over all their frames.
@@ -138,6 +156,10 @@ struct AggregateResult {
   std::size_t frames_scored = 0;   ///< frames with a valid ground-truth box, over the sequences
   std::array<double, kSuccessPoints> success{};
   std::array<double, kPrecisionPoints> precision{};
+  std::size_t claim_sequences = 0;  ///< sequences with claim measures (a `_frames.csv`)
+  ClaimScores claims;               ///< pooled over those sequences
+  /// Pr(τ), Re(τ) averaged over those sequences at each τ, F and its maximum (the VOT long-term way).
+  LongTermScores long_term;
 };
 
 struct EvaluationSummary {

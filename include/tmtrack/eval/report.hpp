@@ -28,14 +28,18 @@ std::string summary_json(const EvaluationSummary& summary, const RunContext& con
 /// A markdown table of overall figures (one row per tracker), then per-sequence AUC.
 std::string summary_markdown(const EvaluationSummary& summary, const RunContext& context);
 
-/// Writes success.png, precision.png, auc_per_sequence.png and speed_vs_accuracy.png into `dir`; returns the paths.
+/// Writes success.png, precision.png, auc_per_sequence.png, speed_vs_accuracy.png and long_term_pr.png (the
+/// long-term precision–recall curve of each tracker) into `dir`; returns the paths written. A chart with nothing to
+/// draw (no tracker with results, as after an evaluation interrupted before any pair finished) is not written.
 std::vector<std::filesystem::path> write_summary_plots(const EvaluationSummary& summary,
                                                        const std::filesystem::path& dir);
 
 /// The paper-style figures of one run (Cai et al. 2015, Figures 8, 10, 11, 12) from per-frame CSVs:
 /// centroid x and y over frames against the ground truth, prediction error per frame, real vs predicted path, and
 /// time per frame of `run_csv` beside `baseline_csv` (e.g. dtm vs tm; the tracker alone when `baseline_csv` does not
-/// exist). Lost frames break the centroid curves. Returns the PNG paths written into `dir`.
+/// exist). Lost frames break the centroid curves and are left out of the prediction error and the path (a lost
+/// tracker's prediction is an extrapolation it does not act on); a tracker without predictions gets neither of those
+/// two figures. Returns the PNG paths written into `dir`.
 struct RunFigures {
   std::string sequence;
   std::string tracker;

@@ -33,9 +33,13 @@ struct TrackCsvRow {
   Point measured = kNoPoint;
   double cost = 0.0;
   bool template_updated = false;
+  /// The extra numeric columns after `error`, in the header's order (NaN for `nan` or an empty cell).
+  std::vector<double> extra;
 };
 
-/// Parses a track CSV. Throws `Error` naming the path and line on a malformed row.
-std::vector<TrackCsvRow> read_track_csv(const std::filesystem::path& path);
+/// Parses a track CSV. When `extra_columns` is given, it receives the names of the extra columns after `error`
+/// (the header's). Throws `Error` naming the path and line on a malformed row.
+std::vector<TrackCsvRow> read_track_csv(const std::filesystem::path& path,
+                                        std::vector<std::string>* extra_columns = nullptr);
 
 }  // namespace tmtrack
