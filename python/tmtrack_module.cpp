@@ -499,6 +499,54 @@ PYBIND11_MODULE(tmtrack, m) {
       py::arg("results"), py::arg("truth"),
       "One-pass evaluation (OTB): success AUC, precision at 20 px, ... from per-frame boxes (None = no box).");
 
+  m.def(
+      "score_status",
+      [](const py::handle& results, const std::vector<std::string>& statuses, const std::vector<double>& scores,
+         const py::handle& truth) {
+        const auto r = to_boxes(results, "score_status");
+        const auto t = to_boxes(truth, "score_status");
+        if (r.size() != t.size() || statuses.size() != t.size() || scores.size() != t.size()) {
+          value_error("score_status: " + std::to_string(r.size()) + " result boxes, " +
+                      std::to_string(statuses.size()) + " statuses, " + std::to_string(scores.size()) +
+                      " scores and " + std::to_string(t.size()) + " truth boxes; give one of each per frame");
+        }
+        std::vector<ClaimFrame> frames;
+        for (std::size_t i = 1; i < t.size(); ++i) {  // the first frame is the initial box: not a claim
+          std::optional<Status> status;
+          for (Status st : {Status::tracking, Status::coasting, Status::lost, Status::reacquired}) {
+            if (statuses[i] == to_string(st)) status = st;
+          }
+          if (!status) {
+            value_error("score_status: status '" + statuses[i] + "' of frame " + std::to_string(i + 1) +
+                        " is not tracking, coasting, lost or reacquired");
+          }
+          const bool visible = t[i] && t[i]->valid();
+          frames.push_back({*status == Status::tracking || *status == Status::reacquired, scores[i],
+                            visible ? (r[i] ? iou(*r[i], *t[i]) : 0.0) : std::nan("")});
+        }
+        const ClaimScores c = score_claims(frames);
+        const LongTermSequence lt(frames);
+        const LongTermPoint best = long_term_scores({&lt}).best;
+        const auto rate = [](double v) { return std::isfinite(v) ? py::object(py::float_(v)) : py::object(py::none()); };
+        py::dict d;
+        d["claimed_frames"] = c.claimed;
+        d["false_claims"] = c.false_claims;
+        d["false_claim_rate"] = rate(c.false_claim_rate());
+        d["unclaimed_frames"] = c.unclaimed;
+        d["missed_frames"] = c.missed;
+        d["missed_rate"] = rate(c.missed_rate());
+        d["lt_precision"] = best.precision;
+        d["lt_recall"] = best.recall;
+        d["lt_f"] = best.f;
+        d["lt_threshold"] = rate(best.threshold);
+        return d;
+      },
+      py::arg("results"), py::arg("statuses"), py::arg("scores"), py::arg("truth"),
+      "Whether a tracker's status can be trusted, as `tmtrack eval` measures it (include/tmtrack/eval/metrics.hpp): "
+      "false-claim and missed rates and the long-term (VOT) precision, recall and F, from per-frame boxes (None = "
+      "no box), statuses, scores (NaN = none) and truth boxes (None = absent). The first frame (the initial box) "
+      "is left out.");
+
   py::class_<BearingCamera>(m, "Camera", "Pixels to bearing angles, Cai et al. 2015, Eq. (17)-(18).")
       .def_static(
           "from_sensor",

@@ -181,6 +181,24 @@ def test_metrics_score_boxes():
         tmtrack.score(truth[:2], truth)
 
 
+def test_status_scores_by_hand():
+    truth = [(10, 10, 20, 20)] * 5 + [None]
+    results = [(10, 10, 20, 20), (10, 10, 20, 20), (60, 60, 20, 20), None, (10, 10, 20, 20), (10, 10, 20, 20)]
+    statuses = ["tracking", "tracking", "tracking", "lost", "coasting", "reacquired"]
+    scores = [1.0, 0.9, 0.4, float("nan"), 0.2, 0.5]
+    s = tmtrack.score_status(results, statuses, scores, truth)
+    # Frames 2..6: claims on frames 2 (IoU 1) and 3 (IoU 0: false); frame 6 is claimed without truth.
+    assert (s["claimed_frames"], s["false_claims"]) == (2, 1)
+    assert s["false_claim_rate"] == pytest.approx(0.5)
+    # Unclaimed: frame 4 (no box) and frame 5 (coasting on the target: missed).
+    assert (s["unclaimed_frames"], s["missed_frames"]) == (2, 1)
+    # τ = 0.9: one prediction, IoU 1, 4 visible frames: Pr 1, Re 0.25, F 0.4 (τ = 0.5 adds an IoU 0 one: F 1/3).
+    assert s["lt_threshold"] == pytest.approx(0.9)
+    assert s["lt_f"] == pytest.approx(0.4)
+    with pytest.raises(ValueError, match="status 'ok' of frame 2"):
+        tmtrack.score_status(results, ["tracking", "ok"] + statuses[2:], scores, truth)
+
+
 def test_bearing_angles_of_the_paper_camera():
     cam = tmtrack.Camera.from_sensor()
     assert cam.size == (1280, 960)
