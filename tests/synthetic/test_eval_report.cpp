@@ -109,7 +109,9 @@ TEST_F(EvalReport, SpeedIsFrameWeightedAndBothFrameCountsAreNamed) {
   // The mean of per-sequence fps (which short, near-instant sequences dominate: issue 31 item 20) is not printed as
   // a speed; the time per frame is.
   EXPECT_EQ(md.find("fps"), std::string::npos) << md;
-  EXPECT_EQ(read_text_file(root_ / "out" / "report.html").find("fps"), std::string::npos);
+  const std::string html = read_text_file(root_ / "out" / "report.html");  // (its base64 images may hold "fps")
+  EXPECT_EQ(html.find("<th>fps"), std::string::npos);
+  EXPECT_EQ(html.find("seq. mean"), std::string::npos);
 }
 
 TEST_F(EvalReport, SecondRunSkipsPairsAlreadyDone) {
