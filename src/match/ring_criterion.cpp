@@ -24,6 +24,12 @@ std::span<const std::string_view> enum_names<GradientOperator>() {
   return names;
 }
 
+template <>
+std::span<const std::string_view> enum_names<RingWeighting>() {
+  static constexpr std::array<std::string_view, 2> names = {"sqrt_pixels", "pixels"};
+  return names;
+}
+
 void RingCriterionParams::validate() const {
   require(grey_weight >= 0.0, "grey_weight", grey_weight, ">= 0");
   require(gradient_weight >= 0.0, "gradient_weight", gradient_weight, ">= 0");
@@ -117,11 +123,12 @@ RingProfile ring_profile(const RingLayout& layout, const cv::Mat& grey, cv::Poin
           ring_channel_profile(layout, gradient_magnitude(grey, square, op), RingNormalisation::relative)};
 }
 
-std::vector<double> ring_weights(const RingLayout& layout) {
+std::vector<double> ring_weights(const RingLayout& layout, RingWeighting weighting) {
   std::vector<double> w(static_cast<std::size_t>(layout.ring_count()));
   double total = 0.0;
   for (int k = 0; k < layout.ring_count(); ++k) {
-    w[static_cast<std::size_t>(k)] = std::sqrt(static_cast<double>(layout.ring_pixel_count(k)));
+    const auto pixels = static_cast<double>(layout.ring_pixel_count(k));
+    w[static_cast<std::size_t>(k)] = weighting == RingWeighting::pixels ? pixels : std::sqrt(pixels);
     total += w[static_cast<std::size_t>(k)];
   }
   for (double& v : w) v /= total;
@@ -129,12 +136,12 @@ std::vector<double> ring_weights(const RingLayout& layout) {
 }
 
 double ring_channel_cost(const RingLayout& layout, const RingChannelProfile& a, const RingChannelProfile& b,
-                         bool dipole) {
+                         bool dipole, RingWeighting weighting) {
   const auto rings = static_cast<std::size_t>(layout.ring_count());
   if (a.mean.size() != rings || b.mean.size() != rings || a.dipole.size() != rings || b.dipole.size() != rings) {
     throw Error("ring_channel_cost: profiles do not match the layout's " + std::to_string(rings) + " rings");
   }
-  const std::vector<double> w = ring_weights(layout);
+  const std::vector<double> w = ring_weights(layout, weighting);
   double cost = 0.0;
   for (std::size_t k = 0; k < rings; ++k) {
     double e = std::abs(a.mean[k] - b.mean[k]);
@@ -146,8 +153,9 @@ double ring_channel_cost(const RingLayout& layout, const RingChannelProfile& a, 
 
 double ring_cost(const RingLayout& layout, const RingProfile& a, const RingProfile& b,
                  const RingCriterionParams& params) {
-  return params.grey_weight * ring_channel_cost(layout, a.grey, b.grey, params.ring_dipole) +
-         params.gradient_weight * ring_channel_cost(layout, a.gradient, b.gradient, params.ring_dipole);
+  return params.grey_weight * ring_channel_cost(layout, a.grey, b.grey, params.ring_dipole, params.ring_weights) +
+         params.gradient_weight *
+             ring_channel_cost(layout, a.gradient, b.gradient, params.ring_dipole, params.ring_weights);
 }
 
 double ring_pixel_nsad(const RingLayout& layout, const cv::Mat& a, const cv::Mat& b) {

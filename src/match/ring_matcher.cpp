@@ -35,6 +35,12 @@ void SearchOptions::validate() const {
   require(runner_up_max_cost > 0.0, "runner_up_max_cost", runner_up_max_cost, "> 0 (+inf = any)");
 }
 
+template <>
+std::span<const std::string_view> enum_names<FineSquare>() {
+  static constexpr std::array<std::string_view, 2> names = {"two_steps", "one_step"};
+  return names;
+}
+
 int automatic_coarse_step(int size) { return std::max(2, static_cast<int>(std::lround(size / 8.0))); }
 
 namespace {
@@ -559,7 +565,7 @@ RingMatcher::Impl::Impl(int size, const RingCriterionParams& p) : layout(size), 
   params.validate();
   const int rings = layout.ring_count();
   const double centre = (size - 1) / 2.0;
-  const std::vector<double> w = ring_weights(layout);
+  const std::vector<double> w = ring_weights(layout, params.ring_weights);
   ring_begin.push_back(0);
   dipole_begin.push_back(0);
   int max_ring = 0;
@@ -1067,9 +1073,10 @@ std::vector<MatchResult> RingMatcher::search_minima(const cv::Mat& grey, const c
     const int step = options.coarse_step > 0 ? options.coarse_step : automatic_coarse_step(n);
     CandidateList coarse(std::max(options.coarse_candidates, options.matches), step, ceiling);
     m.scan(all, step, start, coarse, counts.positions, counts.evaluated);
+    const int reach = options.fine_square == FineSquare::two_steps ? step : step / 2;
     for (const Candidate& c : coarse.items()) {  // best first, so the fine bound tightens early
       best.offer(c);
-      const cv::Rect square = cv::Rect(c.x - step, c.y - step, 2 * step + 1, 2 * step + 1) & all;
+      const cv::Rect square = cv::Rect(c.x - reach, c.y - reach, 2 * reach + 1, 2 * reach + 1) & all;
       m.scan(square, 1, {c.x, c.y}, best, counts.positions, counts.evaluated);
     }
   }

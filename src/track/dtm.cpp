@@ -299,7 +299,8 @@ class Dtm final : public DtmTracker {
       turn_.forget();
       r.box = box_at(r.predicted);
       predictor_.add(frame_index_, r.predicted);
-      if (++coasting_ >= params_.max_coasting_frames) lost_ = true;  // search the whole frame next time
+      ++coasting_;  // after max_coasting_frames in a row (0: no limit) the next frame searches the whole frame
+      if (params_.max_coasting_frames > 0 && coasting_ >= params_.max_coasting_frames) lost_ = true;
       return r;
     }
     coasting_ = 0;
@@ -378,6 +379,7 @@ class Dtm final : public DtmTracker {
     SearchOptions options;
     options.coarse_step = params_.coarse_step;
     options.coarse_candidates = params_.coarse_candidates;
+    options.fine_square = params_.fine_square;
     options.subpixel = params_.subpixel;
     options.rotation = params_.verify;  // the angle the verification turns the match by, read by the search itself
     return options;

@@ -23,7 +23,7 @@ void DtmParams::validate() const {
   require(calibration_frames >= 5, "dtm.calibration_frames", calibration_frames, ">= 5");
   require(occlusion_ratio > 1.0, "dtm.occlusion_ratio", occlusion_ratio, "> 1");
   require(update_ratio >= 1.0, "dtm.update_ratio", update_ratio, ">= 1");
-  require(max_coasting_frames >= 1, "dtm.max_coasting_frames", max_coasting_frames, ">= 1");
+  require(max_coasting_frames >= 0, "dtm.max_coasting_frames", max_coasting_frames, ">= 0 (0 = no limit)");
   require(max_template == 0 || max_template >= kMinRingTemplateSize, "dtm.max_template", max_template,
           ">= " + std::to_string(kMinRingTemplateSize) + " (0 = off)");
 }
@@ -51,6 +51,15 @@ DtmParams DtmParams::effective() const {
     p.pyramid = false;
     p.max_template = 0;
     p.reacquire_search = SearchStrategy::coarse_to_fine;
+    // The criterion and the search as printed (Sections 2.1, 2.2).
+    p.ring_dipole = false;
+    p.gradient = GradientOperator::central_difference;
+    p.ring_weights = RingWeighting::pixels;
+    p.subpixel = false;
+    p.coarse_candidates = 1;
+    p.fine_square = FineSquare::one_step;
+    // Section 2.4.1 (a): coast on the prediction "until the tracking sequence becomes fine", with no frame limit.
+    p.max_coasting_frames = 0;
   }
   return p;
 }
@@ -62,6 +71,7 @@ RingCriterionParams DtmParams::criterion_params() const {
   p.gradient_weight = gradient_weight;
   p.ring_dipole = ring_dipole;
   p.gradient = gradient;
+  p.ring_weights = ring_weights;
   return p;
 }
 

@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -208,7 +210,9 @@ TEST(Dtm, AStillTargetIsTrackedExactlyWithScoreOne) {
     EXPECT_GT(r.score, 0.95);
     EXPECT_NEAR(r.predicted.x, box.centre().x, 0.15);
     EXPECT_TRUE(r.template_updated);  // a match that stands out updates the template (by itself: no change)
-    EXPECT_GE(r.update_ms, 0.0);
+    // Measured around the update (TrackResult's default is 0): an update does work, so it takes some time.
+    EXPECT_GT(r.update_ms, 0.0);
+    EXPECT_TRUE(std::isfinite(r.update_ms));
   }
 }
 
@@ -325,6 +329,44 @@ TEST(Dtm, WithoutVerificationASuddenJumpCoastsOnThePredictionThenRelocks) {
   EXPECT_LE(relocked_at, 25 + DtmParams{}.max_coasting_frames + 1);
 }
 
+// `max_coasting_frames = 0` (the paper's preset): the tracker coasts on the prediction for as long as the match
+// stays farther than D_t from it. D_t is set tiny here, so that the sub-pixel difference between a wave's
+// position and its least-squares prediction is a "sudden change" on every frame: the run coasts while its
+// prediction (fed with itself) still finds the disc in the window. With the default limit of 5 the sixth frame
+// searches the whole frame and re-acquires.
+TEST(Dtm, WithoutACoastingLimitTheTrackerCoastsUntilTheMatchIsNearThePrediction) {
+  const DiscSequence seq;
+  const auto run = [&](int limit) {
+    DtmParams p;
+    p.verify = false;
+    p.distance_threshold = 0.01;
+    p.max_coasting_frames = limit;
+    auto tracker = create_dtm(p);
+    tracker->init(seq.frame(0).image, seq.initial_box());
+    int longest = 0, run_length = 0, reacquired = 0;
+    for (int t = 1; t <= 14; ++t) {
+      const Frame f = seq.frame(t);
+      const TrackResult r = tracker->update(f.image);
+      run_length = r.status == Status::coasting ? run_length + 1 : 0;
+      longest = std::max(longest, run_length);
+      reacquired += r.status == Status::reacquired ? 1 : 0;
+      if (r.status == Status::coasting) {
+        EXPECT_LT(error(r, f.centre), 8.0) << "limit " << limit << ", frame " << t;  // the prediction holds it
+      }
+    }
+    return std::pair{longest, reacquired};
+  };
+  const auto [unlimited_longest, unlimited_reacquired] = run(0);
+  EXPECT_GE(unlimited_longest, 10);
+  EXPECT_EQ(unlimited_reacquired, 0);
+  const auto [limited_longest, limited_reacquired] = run(5);
+  EXPECT_LE(limited_longest, 5);
+  EXPECT_GE(limited_reacquired, 1);
+  DtmParams bad;
+  bad.max_coasting_frames = -1;
+  EXPECT_THROW(bad.validate(), Error);
+}
+
 TEST(Dtm, ThresholdsCalibrateThemselvesAndExplicitOnesWin) {
   const DiscSequence seq;
   auto tracker = create_dtm();
@@ -370,12 +412,48 @@ TEST(Dtm, PaperPresetTurnsEveryExtensionOffAndSearchesCoarseToFine) {
   EXPECT_FALSE(e.pyramid);
   EXPECT_EQ(e.max_template, 0);
   EXPECT_EQ(e.reacquire_search, SearchStrategy::coarse_to_fine);
-  EXPECT_TRUE(DtmParams{}.effective().verify) << "the default preset changes nothing";
+  EXPECT_FALSE(e.refine);
+  EXPECT_FALSE(e.hold_distinct);
+  EXPECT_FALSE(e.anchor_update);
+  EXPECT_FALSE(e.predict_turn);
+  // The criterion and the search as printed: ring means only, Eq. (4)'s central differences, every disc pixel
+  // counted once, no sub-pixel fit, one coarse minimum refined over the square of side N (Section 2.2), and
+  // coasting without a frame limit (Section 2.4.1 (a)).
+  EXPECT_FALSE(e.ring_dipole);
+  EXPECT_EQ(e.gradient, GradientOperator::central_difference);
+  EXPECT_EQ(e.ring_weights, RingWeighting::pixels);
+  EXPECT_FALSE(e.subpixel);
+  EXPECT_EQ(e.coarse_candidates, 1);
+  EXPECT_EQ(e.fine_square, FineSquare::one_step);
+  EXPECT_EQ(e.max_coasting_frames, 0);
+  EXPECT_EQ(e.criterion_params().ring_weights, RingWeighting::pixels);
+  EXPECT_EQ(e.criterion_params().gradient, GradientOperator::central_difference);
+  EXPECT_FALSE(e.criterion_params().ring_dipole);
+  // The paper's own numbers are the defaults (W4, the fits' points, R_c twice the template).
+  EXPECT_DOUBLE_EQ(e.window_scale, 2.0);
+  EXPECT_EQ(e.linear_points, 3);
+  EXPECT_EQ(e.quadratic_points, 5);
+  EXPECT_DOUBLE_EQ(e.linear_weight, 0.8);
+  EXPECT_NO_THROW(e.validate());
+  const DtmParams d = DtmParams{}.effective();
+  EXPECT_TRUE(d.verify) << "the default preset changes nothing";
+  EXPECT_TRUE(d.ring_dipole);
+  EXPECT_EQ(d.gradient, GradientOperator::sobel);
+  EXPECT_EQ(d.ring_weights, RingWeighting::sqrt_pixels);
+  EXPECT_TRUE(d.subpixel);
+  EXPECT_EQ(d.coarse_candidates, 5);
+  EXPECT_EQ(d.fine_square, FineSquare::two_steps);
+  EXPECT_EQ(d.max_coasting_frames, 5);
   // The paper's tracker loses a target that vanishes and finds it again, elsewhere, through the coarse grid of
-  // the paper's step (Section 2.2).
+  // the paper's step (Section 2.2). Its criterion compares the rings' means alone, which this clutter imitates (the
+  // whole-frame minimum is then a look-alike 95 px away); a target with a radial profile, a bullseye, it tells
+  // from the clutter.
   cv::Mat scene = clutter({320, 240}, 31);
   cv::GaussianBlur(scene, scene, {0, 0}, 1.5);
   const Box box{100, 80, kSize, kSize};
+  for (int radius = 17; radius >= 1; radius -= 2) {
+    cv::circle(scene, cv::Point(117, 97), radius, cv::Scalar(radius % 4 == 1 ? 220 : 40), cv::FILLED, cv::LINE_AA);
+  }
   auto tracker = create_dtm(p);
   tracker->init(scene, box);
   for (int t = 0; t < 6; ++t) EXPECT_EQ(tracker->update(with_noise(scene, 1.0, t)).status, Status::tracking);

@@ -266,6 +266,49 @@ TEST(RingMatcher, CostAtEqualsTheReferenceProfiles) {
   }
 }
 
+TEST(RingMatcher, ThePapersCriterionEqualsItsReference) {
+  // The criterion of `dtm.preset=paper`: ring means only, Eq. (4) by central differences, every disc pixel counted
+  // once (w_i = N_i / Σ N_k). The matcher's cost is the reference criterion's with the same options, and each
+  // option changes the cost (it reaches the matcher).
+  const cv::Mat image = clutter({120, 100}, 21);
+  RingCriterionParams paper;
+  paper.ring_dipole = false;
+  paper.gradient = GradientOperator::central_difference;
+  paper.ring_weights = RingWeighting::pixels;
+  const RingLayout layout(35);
+  const std::vector<double> w = ring_weights(layout, RingWeighting::pixels);
+  double total = 0.0;
+  for (int k = 0; k < layout.ring_count(); ++k) {
+    EXPECT_NEAR(w[static_cast<std::size_t>(k)],
+                static_cast<double>(layout.ring_pixel_count(k)) / layout.disc_pixel_count(), 1e-12);
+    total += w[static_cast<std::size_t>(k)];
+  }
+  EXPECT_NEAR(total, 1.0, 1e-12);
+  EXPECT_EQ(ring_weights(layout), ring_weights(layout, RingWeighting::sqrt_pixels));
+  for (int n : {15, 35}) {
+    RingMatcher m(n, paper);
+    m.set_template(patch_with_margin(image, {30, 20}, n));
+    RingCriterionParams sqrt_weights = paper;
+    sqrt_weights.ring_weights = RingWeighting::sqrt_pixels;
+    RingMatcher other(n, sqrt_weights);
+    other.set_template(patch_with_margin(image, {30, 20}, n));
+    for (const cv::Point p : {cv::Point(0, 0), cv::Point(31, 22), cv::Point(120 - n, 100 - n), cv::Point(50, 7)}) {
+      const RingProfile candidate = ring_profile(m.layout(), image, p, GradientOperator::central_difference);
+      const double reference = ring_cost(m.layout(), m.template_profile(), candidate, paper);
+      EXPECT_NEAR(m.cost_at(image, p), reference, 2e-5 * (1.0 + reference)) << "N=" << n << " at " << p;
+      EXPECT_GT(std::abs(m.cost_at(image, p) - other.cost_at(image, p)), 1e-4) << "N=" << n << " at " << p;
+    }
+    EXPECT_NEAR(m.cost_at(image, {30, 20}), 0.0, 1e-5);
+    // The exhaustive search finds the brute-force minimum of this criterion too.
+    const BruteForce expected = brute_force(m, image);
+    SearchOptions exhaustive;
+    exhaustive.subpixel = false;
+    const MatchResult r = m.search(image, cv::Rect(0, 0, image.cols, image.rows), exhaustive);
+    EXPECT_EQ(r.top_left, expected.at) << "N=" << n;
+    EXPECT_NEAR(r.cost, expected.best, 1e-6) << "N=" << n;
+  }
+}
+
 TEST(RingMatcher, ExhaustiveSearchEqualsBruteForce) {
   // A noisy, rotated copy so that the minimum is not zero and many positions compete.
   const cv::Mat base = clutter({110, 96}, 5);
@@ -362,6 +405,25 @@ TEST(RingMatcher, CoarseToFineFindsAMatchExhaustiveFinds) {
   EXPECT_EQ(automatic_coarse_step(35), 4);
   EXPECT_EQ(automatic_coarse_step(60), 8);
   EXPECT_EQ(automatic_coarse_step(7), 2);
+  // Section 2.2 as printed: one coarse minimum, refined over the square of side N centred on it (±⌊N/2⌋ for the
+  // step N; here the automatic 4 and 5). At the automatic step the same minimum on this smooth scene; at either
+  // the fine search visits (2⌊N/2⌋ + 1)² positions instead of (2N + 1)² (far from the border: none is clipped).
+  for (const int step : {4, 5}) {
+    SearchOptions paper = ctf;
+    paper.coarse_step = step;
+    paper.coarse_candidates = 1;
+    SearchOptions wide = paper;
+    paper.fine_square = FineSquare::one_step;
+    const MatchResult narrow = m.search(scene, cv::Rect(0, 0, scene.cols, scene.rows), paper);
+    const MatchResult broad = m.search(scene, cv::Rect(0, 0, scene.cols, scene.rows), wide);
+    ASSERT_TRUE(narrow.found);
+    if (step == automatic_coarse_step(35)) {
+      EXPECT_EQ(narrow.top_left, full.top_left);
+      EXPECT_EQ(broad.top_left, full.top_left);
+    }
+    const int half = 2 * (step / 2) + 1;
+    EXPECT_EQ(broad.positions - narrow.positions, (2 * step + 1) * (2 * step + 1) - half * half) << "step " << step;
+  }
 }
 
 /// A 21×21 template from clutter, pasted twice into other clutter: as it is at (30, 50), and turned by 60° with

@@ -14,7 +14,7 @@
 ///     are spread evenly, which the mean cannot,
 /// with m the disc mean and s the channel's scale: the disc standard deviation for grey values, the disc mean for
 /// the gradient modulus (which an offset does not change, so dividing by its magnitude — NSAD's idea — is enough).
-/// Absolute differences are summed over rings with weights w_i = √N_i / Σ_k √N_k:
+/// Absolute differences are summed over rings with weights w_i = √N_i / Σ_k √N_k (`RingWeighting`):
 ///     M_c = Σ_i w_i · ( |μ̂_i(A) − μ̂_i(B)| + |â_i(A) − â_i(B)| ),   M_h = W1·M_o + W2·M_g   (Eq. (8)).
 /// Where NSAD (Eq. (1)) divides a difference by the brightness max(A, B), this divides by each patch's own scale,
 /// which makes the criterion invariant to a gain g > 0 as well as an offset o (B = g·A + o). M_h is a dimensionless
@@ -52,6 +52,18 @@ enum class GradientOperator {
 template <>
 std::span<const std::string_view> enum_names<GradientOperator>();
 
+/// How the rings' terms are weighted in M_c (normalised to sum to 1).
+enum class RingWeighting {
+  /// w_i ∝ √N_i: between area weights (which drown the discriminative inner rings) and uniform ones (which
+  /// over-weight the noisy innermost rings); docs/ring-criterion.md has the measurements. The default.
+  sqrt_pixels,
+  /// w_i ∝ N_i: every disc pixel counts once, as in Eq. (2)–(3) and (6)–(7), where each ring's term is a sum over
+  /// its N_i pixels and M_o, M_g sum the rings' terms unweighted (`dtm.preset=paper`).
+  pixels,
+};
+template <>
+std::span<const std::string_view> enum_names<RingWeighting>();
+
 /// Parameters of the ring criterion. Defaults are the ones `dtm` uses.
 struct RingCriterionParams {
   /// Criterion form. Typical: ring_statistics.
@@ -65,6 +77,8 @@ struct RingCriterionParams {
   bool ring_dipole = true;
   /// Gradient operator for Eq. (4). Typical: sobel.
   GradientOperator gradient = GradientOperator::sobel;
+  /// The rings' weights w_i in M_c (ring_statistics only). Typical: sqrt_pixels.
+  RingWeighting ring_weights = RingWeighting::sqrt_pixels;
 
   /// Throws `Error` naming the field when a value is out of range.
   void validate() const;
@@ -108,13 +122,13 @@ RingChannelProfile ring_channel_profile(const RingLayout& layout, const cv::Mat&
 RingProfile ring_profile(const RingLayout& layout, const cv::Mat& grey, cv::Point top_left,
                          GradientOperator op = GradientOperator::sobel);
 
-/// The weight w_i = √N_i / Σ_k √N_k of ring i.
-std::vector<double> ring_weights(const RingLayout& layout);
+/// The weights w_i of the rings, summing to 1: √N_i / Σ_k √N_k (`sqrt_pixels`) or N_i / Σ_k N_k (`pixels`).
+std::vector<double> ring_weights(const RingLayout& layout, RingWeighting weighting = RingWeighting::sqrt_pixels);
 
 /// M_c = Σ_i w_i·(|a.mean_i − b.mean_i| + |a.dipole_i − b.dipole_i|) (the dipole term only when `dipole`):
 /// M_o (Eq. (3)) on the grey channel, M_g (Eq. (7)) on the gradient channel, in tmtrack's invariant form.
 double ring_channel_cost(const RingLayout& layout, const RingChannelProfile& a, const RingChannelProfile& b,
-                         bool dipole);
+                         bool dipole, RingWeighting weighting = RingWeighting::sqrt_pixels);
 
 /// M_h = W1·M_o + W2·M_g, Cai et al. 2015, Eq. (8), between two profiles (criterion `ring_statistics`).
 double ring_cost(const RingLayout& layout, const RingProfile& a, const RingProfile& b,

@@ -35,6 +35,17 @@ enum class SearchStrategy {
 template <>
 std::span<const std::string_view> enum_names<SearchStrategy>();
 
+/// The square of one-pixel steps around each coarse minimum (`SearchStrategy::coarse_to_fine`), for a grid of step N.
+enum class FineSquare {
+  /// ±N around the coarse minimum: (2N+1)² positions, every position of the neighbouring grid cells (the default).
+  two_steps,
+  /// Section 2.2 as printed, "a square region whose center is (x_c, y_c) and side length is N": ±⌊N/2⌋ around
+  /// it, the positions nearer to it than to any other grid point ((N+1)² for an even N, N² for an odd one).
+  one_step,
+};
+template <>
+std::span<const std::string_view> enum_names<FineSquare>();
+
 /// Options of one search.
 struct SearchOptions {
   /// Typical: exhaustive in the candidate window R_c, coarse_to_fine over a whole frame.
@@ -44,6 +55,8 @@ struct SearchOptions {
   /// How many distinct coarse minima (at least one step apart) get the fine search, ≥ 1. The paper refines one;
   /// a few more make the full-frame search robust when the target falls between grid points. Typical 5.
   int coarse_candidates = 5;
+  /// The fine search's square around each refined coarse minimum. Typical two_steps.
+  FineSquare fine_square = FineSquare::two_steps;
   /// Refine the best position by a parabola through the costs at x−1, x, x+1 (and y−1, y, y+1). Beyond the paper.
   bool subpixel = true;
   /// Only matches cheaper than this are wanted (> 0; +∞: the minimum, whatever it is). Positions that cannot beat

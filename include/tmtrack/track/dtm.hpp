@@ -78,6 +78,7 @@ struct DtmParams {
   double gradient_weight = RingCriterionParams{}.gradient_weight;
   bool ring_dipole = RingCriterionParams{}.ring_dipole;
   GradientOperator gradient = RingCriterionParams{}.gradient;
+  RingWeighting ring_weights = RingCriterionParams{}.ring_weights;
 
   // --- Search (Sections 2.2, 2.3) ---------------------------------------------------------------------------------
   double window_scale = 2.0;
@@ -87,6 +88,7 @@ struct DtmParams {
   int coarse_step = SearchOptions{}.coarse_step;
   bool pyramid = true;
   int coarse_candidates = SearchOptions{}.coarse_candidates;
+  FineSquare fine_square = SearchOptions{}.fine_square;
   bool subpixel = SearchOptions{}.subpixel;
 
   // --- Least-squares integrated predictor (Section 2.3) -----------------------------------------------------------
@@ -145,6 +147,10 @@ struct DtmParams {
     v.field("gradient", gradient,
             {"Gradient of Eq. (4): central_difference (as printed) or sobel (more isotropic). Typical sobel.",
              "", ""});
+    v.field("ring_weights", ring_weights,
+            {"Weights of the rings in M_o and M_g: sqrt_pixels (√N_i, more discriminative in clutter) or pixels "
+             "(N_i: every disc pixel once, as Eq. (2)–(3) and (6)–(7) sum them). Typical sqrt_pixels.",
+             "", ""});
     v.field("window_scale", window_scale,
             {"Size of the candidate window R_c relative to the template's width and height, ≥ 1. The paper: 2.",
              "", ">= 1"});
@@ -162,7 +168,8 @@ struct DtmParams {
              "default): coarse_to_fine on the grid `coarse_step`; exhaustive is exact but slower.",
              "", ""});
     v.field("coarse_step", coarse_step,
-            {"Coarse step N of Section 2.2 in pixels, ≥ 0. 0 = automatic_coarse_step(N): max(2, round(N/8)).",
+            {"Coarse step N of Section 2.2 in pixels, ≥ 0. 0 = automatic_coarse_step(N): max(2, round(N/8)) (the "
+             "paper's range is 5–50).",
              "px", ">= 0 (0 = automatic)"});
     v.field("pyramid", pyramid,
             {"Search the whole frame after a loss through an image pyramid (beyond the paper): the template and "
@@ -173,8 +180,13 @@ struct DtmParams {
              "at full resolution within 2 px). Typical true.",
              "", ""});
     v.field("coarse_candidates", coarse_candidates,
-            {"Distinct coarse minima refined by the fine search, ≥ 1. Typical 5.",
+            {"Distinct coarse minima refined by the fine search, ≥ 1. The paper: 1. Typical 5.",
              "", ">= 1"});
+    v.field("fine_square", fine_square,
+            {"The fine search around each refined coarse minimum, for the coarse step N: two_steps (±N, every "
+             "position of the neighbouring grid cells) or one_step (±N/2, the square of side N of Section 2.2). "
+             "Typical two_steps.",
+             "", ""});
     v.field("subpixel", subpixel,
             {"Sub-pixel refinement of the match (parabola fits). Typical true.",
              "", ""});
@@ -247,8 +259,10 @@ struct DtmParams {
              "Typical 1.5.",
              "", ">= 1"});
     v.field("max_coasting_frames", max_coasting_frames,
-            {"Coasting frames in a row after which the next frame searches the whole frame, ≥ 1. Typical 5.",
-             "", ">= 1"});
+            {"Coasting frames in a row after which the next frame searches the whole frame, ≥ 0 (0 = no limit: "
+             "coast until the match is near the prediction again or costs more than T_d, as Section 2.4 "
+             "describes). Typical 5.",
+             "", ">= 0 (0 = no limit)"});
     v.field("verify", verify,
             {"Decide by verification: the candidates of a search (the window's minimum and proposal, the whole "
              "frame's 3 lowest distinct minima) are each turned back to the template's orientation (the rings' harmonic phase, with a full-turn retry) and compared pixel "
@@ -305,8 +319,11 @@ struct DtmParams {
   }
   /// Throws `Error` naming the field (as "dtm.<field>"), its value and the rule it breaks.
   void validate() const;
-  /// These parameters with the preset applied. `paper`: verify, align_update, robust_update, scale,
-  /// max_template and pyramid off (with verify the decision layer's checks), and the whole frame
+  /// These parameters with the preset applied. `paper` (Cai et al. 2015 as printed, docs/dtm.md "The paper's
+  /// tracker"): every extension off — verify (and the decision layer's checks with it), window_covers_last,
+  /// align_update, anchor_update, robust_update, scale, max_template, pyramid, ring_dipole, subpixel — the
+  /// gradient of Eq. (4) by central differences, the rings weighted by their pixel counts, one coarse minimum
+  /// refined over the square of side N of Section 2.2, coasting without a frame limit, and the whole frame
   /// searched coarse to fine on the grid `coarse_step` (0: automatic_coarse_step(N)).
   [[nodiscard]] DtmParams effective() const;
 
