@@ -1,14 +1,19 @@
-// Every tracker through the CLI on a real OTB sequence of ../shared/datasets (skipped when it is absent): the JSON
-// summary has the documented keys, and its metrics equal a recomputation from the results file alone.
+// Every tracker of `available_trackers()` (tmtrack's own and OpenCV's) through the CLI on a real OTB sequence of
+// ../shared/datasets (skipped when it is absent): the JSON summary has the documented keys, and its metrics equal a
+// recomputation from the results file alone.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "cli/cli_runner.hpp"
 #include "tmtrack/eval/metrics.hpp"
 #include "tmtrack/io/otb.hpp"
+#include "tmtrack/track/tracker.hpp"
 
 namespace tmtrack::test {
 namespace {
@@ -16,12 +21,18 @@ namespace fs = std::filesystem;
 
 const fs::path kDatasets = TMTRACK_DATASETS_DIR;
 
-class CliOnRealSequence : public ::testing::TestWithParam<const char*> {};
+class CliOnRealSequence : public ::testing::TestWithParam<std::string> {};
+
+std::vector<std::string> every_tracker() {
+  std::vector<std::string> names;
+  for (const TrackerInfo& t : available_trackers()) names.emplace_back(t.name);
+  return names;
+}
 
 TEST_P(CliOnRealSequence, JsonSummaryMatchesTheResultsFile) {
   const fs::path seq = kDatasets / "OTB_Deer";
   if (!fs::exists(seq / "groundtruth_rect.txt")) GTEST_SKIP() << "dataset not present: " << seq;
-  const std::string tracker = GetParam();
+  const std::string& tracker = GetParam();
   const fs::path out = fresh_dir("real_" + tracker);
   const CliResult r = run_cli("track " + seq.string() + " -t " + tracker + " -n 30 -q -o " + (out / "r.txt").string() +
                               " --json " + (out / "s.json").string() + " --csv " + (out / "f.csv").string());
@@ -52,8 +63,15 @@ TEST_P(CliOnRealSequence, JsonSummaryMatchesTheResultsFile) {
   EXPECT_EQ(rows, 31u);  // header + one row per frame
 }
 
-INSTANTIATE_TEST_SUITE_P(AllTrackers, CliOnRealSequence,
-                         ::testing::Values("tm", "kcf", "csrt", "mosse", "mil", "medianflow", "tld"));
+INSTANTIATE_TEST_SUITE_P(AllTrackers, CliOnRealSequence, ::testing::ValuesIn(every_tracker()),
+                         [](const ::testing::TestParamInfo<std::string>& param) { return param.param; });
+
+TEST(CliOnRealSequence, RunsTmtracksOwnTrackers) {
+  const std::vector<std::string> names = every_tracker();
+  for (const char* own : {"dtm", "rtm", "tm"}) {
+    EXPECT_NE(std::find(names.begin(), names.end(), own), names.end()) << own;
+  }
+}
 
 }  // namespace
 }  // namespace tmtrack::test
