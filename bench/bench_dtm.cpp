@@ -81,19 +81,6 @@ const LapSequence& sequence(int size) {
   return size == 35 ? s35 : s60;
 }
 
-/// The re-acquisition threshold dtm calibrates on this sequence (two laps of tracking): what a lost dtm would use.
-double reacquire_threshold(int size) {
-  static const auto calibrate = [](int n) {
-    const LapSequence& seq = sequence(n);
-    auto tracker = tmtrack::create_dtm();
-    tracker->init(seq.frame(0), seq.box(0));
-    for (int k = 1; k <= 2 * kPeriod; ++k) tracker->update(seq.frame(k));
-    return tracker->thresholds().reacquire;
-  };
-  static const double t35 = calibrate(35), t60 = calibrate(60);
-  return size == 35 ? t35 : t60;
-}
-
 /// dtm's whole per-frame update, frame after frame around the lap.
 void run_update(benchmark::State& state, const tmtrack::DtmParams& params) {
   const LapSequence& seq = sequence(static_cast<int>(state.range(0)));
@@ -165,8 +152,8 @@ BENCHMARK(BM_MatchTemplateWindow)->Arg(35)->Arg(60)->Unit(benchmark::kMicrosecon
 /// Where the target is when the full-frame search runs.
 enum Reappearance { near_prediction = 0, far_from_prediction = 1, still_hidden = 2 };
 
-/// dtm's re-acquisition search over the whole frame: exhaustive, bounded by the re-acquisition threshold dtm
-/// calibrates on this sequence, scanned from the hint (the tracker's last prediction).
+/// The whole-frame ring search at full resolution (dtm's `reacquire_search=exhaustive` without the pyramid),
+/// scanned from the hint (the tracker's last prediction).
 void BM_DtmReacquireFullFrame(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const auto where = static_cast<Reappearance>(state.range(1));
@@ -177,17 +164,11 @@ void BM_DtmReacquireFullFrame(benchmark::State& state) {
   const cv::Mat& frame = where == still_hidden ? seq.hidden() : seq.frame(k);
   const cv::Point hint = where == far_from_prediction ? cv::Point(kFrame.width - 2 * n, kFrame.height - 2 * n)
                                                       : seq.top_left(k - 2);
-  tmtrack::SearchOptions options;
-  options.max_cost = reacquire_threshold(n);
-  int found = 0, runs = 0;
+  const tmtrack::SearchOptions options;
   for (auto _ : state) {
     const tmtrack::MatchResult r = matcher.search(frame, cv::Rect(0, 0, kFrame.width, kFrame.height), options, hint);
-    found += r.found ? 1 : 0;
-    ++runs;
     benchmark::DoNotOptimize(r.centre);
   }
-  state.counters["found"] = static_cast<double>(found) / runs;
-  state.counters["threshold"] = options.max_cost;
 }
 BENCHMARK(BM_DtmReacquireFullFrame)
     ->ArgsProduct({{35, 60}, {near_prediction, far_from_prediction, still_hidden}})

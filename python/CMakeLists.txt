@@ -38,4 +38,8 @@ if(TMTRACK_BUILD_TESTS)
                          ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;TMTRACK_CLI=$<TARGET_FILE:tmtrack_cli>"
                          TIMEOUT 300)
   endforeach()
+  # The README's printed example output is what the example prints (scripts/readme_examples.sh --update rewrites
+  # it after a change of the boxes or scores).
+  add_test(NAME ReadmeExamples COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/readme_examples.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(ReadmeExamples PROPERTIES TIMEOUT 300)
 endif()

@@ -19,7 +19,7 @@
 
 #include "tmtrack/camera/angles.hpp"
 #include "tmtrack/core/error.hpp"
-#include "tmtrack/core/sections.hpp"
+#include "tmtrack/sections.hpp"
 #include "tmtrack/eval/experiment.hpp"
 #include "tmtrack/eval/metrics.hpp"
 #include "tmtrack/io/sequence.hpp"

@@ -4,7 +4,7 @@
 #include <sstream>
 
 #include "commands.hpp"
-#include "tmtrack/core/sections.hpp"
+#include "tmtrack/sections.hpp"
 #include "tmtrack/track/tracker.hpp"
 
 namespace tmtrack::cli {

@@ -31,14 +31,16 @@ void SearchOptions::validate() const {
   require(coarse_step >= 0, "coarse_step", coarse_step, ">= 0 (0 = automatic)");
   require(coarse_candidates >= 1, "coarse_candidates", coarse_candidates, ">= 1");
   require(matches >= 1, "matches", matches, ">= 1");
-  require(max_cost > 0.0, "max_cost", max_cost, "> 0");
-  require(runner_up_max_cost > 0.0, "runner_up_max_cost", runner_up_max_cost, "> 0 (+inf = any)");
 }
 
 template <>
 std::span<const std::string_view> enum_names<FineSquare>() {
   static constexpr std::array<std::string_view, 2> names = {"two_steps", "one_step"};
   return names;
+}
+
+bool same_place(const MatchResult& a, const MatchResult& b, int size) {
+  return std::max(std::abs(a.top_left.x - b.top_left.x), std::abs(a.top_left.y - b.top_left.y)) <= size / 2;
 }
 
 int automatic_coarse_step(int size) { return std::max(2, static_cast<int>(std::lround(size / 8.0))); }
@@ -376,14 +378,10 @@ struct Deferred {
 /// A position can enter only with a cost below `bound()`, so a lower bound ≥ `bound()` safely excludes it.
 class CandidateList {
  public:
-  /// `runner_up_ceiling`: runners-up are wanted only while cheaper than it (+∞: any); the best always is.
-  CandidateList(int capacity, int radius, float ceiling = kInf, float runner_up_ceiling = kInf)
-      : capacity_(capacity), radius_(radius), ceiling_(ceiling), runner_up_ceiling_(runner_up_ceiling) {}
+  CandidateList(int capacity, int radius) : capacity_(capacity), radius_(radius) {}
 
   [[nodiscard]] float bound() const {
-    if (items_.empty()) return ceiling_;
-    const float relative = std::min(ceiling_, std::max(items_.front().cost, runner_up_ceiling_));
-    return static_cast<int>(items_.size()) < capacity_ ? relative : std::min(relative, items_.back().cost);
+    return static_cast<int>(items_.size()) < capacity_ ? kInf : items_.back().cost;
   }
   void offer(const Candidate& c) {
     if (!(c.cost < bound())) return;
@@ -398,18 +396,12 @@ class CandidateList {
                                    [](const Candidate& a, const Candidate& b) { return a.cost < b.cost; }),
                   c);
     if (static_cast<int>(items_.size()) > capacity_) items_.pop_back();
-    // Runners-up above both the best and their ceiling are not wanted (a new best can leave some behind).
-    while (items_.size() > 1 && !(items_.back().cost < std::max(items_.front().cost, runner_up_ceiling_))) {
-      items_.pop_back();
-    }
   }
   [[nodiscard]] const std::vector<Candidate>& items() const { return items_; }
 
  private:
   int capacity_;
   int radius_;
-  float ceiling_;  // only costs below it are wanted
-  float runner_up_ceiling_;  // runners-up only below it
   std::vector<Candidate> items_;
 };
 
@@ -555,9 +547,9 @@ struct RingMatcher::Impl {
   /// Full costs of positions (x0 + lane, y) for the given lanes (< kMaxLanes), written to `out` in order.
   void costs_at(int x0, int y, std::initializer_list<int> lanes, float* out);
   float pixel_nsad(int x, int y, float bound);
-  /// The rotation (degrees, NaN without phase) and the rings' agreement on it (coherence in [0, 1]) for region
-  /// position (x, y) of the prepared buffers: see rotation_at and MatchResult::coherence.
-  std::pair<double, double> rotation(int x, int y);
+  /// The rotation (degrees, NaN without phase) for region position (x, y) of the prepared buffers: see
+  /// rotation_at.
+  double rotation(int x, int y);
   void scan(const cv::Rect& rect, int step, cv::Point start, CandidateList& list, int& visited, int& evaluated);
 };
 
@@ -872,7 +864,7 @@ float RingMatcher::Impl::pixel_nsad(int x, int y, float bound) {
   return cost;
 }
 
-std::pair<double, double> RingMatcher::Impl::rotation(int x, int y) {
+double RingMatcher::Impl::rotation(int x, int y) {
   // The channels' disc scales through the search's own stage 1, so both normalise exactly as the criterion does.
   const KernelInput in = kernel_input();
   alignas(64) std::array<float, kMaxLanes> init;
@@ -882,7 +874,6 @@ std::pair<double, double> RingMatcher::Impl::rotation(int x, int y) {
   stage1(in, y, x, kInf, init.data(), stats);
   std::complex<double> acc;
   double reference = 0.0;  // what |acc| could be if every ring were lopsided: below it by far, no phase at all
-  double resultant = 0.0;  // Σ |each ring's term|: |acc| reaches it when every ring turns by the same angle
   for (std::size_t c = 0; c < 2; ++c) {
     const std::uint16_t* base = value[c].data() + y * stride + x;
     const double inv = stats.inv_contrast[c][0];
@@ -898,15 +889,12 @@ std::pair<double, double> RingMatcher::Impl::rotation(int x, int y) {
       const double factor = static_cast<double>(weight[c][k]) * static_cast<double>(inv_count[k]) * inv;
       const std::complex<double> term = factor * harmonic * std::conj(template_harmonic[c][k]);
       acc += term;
-      resultant += std::sqrt(std::norm(term));  // |term| (std::abs of a complex is a slow hypot)
       reference += factor * total * std::sqrt(std::norm(template_harmonic[c][k]));
     }
   }
   // A flat patch (or one symmetric about its centre) leaves only rounding: |acc| ~ 1e-16 · reference.
-  if (!(std::abs(acc) > 1e-9 * reference)) {
-    return {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
-  }
-  return {-std::arg(acc) * 180.0 / std::acos(-1.0), std::abs(acc) / resultant};
+  if (!(std::abs(acc) > 1e-9 * reference)) return std::numeric_limits<double>::quiet_NaN();
+  return -std::arg(acc) * 180.0 / std::acos(-1.0);
 }
 
 void RingMatcher::Impl::scan(const cv::Rect& rect, int step, cv::Point start, CandidateList& list, int& visited,
@@ -1032,13 +1020,9 @@ void prepare_square(Impl& impl, const cv::Mat& grey, cv::Point top_left, const s
 
 double RingMatcher::rotation_at(const cv::Mat& grey, cv::Point top_left) {
   prepare_square(*impl_, grey, top_left, "RingMatcher::rotation_at");
-  return impl_->rotation(0, 0).first;
+  return impl_->rotation(0, 0);
 }
 
-double RingMatcher::coherence_at(const cv::Mat& grey, cv::Point top_left) {
-  prepare_square(*impl_, grey, top_left, "RingMatcher::coherence_at");
-  return impl_->rotation(0, 0).second;
-}
 
 MatchResult RingMatcher::search(const cv::Mat& grey, const cv::Rect& positions, const SearchOptions& options,
                                 std::optional<cv::Point> hint) {
@@ -1063,15 +1047,13 @@ std::vector<MatchResult> RingMatcher::search_minima(const cv::Mat& grey, const c
 
   // Without a hint the scan starts at the centre (a target is more often there than in a corner).
   const cv::Point start = hint ? *hint - valid.tl() : cv::Point(valid.width / 2, valid.height / 2);
-  const auto ceiling = static_cast<float>(options.max_cost);
   // Distinct minima: pairwise more than N/2 apart (one result is simply the minimum).
-  CandidateList best(options.matches, options.matches > 1 ? n / 2 : 0, ceiling,
-                     static_cast<float>(options.runner_up_max_cost));
+  CandidateList best(options.matches, options.matches > 1 ? n / 2 : 0);
   if (options.strategy == SearchStrategy::exhaustive) {
     m.scan(all, 1, start, best, counts.positions, counts.evaluated);
   } else {
     const int step = options.coarse_step > 0 ? options.coarse_step : automatic_coarse_step(n);
-    CandidateList coarse(std::max(options.coarse_candidates, options.matches), step, ceiling);
+    CandidateList coarse(std::max(options.coarse_candidates, options.matches), step);
     m.scan(all, step, start, coarse, counts.positions, counts.evaluated);
     const int reach = options.fine_square == FineSquare::two_steps ? step : step / 2;
     for (const Candidate& c : coarse.items()) {  // best first, so the fine bound tightens early
@@ -1087,7 +1069,7 @@ std::vector<MatchResult> RingMatcher::search_minima(const cv::Mat& grey, const c
     result.found = true;
     result.top_left = valid.tl() + cv::Point(winner.x, winner.y);
     result.cost = winner.cost;
-    if (options.rotation) std::tie(result.rotation, result.coherence) = m.rotation(winner.x, winner.y);
+    if (options.rotation) result.rotation = m.rotation(winner.x, winner.y);
     double dx = 0.0, dy = 0.0;
     if (options.subpixel) {
       const bool horizontal = winner.x > 0 && winner.x + 1 < valid.width;

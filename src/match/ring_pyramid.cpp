@@ -60,7 +60,7 @@ std::vector<MatchResult> RingPyramid::search(RingMatcher& fine_matcher, const cv
   std::vector<MatchResult> out;
   for (const MatchResult& m : refined) {
     const bool distinct =
-        std::all_of(out.begin(), out.end(), [&](const MatchResult& o) { return std::max(std::abs(o.top_left.x - m.top_left.x), std::abs(o.top_left.y - m.top_left.y)) > size / 2; });
+        std::none_of(out.begin(), out.end(), [&](const MatchResult& o) { return same_place(o, m, size); });
     if (distinct) out.push_back(m);
     if (static_cast<int>(out.size()) == options.matches) break;
   }

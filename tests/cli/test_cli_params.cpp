@@ -4,7 +4,7 @@
 #include <sstream>
 
 #include "cli_runner.hpp"
-#include "tmtrack/core/sections.hpp"
+#include "tmtrack/sections.hpp"
 
 namespace tmtrack::test {
 namespace {

@@ -477,46 +477,9 @@ TEST(RingMatcher, SearchMinimaAreDistinctCheapestFirstAndTheFirstIsTheSearch) {
     EXPECT_EQ(one.top_left, minima[0].top_left);
     EXPECT_DOUBLE_EQ(one.cost, minima[0].cost);
   }
-  SearchOptions cheap;
-  cheap.matches = 3;
-  cheap.max_cost = 0.1;  // only the exact copy qualifies
-  const std::vector<MatchResult> only = m.search_minima(scene, all, cheap);
-  ASSERT_EQ(only.size(), 1u);
-  EXPECT_EQ(only[0].top_left, cv::Point(30, 50));
-  cheap.max_cost = 0.05;  // nothing does
-  ASSERT_EQ(m.search_minima(scene, all, cheap).size(), 1u);
-  EXPECT_FALSE(m.search_minima(scene, all, cheap)[0].found);
-  cheap.max_cost = 1e-9;
-  cheap.matches = 0;
-  EXPECT_THROW(m.search_minima(scene, all, cheap), Error);
-}
-
-TEST(RingMatcher, RunnersUpAboveTheirCeilingAreNotSearchedFor) {
-  // The same scene: the turned copy costs more than the exact one. With a runner-up ceiling between the two the
-  // turned copy is still returned; with one below it only the best is, whatever the best costs, and the scan
-  // evaluates fewer positions in full (the bound it gets is the best's cost, not the third minimum's).
-  constexpr int n = TwoCopies::kSide;
-  const TwoCopies copies;
-  const cv::Mat& scene = copies.scene;
-  RingMatcher m(n);
-  m.set_template(copies.templ);
-  const cv::Rect all(0, 0, scene.cols, scene.rows);
-  SearchOptions options;
-  options.matches = 3;
-  const std::vector<MatchResult> any = m.search_minima(scene, all, options);
-  ASSERT_EQ(any.size(), 3u);
-  options.runner_up_max_cost = 0.5 * (any[1].cost + any[2].cost);
-  const std::vector<MatchResult> two = m.search_minima(scene, all, options);
-  ASSERT_EQ(two.size(), 2u);
-  EXPECT_EQ(two[1].top_left, any[1].top_left);
-  options.runner_up_max_cost = 0.5 * any[0].cost;  // below the best: the best alone
-  const std::vector<MatchResult> best = m.search_minima(scene, all, options);
-  ASSERT_EQ(best.size(), 1u);
-  EXPECT_EQ(best[0].top_left, any[0].top_left);
-  EXPECT_DOUBLE_EQ(best[0].cost, any[0].cost);
-  EXPECT_LT(best[0].evaluated, any[0].evaluated);
-  options.runner_up_max_cost = 0.0;
-  EXPECT_THROW(m.search_minima(scene, all, options), Error);
+  SearchOptions none;
+  none.matches = 0;
+  EXPECT_THROW(m.search_minima(scene, all, none), Error);
 }
 
 TEST(RingMatcher, SearchContract) {
@@ -632,35 +595,6 @@ TEST(RotationInvariance, SearchReadsTheAngleTheTemplateIsTurnedBy) {
   }
   EXPECT_TRUE(std::isnan(m.search(place(0, 600).scene, cv::Rect(0, 0, 10, 10)).rotation)) << "not asked for";
   RecordProperty("worst_angle_error_deg", std::to_string(worst));
-}
-
-TEST(RotationInvariance, CoherenceTellsARotatedCopyFromAMirrorImage) {
-  // A rotated copy: every ring is turned by the same angle, the rings' terms add up in phase (coherence ≈ 1). A
-  // mirror image has the same ring statistics — the same cost to the criterion — but no rotation maps it onto the
-  // template, so its rings disagree on the angle.
-  RingMatcher m = source_matcher();
-  const cv::Mat square = source()(cv::Rect(template_top_left(), cv::Size(kTemplate, kTemplate))).clone();
-  cv::Mat mirrored;
-  cv::flip(square, mirrored, 1);
-  cv::Mat mirror_scene;
-  cv::copyMakeBorder(mirrored, mirror_scene, 4, 4, 4, 4, cv::BORDER_REFLECT);
-  const double mirror = m.coherence_at(mirror_scene, {4, 4});
-  double worst_rotated = 1.0;
-  SearchOptions options;
-  options.rotation = true;
-  for (int degrees = 0; degrees < 360; degrees += 30) {
-    const Placement p = place(degrees, 700 + degrees);
-    const MatchResult r = m.search(p.scene, cv::Rect(0, 0, p.scene.cols, p.scene.rows), options);
-    ASSERT_TRUE(r.found);
-    EXPECT_DOUBLE_EQ(r.coherence, m.coherence_at(p.scene, r.top_left)) << degrees << "°";
-    worst_rotated = std::min(worst_rotated, r.coherence);
-  }
-  EXPECT_GT(worst_rotated, 0.9);
-  EXPECT_LT(mirror, 0.75);
-  EXPECT_LT(mirror, worst_rotated - 0.2);
-  EXPECT_TRUE(std::isnan(m.search(place(0, 700).scene, cv::Rect(0, 0, 10, 10)).coherence)) << "not asked for";
-  RecordProperty("worst_rotated_coherence", std::to_string(worst_rotated));
-  RecordProperty("mirror_coherence", std::to_string(mirror));
 }
 
 TEST(RotationInvariance, RotationOfAFlatSquareIsNaN) {

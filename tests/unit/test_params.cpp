@@ -6,7 +6,7 @@
 
 #include "tmtrack/core/error.hpp"
 #include "tmtrack/core/params.hpp"
-#include "tmtrack/core/sections.hpp"
+#include "tmtrack/sections.hpp"
 #include "tmtrack/track/tracker.hpp"
 
 namespace tmtrack {

@@ -59,19 +59,12 @@ struct SearchOptions {
   FineSquare fine_square = FineSquare::two_steps;
   /// Refine the best position by a parabola through the costs at x−1, x, x+1 (and y−1, y, y+1). Beyond the paper.
   bool subpixel = true;
-  /// Only matches cheaper than this are wanted (> 0; +∞: the minimum, whatever it is). Positions that cannot beat
-  /// it are abandoned from the start, which makes a search that finds nothing (an occluded target) much faster;
-  /// the result is then `found = false`.
-  double max_cost = std::numeric_limits<double>::infinity();
   /// Also read the rotation of the template at the best position (`MatchResult::rotation`, see
   /// `RingMatcher::rotation_at`) from the search's own buffers: a few microseconds instead of a second pass.
   bool rotation = false;
   /// How many distinct minima `RingMatcher::search_minima` returns at most (pairwise more than N/2 apart along
   /// some axis), ≥ 1. `search` returns the first.
   int matches = 1;
-  /// `search_minima`'s runners-up only when their cost is below this (> 0; +∞: any; the best is returned whatever
-  /// its cost). The bound it gives the scan lets the early termination discard most positions.
-  double runner_up_max_cost = std::numeric_limits<double>::infinity();
 
   /// Throws `Error` naming the field when a value is out of range.
   void validate() const;
@@ -82,8 +75,7 @@ int automatic_coarse_step(int size);
 
 /// The outcome of a search.
 struct MatchResult {
-  /// False when no candidate position fits the image or none costs less than `SearchOptions::max_cost` (then the
-  /// other fields except the counts are meaningless).
+  /// False when no candidate position fits the image (then the other fields except the counts are meaningless).
   bool found = false;
   /// Best integer position: top-left corner of the N×N square.
   cv::Point top_left{0, 0};
@@ -95,17 +87,15 @@ struct MatchResult {
   /// With `SearchOptions::rotation`: `RingMatcher::rotation_at` at `top_left` (degrees; NaN without it or when the
   /// rings carry no phase).
   double rotation = std::numeric_limits<double>::quiet_NaN();
-  /// With `SearchOptions::rotation`: how well the rings agree on that rotation, in [0, 1] (NaN without it):
-  /// |Σ t_k| / Σ |t_k| over the rings' (and channels') weighted terms t_k = W_c·w_k·F_k·F̄_k(T). 1 when every ring
-  /// is turned by the same angle (the template turned as a whole); lower when rings turn independently of each
-  /// other, as in a mirror image or texture that only shares the rings' statistics. Rotation-invariant, like the
-  /// criterion: a common rotation turns every term by the same phase. Beyond the paper.
-  double coherence = std::numeric_limits<double>::quiet_NaN();
   /// Number of positions visited (coarse grid plus fine squares).
   int positions = 0;
   /// Number of positions whose full cost was computed (the rest were excluded by the lower bound).
   int evaluated = 0;
 };
+
+/// True when two matches of an N×N template (`size` = N) are the same place: their squares at most N/2 apart
+/// along both axes. `RingMatcher::search_minima`'s minima are pairwise not the same place.
+[[nodiscard]] bool same_place(const MatchResult& a, const MatchResult& b, int size);
 
 /// The N×N square at `top_left` of `grey` (CV_8UC1 or CV_32FC1) with a one-pixel margin, as CV_32FC1
 /// (N+2)×(N+2): the form `RingMatcher::set_template` takes. Outside the image the edge pixel is repeated.
@@ -142,10 +132,6 @@ class RingMatcher {
   /// template, for a bad image, or when the square does not fit.
   double rotation_at(const cv::Mat& grey, cv::Point top_left);
 
-  /// MatchResult::coherence of the N×N square of `grey` at `top_left` (NaN when the rings carry no phase). Throws
-  /// like `rotation_at`.
-  double coherence_at(const cv::Mat& grey, cv::Point top_left);
-
   /// The minimum of the criterion over the top-left positions in `positions` that keep the square inside `grey`.
   /// `hint`, when given and inside the positions, is evaluated first (e.g. the predicted position): a good first
   /// bound lets the early termination discard more. Throws `Error` without a template or for a bad image.
@@ -154,7 +140,7 @@ class RingMatcher {
 
   /// The `SearchOptions::matches` lowest distinct minima of the same search, cheapest first (each with its own
   /// sub-pixel centre and rotation; the counts are the search's): the runners-up let a caller check that the best
-  /// is clearly better than the rest. One result with `found = false` when nothing qualifies.
+  /// is clearly better than the rest. One result with `found = false` when no position fits.
   std::vector<MatchResult> search_minima(const cv::Mat& grey, const cv::Rect& positions, const SearchOptions& options,
                                          std::optional<cv::Point> hint = std::nullopt);
 

@@ -4,7 +4,8 @@
 /// the closed-loop simulations (`servo`, `pd`, `rover`, `follow`, `avoid`), the synthetic scenes (`satellite`,
 /// `occlusion`, `ground`) and the `camera` file. A section's fields are those of its `Params` struct's `visit`,
 /// with their defaults and descriptions: what `tmtrack params SECTION`, a config file's `SECTION:` block,
-/// `--set SECTION.field=value` and Python's `tmtrack.params(SECTION)` all refer to.
+/// `--set SECTION.field=value` and Python's `tmtrack.params(SECTION)` all refer to. It sits above the layers it
+/// lists (track, detect, servo, sim, camera), not in core, which they build on.
 
 #include <span>
 #include <string_view>

@@ -1,4 +1,6 @@
-#include "tmtrack/core/sections.hpp"
+// The registry of parameter sections sits at the top of the library, where its layers meet: it names the trackers
+// (track), the detector (detect), the simulations (servo, sim) and the camera, none of which core may know.
+#include "tmtrack/sections.hpp"
 
 #include <functional>
 #include <string>
