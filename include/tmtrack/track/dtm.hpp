@@ -128,8 +128,10 @@ struct DtmParams {
   /// Lists the fields with their meaning, unit and valid range (`tmtrack trackers dtm`, `tmtrack params dtm`).
   void visit(FieldVisitor& v) {
     v.field("preset", preset,
-            {"tmtrack (every extension on) or paper (every extension off, the whole frame searched coarse to fine "
-             "on the paper's grid). `paper` overrides the extension switches below. Typical tmtrack.",
+            {"tmtrack (every extension on) or paper (Cai et al. 2015 as printed: every extension off, the rings' "
+             "means only, central differences, pixel-count ring weights, no sub-pixel fit, one coarse minimum "
+             "refined over a square of side N, coasting without a limit, the whole frame searched coarse to fine "
+             "on the paper's grid; docs/dtm.md). `paper` overrides the switches it sets. Typical tmtrack.",
              "", ""});
     v.field("criterion", criterion,
             {"Criterion form: ring_statistics (rotation-invariant) or ring_pixel_nsad (the paper's printed Eq. "
