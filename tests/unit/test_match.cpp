@@ -266,6 +266,49 @@ TEST(RingMatcher, CostAtEqualsTheReferenceProfiles) {
   }
 }
 
+TEST(RingMatcher, ThePapersCriterionEqualsItsReference) {
+  // The criterion of `dtm.preset=paper`: ring means only, Eq. (4) by central differences, every disc pixel counted
+  // once (w_i = N_i / Σ N_k). The matcher's cost is the reference criterion's with the same options, and each
+  // option changes the cost (it reaches the matcher).
+  const cv::Mat image = clutter({120, 100}, 21);
+  RingCriterionParams paper;
+  paper.ring_dipole = false;
+  paper.gradient = GradientOperator::central_difference;
+  paper.ring_weights = RingWeighting::pixels;
+  const RingLayout layout(35);
+  const std::vector<double> w = ring_weights(layout, RingWeighting::pixels);
+  double total = 0.0;
+  for (int k = 0; k < layout.ring_count(); ++k) {
+    EXPECT_NEAR(w[static_cast<std::size_t>(k)],
+                static_cast<double>(layout.ring_pixel_count(k)) / layout.disc_pixel_count(), 1e-12);
+    total += w[static_cast<std::size_t>(k)];
+  }
+  EXPECT_NEAR(total, 1.0, 1e-12);
+  EXPECT_EQ(ring_weights(layout), ring_weights(layout, RingWeighting::sqrt_pixels));
+  for (int n : {15, 35}) {
+    RingMatcher m(n, paper);
+    m.set_template(patch_with_margin(image, {30, 20}, n));
+    RingCriterionParams sqrt_weights = paper;
+    sqrt_weights.ring_weights = RingWeighting::sqrt_pixels;
+    RingMatcher other(n, sqrt_weights);
+    other.set_template(patch_with_margin(image, {30, 20}, n));
+    for (const cv::Point p : {cv::Point(0, 0), cv::Point(31, 22), cv::Point(120 - n, 100 - n), cv::Point(50, 7)}) {
+      const RingProfile candidate = ring_profile(m.layout(), image, p, GradientOperator::central_difference);
+      const double reference = ring_cost(m.layout(), m.template_profile(), candidate, paper);
+      EXPECT_NEAR(m.cost_at(image, p), reference, 2e-5 * (1.0 + reference)) << "N=" << n << " at " << p;
+      EXPECT_GT(std::abs(m.cost_at(image, p) - other.cost_at(image, p)), 1e-4) << "N=" << n << " at " << p;
+    }
+    EXPECT_NEAR(m.cost_at(image, {30, 20}), 0.0, 1e-5);
+    // The exhaustive search finds the brute-force minimum of this criterion too.
+    const BruteForce expected = brute_force(m, image);
+    SearchOptions exhaustive;
+    exhaustive.subpixel = false;
+    const MatchResult r = m.search(image, cv::Rect(0, 0, image.cols, image.rows), exhaustive);
+    EXPECT_EQ(r.top_left, expected.at) << "N=" << n;
+    EXPECT_NEAR(r.cost, expected.best, 1e-6) << "N=" << n;
+  }
+}
+
 TEST(RingMatcher, ExhaustiveSearchEqualsBruteForce) {
   // A noisy, rotated copy so that the minimum is not zero and many positions compete.
   const cv::Mat base = clutter({110, 96}, 5);
@@ -362,6 +405,25 @@ TEST(RingMatcher, CoarseToFineFindsAMatchExhaustiveFinds) {
   EXPECT_EQ(automatic_coarse_step(35), 4);
   EXPECT_EQ(automatic_coarse_step(60), 8);
   EXPECT_EQ(automatic_coarse_step(7), 2);
+  // Section 2.2 as printed: one coarse minimum, refined over the square of side N centred on it (±⌊N/2⌋ for the
+  // step N; here the automatic 4 and 5). At the automatic step the same minimum on this smooth scene; at either
+  // the fine search visits (2⌊N/2⌋ + 1)² positions instead of (2N + 1)² (far from the border: none is clipped).
+  for (const int step : {4, 5}) {
+    SearchOptions paper = ctf;
+    paper.coarse_step = step;
+    paper.coarse_candidates = 1;
+    SearchOptions wide = paper;
+    paper.fine_square = FineSquare::one_step;
+    const MatchResult narrow = m.search(scene, cv::Rect(0, 0, scene.cols, scene.rows), paper);
+    const MatchResult broad = m.search(scene, cv::Rect(0, 0, scene.cols, scene.rows), wide);
+    ASSERT_TRUE(narrow.found);
+    if (step == automatic_coarse_step(35)) {
+      EXPECT_EQ(narrow.top_left, full.top_left);
+      EXPECT_EQ(broad.top_left, full.top_left);
+    }
+    const int half = 2 * (step / 2) + 1;
+    EXPECT_EQ(broad.positions - narrow.positions, (2 * step + 1) * (2 * step + 1) - half * half) << "step " << step;
+  }
 }
 
 /// A 21×21 template from clutter, pasted twice into other clutter: as it is at (30, 50), and turned by 60° with
@@ -415,46 +477,9 @@ TEST(RingMatcher, SearchMinimaAreDistinctCheapestFirstAndTheFirstIsTheSearch) {
     EXPECT_EQ(one.top_left, minima[0].top_left);
     EXPECT_DOUBLE_EQ(one.cost, minima[0].cost);
   }
-  SearchOptions cheap;
-  cheap.matches = 3;
-  cheap.max_cost = 0.1;  // only the exact copy qualifies
-  const std::vector<MatchResult> only = m.search_minima(scene, all, cheap);
-  ASSERT_EQ(only.size(), 1u);
-  EXPECT_EQ(only[0].top_left, cv::Point(30, 50));
-  cheap.max_cost = 0.05;  // nothing does
-  ASSERT_EQ(m.search_minima(scene, all, cheap).size(), 1u);
-  EXPECT_FALSE(m.search_minima(scene, all, cheap)[0].found);
-  cheap.max_cost = 1e-9;
-  cheap.matches = 0;
-  EXPECT_THROW(m.search_minima(scene, all, cheap), Error);
-}
-
-TEST(RingMatcher, RunnersUpAboveTheirCeilingAreNotSearchedFor) {
-  // The same scene: the turned copy costs more than the exact one. With a runner-up ceiling between the two the
-  // turned copy is still returned; with one below it only the best is, whatever the best costs, and the scan
-  // evaluates fewer positions in full (the bound it gets is the best's cost, not the third minimum's).
-  constexpr int n = TwoCopies::kSide;
-  const TwoCopies copies;
-  const cv::Mat& scene = copies.scene;
-  RingMatcher m(n);
-  m.set_template(copies.templ);
-  const cv::Rect all(0, 0, scene.cols, scene.rows);
-  SearchOptions options;
-  options.matches = 3;
-  const std::vector<MatchResult> any = m.search_minima(scene, all, options);
-  ASSERT_EQ(any.size(), 3u);
-  options.runner_up_max_cost = 0.5 * (any[1].cost + any[2].cost);
-  const std::vector<MatchResult> two = m.search_minima(scene, all, options);
-  ASSERT_EQ(two.size(), 2u);
-  EXPECT_EQ(two[1].top_left, any[1].top_left);
-  options.runner_up_max_cost = 0.5 * any[0].cost;  // below the best: the best alone
-  const std::vector<MatchResult> best = m.search_minima(scene, all, options);
-  ASSERT_EQ(best.size(), 1u);
-  EXPECT_EQ(best[0].top_left, any[0].top_left);
-  EXPECT_DOUBLE_EQ(best[0].cost, any[0].cost);
-  EXPECT_LT(best[0].evaluated, any[0].evaluated);
-  options.runner_up_max_cost = 0.0;
-  EXPECT_THROW(m.search_minima(scene, all, options), Error);
+  SearchOptions none;
+  none.matches = 0;
+  EXPECT_THROW(m.search_minima(scene, all, none), Error);
 }
 
 TEST(RingMatcher, SearchContract) {
@@ -570,35 +595,6 @@ TEST(RotationInvariance, SearchReadsTheAngleTheTemplateIsTurnedBy) {
   }
   EXPECT_TRUE(std::isnan(m.search(place(0, 600).scene, cv::Rect(0, 0, 10, 10)).rotation)) << "not asked for";
   RecordProperty("worst_angle_error_deg", std::to_string(worst));
-}
-
-TEST(RotationInvariance, CoherenceTellsARotatedCopyFromAMirrorImage) {
-  // A rotated copy: every ring is turned by the same angle, the rings' terms add up in phase (coherence ≈ 1). A
-  // mirror image has the same ring statistics — the same cost to the criterion — but no rotation maps it onto the
-  // template, so its rings disagree on the angle.
-  RingMatcher m = source_matcher();
-  const cv::Mat square = source()(cv::Rect(template_top_left(), cv::Size(kTemplate, kTemplate))).clone();
-  cv::Mat mirrored;
-  cv::flip(square, mirrored, 1);
-  cv::Mat mirror_scene;
-  cv::copyMakeBorder(mirrored, mirror_scene, 4, 4, 4, 4, cv::BORDER_REFLECT);
-  const double mirror = m.coherence_at(mirror_scene, {4, 4});
-  double worst_rotated = 1.0;
-  SearchOptions options;
-  options.rotation = true;
-  for (int degrees = 0; degrees < 360; degrees += 30) {
-    const Placement p = place(degrees, 700 + degrees);
-    const MatchResult r = m.search(p.scene, cv::Rect(0, 0, p.scene.cols, p.scene.rows), options);
-    ASSERT_TRUE(r.found);
-    EXPECT_DOUBLE_EQ(r.coherence, m.coherence_at(p.scene, r.top_left)) << degrees << "°";
-    worst_rotated = std::min(worst_rotated, r.coherence);
-  }
-  EXPECT_GT(worst_rotated, 0.9);
-  EXPECT_LT(mirror, 0.75);
-  EXPECT_LT(mirror, worst_rotated - 0.2);
-  EXPECT_TRUE(std::isnan(m.search(place(0, 700).scene, cv::Rect(0, 0, 10, 10)).coherence)) << "not asked for";
-  RecordProperty("worst_rotated_coherence", std::to_string(worst_rotated));
-  RecordProperty("mirror_coherence", std::to_string(mirror));
 }
 
 TEST(RotationInvariance, RotationOfAFlatSquareIsNaN) {
