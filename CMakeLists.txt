@@ -32,6 +32,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(JPEG REQUIRED)  # libjpeg-turbo: image frames decoded with their damage reported (src/io/jpeg.cpp)
 
 add_library(tmtrack_warnings INTERFACE)
 target_compile_options(tmtrack_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
@@ -52,7 +53,8 @@ add_library(tmtrack::tmtrack ALIAS tmtrack)
 target_include_directories(tmtrack PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
                                           $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include> $<INSTALL_INTERFACE:include>
                                    PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(tmtrack PUBLIC ${OpenCV_LIBS} PRIVATE yaml-cpp nlohmann_json::nlohmann_json $<BUILD_INTERFACE:tmtrack_warnings>)
+target_link_libraries(tmtrack PUBLIC ${OpenCV_LIBS} PRIVATE yaml-cpp nlohmann_json::nlohmann_json JPEG::JPEG
+                                                            $<BUILD_INTERFACE:tmtrack_warnings>)
 target_compile_options(tmtrack PRIVATE $<$<CONFIG:Release>:-O3>)
 # Position-independent when the Python module (a shared object) links the static library.
 if(TMTRACK_BUILD_PYTHON)
@@ -79,7 +81,7 @@ install(DIRECTORY include/tmtrack DESTINATION include)
 install(FILES ${PROJECT_BINARY_DIR}/include/tmtrack/version.hpp DESTINATION include/tmtrack)
 install(EXPORT tmtrackTargets NAMESPACE tmtrack:: DESTINATION lib/cmake/tmtrack)
 
-# The package: find_package(tmtrack CONFIG) (its Config file finds OpenCV, yaml-cpp and nlohmann_json), and
+# The package: find_package(tmtrack CONFIG) (its Config file finds OpenCV, yaml-cpp, nlohmann_json and JPEG), and
 # pkg-config's tmtrack.pc.
 include(CMakePackageConfigHelpers)
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/tmtrackConfig.cmake.in
@@ -87,6 +89,10 @@ configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/tmtrackConfig.cmake.in
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/tmtrackConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/tmtrackConfig.cmake ${PROJECT_BINARY_DIR}/tmtrackConfigVersion.cmake
         DESTINATION lib/cmake/tmtrack)
+set(TMTRACK_PC_SYSTEM_INCLUDES "")
+foreach(dir IN LISTS OpenCV_INCLUDE_DIRS)
+  string(APPEND TMTRACK_PC_SYSTEM_INCLUDES " -isystem ${dir}")
+endforeach()
 configure_file(${PROJECT_SOURCE_DIR}/cmake/tmtrack.pc.in ${PROJECT_BINARY_DIR}/tmtrack.pc @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/tmtrack.pc DESTINATION lib/pkgconfig)
 

@@ -7,6 +7,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   clang libclang-rt-14-dev              # libFuzzer targets (make fuzz) and the sanitizer runtimes
   libopencv-dev libopencv-contrib-dev   # images, video, peer trackers (OpenCV 4.6 + contrib)
+  libjpeg62-turbo-dev                   # JPEG frames decoded with their damage reported (src/io/jpeg.cpp)
   libcli11-dev                          # command-line parsing
   nlohmann-json3-dev                    # JSON summaries
   libyaml-cpp-dev                       # configuration files

@@ -12,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "io/jpeg.hpp"
 #include "tmtrack/core/error.hpp"
 #include "tmtrack/io/files.hpp"
 
@@ -63,7 +64,7 @@ bool natural_less(const std::string& a, const std::string& b) {
 /// would reach the tracker silently wrong. Entropy-coded data never holds a marker (0xFF is stuffed as FF 00), so
 /// an EOI after the last SOS means the scan is complete; data appended after the EOI does not matter.
 bool truncated_jpeg(const std::vector<std::uint8_t>& bytes) {
-  if (bytes.size() < 2 || bytes[0] != 0xFF || bytes[1] != 0xD8) return false;
+  if (!is_jpeg(bytes)) return false;
   for (std::size_t i = bytes.size() - 1; i >= 1; --i) {
     if (bytes[i - 1] != 0xFF) continue;
     if (bytes[i] == 0xD9) return false;  // EOI after every scan
@@ -73,7 +74,7 @@ bool truncated_jpeg(const std::vector<std::uint8_t>& bytes) {
 }
 
 /// Reads and decodes one image file as 8-bit BGR. Returns an empty image and says why in `error` when the file
-/// cannot be read, cannot be decoded, or is a truncated JPEG.
+/// cannot be read, cannot be decoded, or is a truncated or damaged JPEG (one libjpeg warns about: io/jpeg.hpp).
 cv::Mat read_image(const fs::path& path, std::string& error) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
@@ -84,6 +85,15 @@ cv::Mat read_image(const fs::path& path, std::string& error) {
   if (truncated_jpeg(bytes)) {
     error = "'" + path.string() + "' is a truncated JPEG (its data stops before the end-of-image marker)";
     return {};
+  }
+  if (is_jpeg(bytes)) {  // decoded by libjpeg here, which says when the data is damaged (cv::imdecode only prints it)
+    JpegDecode jpeg = decode_jpeg(bytes);
+    if (!jpeg.damage.empty()) {
+      error = "'" + path.string() + "' is a damaged JPEG (libjpeg: " + jpeg.damage + ")";
+    } else if (!jpeg.error.empty()) {
+      error = "cannot decode '" + path.string() + "' (libjpeg: " + jpeg.error + ")";
+    }
+    return jpeg.image;
   }
   cv::Mat image;
   try {

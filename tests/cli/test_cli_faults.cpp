@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iterator>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -113,6 +114,49 @@ TEST(CliFaults, TruncatedJpegIsReportedByNameAndTheRunCarriesOn) {
   EXPECT_NE(first.output.find("tmtrack: error: cannot start: the first frame is unreadable"), std::string::npos)
       << first.output;
   EXPECT_NE(first.output.find("0001.jpg' is a truncated JPEG"), std::string::npos) << first.output;
+}
+
+TEST(CliFaults, DamagedJpegIsReportedByNameLibjpegStaysQuietAndTheRunCarriesOn) {
+  const fs::path dir = write_folder("damaged", moving_target());
+  const fs::path damaged = dir / "img" / "0003.jpg";
+  {  // 8 bytes inverted mid-file, in the entropy-coded data: the length and the markers stay
+    std::ifstream in(damaged, std::ios::binary);
+    std::vector<char> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    in.close();
+    for (std::size_t i = bytes.size() / 2; i < bytes.size() / 2 + 8; ++i) bytes[i] = static_cast<char>(~bytes[i]);
+    std::ofstream(damaged, std::ios::binary | std::ios::trunc)
+        .write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  }
+  for (const std::string tracker : {"tm", "dtm"}) {
+    const fs::path out = dir / (tracker + ".txt");
+    const CliResult r = run_cli("track " + (dir / "img").string() + " -t " + tracker + " --box 20,30,24,24 -o " +
+                                out.string());
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    const std::string warning =
+        "frame 3 (0003.jpg): '" + damaged.string() + "' is a damaged JPEG (libjpeg: Corrupt JPEG data";
+    EXPECT_NE(r.output.find(warning), std::string::npos) << r.output;
+    // libjpeg's own line ("Corrupt JPEG data: ..." at the start of a line) is not printed: only tmtrack's warning.
+    std::size_t libjpeg_lines = 0;
+    for (std::size_t at = r.output.find("Corrupt JPEG data"); at != std::string::npos;
+         at = r.output.find("Corrupt JPEG data", at + 1)) {
+      if (at == 0 || r.output[at - 1] == '\n') ++libjpeg_lines;
+    }
+    EXPECT_EQ(libjpeg_lines, 0u) << r.output;
+    const std::vector<std::string> results = lines_of(out);
+    ASSERT_EQ(results.size(), 8u) << tracker;
+    EXPECT_EQ(results[2], "nan,nan,nan,nan") << tracker;  // no box rather than a guess on a damaged frame
+    if (tracker == "tm") {  // tm is exact here, and the frames after the damaged one are tracked as before it
+      EXPECT_EQ(results[3], "27,31,24,24");
+      EXPECT_EQ(results[7], "35,31,24,24");
+    } else {  // dtm keeps the target on the frames after it (within a pixel of the truth, 1-based 35,31 at frame 8)
+      for (std::size_t i : {3u, 7u}) {
+        const BoxSequence boxes = read_otb_boxes(out);
+        ASSERT_TRUE(boxes[i]) << "dtm frame " << i + 1;
+        EXPECT_NEAR(boxes[i]->x, 20.0 + 2.0 * static_cast<double>(i), 1.0) << "dtm frame " << i + 1;
+        EXPECT_NEAR(boxes[i]->y, 30.0, 1.0) << "dtm frame " << i + 1;
+      }
+    }
+  }
 }
 
 TEST(CliFaults, GreyFramesInAColourSequence) {

@@ -1,12 +1,16 @@
-// The library under faults: a JPEG cut short in a folder, a frame size change inside a run, and every tracker of
-// the factory fed frames of another size and mixed channel counts (the cases fuzz_update explores at random).
+// The library under faults: a JPEG cut short or damaged in a folder, a frame size change inside a run, and every
+// tracker of the factory fed frames of another size and mixed channel counts (the cases fuzz_update explores at
+// random).
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <fstream>
+#include <iterator>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "io/jpeg.hpp"
 #include "tmtrack/core/error.hpp"
 #include "tmtrack/io/sequence.hpp"
 #include "tmtrack/track/run.hpp"
@@ -74,6 +78,128 @@ TEST(Faults, TruncatedJpegComesBackAsAnUnreadableFrameNamingTheFile) {
   EXPECT_EQ(second->error, "'" + cut.string() + "' is a truncated JPEG (its data stops before the end-of-image marker)");
   EXPECT_FALSE(third->image.empty());
   EXPECT_FALSE(seq.frames->next().has_value());
+}
+
+std::vector<std::uint8_t> file_bytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void write_bytes(const fs::path& path, const std::vector<std::uint8_t>& bytes) {
+  std::ofstream(path, std::ios::binary | std::ios::trunc)
+      .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+}
+
+/// Inverts 8 bytes in the middle of the entropy-coded data of the JPEG `path` (between the start-of-scan header and
+/// the end-of-image marker), as a bad sector or a broken transfer does: the file keeps its length and its markers.
+void flip_bytes_mid_scan(const fs::path& path) {
+  std::vector<std::uint8_t> bytes = file_bytes(path);
+  std::size_t sos = 0;
+  for (std::size_t i = 2; i + 1 < bytes.size(); ++i) {
+    if (bytes[i] == 0xFF && bytes[i + 1] == 0xDA) {
+      sos = i;
+      break;
+    }
+  }
+  ASSERT_GT(sos, 0u) << path;
+  const std::size_t data = sos + 2 + (std::size_t{bytes[sos + 2]} << 8 | bytes[sos + 3]);
+  const std::size_t middle = (data + bytes.size() - 2) / 2;
+  ASSERT_LT(middle + 8, bytes.size() - 2) << path;
+  for (std::size_t i = middle; i < middle + 8; ++i) bytes[i] = static_cast<std::uint8_t>(~bytes[i]);
+  write_bytes(path, bytes);
+}
+
+TEST(Faults, DamagedJpegComesBackAsAnUnreadableFrameAndLibjpegStaysQuiet) {
+  const fs::path dir = fresh_dir("damaged_jpeg");
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_TRUE(cv::imwrite((dir / ("f" + std::to_string(i) + ".jpg")).string(), scene({20 + 4 * i, 30})));
+  }
+  const fs::path damaged = dir / "f1.jpg";
+  flip_bytes_mid_scan(damaged);
+  // OpenCV alone decodes it: libjpeg prints its warning to stderr, and the frame would reach the tracker.
+  testing::internal::CaptureStderr();
+  ASSERT_FALSE(cv::imread(damaged.string()).empty());
+  ASSERT_NE(testing::internal::GetCapturedStderr().find("Corrupt JPEG data"), std::string::npos);
+
+  testing::internal::CaptureStderr();
+  Sequence seq = open_sequence(dir.string());
+  const std::optional<Frame> first = seq.frames->next();
+  const std::optional<Frame> second = seq.frames->next();
+  const std::optional<Frame> third = seq.frames->next();
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");  // the library never prints, libjpeg included
+  ASSERT_TRUE(first && second && third);
+  EXPECT_FALSE(first->image.empty());
+  EXPECT_TRUE(first->error.empty()) << first->error;
+  EXPECT_TRUE(second->image.empty());
+  const std::string expected = "'" + damaged.string() + "' is a damaged JPEG (libjpeg: Corrupt JPEG data: ";
+  EXPECT_EQ(second->error.substr(0, expected.size()), expected) << second->error;
+  EXPECT_FALSE(third->image.empty());
+  EXPECT_TRUE(third->error.empty()) << third->error;
+}
+
+/// The JPEG `image` as cv::imencode writes it with `params`.
+std::vector<std::uint8_t> encoded(const cv::Mat& image, const std::vector<int>& params = {}) {
+  std::vector<std::uint8_t> bytes;
+  EXPECT_TRUE(cv::imencode(".jpg", image, bytes, params));
+  return bytes;
+}
+
+/// `jpeg` with an Exif block (APP1) right after its start-of-image marker that gives the orientation `orientation`
+/// (TIFF tag 0x0112; 6: the picture is to be turned 90 degrees clockwise).
+std::vector<std::uint8_t> with_exif_orientation(const std::vector<std::uint8_t>& jpeg, std::uint8_t orientation) {
+  const std::vector<std::uint8_t> exif = {
+      'E', 'x', 'i', 'f', 0, 0,                       // Exif header
+      'I', 'I', 42, 0, 8, 0, 0, 0,                    // TIFF, little-endian, first IFD at offset 8
+      1, 0,                                           // one entry
+      0x12, 0x01, 3, 0, 1, 0, 0, 0, orientation, 0, 0, 0,  // Orientation, SHORT, count 1, value
+      0, 0, 0, 0};                                    // no next IFD
+  const std::size_t length = exif.size() + 2;
+  std::vector<std::uint8_t> out(jpeg.begin(), jpeg.begin() + 2);
+  out.insert(out.end(), {0xFF, 0xE1, static_cast<std::uint8_t>(length >> 8), static_cast<std::uint8_t>(length)});
+  out.insert(out.end(), exif.begin(), exif.end());
+  out.insert(out.end(), jpeg.begin() + 2, jpeg.end());
+  return out;
+}
+
+TEST(Jpeg, IntactFilesDecodePixelForPixelAsOpenCvDecodesThem) {
+  cv::Mat colour(77, 101, CV_8UC3);  // odd sizes: partial MCUs at the right and bottom edges
+  cv::RNG(4).fill(colour, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(colour, colour, {0, 0}, 1.5);
+  cv::Mat grey;
+  cv::cvtColor(colour, grey, cv::COLOR_BGR2GRAY);
+  const std::vector<std::pair<std::string, std::vector<std::uint8_t>>> files = {
+      {"colour q95", encoded(colour)},
+      {"colour q30", encoded(colour, {cv::IMWRITE_JPEG_QUALITY, 30})},
+      {"colour progressive", encoded(colour, {cv::IMWRITE_JPEG_PROGRESSIVE, 1})},
+      {"colour 4:4:4", encoded(colour, {cv::IMWRITE_JPEG_LUMA_QUALITY, 90, cv::IMWRITE_JPEG_CHROMA_QUALITY, 80})},
+      {"colour restart intervals", encoded(colour, {cv::IMWRITE_JPEG_RST_INTERVAL, 2})},
+      {"grey", encoded(grey)},
+      {"colour, Exif orientation 6", with_exif_orientation(encoded(colour), 6)},
+  };
+  for (const auto& [what, bytes] : files) {
+    ASSERT_TRUE(is_jpeg(bytes)) << what;
+    const JpegDecode d = decode_jpeg(bytes);
+    EXPECT_TRUE(d.damage.empty() && d.error.empty()) << what << ": " << d.damage << d.error;
+    const cv::Mat expected = cv::imdecode(bytes, cv::IMREAD_COLOR);
+    ASSERT_EQ(d.image.type(), CV_8UC3) << what;
+    ASSERT_EQ(d.image.size(), expected.size()) << what;
+    EXPECT_EQ(cv::norm(d.image, expected, cv::NORM_INF), 0.0) << what;
+  }
+  // The Exif block is honoured as OpenCV honours it: the picture turned a quarter.
+  EXPECT_EQ(decode_jpeg(files.back().second).image.size(), cv::Size(77, 101));
+}
+
+TEST(Jpeg, WhatIsNotAJpegIsAnErrorNotACrash) {
+  const std::vector<std::uint8_t> intact = encoded(scene({20, 30}));
+  const std::vector<std::vector<std::uint8_t>> broken = {
+      {0xFF, 0xD8},                                    // a start marker and nothing else
+      {0xFF, 0xD8, 0xFF, 0xC0, 0x00},                  // a frame header cut inside its length
+      std::vector<std::uint8_t>(intact.begin(), intact.begin() + 40)};  // headers only
+  for (const auto& bytes : broken) {
+    const JpegDecode d = decode_jpeg(bytes);
+    EXPECT_TRUE(d.image.empty());
+    EXPECT_FALSE(d.error.empty() && d.damage.empty()) << bytes.size() << " bytes";
+  }
 }
 
 TEST(Faults, CompleteJpegWithDataAfterItsEndIsRead) {

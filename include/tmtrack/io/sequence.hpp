@@ -21,12 +21,14 @@ struct Frame {
   std::size_t index = 0; ///< 0-based position in the sequence
   std::string name;      ///< file name, or "frame N" for video
   double decode_ms = 0.0;///< time spent reading and decoding this frame
-  std::string error;     ///< why `image` is empty (unreadable or corrupt file), else empty
+  std::string error;     ///< why `image` is empty (unreadable, truncated or damaged file), else empty
 };
 
 /// A stream of frames. `next()` returns `std::nullopt` at the end; a frame that cannot be decoded in mid-sequence
-/// (unreadable, corrupt, or a JPEG cut short) comes back with an empty image and `error` set naming the file, and
-/// the stream carries on.
+/// (unreadable, corrupt, a JPEG cut short, or a JPEG whose data libjpeg finds damaged: corrupt entropy-coded data, a
+/// segment ending early) comes back with an empty image and `error` set naming the file, and the stream carries on.
+/// Nothing is printed (libjpeg's own warnings included). JPEG has no checksum: damage that still decodes as valid
+/// data cannot be seen.
 class FrameSource {
  public:
   virtual ~FrameSource() = default;
