@@ -20,12 +20,19 @@ set(TMTRACK_PYTHON_INSTALL_DIR "lib/python${Python_VERSION_MAJOR}.${Python_VERSI
 install(TARGETS tmtrack_python LIBRARY DESTINATION ${TMTRACK_PYTHON_INSTALL_DIR})
 
 # The driver of distributed evaluations (`tmtrack eval --scheduler`, Dask) sits beside the module, in the build tree
-# and installed; the CLI finds it there and runs it with this interpreter.
+# and installed; the CLI finds it there, relative to its own binary (so an installed prefix works wherever it is, build
+# tree gone), and runs it with this interpreter.
 configure_file(tmtrack_dask.py ${PROJECT_BINARY_DIR}/python/tmtrack_dask.py COPYONLY)
 install(FILES tmtrack_dask.py DESTINATION ${TMTRACK_PYTHON_INSTALL_DIR})
+if(IS_ABSOLUTE "${TMTRACK_PYTHON_INSTALL_DIR}")
+  set(driver_from_installed_binary "${TMTRACK_PYTHON_INSTALL_DIR}")
+else()  # the CLI is installed to PREFIX/bin (apps/tmtrack/CMakeLists.txt)
+  file(RELATIVE_PATH driver_from_installed_binary /prefix/bin /prefix/${TMTRACK_PYTHON_INSTALL_DIR})
+endif()
+file(RELATIVE_PATH driver_from_build_binary ${PROJECT_BINARY_DIR}/apps/tmtrack ${PROJECT_BINARY_DIR}/python)
 target_compile_definitions(tmtrack_cli PRIVATE TMTRACK_PYTHON_EXECUTABLE="${Python_EXECUTABLE}"
-                           TMTRACK_PYTHON_DIR="${PROJECT_BINARY_DIR}/python"
-                           TMTRACK_PYTHON_INSTALL_DIR="${CMAKE_INSTALL_PREFIX}/${TMTRACK_PYTHON_INSTALL_DIR}")
+                           TMTRACK_DRIVER_FROM_INSTALLED_BINARY="${driver_from_installed_binary}"
+                           TMTRACK_DRIVER_FROM_BUILD_BINARY="${driver_from_build_binary}")
 
 # The Python tests (pytest, Debian's python3-pytest), one CTest test per file, in `make test`: the module from
 # build/python, the CLI for the agreement tests.
@@ -35,7 +42,7 @@ if(TMTRACK_BUILD_TESTS)
              COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
                      ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_${name}.py)
     set_tests_properties(PyTmtrack.${name} PROPERTIES
-                         ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;TMTRACK_CLI=$<TARGET_FILE:tmtrack_cli>"
+                         ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;TMTRACK_CLI=$<TARGET_FILE:tmtrack_cli>;TMTRACK_BUILD_DIR=${PROJECT_BINARY_DIR}"
                          TIMEOUT 300)
   endforeach()
 endif()

@@ -111,25 +111,30 @@ std::string env_or(const char* name, const std::string& fallback) {
 }
 
 /// The Python driver of distributed runs (python/tmtrack_dask.py, beside the module `tmtrack`): $TMTRACK_DASK_DRIVER,
-/// else the build tree's, else the installed one.
+/// else the one beside this binary's own files, found from the binary's path (/proc/self/exe) and never from paths of
+/// the machine it was built on: an installed binary (PREFIX/bin/tmtrack) takes PREFIX/TMTRACK_PYTHON_INSTALL_DIR,
+/// wherever PREFIX was installed or moved to; a binary in the build tree takes the build tree's (BUILD/python).
 std::filesystem::path dask_driver() {
-  std::vector<std::string> candidates;
+  std::vector<std::filesystem::path> candidates;
   if (const char* v = std::getenv("TMTRACK_DASK_DRIVER"); v && *v) candidates.emplace_back(v);
-#ifdef TMTRACK_PYTHON_DIR
-  candidates.emplace_back(std::string(TMTRACK_PYTHON_DIR) + "/tmtrack_dask.py");
-#endif
-#ifdef TMTRACK_PYTHON_INSTALL_DIR
-  candidates.emplace_back(std::string(TMTRACK_PYTHON_INSTALL_DIR) + "/tmtrack_dask.py");
-#endif
   std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+#if defined(TMTRACK_DRIVER_FROM_INSTALLED_BINARY) && defined(TMTRACK_DRIVER_FROM_BUILD_BINARY)
+  if (!ec) {
+    for (const char* relative : {TMTRACK_DRIVER_FROM_INSTALLED_BINARY, TMTRACK_DRIVER_FROM_BUILD_BINARY}) {
+      candidates.push_back((exe.parent_path() / relative / "tmtrack_dask.py").lexically_normal());
+    }
+  }
+#endif
   std::string looked;
   for (const auto& c : candidates) {
     if (std::filesystem::exists(c, ec)) return c;
-    looked += (looked.empty() ? "" : ", ") + c;
+    looked += (looked.empty() ? "" : ", ") + c.string();
   }
-  throw Error("--scheduler: the distributed driver tmtrack_dask.py is not found (looked in: " +
-              (looked.empty() ? std::string("nowhere: this build has no Python module") : looked) +
-              "); build the Python module (cmake -DTMTRACK_BUILD_PYTHON=ON) or set TMTRACK_DASK_DRIVER");
+  if (looked.empty()) looked = "nowhere: this build has no Python module";
+  throw Error("--scheduler: the distributed driver tmtrack_dask.py is not found (looked in: " + looked +
+              "); build the Python module (cmake -DTMTRACK_BUILD_PYTHON=ON) and install it with the binary "
+              "(cmake --install), or set TMTRACK_DASK_DRIVER");
 }
 
 struct DaskOutcome {

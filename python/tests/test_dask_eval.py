@@ -9,8 +9,10 @@ test process itself be killed)."""
 import ctypes
 import json
 import os
+import pathlib
 import signal
 import subprocess
+import sys
 import time
 
 import pytest
@@ -94,10 +96,10 @@ def frames_without_times(path):
     return [",".join(v for i, v in enumerate(line.split(",")) if i not in timed) for line in lines]
 
 
-def start_cluster(processes, tmp_path, names=("w1", "w2")):
+def start_cluster(processes, tmp_path, names=("w1", "w2"), env=None):
     scheduler_file = tmp_path / "scheduler.json"
     processes.start(["dask-scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file",
-                     str(scheduler_file)], tmp_path / "scheduler.log", cwd=tmp_path)
+                     str(scheduler_file)], tmp_path / "scheduler.log", cwd=tmp_path, env=env)
     wait_for("the scheduler file", lambda: scheduler_file.exists() and scheduler_file.stat().st_size > 0)
     address = wait_for("the scheduler address", lambda: json.loads(scheduler_file.read_text()).get("address"))
     workers = {}
@@ -106,7 +108,7 @@ def start_cluster(processes, tmp_path, names=("w1", "w2")):
         log = tmp_path / (name + ".log")
         workers[name] = (processes.start(
             ["dask-worker", address, "--nthreads", "1", "--no-nanny", "--no-dashboard", "--name", name,
-             "--local-directory", str(tmp_path / name), "--death-timeout", "60"], log, cwd=tmp_path), log)
+             "--local-directory", str(tmp_path / name), "--death-timeout", "60"], log, cwd=tmp_path, env=env), log)
     for name, (_, log) in workers.items():
         wait_for("worker %s to register" % name, lambda log=log: b"Registered to" in log.read_bytes())
     return address, workers
@@ -179,6 +181,40 @@ def test_dask_eval_with_a_killed_worker_equals_a_local_eval(cli, dataset, tmp_pa
     per = lambda s: [(r["tracker"], r["sequence"], r["auc"], r["precision20"], r["frames"]) for r in s["per_sequence"]]
     assert per(a) == per(b)
     assert [s["key"] for s in a["result_sets"]] == [s["key"] for s in b["result_sets"]]
+
+
+def test_an_installed_cli_runs_the_driver_installed_beside_it_from_a_moved_prefix(dataset, tmp_path, processes):
+    """`cmake --install` into a prefix, then the prefix moved elsewhere, and nothing of the build tree on any path
+    (no PYTHONPATH, no TMTRACK_DASK_DRIVER): the installed binary finds the driver and the module installed beside
+    it, relative to its own path, and the evaluation runs on the cluster. The driver it ran is named in its log; the
+    build tree's, still on disk here, must not be the one."""
+    build = os.environ.get("TMTRACK_BUILD_DIR")
+    if not build or not pathlib.Path(build, "cmake_install.cmake").exists():
+        pytest.fail("TMTRACK_BUILD_DIR must name the build tree (CTest sets it)")
+    installed = tmp_path / "installed"
+    subprocess.run(["cmake", "--install", build, "--prefix", str(installed)], check=True, capture_output=True,
+                   timeout=300)
+    prefix = tmp_path / "moved" / "prefix"
+    prefix.parent.mkdir()
+    installed.rename(prefix)
+    driver = prefix / "lib" / ("python%d.%d" % sys.version_info[:2]) / "dist-packages" / "tmtrack_dask.py"
+    assert driver.exists()
+
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "TMTRACK_DASK_DRIVER", "TMTRACK_CLI")}
+    data = tmp_path / "data"
+    data.mkdir()
+    first = sorted(dataset.iterdir())[0]
+    (data / first.name).symlink_to(first)
+    address, _ = start_cluster(processes, tmp_path, names=("w1",), env=env)
+    out = tmp_path / "out"
+    r = subprocess.run([str(prefix / "bin" / "tmtrack"), "eval", str(data), "--trackers", "tm", "--out", str(out),
+                        "--scheduler", address], capture_output=True, text=True, timeout=300, env=env)
+    log = r.stdout + r.stderr
+    assert r.returncode == 0, log
+    assert "on the Dask scheduler %s (%s)" % (address, driver.resolve()) in log, log
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["missing"] == [] and summary["failed"] == []
+    assert summary["overall"]["tm"]["sequences"] == 1
 
 
 def test_lost_scheduler_fails_clearly_and_the_same_command_resumes(cli, dataset, tmp_path, processes):
