@@ -7,22 +7,35 @@ import sys
 import cv2
 import tmtrack
 
-if len(sys.argv) < 6:
-    sys.exit(__doc__)
-video = cv2.VideoCapture(sys.argv[1])
-ok, frame = video.read()
-if not ok:
-    sys.exit(f"cannot read {sys.argv[1]}")
-tracker = tmtrack.create(sys.argv[6] if len(sys.argv) > 6 else "rtm")
-tracker.init(frame, tuple(float(v) for v in sys.argv[2:6]))
-i = 1
-while True:
+
+def main(argv):
+    if len(argv) < 6:
+        return __doc__
+    try:
+        box = tuple(float(v) for v in argv[2:6])
+    except ValueError:
+        return f"X Y W H must be numbers, got {' '.join(argv[2:6])}"
+    video = cv2.VideoCapture(argv[1])
     ok, frame = video.read()
     if not ok:
-        break
-    i += 1
-    r = tracker.update(frame)
-    if r.box is None:
-        print(i, r.status)
-    else:
-        print(i, r.status, "%.2f,%.2f,%.2f,%.2f" % r.box, "score %.3f" % r.score)
+        return f"cannot read the video {argv[1]}"
+    try:
+        tracker = tmtrack.create(argv[6] if len(argv) > 6 else "rtm")
+        tracker.init(frame, box)
+    except (ValueError, KeyError, RuntimeError) as e:  # tmtrack's errors: a bad box, an unknown tracker
+        return str(e.args[0]) if e.args else str(e)
+    i = 1
+    while True:
+        ok, frame = video.read()
+        if not ok:
+            return 0
+        i += 1
+        r = tracker.update(frame)
+        if r.box is None:
+            print(i, r.status)
+        else:
+            print(i, r.status, "%.2f,%.2f,%.2f,%.2f" % r.box, "score %.3f" % r.score)
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
