@@ -255,22 +255,35 @@ class PyTracker {
   std::mutex mutex_;
 };
 
-/// A sequence for Python: iterating yields frames as numpy arrays (sharing the decoded image).
+/// tmtrack.DamagedFrameWarning (a RuntimeWarning), created when the module is.
+PyObject* damaged_frame_warning = nullptr;
+
+/// A sequence for Python: iterating yields frames as numpy arrays (sharing the decoded image). A frame that cannot
+/// be decoded (unreadable, truncated or damaged) is left out with a DamagedFrameWarning naming it, and the sequence
+/// goes on, as `tmtrack track` warns and goes on; `index` says where the last frame returned stands in the sequence.
 class PySequence {
  public:
   explicit PySequence(const std::string& source)
       : seq_(is_scene_spec(source) ? open_scene_spec(source) : open_sequence(source)) {}
 
   py::object read() {
-    std::optional<Frame> f;
-    {
-      py::gil_scoped_release release;
-      std::lock_guard lock(mutex_);
-      f = seq_.frames->next();
+    for (;;) {
+      std::optional<Frame> f;
+      {
+        py::gil_scoped_release release;
+        std::lock_guard lock(mutex_);
+        f = seq_.frames->next();
+      }
+      if (!f) return py::none();
+      if (!f->image.empty()) {
+        index_ = f->index;
+        return to_numpy(f->image);
+      }
+      const std::string message = "frame " + std::to_string(f->index + 1) + " (" + f->name + "): " + f->error +
+                                  "; left out, the sequence goes on";
+      // An error when the warnings filter makes it one (warnings.simplefilter("error", DamagedFrameWarning)).
+      if (PyErr_WarnEx(damaged_frame_warning, message.c_str(), 1) != 0) throw py::error_already_set();
     }
-    if (!f) return py::none();
-    if (f->image.empty()) throw Error("frame " + std::to_string(f->index + 1) + " (" + f->name + "): " + f->error);
-    return to_numpy(f->image);
   }
   py::object next() {
     py::object frame = read();
@@ -279,10 +292,12 @@ class PySequence {
   }
 
   [[nodiscard]] const Sequence& sequence() const { return seq_; }
+  [[nodiscard]] std::optional<std::size_t> index() const { return index_; }
 
  private:
   Sequence seq_;
   std::mutex mutex_;
+  std::optional<std::size_t> index_;
 };
 
 std::string_view kind_name(SourceKind k) {
@@ -420,9 +435,17 @@ PYBIND11_MODULE(tmtrack, m) {
       "The fields of a parameter section (see sections()) with their defaults, or the values after overrides "
       "(validated): dicts with name, default, kind, meaning, unit, range and choices.");
 
+  damaged_frame_warning = PyErr_NewExceptionWithDoc(
+      "tmtrack.DamagedFrameWarning",
+      "A frame of a sequence could not be decoded (unreadable, truncated or damaged file) and was left out.",
+      PyExc_RuntimeWarning, nullptr);
+  if (damaged_frame_warning == nullptr) throw py::error_already_set();
+  m.attr("DamagedFrameWarning") = py::handle(damaged_frame_warning);
+
   py::class_<PySequence>(m, "Sequence",
                          "Frames of an OTB folder, an image folder, a video file or a synth: scene; iterate for "
-                         "numpy frames.")
+                         "numpy frames. A frame that cannot be decoded is left out with a DamagedFrameWarning "
+                         "(warnings.simplefilter('error', tmtrack.DamagedFrameWarning) makes it stop the loop).")
       .def(py::init<const std::string&>(), py::arg("source"))
       .def_property_readonly("name", [](const PySequence& s) { return s.sequence().name; })
       .def_property_readonly("kind", [](const PySequence& s) { return std::string(kind_name(s.sequence().kind)); })
@@ -437,7 +460,13 @@ PYBIND11_MODULE(tmtrack, m) {
             return out;
           },
           "0-based boxes (None where the truth has none); empty when the source has none")
-      .def("read", &PySequence::read, "The next frame, or None at the end.")
+      .def_property_readonly(
+          "index", &PySequence::index,
+          "0-based position in the sequence (and in groundtruth) of the last frame returned, None before the first: "
+          "the frames after a damaged one, which is left out, keep their own positions")
+      .def("read", &PySequence::read,
+           "The next frame, or None at the end; a frame that cannot be decoded is left out with a "
+           "DamagedFrameWarning naming it.")
       .def("__iter__", [](PySequence& s) -> PySequence& { return s; })
       .def("__next__", &PySequence::next);
   m.def(

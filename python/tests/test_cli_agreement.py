@@ -1,6 +1,9 @@
-"""Python and the CLI give identical boxes on the same sequence; frames from cv2 (imread, VideoCapture) work."""
+"""Python and the CLI give identical boxes on the same sequence; frames from cv2 (imread, VideoCapture) work; a
+damaged frame is warned about and left out, as the CLI warns and goes on."""
 import pathlib
+import shutil
 import subprocess
+import warnings
 
 import cv2
 import numpy as np
@@ -108,3 +111,47 @@ def test_image_folder_and_a_missing_source(otb_folder, tmp_path):
     assert first.shape == (120, 160, 3) and first.dtype == np.uint8
     with pytest.raises(RuntimeError, match=str(tmp_path / "nowhere")):
         tmtrack.open_sequence(str(tmp_path / "nowhere"))
+
+
+def test_a_damaged_frame_is_left_out_with_a_warning_and_the_sequence_goes_on(cli, otb_folder, tmp_path):
+    folder = tmp_path / "damaged"
+    shutil.copytree(otb_folder, folder)
+    cut = folder / "img" / "0005.jpg"
+    data = cut.read_bytes()
+    cut.write_bytes(data[: len(data) // 2])  # a JPEG cut short: a frame the library cannot decode
+    images = sorted((folder / "img").glob("*.jpg"))
+
+    seq = tmtrack.open_sequence(str(folder))
+    got = []
+    with pytest.warns(tmtrack.DamagedFrameWarning) as caught:
+        for frame in seq:
+            got.append((seq.index, frame))
+    messages = [str(w.message) for w in caught if issubclass(w.category, tmtrack.DamagedFrameWarning)]
+    assert messages == ["frame 5 (0005.jpg): '%s' is a truncated JPEG (its data stops before the end-of-image "
+                        "marker); left out, the sequence goes on" % cut], messages
+    assert issubclass(tmtrack.DamagedFrameWarning, RuntimeWarning)
+    # Every other frame, each at its own place in the sequence (and in groundtruth), decoded as cv2 decodes it.
+    assert [i for i, _ in got] == [i for i in range(20) if i != 4]
+    for i, frame in got:
+        assert np.array_equal(frame, cv2.imread(str(images[i])))
+
+    # The CLI warns about the same frame and goes on.
+    r = subprocess.run([cli, "track", str(folder), "-t", "tm", "-o", str(tmp_path / "r.txt")], capture_output=True,
+                       text=True)
+    assert r.returncode == 0 and "frame 5 (0005.jpg): '%s' is a truncated JPEG" % cut in r.stderr, r.stderr
+    assert len((tmp_path / "r.txt").read_text().splitlines()) == 20
+
+    # read() does the same; and the warnings filter turns the warning into an error that stops the loop.
+    seq = tmtrack.open_sequence(str(folder))
+    positions = []
+    with pytest.warns(tmtrack.DamagedFrameWarning):
+        while seq.read() is not None:
+            positions.append(seq.index)
+    assert positions == [i for i in range(20) if i != 4]
+    seq = tmtrack.open_sequence(str(folder))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", tmtrack.DamagedFrameWarning)
+        with pytest.raises(tmtrack.DamagedFrameWarning, match="0005.jpg"):
+            for _ in seq:
+                pass
+    assert seq.index == 3
