@@ -69,6 +69,14 @@ std::string mil_init_check(cv::Size /*frame*/, const cv::Rect2d& box) {
          std::to_string(pixels.height) + "; give a larger box";
 }
 
+/// `v` pixels as text: "3" or "2.5".
+std::string fmt_size(double v) {
+  std::string text = std::to_string(std::round(v * 100.0) / 100.0);
+  while (text.back() == '0') text.pop_back();
+  if (text.back() == '.') text.pop_back();
+  return text;
+}
+
 /// OpenCV 4.6's TLD (tldTracker.cpp, tldModel.cpp, tldDetector.cpp) scales the frame by s = 20 / min(w, h) when
 /// s > 1, so that the box's smaller side is 20 pixels, and builds a scan grid of windows the shape of the box. The
 /// grid's loop tests the window's height against the frame's width and its width against the frame's height (the two
@@ -77,7 +85,24 @@ std::string mil_init_check(cv::Size /*frame*/, const cv::Rect2d& box) {
 /// overlap under 0.2 with the box: forever when no window has one. This replays that arithmetic; the soak test
 /// TldSoak.RefusesExactlyTheBoxesOpenCvCrashesOrHangsOn checks it against OpenCV itself on random frames and boxes,
 /// each in a child process (session 17: 600 of 600 crashes, hangs and successes predicted).
+///
+/// Small boxes do not crash it, but make it scan so many windows (about 100 per scale per unit of the ratio of frame
+/// pixels to box pixels, the frame scaled up with the box) that init and update run for minutes or exhaust memory:
+/// on OTB_Deer's 704x400 frames, 3x3, 2x2, 1x5 and 5x1 boxes (ratios 31 289 to 70 400) take over 20 CPU seconds for
+/// init and one update, and 1x1 (281 600) runs out of 4 GB, while 4x4 (17 600) takes 5 s, 10x10 (2 816) 1.2 s; a
+/// 1x1 box in the same frames at 176x100 (17 600 again) takes 12 s. The cost follows the ratio (with the box's
+/// shape and content: 3x4 runs past 20 s where 4x3 takes 8), not the box's size, so tmtrack refuses boxes under
+/// 1/kMaxFrameToBox of the frame (measured by scripts/tld_small_boxes.py in CPU time: docs/opencv-trackers.md).
 std::string tld_init_check(cv::Size frame, const cv::Rect2d& box) {
+  constexpr double kMaxFrameToBox = 20000.0;  // frame pixels per box pixel TLD still handles
+  const double frame_pixels = static_cast<double>(frame.area());
+  if (frame_pixels > kMaxFrameToBox * box.area()) {
+    const auto min_pixels = static_cast<long>(std::ceil(frame_pixels / kMaxFrameToBox));
+    return "the initial box must cover at least 1/20000 of the frame, " + std::to_string(min_pixels) +
+           " pixels in the " + std::to_string(frame.width) + "x" + std::to_string(frame.height) +
+           " frame (OpenCV's TLD runs for minutes per frame or out of memory on smaller ones), got " +
+           fmt_size(box.width) + "x" + fmt_size(box.height) + "; give a larger box";
+  }
   constexpr double kMinSide = 20.0;      // TLD's smallest window side
   constexpr double kScaleStep = 1.2;     // TrackerTLD::Params::scaleStep
   constexpr double kMaxNegOverlap = 0.2; // TrackerTLD::Params::NExpertThreshold

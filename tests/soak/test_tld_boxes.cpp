@@ -1,8 +1,12 @@
 // OpenCV 4.6's TLD crashes (an empty scan grid) or never returns (no negative window) from init on some boxes, and
-// tmtrack's `tld` refuses those boxes with an Error (src/track/opencv_trackers.cpp). On random frames and boxes, each
-// in a child process with a time limit: tmtrack's `tld` never crashes or hangs, and every box it refuses makes OpenCV's
-// own TLD crash or hang (the check refuses nothing OpenCV could track). Label `soak`: a hang costs the time limit.
+// runs for minutes per frame on boxes that are a tiny part of the frame; tmtrack's `tld` refuses those boxes with an
+// Error (src/track/opencv_trackers.cpp). On random frames and boxes, each in a child process with a CPU-time limit
+// (RLIMIT_CPU: the load of a shared machine does not change the verdict) and a wall-clock backstop: tmtrack's `tld`
+// never crashes or hangs on init and two updates, and every box it refuses makes OpenCV's own TLD crash, hang, or
+// take more than 5 CPU seconds for init and one update (the check refuses nothing OpenCV tracks at a usable speed).
+// Label `soak`: a hang costs the time limit.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,17 +25,25 @@ namespace {
 
 enum class Outcome { returned, refused, crashed, hung };
 
-constexpr unsigned kLimitSeconds = 10;  // a TLD init on these frames takes well under a second when it returns
+// CPU seconds. TLD's init and update on these frames take well under a second unless the box is a tiny part of the
+// frame; just under the refusal bound (1/20000 of the frame) they take up to 12 s per frame, and every box measured
+// above it took more than 5 s for init and one update, most over 20 s (docs/opencv-trackers.md). tmtrack's tld gets
+// the time of init and two slow updates; OpenCV's, on a refused box, must crash or not be done within 5 s.
+constexpr rlim_t kOursCpuLimitSeconds = 40;
+constexpr rlim_t kTheirsCpuLimitSeconds = 5;
+constexpr unsigned kWallLimitSeconds = 900;  // a backstop for a hang that does not use the CPU
 constexpr int kRefused = 10;
 
-/// Runs `body` in a child process: `returned` when it exits 0, `refused` when it exits kRefused, `hung` when it is
-/// still running after kLimitSeconds, `crashed` on any other end.
+/// Runs `body` in a child process: `returned` when it exits 0, `refused` when it exits kRefused, `hung` when it used
+/// more than `cpu_seconds` of CPU or is still running after kWallLimitSeconds, `crashed` on any other end.
 template <class Body>
-Outcome in_child(Body body) {
+Outcome in_child(rlim_t cpu_seconds, Body body) {
   std::fflush(nullptr);
   const pid_t pid = fork();
   if (pid == 0) {
-    alarm(kLimitSeconds);
+    const rlimit cpu{cpu_seconds, cpu_seconds + 5};
+    setrlimit(RLIMIT_CPU, &cpu);
+    alarm(kWallLimitSeconds);
     _exit(body());
   }
   int status = 0;
@@ -41,7 +53,8 @@ Outcome in_child(Body body) {
     if (WEXITSTATUS(status) == kRefused) return Outcome::refused;
     return Outcome::crashed;
   }
-  return WIFSIGNALED(status) && WTERMSIG(status) == SIGALRM ? Outcome::hung : Outcome::crashed;
+  return WIFSIGNALED(status) && (WTERMSIG(status) == SIGALRM || WTERMSIG(status) == SIGXCPU) ? Outcome::hung
+                                                                                                : Outcome::crashed;
 }
 
 TEST(TldSoak, RefusesExactlyTheBoxesOpenCvCrashesOrHangsOn) {
@@ -53,7 +66,7 @@ TEST(TldSoak, RefusesExactlyTheBoxesOpenCvCrashesOrHangsOn) {
     const Box box{rng.uniform(0.0, w - bw), rng.uniform(0.0, h - bh), bw, bh};
     cv::Mat frame(h, w, CV_8UC3);
     cv::RNG(k).fill(frame, cv::RNG::UNIFORM, 0, 256);
-    const Outcome ours = in_child([&] {
+    const Outcome ours = in_child(kOursCpuLimitSeconds, [&] {
       auto tld = create_tracker("tld");
       try {
         tld->init(frame, box);
@@ -73,17 +86,20 @@ TEST(TldSoak, RefusesExactlyTheBoxesOpenCvCrashesOrHangsOn) {
       continue;
     }
     ++refused;
-    const Outcome theirs = in_child([&] {
+    const Outcome theirs = in_child(kTheirsCpuLimitSeconds, [&] {
       auto tld = cv::legacy::TrackerTLD::create();
       try {
         tld->init(frame, box.to_rect2d());
       } catch (const cv::Exception&) {
         return 1;  // OpenCV refused it itself: tmtrack should have let OpenCV say so
       }
+      cv::Rect2d out;
+      (void)tld->update(frame, out);
       return 0;
     });
     EXPECT_TRUE(theirs == Outcome::crashed || theirs == Outcome::hung)
-        << "tmtrack refused a " << what << " that OpenCV's TLD initialises on";
+        << "tmtrack refused a " << what << " that OpenCV's TLD initialises and updates on within "
+        << kTheirsCpuLimitSeconds << " CPU s";
   }
   // The draw holds both kinds, so both halves of the claim are exercised.
   EXPECT_GT(refused, 20);

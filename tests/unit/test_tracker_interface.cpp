@@ -239,6 +239,35 @@ TEST(Factory, TldRefusesBoxesItWouldCrashOrHangOn) {
   }
 }
 
+TEST(Factory, TldRefusesBoxesTooSmallAPartOfTheFrameForItsScan) {
+  // OpenCV 4.6's TLD scans about 100 windows per scale per unit of frame pixels / box pixels: on OTB_Deer's 704x400
+  // frames a 3x3, 2x2, 1x5 or 5x1 box takes it over 20 CPU seconds for init and one update, a 1x1 box more than
+  // 4 GB (scripts/tld_small_boxes.py; docs/opencv-trackers.md). tmtrack refuses boxes under 1/20000 of the frame,
+  // before OpenCV sees them, and says how large a box must be.
+  cv::Mat frame(400, 704, CV_8UC3);
+  cv::randu(frame, 0, 255);
+  for (const Box box : {Box{10, 10, 1, 1}, Box{10, 10, 2, 2}, Box{10, 10, 3, 3}, Box{10, 10, 1, 5},
+                        Box{10, 10, 5, 1}, Box{300, 200, 3.5, 4}}) {
+    auto tld = create_tracker("tld");
+    try {
+      tld->init(frame, box);
+      ADD_FAILURE() << "tld accepted a " << box.width << "x" << box.height << " box in a 704x400 frame";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::invalid_value);
+      EXPECT_NE(std::string(e.what()).find("tld: the initial box must cover at least 1/20000 of the frame, 15 pixels "
+                                           "in the 704x400 frame"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  // The bound is the ratio, not the box's size: a 3x3 box in a 176x100 frame (1/1956 of it) is tracked.
+  cv::Mat small(100, 176, CV_8UC3);
+  cv::randu(small, 0, 255);
+  auto tld = create_tracker("tld");
+  ASSERT_NO_THROW(tld->init(small, Box{80, 40, 3, 3}));
+  EXPECT_NO_THROW((void)tld->update(small));
+}
+
 }  // namespace
 }  // namespace tmtrack
 
