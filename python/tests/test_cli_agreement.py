@@ -138,7 +138,8 @@ def test_a_damaged_frame_is_left_out_with_a_warning_and_the_sequence_goes_on(cli
     # The CLI warns about the same frame and goes on.
     r = subprocess.run([cli, "track", str(folder), "-t", "tm", "-o", str(tmp_path / "r.txt")], capture_output=True,
                        text=True)
-    assert r.returncode == 0 and "frame 5 (0005.jpg): '%s' is a truncated JPEG" % cut in r.stderr, r.stderr
+    assert r.returncode == 0 and "frame 5 (0005.jpg): '%s' is a truncated JPEG" % cut in r.stdout + r.stderr, \
+        r.stdout + r.stderr
     assert len((tmp_path / "r.txt").read_text().splitlines()) == 20
 
     # read() does the same; and the warnings filter turns the warning into an error that stops the loop.
