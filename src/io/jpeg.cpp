@@ -121,6 +121,7 @@ JpegDecode decode_jpeg(const std::vector<std::uint8_t>& bytes) {
                 ", over the 2^30 pixels OpenCV decodes";
     return out;
   }
+  const bool exif = has_exif(d.cinfo);  // now: jpeg_finish_decompress frees the saved markers
   // As cv::imdecode(IMREAD_COLOR): BGR straight from libjpeg, except for CMYK (4 components), which OpenCV converts
   // itself.
   const bool cmyk = d.cinfo.num_components == 4;
@@ -134,7 +135,7 @@ JpegDecode decode_jpeg(const std::vector<std::uint8_t>& bytes) {
     out.damage = d.errors.first_warning;
     return out;
   }
-  if (cmyk || has_exif(d.cinfo)) {  // the data is sound; OpenCV's own conversion and Exif orientation
+  if (cmyk || exif) {  // the data is sound; OpenCV's own conversion and Exif orientation
     try {
       out.image = cv::imdecode(bytes, cv::IMREAD_COLOR);
     } catch (const cv::Exception&) {

@@ -119,14 +119,34 @@ TEST(CliFaults, TruncatedJpegIsReportedByNameAndTheRunCarriesOn) {
 TEST(CliFaults, DamagedJpegIsReportedByNameLibjpegStaysQuietAndTheRunCarriesOn) {
   const fs::path dir = write_folder("damaged", moving_target());
   const fs::path damaged = dir / "img" / "0003.jpg";
-  {  // 8 bytes inverted mid-file, in the entropy-coded data: the length and the markers stay
+  {  // bits of 16 bytes flipped three quarters into the entropy-coded data (after the start-of-scan header), where
+     // the target's texture is; no 0xFF byte made or lost: the length and the markers stay
     std::ifstream in(damaged, std::ios::binary);
     std::vector<char> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
     in.close();
-    for (std::size_t i = bytes.size() / 2; i < bytes.size() / 2 + 8; ++i) bytes[i] = static_cast<char>(~bytes[i]);
+    std::size_t sos = 0;
+    while (sos + 3 < bytes.size() && !(static_cast<unsigned char>(bytes[sos]) == 0xFF &&
+                                       static_cast<unsigned char>(bytes[sos + 1]) == 0xDA)) {
+      ++sos;
+    }
+    ASSERT_LT(sos + 3, bytes.size());
+    const std::size_t data = sos + 2 + (static_cast<std::size_t>(static_cast<unsigned char>(bytes[sos + 2])) << 8 |
+                                        static_cast<unsigned char>(bytes[sos + 3]));
+    const std::size_t at = data + (bytes.size() - 2 - data) * 3 / 4;
+    for (std::size_t i = at; i < at + 16; ++i) {
+      const auto b = static_cast<unsigned char>(bytes[i]);
+      const auto flipped = static_cast<unsigned char>(b ^ 0x55);
+      if (b != 0xFF && flipped != 0xFF && static_cast<unsigned char>(bytes[i - 1]) != 0xFF) {
+        bytes[i] = static_cast<char>(flipped);  // the stuffed 00 after an FF stays: no new marker
+      }
+    }
     std::ofstream(damaged, std::ios::binary | std::ios::trunc)
         .write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   }
+  // OpenCV decodes it, libjpeg printing its warning to stderr: the damage is one libjpeg notices.
+  testing::internal::CaptureStderr();
+  ASSERT_FALSE(cv::imread(damaged.string()).empty());
+  ASSERT_NE(testing::internal::GetCapturedStderr().find("Corrupt JPEG data"), std::string::npos);
   for (const std::string tracker : {"tm", "dtm"}) {
     const fs::path out = dir / (tracker + ".txt");
     const CliResult r = run_cli("track " + (dir / "img").string() + " -t " + tracker + " --box 20,30,24,24 -o " +

@@ -90,8 +90,10 @@ void write_bytes(const fs::path& path, const std::vector<std::uint8_t>& bytes) {
       .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
 }
 
-/// Inverts 8 bytes in the middle of the entropy-coded data of the JPEG `path` (between the start-of-scan header and
-/// the end-of-image marker), as a bad sector or a broken transfer does: the file keeps its length and its markers.
+/// Flips bits of 8 bytes in the middle of the entropy-coded data of the JPEG `path` (between the start-of-scan header
+/// and the end-of-image marker), as a bad sector or a broken transfer does, leaving every 0xFF byte and making none
+/// nor the byte after one (a new marker is an error libjpeg stops at, reported before too): the file keeps its
+/// length and its markers, and libjpeg decodes it with a warning.
 void flip_bytes_mid_scan(const fs::path& path) {
   std::vector<std::uint8_t> bytes = file_bytes(path);
   std::size_t sos = 0;
@@ -105,7 +107,10 @@ void flip_bytes_mid_scan(const fs::path& path) {
   const std::size_t data = sos + 2 + (std::size_t{bytes[sos + 2]} << 8 | bytes[sos + 3]);
   const std::size_t middle = (data + bytes.size() - 2) / 2;
   ASSERT_LT(middle + 8, bytes.size() - 2) << path;
-  for (std::size_t i = middle; i < middle + 8; ++i) bytes[i] = static_cast<std::uint8_t>(~bytes[i]);
+  for (std::size_t i = middle; i < middle + 8; ++i) {
+    const auto flipped = static_cast<std::uint8_t>(bytes[i] ^ 0x55);
+    if (bytes[i] != 0xFF && flipped != 0xFF && bytes[i - 1] != 0xFF) bytes[i] = flipped;  // FF 00 stays
+  }
   write_bytes(path, bytes);
 }
 
