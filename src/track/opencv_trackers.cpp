@@ -100,7 +100,7 @@ std::string tld_init_check(cv::Size frame, const cv::Rect2d& box) {
     const auto min_pixels = static_cast<long>(std::ceil(frame_pixels / kMaxFrameToBox));
     return "the initial box must cover at least 1/20000 of the frame, " + std::to_string(min_pixels) +
            " pixels in the " + std::to_string(frame.width) + "x" + std::to_string(frame.height) +
-           " frame (OpenCV's TLD runs for minutes per frame or out of memory on smaller ones), got " +
+           " frame (on smaller ones OpenCV's TLD takes from seconds to minutes per frame, or runs out of memory), got " +
            fmt_size(box.width) + "x" + fmt_size(box.height) + "; give a larger box";
   }
   constexpr double kMinSide = 20.0;      // TLD's smallest window side
