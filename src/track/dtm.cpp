@@ -57,8 +57,6 @@ constexpr double kOutlierSpreads = 3.0;
 constexpr std::size_t kMedianStride = 5;
 /// The angle step (degrees) of the verification's retry over a full turn.
 constexpr double kRetryTurnDeg = 15.0;
-/// `refine`: the most one-pixel steps a verified match may move by.
-constexpr int kMaxRefineSteps = 1;
 /// `turned_proposal`: the rings measure the proposal over the positions within this many pixels of it.
 constexpr int kProposalReach = 2;
 
@@ -424,16 +422,14 @@ class Dtm final : public DtmTracker {
     m.centre = {m.centre.x - f.region.x, m.centre.y - f.region.y};
     return m;
   }
-  /// How far apart two matches are: the larger of their squares' offsets along the two axes (pixels).
-  [[nodiscard]] static int apart(const MatchResult& a, const MatchResult& b) {
-    return std::max(std::abs(a.top_left.x - b.top_left.x), std::abs(a.top_left.y - b.top_left.y));
-  }
   /// True when two matches' sub-pixel centres are at most a pixel apart along either axis (one match, judged once).
   [[nodiscard]] static bool within_a_pixel(const MatchResult& a, const MatchResult& b) {
     return std::max(std::abs(a.centre.x - b.centre.x), std::abs(a.centre.y - b.centre.y)) <= 1.0;
   }
-  /// True when two matches are the same place (at most N/2 apart).
-  [[nodiscard]] bool same_place(const MatchResult& a, const MatchResult& b) const { return apart(a, b) <= size_ / 2; }
+  /// True when two matches are the same place (at most N/2 apart; tmtrack::same_place).
+  [[nodiscard]] bool same_place(const MatchResult& a, const MatchResult& b) const {
+    return tmtrack::same_place(a, b, size_);
+  }
 
   SearchOptions base_options() const {
     SearchOptions options;
@@ -658,48 +654,45 @@ class Dtm final : public DtmTracker {
     return best;
   }
 
-  /// The verified match moved to where its disagreement u is lowest: one-pixel steps toward the lower neighbours
-  /// (along each axis, and the diagonal between) while that lowers u, at most kMaxRefineSteps, the match's angle
-  /// kept, `c.evidence` its u there. The rings' cost is rotation-invariant and so flat across a few pixels of the
-  /// target; u is not.
+  /// The verified match moved by one pixel step toward its lower neighbours (along an axis, or the diagonal between)
+  /// when that lowers its disagreement u, the match's angle kept, `c.evidence` its u there. The rings' cost is
+  /// rotation-invariant and so flat across a few pixels of the target; u is not.
   void refine(const cv::Mat& grey, Candidate& c) {
-    for (int step = 0; step < kMaxRefineSteps; ++step) {
-      // The four neighbours along the axes (their moments in one pass, see the batched `moments`); each axis moves
-      // to its better neighbour when that lowers u, and a move along both is kept only when the diagonal it
-      // reaches (sampled then) is lower still: the eight neighbours' answer in a basin, from five samples or four.
-      static const std::array<cv::Point, 4> kAxes = {cv::Point(-1, 0), cv::Point(1, 0), cv::Point(0, -1),
-                                                     cv::Point(0, 1)};
-      std::array<const Disc*, 4> samples{};
-      for (std::size_t i = 0; i < kAxes.size(); ++i) {
-        sample_disc(grey, moved(c.match, kAxes[i]), c.angle, neighbour_samples_[i]);
-        samples[i] = &neighbour_samples_[i];
-      }
-      const std::array<Moments, 4> m = moments(template_disc_, samples);
-      std::array<double, 4> u{};
-      for (std::size_t i = 0; i < 4; ++i) u[i] = dtm_disc::disagreement(m[i]);
-      const std::size_t x = u[0] < u[1] ? 0 : 1, y = u[2] < u[3] ? 2 : 3;  // each axis's better side
-      const bool move_x = u[x] < c.evidence, move_y = u[y] < c.evidence;
-      std::size_t best_i = 4;  // none: no neighbour lowers u
-      if (move_x && move_y) {
-        sample_disc(grey, moved(c.match, kAxes[x] + kAxes[y]), c.angle, neighbour_samples_[4]);
-        const double diagonal = disagreement(neighbour_samples_[4]);
-        best_i = u[x] < u[y] ? x : y;
-        if (diagonal < u[best_i]) {
-          c.match = moved(c.match, kAxes[x] + kAxes[y]);
-          c.evidence = diagonal;
-          std::swap(c.sample, neighbour_samples_[4]);
-          continue;
-        }
-      } else if (move_x) {
-        best_i = x;
-      } else if (move_y) {
-        best_i = y;
-      }
-      if (best_i == 4) break;
-      c.match = moved(c.match, kAxes[best_i]);
-      c.evidence = u[best_i];
-      std::swap(c.sample, neighbour_samples_[best_i]);  // c.sample's buffer is reused for a later neighbour
+    // The four neighbours along the axes (their moments in one pass, see the batched `moments`); each axis moves
+    // to its better neighbour when that lowers u, and a move along both is kept only when the diagonal it reaches
+    // (sampled then) is lower still: the eight neighbours' answer in a basin, from five samples or four.
+    static const std::array<cv::Point, 4> kAxes = {cv::Point(-1, 0), cv::Point(1, 0), cv::Point(0, -1),
+                                                   cv::Point(0, 1)};
+    std::array<const Disc*, 4> samples{};
+    for (std::size_t i = 0; i < kAxes.size(); ++i) {
+      sample_disc(grey, moved(c.match, kAxes[i]), c.angle, neighbour_samples_[i]);
+      samples[i] = &neighbour_samples_[i];
     }
+    const std::array<Moments, 4> m = moments(template_disc_, samples);
+    std::array<double, 4> u{};
+    for (std::size_t i = 0; i < 4; ++i) u[i] = dtm_disc::disagreement(m[i]);
+    const std::size_t x = u[0] < u[1] ? 0 : 1, y = u[2] < u[3] ? 2 : 3;  // each axis's better side
+    const bool move_x = u[x] < c.evidence, move_y = u[y] < c.evidence;
+    std::size_t best_i = 4;  // none: no neighbour lowers u
+    if (move_x && move_y) {
+      sample_disc(grey, moved(c.match, kAxes[x] + kAxes[y]), c.angle, neighbour_samples_[4]);
+      const double diagonal = disagreement(neighbour_samples_[4]);
+      best_i = u[x] < u[y] ? x : y;
+      if (diagonal < u[best_i]) {
+        c.match = moved(c.match, kAxes[x] + kAxes[y]);
+        c.evidence = diagonal;
+        std::swap(c.sample, neighbour_samples_[4]);
+        return;
+      }
+    } else if (move_x) {
+      best_i = x;
+    } else if (move_y) {
+      best_i = y;
+    }
+    if (best_i == 4) return;
+    c.match = moved(c.match, kAxes[best_i]);
+    c.evidence = u[best_i];
+    std::swap(c.sample, neighbour_samples_[best_i]);  // c.sample's buffer is reused for a later neighbour
   }
   /// The match moved by whole pixels.
   [[nodiscard]] static MatchResult moved(MatchResult m, cv::Point d) {
