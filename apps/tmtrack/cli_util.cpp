@@ -6,13 +6,17 @@
 #include <charconv>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include "tmtrack/core/error.hpp"
+#include "tmtrack/core/sections.hpp"
 #include "tmtrack/track/tracker.hpp"
 
 namespace tmtrack::cli {
@@ -28,7 +32,10 @@ std::vector<double> parse_numbers(const std::string& text, char sep) {
   while (start <= text.size()) {
     std::size_t end = text.find(sep, start);
     if (end == std::string::npos) end = text.size();
-    const std::string token = text.substr(start, end - start);
+    // Spaces around a number are allowed ("10, 10, 20, 20").
+    std::string token = text.substr(start, end - start);
+    const std::size_t first = token.find_first_not_of(" \t");
+    token = first == std::string::npos ? std::string() : token.substr(first, token.find_last_not_of(" \t") - first + 1);
     double v = 0.0;
     auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
     if (token.empty() || ec != std::errc{} || ptr != token.data() + token.size()) return {};
@@ -48,6 +55,11 @@ Box parse_box(const std::string& text) {
   const Box box{v[0], v[1], v[2], v[3]};
   if (!box.valid()) {
     throw UsageError("--box '" + text + "' must be x,y,w,h with finite values and a positive width and height");
+  }
+  if (box.width < 1.0 || box.height < 1.0) {
+    throw UsageError(fmt::format("--box '{}': the width and height are {:g} and {:g} pixels; x,y,w,h are in pixels "
+                                 "(0-based, not fractions of the frame) and w and h must be at least 1",
+                                 text, box.width, box.height));
   }
   return box;
 }
@@ -117,11 +129,76 @@ void check_set_sections(const std::vector<std::string>& sets, const std::vector<
   }
 }
 
+namespace {
+
+std::string joined(const std::vector<std::string>& items) {
+  std::string list;
+  for (const std::string& item : items) list += (list.empty() ? "" : ", ") + item;
+  return list;
+}
+
+/// Checks one section's fields together; when they fail, points at the field that is wrong by itself (an unknown
+/// name, a value that does not parse or breaks its own rule), else at the section (a rule between its fields).
+void check_section(const Config& config, const std::string& section, const ParamMap& fields) {
+  try {
+    (void)section_params(section, fields);
+    return;
+  } catch (const Error& whole) {
+    for (const auto& [field, value] : fields) {
+      try {
+        (void)section_params(section, {{field, value}});
+      } catch (const Error& e) {
+        throw Error(config.origin(section + "." + field) + ": " + e.what(), e.kind());
+      }
+    }
+    throw Error(config.origin(section) + ": section '" + section + "': " + whole.what(), whole.kind());
+  }
+}
+
+}  // namespace
+
+void check_config(const Config& config) {
+  if (config.tracker) {
+    try {
+      (void)tracker_params(*config.tracker);
+    } catch (const Error& e) {
+      throw Error(config.origin("tracker") + ": " + e.what(), e.kind());
+    }
+  }
+  const std::vector<std::string> known = known_sections();
+  for (const auto& [section, fields] : config.sections) {
+    if (std::find(known.begin(), known.end(), section) == known.end()) {
+      throw Error(config.origin(section) + ": unknown section '" + section + "'; the sections are " + joined(known),
+                  ErrorKind::unknown_name);
+    }
+    check_section(config, section, fields);
+  }
+}
+
+void warn_unread_sections(const Config& config, const std::vector<std::string>& used) {
+  for (const auto& [section, fields] : config.sections) {
+    if (std::find(used.begin(), used.end(), section) == used.end()) {
+      spdlog::warn("{}: this command does not read section '{}' (it reads {}); ignored", config.origin(section),
+                   section, joined(used));
+    }
+  }
+}
+
 const std::atomic<bool>& interrupt_flag() { return g_interrupted; }
 
 void install_interrupt_handler() {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+}
+
+void signal_hook(std::size_t frames_done) {
+  static const std::size_t at = [] {
+    const char* text = std::getenv("TMTRACK_TEST_SIGNAL_AT_FRAME");
+    std::size_t n = 0;
+    if (text) std::from_chars(text, text + std::strlen(text), n);
+    return n;
+  }();
+  if (at > 0 && frames_done == at) std::raise(SIGTERM);
 }
 
 Progress::Progress(std::string label, std::optional<std::size_t> total)
@@ -218,6 +295,23 @@ void check_writable(const std::string& path) {
   {
     std::ofstream out(probe, std::ios::app);
     if (!out) throw Error("cannot write '" + path + "': the folder is missing or not writable; choose another path");
+  }
+  fs::remove(probe, ec);
+}
+
+void make_output_folder(const std::filesystem::path& dir, const std::string& option) {
+  namespace fs = std::filesystem;
+  const std::string what = option + " '" + dir.string() + "'";
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
+    throw Error(what + " is a file, not a folder; give a folder for the outputs");
+  }
+  fs::create_directories(dir, ec);
+  if (ec) throw Error("cannot create the folder " + what + ": " + ec.message() + "; choose a folder you can write");
+  const fs::path probe = dir / ".tmtrack-write-test.partial";
+  {
+    std::ofstream out(probe, std::ios::app);
+    if (!out) throw Error("cannot write in the folder " + what + ": it is not writable; choose a folder you can write");
   }
   fs::remove(probe, ec);
 }

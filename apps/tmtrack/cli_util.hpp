@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstddef>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
@@ -14,6 +15,7 @@
 #include "tmtrack/core/error.hpp"
 #include "tmtrack/core/params.hpp"
 #include "tmtrack/eval/metrics.hpp"
+#include "tmtrack/io/config.hpp"
 #include "tmtrack/track/run.hpp"
 
 namespace tmtrack::cli {
@@ -25,8 +27,8 @@ class UsageError : public Error {
   using Error::Error;
 };
 
-/// Parses "x,y,w,h" (0-based pixels). Throws `UsageError` naming the text and the expected form when it is not
-/// four finite numbers with a positive width and height.
+/// Parses "x,y,w,h" (0-based pixels; spaces around the numbers allowed). Throws `UsageError` naming the text and
+/// the expected form when it is not four finite numbers with a width and height of at least one pixel.
 Box parse_box(const std::string& text);
 
 /// Parses "WxH" (e.g. 640x480). Throws `Error` when malformed.
@@ -46,13 +48,29 @@ ParamMap parse_assignments(const std::vector<std::string>& items, const std::str
 /// rover, follow, avoid and ground.
 std::vector<std::string> known_sections();
 
-/// Checks the sections of `--set section.field=value` items: a section no subcommand reads (a misspelling) throws
-/// `Error` naming it and the known sections; a known section this subcommand does not read (`used`) is a warning.
+/// Checks the sections of `section.field=value` items (`--sweep` axes): a section no subcommand reads (a
+/// misspelling) throws `Error` naming it and the known sections; a known section this subcommand does not read
+/// (`used`) is a warning.
 void check_set_sections(const std::vector<std::string>& sets, const std::vector<std::string>& used);
+
+/// Checks a whole configuration (a `--config` file and the `--set` options on top of it), one rule for both: a
+/// section no subcommand reads (`known_sections`), a field its section does not have, a value that does not parse
+/// or breaks its rule, and a `tracker:` that names no tracker each throw `Error` that starts with where it was
+/// given ("cfg.yaml:3:3: ..." or "--set 'dtm.x=1': ..."). Every section is checked, also those this command does
+/// not read. Call it before anything applies the configuration.
+void check_config(const Config& config);
+
+/// Warns about each section of `config` this command does not read (not in `used`): it is ignored.
+void warn_unread_sections(const Config& config, const std::vector<std::string>& used);
 
 /// The flag set by SIGINT / SIGTERM once `install_interrupt_handler` has run.
 const std::atomic<bool>& interrupt_flag();
 void install_interrupt_handler();
+
+/// Test hook, called by each command once per frame (or step) done, `frames_done` counting from 1: when the
+/// environment variable TMTRACK_TEST_SIGNAL_AT_FRAME is `frames_done`, raises SIGTERM here, as a signal arriving
+/// during that frame would. Lets tests deliver a signal at an exact frame however fast the machine is.
+void signal_hook(std::size_t frames_done);
 
 /// A one-line progress bar on stderr, drawn only when stderr is a terminal.
 class Progress {
@@ -88,5 +106,9 @@ double resident_mib();
 
 /// Checks now that `path` can be written (so a long run does not fail at its end). Throws `Error` if not.
 void check_writable(const std::string& path);
+
+/// Creates the output folder `dir` given to `option` (e.g. "--out") if needed and checks that files can be written
+/// in it. Throws `Error` naming the option, the folder and the reason when not.
+void make_output_folder(const std::filesystem::path& dir, const std::string& option);
 
 }  // namespace tmtrack::cli

@@ -33,7 +33,8 @@ struct DetectOptions {
 void run_detect(const DetectOptions& o) {
   Config config = o.config.empty() ? Config{} : load_config(o.config);
   for (const auto& s : o.sets) config.set(s);
-  check_set_sections(o.sets, {"detector"});
+  check_config(config);
+  warn_unread_sections(config, {"detector"});
   DetectorParams params;
   apply_params(params, config.section("detector"), "detector");
   MovingObjectDetector detector(params);
@@ -75,6 +76,7 @@ void run_detect(const DetectOptions& o) {
       }
     }
     progress.update(frames);
+    signal_hook(frames);
   }
   progress.finish();
   if (out) out->commit();

@@ -210,7 +210,8 @@ void run_eval(const EvalOptions& o) {
   for (const auto& s : o.sets) config.set(s);
   const std::vector<std::string> trackers = o.trackers.empty() ? default_trackers() : split_list(o.trackers);
   if (trackers.empty()) throw Error("--trackers '" + o.trackers + "' names no tracker");
-  check_set_sections(o.sets, trackers);
+  check_config(config);
+  warn_unread_sections(config, trackers);
   std::vector<std::string> swept;
   for (const auto& item : o.sweeps) swept.push_back(sweep_axis(item).front());
   check_set_sections(swept, trackers);

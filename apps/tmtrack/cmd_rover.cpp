@@ -39,6 +39,11 @@ struct RoverOptions {
 
 std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : "nan"; }
 
+/// A figure of the summary: null in the JSON, "n/a" in the text, where nothing was measured.
+nlohmann::ordered_json json_or_null(const std::optional<double>& v) {
+  return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr);
+}
+
 constexpr const char* kRoverCsvHeader =
     "step,t_s,rover_x_m,rover_y_m,rover_heading_rad,object_x_m,object_y_m,measured_x_m,measured_y_m,"
     "estimate_x_m,estimate_y_m,estimate_vx_m_s,estimate_vy_m_s,status,score,visible_fraction,box_x,box_y,box_w,"
@@ -149,6 +154,7 @@ void write_plots(const RoverLoopResult& r, const std::optional<RoverLoopResult>&
 void run_rover(const RoverOptions& o) {
   Config config = o.config.empty() ? Config{} : load_config(o.config);
   for (const auto& s : o.sets) config.set(s);
+  check_config(config);
   RoverLoopParams p;
   apply_params(p, config.section("rover"), "rover");
   apply_params(p.follow, config.section("follow"), "follow");
@@ -160,15 +166,16 @@ void run_rover(const RoverOptions& o) {
   if (o.dt_s) p.dt_s = *o.dt_s;
   if (o.seed) p.seed = *o.seed;
   p.validate();
-  check_set_sections(o.sets, {"rover", "follow", "avoid", "ground", p.tracker});
+  warn_unread_sections(config, {"rover", "follow", "avoid", "ground", p.tracker});
   const RoverBehaviour behaviour = o.behaviour == "follow" ? RoverBehaviour::follow : RoverBehaviour::avoid;
   if (!o.video.empty() && p.perception == RoverPerception::truth) {
     throw Error("--video needs --perception tracker: with truth perception nothing is rendered");
   }
 
   const std::filesystem::path dir = o.out;
-  std::filesystem::create_directories(dir);
+  make_output_folder(dir, "--out");
   if (!o.json.empty()) check_writable(o.json);
+  install_interrupt_handler();  // from here on a signal ends the run at the next step, every output closed
   std::optional<AnnotatedVideo> video;
   if (!o.video.empty()) {
     check_writable(o.video);
@@ -179,7 +186,6 @@ void run_rover(const RoverOptions& o) {
   // a complete line for every step done.
   StreamingFile csv(dir / (o.behaviour + ".csv"));
   csv.write(kRoverCsvHeader);
-  install_interrupt_handler();
   Progress progress("rover " + o.behaviour, static_cast<std::size_t>(std::floor(p.duration_s / p.dt_s + 1e-9)));
   const RoverLoopResult r = run_rover_loop(
       behaviour, p, config.section(p.tracker),
@@ -193,8 +199,11 @@ void run_rover(const RoverOptions& o) {
           tr.score = s.score;
           video->write(image, s.index + 1, tr, s.true_box);
         }
+        signal_hook(s.index + 1);
       },
       &interrupt_flag());
+  // A signal during the last step stops nothing more, but the run was still interrupted.
+  const bool interrupted = r.interrupted || interrupt_flag().load();
   progress.finish();
   csv.commit();
   if (video) video->close();
@@ -215,23 +224,30 @@ void run_rover(const RoverOptions& o) {
       {"perception", std::string(enum_names<RoverPerception>()[static_cast<std::size_t>(p.perception)])},
       {"tracker", r.tracker.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(r.tracker)},
       {"frames", r.frames},
-      {"interrupted", r.interrupted},
+      {"interrupted", interrupted},
       {"frames_tracked", r.frames_tracked},
       {"frames_visible", r.frames_visible},
-      {"max_position_error_m", r.max_position_error_m},
+      {"max_position_error_m", json_or_null(r.max_position_error_m)},
   };
   std::string line;
   if (behaviour == RoverBehaviour::follow) {
-    summary["distance_band_violations"] = r.distance_band_violations;
+    // The figures after settle_s cover no step when the run stopped before it: none is printed, not 0 or inf.
+    const bool settled = r.settled_steps > 0;
+    summary["distance_band_violations"] =
+        settled ? nlohmann::ordered_json(r.distance_band_violations) : nlohmann::ordered_json(nullptr);
     summary["distance_band_violations_total"] = r.distance_band_violations_total;
     summary["settle_s"] = p.settle_s;
-    summary["min_distance_m"] = r.min_distance_m;
-    summary["max_distance_m"] = r.max_distance_m;
-    line = fmt::format("rover follow ({}): {} frames{}, tracked {}, distance {:.3f}–{:.3f} m after {:g} s, {} band "
-                       "violations ({} over the whole run)",
-                       summary["perception"].get<std::string>(), r.frames, r.interrupted ? " (interrupted)" : "",
-                       r.frames_tracked, r.min_distance_m,
-                       r.max_distance_m, p.settle_s, r.distance_band_violations, r.distance_band_violations_total);
+    summary["settled_steps"] = r.settled_steps;
+    summary["min_distance_m"] = json_or_null(r.min_distance_m);
+    summary["max_distance_m"] = json_or_null(r.max_distance_m);
+    const std::string range = settled ? fmt::format("{:.3f}–{:.3f} m", *r.min_distance_m, *r.max_distance_m)
+                                      : std::string("n/a (no step reached it)");
+    line = fmt::format("rover follow ({}): {} frames{}, tracked {}, distance {} after {:g} s, {} band violations ({} "
+                       "over the whole run)",
+                       summary["perception"].get<std::string>(), r.frames, interrupted ? " (interrupted)" : "",
+                       r.frames_tracked, range, p.settle_s,
+                       settled ? std::to_string(r.distance_band_violations) : std::string("n/a"),
+                       r.distance_band_violations_total);
   } else {
     summary["min_clearance_m"] = r.min_clearance_m;
     summary["straight_min_clearance_m"] = straight->min_clearance_m;
@@ -240,7 +256,7 @@ void run_rover(const RoverOptions& o) {
     summary["obstacle_radius_m"] = r.obstacle_radius_m;
     line = fmt::format("rover avoid ({}): {} frames{}, tracked {}, min clearance {:.3f} m (driving straight: {:.3f} m), "
                        "goal {}",
-                       summary["perception"].get<std::string>(), r.frames, r.interrupted ? " (interrupted)" : "",
+                       summary["perception"].get<std::string>(), r.frames, interrupted ? " (interrupted)" : "",
                        r.frames_tracked, r.min_clearance_m,
                        straight->min_clearance_m, r.reached_goal ? "reached" : "not reached");
   }
@@ -260,7 +276,7 @@ void run_rover(const RoverOptions& o) {
                                    : "",
                              video ? ", " + o.video : "");
   }
-  if (r.interrupted) {
+  if (interrupted || interrupt_flag().load()) {
     throw Interrupted(fmt::format("interrupted after {} steps; {}.csv and {}.json hold every step so far", r.frames,
                                   o.behaviour, o.behaviour));
   }

@@ -121,7 +121,8 @@ void run_scenes(const ScenesArgs& a) {
   const ParamMap scene_params = parse_assignments(a.scene_sets, "--scene-set");
   Config config = a.config.empty() ? Config{} : load_config(a.config);
   for (const auto& s : a.sets) config.set(s);
-  check_set_sections(a.sets, trackers);
+  check_config(config);
+  warn_unread_sections(config, trackers);
   if (!a.csv.empty()) check_writable(a.csv);
 
   // Every run, and every bad name or value found now rather than after the first runs.

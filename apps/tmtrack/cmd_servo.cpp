@@ -89,6 +89,7 @@ void write_plots(const TsrApproachResult& r, const TsrApproachParams& p, const s
 void run_servo(const ServoOptions& o) {
   Config config = o.config.empty() ? Config{} : load_config(o.config);
   for (const auto& s : o.sets) config.set(s);
+  check_config(config);
   TsrApproachParams params;
   apply_params(params, config.section("servo"), "servo");
   apply_params(params.pd, config.section("pd"), "pd");
@@ -96,28 +97,31 @@ void run_servo(const ServoOptions& o) {
   if (!o.controller.empty()) params.controller = o.controller == "on";
   if (!o.tracker.empty()) params.tracker = o.tracker;
   params.validate();
-  check_set_sections(o.sets, {"servo", "pd", "satellite", params.tracker});
+  warn_unread_sections(config, {"servo", "pd", "satellite", params.tracker});
   SatelliteSceneParams scene;
   apply_params(scene, config.section("satellite"), "satellite");
   scene.validate();
 
   const std::filesystem::path dir = o.out;
-  std::filesystem::create_directories(dir);
+  make_output_folder(dir, "--out");
   if (!o.json.empty()) check_writable(o.json);
 
+  install_interrupt_handler();  // from here on a signal ends the run at the next step, every output closed
   // The CSV is streamed step by step (servo.csv.partial, renamed at the end), so an interrupt or a crash keeps
   // a complete line for every step done.
   StreamingFile csv(dir / "servo.csv");
   csv.write(kServoCsvHeader);
-  install_interrupt_handler();
   Progress progress("servo", std::nullopt);
   const TsrApproachResult r = run_tsr_approach(
       params, scene, config.section(params.tracker),
       [&](const TsrStep& s) {
         csv.write(servo_csv_row(s));
         progress.update(s.index + 1);
+        signal_hook(s.index + 1);
       },
       &interrupt_flag());
+  // A signal during the last step stops nothing more, but the run was still interrupted.
+  const bool interrupted = r.interrupted || interrupt_flag().load();
   progress.finish();
   csv.commit();
 
@@ -129,7 +133,7 @@ void run_servo(const ServoOptions& o) {
       {"controller", params.controller ? "on" : "off"},
       {"tracker", r.tracker},
       {"frames", r.frames},
-      {"interrupted", r.interrupted},
+      {"interrupted", interrupted},
       {"frames_target_in_view", r.frames_target_in_view},
       {"first_frame_out_of_view", r.first_frame_out_of_view},
       {"frames_tracked", r.frames_tracked},
@@ -138,7 +142,8 @@ void run_servo(const ServoOptions& o) {
       {"final_lateral_offset_m", r.final_lateral_offset_m},
       {"max_abs_alpha_deg", r.max_abs_alpha_deg},
       {"max_abs_beta_deg", r.max_abs_beta_deg},
-      {"max_bearing_error_deg", r.max_bearing_error_deg},
+      {"max_bearing_error_deg", r.max_bearing_error_deg ? nlohmann::ordered_json(*r.max_bearing_error_deg)
+                                                        : nlohmann::ordered_json(nullptr)},
       {"thruster_firings", r.thruster_firings},
       {"thruster_active_steps", r.thruster_active_steps},
       {"impulse_n_s", r.impulse_n_s},
@@ -152,18 +157,20 @@ void run_servo(const ServoOptions& o) {
 
   if (!o.quiet) {
     std::cout << fmt::format("servo ({}, controller {}): {} frames{}, target in view {}, tracked {}\n", r.tracker,
-                             params.controller ? "on" : "off", r.frames, r.interrupted ? " (interrupted)" : "",
+                             params.controller ? "on" : "off", r.frames, interrupted ? " (interrupted)" : "",
                              r.frames_target_in_view, r.frames_tracked);
     std::cout << fmt::format("  final      range {:.1f} m, lateral offset {:.3f} m\n", r.final_range_m,
                              r.final_lateral_offset_m);
-    std::cout << fmt::format("  angles     max |alpha| {:.2f} deg, max |beta| {:.2f} deg, max error {:.3f} deg\n",
-                             r.max_abs_alpha_deg, r.max_abs_beta_deg, r.max_bearing_error_deg);
+    std::cout << fmt::format("  angles     max |alpha| {:.2f} deg, max |beta| {:.2f} deg, max error {}\n",
+                             r.max_abs_alpha_deg, r.max_abs_beta_deg,
+                             r.max_bearing_error_deg ? fmt::format("{:.3f} deg", *r.max_bearing_error_deg)
+                                                     : std::string("n/a (no step tracked with the target in view)"));
     std::cout << fmt::format("  thrusters  {} firings, {} active steps, {:.2f} N s\n", r.thruster_firings,
                              r.thruster_active_steps, r.impulse_n_s);
     std::cout << fmt::format("  outputs    {}/servo.csv, summary.json{}\n", dir.string(),
                              plots ? ", angles.png, path.png, forces.png" : "");
   }
-  if (r.interrupted) {
+  if (interrupted || interrupt_flag().load()) {
     throw Interrupted(fmt::format("interrupted after {} steps; servo.csv and summary.json hold every step so far",
                                   r.frames));
   }

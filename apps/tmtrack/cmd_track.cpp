@@ -88,8 +88,9 @@ void run_track(const TrackOptions& o) {
   const std::optional<Box> given_box = o.box.empty() ? std::nullopt : std::optional<Box>(parse_box(o.box));
   Config config = o.config.empty() ? Config{} : load_config(o.config);
   for (const auto& s : o.sets) config.set(s);
+  check_config(config);
   const std::string tracker_name = !o.tracker.empty() ? o.tracker : config.tracker.value_or(kDefaultTracker);
-  check_set_sections(o.sets, {tracker_name, "detector"});
+  warn_unread_sections(config, {tracker_name, "detector"});
   auto tracker = create_tracker(tracker_name, config.section(tracker_name));
 
   Sequence seq = is_scene_spec(o.source) ? open_scene_spec(o.source) : open_sequence(o.source);
@@ -114,6 +115,8 @@ void run_track(const TrackOptions& o) {
   for (const auto* path : {&o.output, &o.csv, &o.json, &o.video}) {
     if (!path->empty()) check_writable(*path);
   }
+  // From here on a signal ends the run at the next frame boundary, with every output closed.
+  install_interrupt_handler();
   // --camera: bearing angles of the box centre (Cai et al. 2015, Eq. (18)) as extra CSV columns.
   std::optional<BearingCamera> camera;
   if (!o.camera.empty()) camera = BearingCamera::load(o.camera);
@@ -129,7 +132,6 @@ void run_track(const TrackOptions& o) {
     video = std::make_unique<AnnotatedVideo>(o.video, o.video_fps.value_or(seq.fps.value_or(kDefaultVideoFps)));
   }
 
-  install_interrupt_handler();
   std::optional<std::size_t> total = seq.frames->frame_count();
   if (total && o.max_frames > 0) total = std::min(*total, o.max_frames);
   Progress progress(tracker_name, total);
@@ -187,21 +189,32 @@ void run_track(const TrackOptions& o) {
       video->write(frame.image, record.index, record.result, truth);
     }
     progress.update(record.index + 1);
+    signal_hook(record.index + 1);
   };
   const double rss_start = resident_mib();
   const RunResult run = from_detector ? run_tracker(*tracker, *seq.frames, detector_initialiser(detector_params), run_options)
                                       : run_tracker(*tracker, *seq.frames, *initial, run_options);
   const double rss_end = resident_mib();
-  if (!o.groundtruth.empty() && !run.interrupted && (o.max_frames == 0 || stats.frames() < o.max_frames) &&
+  // A signal during the last frame stops nothing more, but the run was still interrupted.
+  const bool interrupted = run.interrupted || interrupt_flag().load();
+  if (!o.groundtruth.empty() && !interrupted && (o.max_frames == 0 || stats.frames() < o.max_frames) &&
       seq.groundtruth.size() > stats.frames()) {
     spdlog::warn("--groundtruth '{}' has {} lines, the source ended after {} frames; the last {} are not scored",
                  o.groundtruth, seq.groundtruth.size(), stats.frames(), seq.groundtruth.size() - stats.frames());
   }
-  if (!run.initialised) spdlog::warn("no track started: no frame gave an initial box (no moving object detected)");
   progress.finish();
   if (results_file) results_file->commit();
   if (csv_file) csv_file->commit();
   if (video) video->close();  // index and trailer written: the file opens with every frame, also when interrupted
+  if (!run.initialised && !interrupted) {
+    // Nothing was tracked: a summary of zeros would read as a run. The result files keep a line per frame.
+    throw Error(fmt::format(
+        "no track started: no --box, no ground truth, and the detector found no moving object in {} frames of '{}'; "
+        "give the initial box (--box x,y,w,h in 0-based pixels, or --groundtruth FILE), or let the detector see "
+        "smaller or fainter motion (e.g. --set detector.min_area=20 --set detector.difference_threshold=10; "
+        "`tmtrack params detector` lists its settings)",
+        stats.frames(), o.source));
+  }
 
   const TimingStats timing = stats.update_timing();
   std::map<std::string, std::size_t> status_counts;
@@ -216,7 +229,7 @@ void run_track(const TrackOptions& o) {
       {"sequence", seq.name},
       {"frames", stats.frames()},
       {"frames_failed", run.failed_frames},
-      {"interrupted", run.interrupted},
+      {"interrupted", interrupted},
       {"init", from_detector ? "detector" : (o.box.empty() ? "groundtruth" : "box")},
       {"init_ms", stats.init_ms()},
       {"update_ms", to_json(timing)},
@@ -251,7 +264,7 @@ void run_track(const TrackOptions& o) {
 
   if (!o.quiet) {
     std::cout << fmt::format("{} on {} ({}, {} frames{})\n", tracker_name, seq.name, kind_name(seq.kind),
-                             stats.frames(), run.interrupted ? ", interrupted" : "");
+                             stats.frames(), interrupted ? ", interrupted" : "");
     if (start_box && from_detector) {
       std::cout << fmt::format("  start      detector box {:g},{:g},{:g},{:g} (x,y,w,h, 0-based) on frame {}\n",
                                start_box->x, start_box->y, start_box->width, start_box->height, start_frame + 1);
@@ -275,7 +288,7 @@ void run_track(const TrackOptions& o) {
                                video->codec(), video->fps(), video->frames_written());
     }
   }
-  if (run.interrupted) {
+  if (interrupted || interrupt_flag().load()) {
     throw Interrupted(fmt::format("interrupted after {} frames; outputs hold every frame so far", stats.frames()));
   }
 }

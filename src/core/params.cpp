@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace tmtrack {
@@ -67,12 +68,19 @@ class MapApplier final : public FieldVisitor {
       value = parsed;
     }
   }
-  void on_field(std::string_view name, int& value, const FieldDoc& /*doc*/) override {
+  void on_field(std::string_view name, int& value, const FieldDoc& doc) override {
     if (const auto* text = find(name)) {
       int parsed = 0;
       const auto* first = text->data();
       const auto* last = first + text->size();
       auto [end, ec] = std::from_chars(first, last, parsed);
+      if (ec == std::errc::result_out_of_range && end == last) {
+        // A whole number too large for the field: say what the field accepts, not that it is no integer.
+        fail(name, *text,
+             doc.range.empty() ? "an integer in [" + std::to_string(std::numeric_limits<int>::min()) + ", " +
+                                     std::to_string(std::numeric_limits<int>::max()) + "]"
+                               : "an integer " + std::string(doc.range));
+      }
       if (ec != std::errc{} || end != last) fail(name, *text, "an integer");
       value = parsed;
     }

@@ -397,7 +397,6 @@ RoverLoopResult run_rover_loop(RoverBehaviour behaviour, const RoverLoopParams& 
   GroundPose rover{0.0, 0.0, kPi / 2.0};
   int consecutive_measured = 0;
   bool engaged = false;
-  result.min_distance_m = std::numeric_limits<double>::infinity();
   result.min_clearance_m = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < step_count; ++k) {
     RoverStep s;
@@ -442,7 +441,8 @@ RoverLoopResult run_rover_loop(RoverBehaviour behaviour, const RoverLoopParams& 
     if (measured) ++result.frames_tracked;
     if (s.visible_fraction >= kVisibleCounted) ++result.frames_visible;
     if (s.has_estimate) {
-      result.max_position_error_m = std::max(result.max_position_error_m, norm(sub(s.estimate, s.object)));
+      const double error = norm(sub(s.estimate, s.object));
+      result.max_position_error_m = std::max(result.max_position_error_m.value_or(error), error);
     }
     result.min_clearance_m = std::min(result.min_clearance_m, s.clearance_m);
     if (follow) {
@@ -451,8 +451,9 @@ RoverLoopResult run_rover_loop(RoverBehaviour behaviour, const RoverLoopParams& 
       if (violation) ++result.distance_band_violations_total;
       if (s.t_s >= params.settle_s - 1e-9) {
         if (violation) ++result.distance_band_violations;
-        result.min_distance_m = std::min(result.min_distance_m, s.distance_m);
-        result.max_distance_m = std::max(result.max_distance_m, s.distance_m);
+        ++result.settled_steps;
+        result.min_distance_m = std::min(result.min_distance_m.value_or(s.distance_m), s.distance_m);
+        result.max_distance_m = std::max(result.max_distance_m.value_or(s.distance_m), s.distance_m);
       }
     }
     if (on_step) on_step(s, image);
@@ -472,7 +473,6 @@ RoverLoopResult run_rover_loop(RoverBehaviour behaviour, const RoverLoopParams& 
       break;
     }
   }
-  if (!follow) result.min_distance_m = result.max_distance_m = 0.0;
   return result;
 }
 

@@ -150,9 +150,9 @@ TsrApproachResult run_tsr_approach(const TsrApproachParams& params, const Satell
     result.max_abs_alpha_deg = std::max(result.max_abs_alpha_deg, std::abs(s.truth.alpha) * kDeg);
     result.max_abs_beta_deg = std::max(result.max_abs_beta_deg, std::abs(s.truth.beta) * kDeg);
     if (has_box && s.in_view) {
-      result.max_bearing_error_deg =
-          std::max({result.max_bearing_error_deg, std::abs(s.measured.alpha - s.truth.alpha) * kDeg,
-                    std::abs(s.measured.beta - s.truth.beta) * kDeg});
+      const double error =
+          std::max(std::abs(s.measured.alpha - s.truth.alpha), std::abs(s.measured.beta - s.truth.beta)) * kDeg;
+      result.max_bearing_error_deg = std::max(result.max_bearing_error_deg.value_or(error), error);
     }
     result.final_range_m = s.range_m;
     result.final_lateral_offset_m = std::hypot(y, z);

@@ -42,10 +42,17 @@ void Tracker::init(const cv::Mat& frame, const Box& box) {
                     std::to_string(frame.rows) + " frame; give a box inside the frame",
                 ErrorKind::invalid_value);
   }
+  if (box.width < 1.0 || box.height < 1.0) {
+    throw Error("init: the initial box " + describe(box) +
+                    " is smaller than one pixel: x,y,w,h are in pixels (0-based, not fractions of the frame) and "
+                    "the width and height must be at least 1",
+                ErrorKind::invalid_value);
+  }
   const Box clipped = clip(box, frame.size());
   if (!clipped.valid() || clipped.width < 1.0 || clipped.height < 1.0) {
     throw Error("init: the initial box " + describe(box) + " lies outside the " + std::to_string(frame.cols) + "x" +
-                    std::to_string(frame.rows) + " frame; give a box inside the frame",
+                    std::to_string(frame.rows) + " frame (less than one pixel of it is inside); give a box inside "
+                    "the frame",
                 ErrorKind::invalid_value);
   }
   do_init(frame, clipped);

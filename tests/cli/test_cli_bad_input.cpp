@@ -149,6 +149,146 @@ TEST(CliBadInput, SetOfASectionTheCommandDoesNotReadIsAWarning) {
   EXPECT_EQ(used.output.find("does not read"), std::string::npos) << used.output;
 }
 
+// A --config file follows the rule of --set: an unknown section or field is an error, here naming the file, line
+// and column; a bad value too. These were silently ignored (exit 0) before.
+TEST(CliBadInput, ConfigFileUnknownSectionIsAnErrorNamingFileAndLine) {
+  const fs::path dir = make_otb("config_unknown_section");
+  const fs::path cfg = dir / "c.yaml";
+  std::ofstream(cfg) << "dtm:\n  window_scale: 2\nnosuchsec: {x: 1}\n";
+  for (const std::string& command :
+       {"track " + dir.string() + " -t dtm -q", std::string("servo -q --out ") + (dir / "o").string(),
+        std::string("rover follow -q --perception truth --out ") + (dir / "o").string(), "detect " + dir.string()}) {
+    const CliResult r = run_cli(command + " -c " + cfg.string());
+    EXPECT_EQ(r.exit_code, 1) << command << ": " << r.output;
+    EXPECT_NE(r.output.find("error: " + cfg.string() + ":3:1: unknown section 'nosuchsec'; the sections are dtm,"),
+              std::string::npos)
+        << command << ": " << r.output;
+  }
+}
+
+TEST(CliBadInput, ConfigFileUnknownFieldIsAnErrorAlsoInASectionTheCommandDoesNotRead) {
+  const fs::path dir = make_otb("config_unknown_field");
+  const fs::path cfg = dir / "c.yaml";
+  std::ofstream(cfg) << "# rtm is not read with --tracker dtm, but its typo is still a typo\nrtm:\n  nosuch: 1\n";
+  const CliResult r = run_cli("track " + dir.string() + " -t dtm -q -c " + cfg.string());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("error: " + cfg.string() + ":3:3: unknown parameter 'rtm.nosuch'; known parameters of rtm:"),
+            std::string::npos)
+      << r.output;
+  // The same typo through --set: the same rule, the same message, naming the option.
+  const CliResult set = run_cli("track " + dir.string() + " -t dtm -q --set rtm.nosuch=1");
+  EXPECT_EQ(set.exit_code, 1) << set.output;
+  EXPECT_NE(set.output.find("error: --set 'rtm.nosuch=1': unknown parameter 'rtm.nosuch'"), std::string::npos)
+      << set.output;
+  // A tracker name that does not exist.
+  std::ofstream(cfg, std::ios::trunc) << "tracker: fancy\n";
+  const CliResult tracker = run_cli("track " + dir.string() + " -q -c " + cfg.string());
+  EXPECT_EQ(tracker.exit_code, 1) << tracker.output;
+  EXPECT_NE(tracker.output.find("error: " + cfg.string() + ":1:1: unknown tracker 'fancy'"), std::string::npos)
+      << tracker.output;
+}
+
+TEST(CliBadInput, ConfigFileSectionTheCommandDoesNotReadIsAWarningNamingTheLine) {
+  const fs::path dir = make_otb("config_unused_section");
+  const fs::path cfg = dir / "c.yaml";
+  std::ofstream(cfg) << "dtm:\n  window_scale: 2.5\nrtm:\n  colour: false\n";
+  const CliResult r = run_cli("track " + dir.string() + " -t dtm -q -c " + cfg.string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("[warning] " + cfg.string() + ":3:1: this command does not read section 'rtm'"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("section 'dtm'"), std::string::npos) << r.output;
+}
+
+TEST(CliBadInput, ConfigFileBadValueNamesFileAndLine) {
+  const fs::path dir = make_otb("config_bad_value");
+  const fs::path cfg = dir / "c.yaml";
+  std::ofstream(cfg) << "kcf:\n  detect_thresh: 0.4\n  sigma: -2\n";
+  const CliResult r = run_cli("track " + dir.string() + " -t kcf -q -c " + cfg.string());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("error: " + cfg.string() + ":3:3: kcf.sigma must be > 0, got -2"), std::string::npos)
+      << r.output;
+  // Also in a section this command does not read (csrt with --tracker kcf).
+  std::ofstream(cfg, std::ios::trunc) << "csrt:\n  filter_lr: abc\n";
+  const CliResult unread = run_cli("track " + dir.string() + " -t kcf -q -c " + cfg.string());
+  EXPECT_EQ(unread.exit_code, 1) << unread.output;
+  EXPECT_NE(unread.output.find("error: " + cfg.string() + ":2:3: parameter csrt.filter_lr must be a finite number"),
+            std::string::npos)
+      << unread.output;
+}
+
+TEST(CliBadInput, IntegerOutOfRangeSaysTheRange) {
+  const fs::path dir = make_otb("int_range");
+  const CliResult r = run_cli("track " + dir.string() + " -t dtm -q --set dtm.max_coasting_frames=99999999999");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("parameter dtm.max_coasting_frames must be an integer >= 1, got '99999999999'"),
+            std::string::npos)
+      << r.output;
+}
+
+// A box given in fractions of the frame is not "outside the frame": the message says what the rule is.
+TEST(CliBadInput, BoxSmallerThanAPixelSaysBoxesAreInPixels) {
+  const fs::path dir = make_otb("fraction_box");
+  const CliResult r = run_cli("track " + dir.string() + " -t tm -q --box 0.5,0.5,0.2,0.2");
+  EXPECT_EQ(r.exit_code, 2) << r.output;  // a wrong command line
+  EXPECT_NE(r.output.find("error: --box '0.5,0.5,0.2,0.2': the width and height are 0.2 and 0.2 pixels; x,y,w,h are "
+                          "in pixels (0-based, not fractions of the frame) and w and h must be at least 1"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("outside"), std::string::npos) << r.output;
+}
+
+TEST(CliBadInput, BoxWithSpacesIsAccepted) {
+  const fs::path dir = make_otb("spaced_box");
+  const CliResult r = run_cli("track " + dir.string() + " -t tm -q --box '20, 30, 16, 16' -o " +
+                              (dir / "r.txt").string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  const auto lines = lines_of(dir / "r.txt");
+  ASSERT_EQ(lines.size(), 6u) << r.output;
+  EXPECT_EQ(lines[0], "21,31,16,16");  // the box as given, 1-based
+}
+
+// Nothing to track: an error that says what to pass, not a summary of zeros with exit 0.
+TEST(CliBadInput, TrackWithoutBoxOrDetectionIsAnError) {
+  const fs::path dir = fresh_dir("no_track");
+  cv::Mat frame(72, 96, CV_8UC3);
+  cv::RNG(5).fill(frame, cv::RNG::UNIFORM, 0, 255);
+  for (int i = 1; i <= 6; ++i) cv::imwrite((dir / (std::to_string(i) + ".png")).string(), frame);  // nothing moves
+  const CliResult r = run_cli("track " + dir.string() + " -t tm -o " + (dir / "r.txt").string() + " --json " +
+                              (dir / "s.json").string());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("error: no track started: no --box, no ground truth, and the detector found no moving "
+                          "object in 6 frames"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("--box x,y,w,h"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--set detector.min_area="), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("status     tracking 0"), std::string::npos) << r.output;  // no summary of zeros
+  EXPECT_EQ(lines_of(dir / "r.txt").size(), 6u);  // the results keep a line per frame, as after any error
+  EXPECT_FALSE(fs::exists(dir / "s.json"));
+}
+
+// --out of servo and rover where no folder can be made: the CLI's message, not a raw "filesystem error".
+TEST(CliBadInput, UnwritableOutFolderOfServoAndRover) {
+  const fs::path dir = fresh_dir("unwritable_out");
+  std::ofstream(dir / "afile") << "x";
+  for (const std::string command : {"servo -q", "rover follow -q --perception truth"}) {
+    const CliResult r = run_cli(command + " --out " + (dir / "afile" / "out").string());
+    EXPECT_EQ(r.exit_code, 1) << command << ": " << r.output;
+    EXPECT_NE(r.output.find("error: cannot create the folder --out '" + (dir / "afile" / "out").string() +
+                            "': Not a directory; choose a folder you can write"),
+              std::string::npos)
+        << command << ": " << r.output;
+    EXPECT_EQ(r.output.find("filesystem error"), std::string::npos) << r.output;
+    const CliResult file = run_cli(command + " --out " + (dir / "afile").string());
+    EXPECT_EQ(file.exit_code, 1) << command << ": " << file.output;
+    EXPECT_NE(file.output.find("error: --out '" + (dir / "afile").string() + "' is a file, not a folder"),
+              std::string::npos)
+        << command << ": " << file.output;
+  }
+  fs::remove_all(dir);
+}
+
 TEST(CliBadInput, UsageErrorsExitWithTwo) {
   EXPECT_EQ(run_cli("track").exit_code, 2);
   EXPECT_EQ(run_cli("frobnicate").exit_code, 2);

@@ -2,8 +2,11 @@
 // exit 3, every output closed with a complete line (or frame) for every step done, the JSON says so.
 #include <gtest/gtest.h>
 
+#include <stdlib.h>
+
 #include <algorithm>
 #include <fstream>
+#include <string>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/videoio.hpp>
@@ -84,6 +87,83 @@ TEST(CliInterrupt, RoverStopsWithEveryStepDone) {
   EXPECT_NE(r.output.find("interrupted after"), std::string::npos) << r.output;
   expect_complete_steps(dir / "out" / "follow.csv", dir / "s.json", 8000);
   EXPECT_EQ(decoded_frames(dir / "v.avi"), lines_of(dir / "out" / "follow.csv").size() - 1);
+  fs::remove_all(dir);
+}
+
+/// Sets TMTRACK_TEST_SIGNAL_AT_FRAME (the CLI's test hook: SIGTERM raised once that frame or step is done) for the
+/// runs started while it lives: a signal at an exact frame, however loaded the machine.
+class SignalAtFrame {
+ public:
+  explicit SignalAtFrame(std::size_t frame) {
+    ::setenv("TMTRACK_TEST_SIGNAL_AT_FRAME", std::to_string(frame).c_str(), 1);
+  }
+  ~SignalAtFrame() { ::unsetenv("TMTRACK_TEST_SIGNAL_AT_FRAME"); }
+  SignalAtFrame(const SignalAtFrame&) = delete;
+  SignalAtFrame& operator=(const SignalAtFrame&) = delete;
+};
+
+// SIGTERM during the last frame of `track -n N` (a long frame: the run ends after it anyway) used to be lost: exit 0,
+// no "interrupted". It ends the run with exit 3, the outputs whole, the JSON saying so.
+TEST(CliInterrupt, TrackSignalDuringTheLastFrameExitsThree) {
+  const fs::path dir = fresh_dir("interrupt_last_frame");
+  const std::string args = "track 'synth:satellite?frames=50&size=320x240' -t tm -q -n 4 --csv " +
+                           (dir / "f.csv").string() + " -o " + (dir / "r.txt").string() + " --json " +
+                           (dir / "s.json").string();
+  for (const std::size_t at : {4u, 2u}) {  // the last frame, and mid-run
+    const SignalAtFrame hook(at);
+    const CliResult r = run_cli(args);
+    EXPECT_EQ(r.exit_code, 3) << at << ": " << r.output;
+    EXPECT_NE(r.output.find("interrupted after " + std::to_string(at) + " frames"), std::string::npos) << r.output;
+    EXPECT_EQ(lines_of(dir / "f.csv").size(), at + 1) << at;  // header + one line per frame done
+    EXPECT_EQ(lines_of(dir / "r.txt").size(), at) << at;
+    const auto summary = nlohmann::json::parse(std::ifstream(dir / "s.json"));
+    EXPECT_TRUE(summary["interrupted"].get<bool>()) << at;
+    EXPECT_EQ(summary["frames"], at);
+  }
+  fs::remove_all(dir);
+}
+
+TEST(CliInterrupt, ServoSignalDuringTheLastStepExitsThree) {
+  const fs::path dir = fresh_dir("interrupt_servo_last");
+  // 40 m/s: a short approach from 100 m to 20 m (about 21 steps of 0.1 s), counted by a run without the hook.
+  const std::string args = "servo -q --set servo.approach_speed_m_s=40 --out " + (dir / "out").string();
+  const CliResult full = run_cli(args);
+  ASSERT_EQ(full.exit_code, 0) << full.output;
+  const std::size_t steps = nlohmann::json::parse(std::ifstream(dir / "out" / "summary.json"))["frames"];
+  ASSERT_GE(steps, 2u);
+  const SignalAtFrame hook(steps);
+  const CliResult r = run_cli(args);
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("interrupted after " + std::to_string(steps) + " steps"), std::string::npos) << r.output;
+  const auto summary = nlohmann::json::parse(std::ifstream(dir / "out" / "summary.json"));
+  EXPECT_TRUE(summary["interrupted"].get<bool>());
+  EXPECT_EQ(summary["frames"], steps);
+  EXPECT_EQ(lines_of(dir / "out" / "servo.csv").size(), steps + 1);
+  fs::remove_all(dir);
+}
+
+TEST(CliInterrupt, RoverSignalDuringTheLastStepExitsThree) {
+  const fs::path dir = fresh_dir("interrupt_rover_last");
+  // 1 s at 0.05 s: 20 steps.
+  const SignalAtFrame hook(20);
+  const CliResult r = run_cli("rover follow -q --perception truth --duration 1 --out " + (dir / "out").string());
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("interrupted after 20 steps"), std::string::npos) << r.output;
+  const auto summary = nlohmann::json::parse(std::ifstream(dir / "out" / "follow.json"));
+  EXPECT_TRUE(summary["interrupted"].get<bool>());
+  EXPECT_EQ(summary["frames"], 20);
+  EXPECT_EQ(lines_of(dir / "out" / "follow.csv").size(), 21u);
+  fs::remove_all(dir);
+}
+
+TEST(CliInterrupt, DetectSignalDuringAFrameStopsAtTheNextBoundary) {
+  const fs::path dir = fresh_dir("interrupt_detect");
+  const SignalAtFrame hook(3);
+  const CliResult r = run_cli("detect 'synth:satellite?frames=20&size=320x240' -o " + (dir / "d.csv").string());
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("interrupted after 3 frames"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "d.csv")) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "d.csv.partial")) << r.output;
   fs::remove_all(dir);
 }
 

@@ -1,6 +1,8 @@
 // `tmtrack rover`: the options of the closed loops, their outputs, and bad input.
 #include <gtest/gtest.h>
 
+#include <stdlib.h>
+
 #include <fstream>
 
 #include <nlohmann/json.hpp>
@@ -31,6 +33,29 @@ TEST(CliRover, TruthPerceptionWritesCsvPlotsAndSummary) {
   for (const char* file : {"follow.csv", "follow.json", "follow_paths.png", "follow_distance.png"}) {
     EXPECT_TRUE(fs::exists(dir / "out" / file)) << file;
   }
+  fs::remove_all(dir);
+}
+
+// Interrupted before settle_s (3 s): nothing was measured after it, so the figures over those steps are null and
+// "n/a", not the inf–0.000 m and 0.0 of an empty range.
+TEST(CliRover, FollowInterruptedBeforeSettlingHasNoDistanceFigures) {
+  const fs::path dir = fresh_dir("rover_early");
+  ::setenv("TMTRACK_TEST_SIGNAL_AT_FRAME", "10", 1);  // the CLI's test hook: SIGTERM once step 10 (t = 0.45 s) is done
+  const CliResult r = run_cli("rover follow --perception truth --out " + (dir / "out").string());
+  ::unsetenv("TMTRACK_TEST_SIGNAL_AT_FRAME");
+  ASSERT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("distance n/a (no step reached it) after 3 s, n/a band violations (0 over the whole run)"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("inf"), std::string::npos) << r.output;
+  const auto j = nlohmann::json::parse(std::ifstream(dir / "out" / "follow.json"));
+  EXPECT_EQ(j["frames"], 10);
+  EXPECT_EQ(j["settled_steps"], 0);
+  EXPECT_TRUE(j["min_distance_m"].is_null()) << j["min_distance_m"];
+  EXPECT_TRUE(j["max_distance_m"].is_null()) << j["max_distance_m"];
+  EXPECT_TRUE(j["distance_band_violations"].is_null()) << j["distance_band_violations"];
+  EXPECT_EQ(j["distance_band_violations_total"], 0);
+  EXPECT_EQ(j["max_position_error_m"], 0.0);  // truth perception: an estimate every step, exact
   fs::remove_all(dir);
 }
 

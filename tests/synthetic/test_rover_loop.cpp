@@ -103,10 +103,12 @@ TEST_P(RoverLoopSeed, FollowerWithRtmStaysInItsDistanceBand) {
   EXPECT_EQ(r.tracker, "rtm");
   EXPECT_EQ(r.frames, 800u);
   EXPECT_EQ(r.distance_band_violations, 0u);
-  EXPECT_GT(r.min_distance_m, p.follow.following_distance_m - p.follow.distance_band_m);
-  EXPECT_LT(r.max_distance_m, p.follow.following_distance_m + p.follow.distance_band_m);
+  ASSERT_TRUE(r.min_distance_m && r.max_distance_m);
+  EXPECT_GT(*r.min_distance_m, p.follow.following_distance_m - p.follow.distance_band_m);
+  EXPECT_LT(*r.max_distance_m, p.follow.following_distance_m + p.follow.distance_band_m);
   EXPECT_GE(r.frames_tracked, 760u);  // at least 95 % of the frames measured (seed 1: all 800)
-  EXPECT_LT(r.max_position_error_m, 0.5);
+  ASSERT_TRUE(r.max_position_error_m);
+  EXPECT_LT(*r.max_position_error_m, 0.5);
 }
 
 // Avoidance with rtm perception: the crate crosses the straight route to the goal; driving straight collides,

@@ -47,7 +47,8 @@ TEST(TsrServo, ControllerOnKeepsTargetInViewAndClosesTheOffset) {
   // the tracker's bearing error adds the rest: dtm (the default) is within 0.1° of the truth most of the time but
   // briefly off by up to 2.1° on this faster approach (seed 1: a match on the spinning panel's mirror image).
   EXPECT_LT(r.final_lateral_offset_m, 1.0);
-  EXPECT_LT(r.max_bearing_error_deg, 2.5);
+  ASSERT_TRUE(r.max_bearing_error_deg);
+  EXPECT_LT(*r.max_bearing_error_deg, 2.5);
   // The loop keeps the target near the boresight, well inside the 11.2° × 8.5° half field of view.
   EXPECT_LT(r.max_abs_alpha_deg, 2.0);
   EXPECT_LT(r.max_abs_beta_deg, 2.0);

@@ -9,6 +9,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "tmtrack/core/error.hpp"
+#include "tmtrack/core/sections.hpp"
 #include "tmtrack/io/config.hpp"
 #include "tmtrack/io/files.hpp"
 #include "tmtrack/io/otb.hpp"
@@ -113,9 +114,35 @@ TEST(Config, ComplexKeysAreErrorsNotCrashes) {
 
 TEST(Config, SetAssignments) {
   Config c;
-  c.set("dtm.w1=0.6");
-  EXPECT_EQ(c.section("dtm").at("w1"), "0.6");
-  EXPECT_NE(error_of([&] { c.set("w1=0.6"); }).find("section.field=value"), std::string::npos);
+  c.set("dtm.window_scale=2.5");
+  EXPECT_EQ(c.section("dtm").at("window_scale"), "2.5");
+  EXPECT_EQ(c.origin("dtm.window_scale"), "--set 'dtm.window_scale=2.5'");
+  EXPECT_NE(error_of([&] { c.set("window_scale=2.5"); }).find("section.field=value"), std::string::npos);
+}
+
+// The example the error gives is one a user can copy: a field that exists, with a valid value (it used to be
+// dtm.w1=0.6, which does not exist).
+TEST(Config, SetErrorsExampleIsARealParameter) {
+  Config c;
+  const std::string message = error_of([&] { c.set("dtm.window_scale"); });
+  const auto at = message.find("e.g. ");
+  ASSERT_NE(at, std::string::npos) << message;
+  const std::string example = message.substr(at + 5, message.find_first_of(";) ", at + 5) - at - 5);
+  Config e;
+  e.set(example);
+  ASSERT_EQ(e.sections.size(), 1u) << example;
+  const auto& [section, fields] = *e.sections.begin();
+  EXPECT_NO_THROW((void)section_params(section, fields)) << example;
+}
+
+TEST(Config, OriginsNameFileLineAndColumn) {
+  const Config c = parse_config("tracker: dtm\ndtm:\n  window_scale: 2\nnosuch:\n", "c.yaml");
+  EXPECT_EQ(c.origin("tracker"), "c.yaml:1:1");
+  EXPECT_EQ(c.origin("dtm"), "c.yaml:2:1");
+  EXPECT_EQ(c.origin("dtm.window_scale"), "c.yaml:3:3");
+  EXPECT_EQ(c.origin("nosuch"), "c.yaml:4:1");  // an empty section is kept, so a misspelt one is found
+  EXPECT_EQ(c.sections.count("nosuch"), 1u);
+  EXPECT_EQ(c.origin("rtm"), "");
 }
 
 TEST(Sequence, OtbFolderWithGroundTruthAndNaturalOrder) {

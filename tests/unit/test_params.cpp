@@ -147,5 +147,27 @@ TEST(FieldList, ErrorsSayWhetherANameIsUnknownOrAValueInvalid) {
   EXPECT_EQ(kind_of([] { create_tracker("tm")->update(cv::Mat(10, 10, CV_8UC1)); }), ErrorKind::other);
 }
 
+// A whole number too large for an int is reported with what the field accepts, not as "must be an integer".
+TEST(FieldList, IntegerOutOfRangeSaysTheFieldsRange) {
+  const auto message = [](const auto& f) -> std::string {
+    try {
+      f();
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  EXPECT_EQ(message([] {
+              Example e;
+              apply_params(e, {{"count", "99999999999"}}, "example");
+            }),
+            "parameter example.count must be an integer in [-2147483648, 2147483647], got '99999999999'");
+  EXPECT_EQ(message([] { (void)section_params("dtm", {{"max_coasting_frames", "-99999999999"}}); }),
+            "parameter dtm.max_coasting_frames must be an integer >= 1, got '-99999999999'");
+  // Not a whole number at all: still "an integer".
+  EXPECT_EQ(message([] { (void)section_params("dtm", {{"max_coasting_frames", "2.5"}}); }),
+            "parameter dtm.max_coasting_frames must be an integer, got '2.5'");
+}
+
 }  // namespace
 }  // namespace tmtrack

@@ -38,9 +38,10 @@ TEST(RoverFollow, TruthPerceptionStaysInDistanceBand) {
   EXPECT_EQ(r.frames_tracked, 800u);
   EXPECT_EQ(r.distance_band_violations_total, 0u);
   // With the exact object velocity as feed-forward the range stays within 2.000–2.001 m (measured).
-  EXPECT_NEAR(r.min_distance_m, 2.0, 0.01);
-  EXPECT_NEAR(r.max_distance_m, 2.0, 0.01);
-  EXPECT_EQ(r.max_position_error_m, 0.0);
+  ASSERT_TRUE(r.min_distance_m && r.max_distance_m && r.max_position_error_m);
+  EXPECT_NEAR(*r.min_distance_m, 2.0, 0.01);
+  EXPECT_NEAR(*r.max_distance_m, 2.0, 0.01);
+  EXPECT_EQ(*r.max_position_error_m, 0.0);
 }
 
 TEST(RoverFrames, CameraAndWorldFramesAreInverse) {

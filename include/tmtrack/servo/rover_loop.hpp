@@ -142,9 +142,12 @@ struct RoverLoopResult {
   /// Follow: steps at t ≥ settle_s with |distance − following_distance| > band; and over every step.
   std::size_t distance_band_violations = 0;
   std::size_t distance_band_violations_total = 0;
-  double min_distance_m = 0.0;               ///< follow, over steps at t ≥ settle_s
-  double max_distance_m = 0.0;
-  double max_position_error_m = 0.0;         ///< max |estimate − truth| over steps with an estimate
+  std::size_t settled_steps = 0;             ///< follow: steps at t ≥ settle_s (what the figures below cover)
+  /// Follow: the true distance's range over steps at t ≥ settle_s; none when no step got there (a run stopped
+  /// before settle_s) and for avoid.
+  std::optional<double> min_distance_m;
+  std::optional<double> max_distance_m;
+  std::optional<double> max_position_error_m;  ///< max |estimate − truth| over steps with an estimate; none if none
   double min_clearance_m = 0.0;              ///< avoid: min over steps of the clearance
   double obstacle_radius_m = 0.0;            ///< avoid: the crate's footprint half-diagonal
   bool reached_goal = false;                 ///< avoid

@@ -22,6 +22,7 @@
 #include <atomic>
 #include <cstddef>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -154,8 +155,8 @@ struct TsrApproachResult {
   double final_lateral_offset_m = 0.0;     ///< √(y² + z²) at the last step
   double max_abs_alpha_deg = 0.0;          ///< of the true bearing, over all steps
   double max_abs_beta_deg = 0.0;
-  /// Max |measured − true| bearing over steps with a box and the target in view, degrees.
-  double max_bearing_error_deg = 0.0;
+  /// Max |measured − true| bearing over steps with a box and the target in view, degrees; none when no step had both.
+  std::optional<double> max_bearing_error_deg;
   std::size_t thruster_firings = 0;        ///< both axes (see PdController::firings)
   std::size_t thruster_active_steps = 0;   ///< both axes
   double impulse_n_s = 0.0;                ///< both axes, Σ|F|·T
