@@ -31,6 +31,20 @@ TEST(CliServo, WritesCsvPlotsAndSummary) {
   fs::remove_all(dir);
 }
 
+// The target starts just outside the view (its template still partly inside) and drifts away: no step has a box
+// with the target in view, so there is no bearing error to report: null and "n/a", not 0.
+TEST(CliServo, BearingErrorWithNothingMeasuredIsNotAFigure) {
+  const fs::path dir = fresh_dir("servo_unmeasured");
+  const CliResult r = run_cli("servo --controller off --set servo.initial_offset_y_m=19.9 --set servo.drift_y_m_s=0.5 "
+                              "--set servo.approach_speed_m_s=40 --out " + (dir / "out").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("max error n/a (no step tracked with the target in view)"), std::string::npos) << r.output;
+  const auto j = nlohmann::json::parse(std::ifstream(dir / "out" / "summary.json"));
+  EXPECT_EQ(j["frames_target_in_view"], 0);
+  EXPECT_TRUE(j["max_bearing_error_deg"].is_null()) << j["max_bearing_error_deg"];
+  fs::remove_all(dir);
+}
+
 TEST(CliServo, BadParameterIsNamed) {
   const CliResult r = run_cli("servo -q --out /tmp --set servo.robot_mass_kg=-1");
   EXPECT_EQ(r.exit_code, 1) << r.output;
