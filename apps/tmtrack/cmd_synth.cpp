@@ -64,6 +64,9 @@ void add_synth_command(CLI::App& app) {
       throw Error("--format must be jpg or png, got '" + args->format + "'");
     }
     const auto scene = make_scene(kind, options, parse_assignments(args->set, "--set"));
+    install_interrupt_handler();  // a signal ends the writing after the current frame, the truth files written
+    write.stop = &interrupt_flag();
+    write.on_frame = [](int f) { signal_hook(static_cast<std::size_t>(f)); };
     const WriteSummary s = write_scene(*scene, args->out_dir, write);
     const std::string first = s.first_image.filename().string();
     const std::string last = s.last_image.filename().string();
@@ -75,6 +78,10 @@ void add_synth_command(CLI::App& app) {
               << ", groundtruth_rect.txt, truth.csv, scene.json";
     if (s.stale_images_removed > 0) std::cout << " (removed " << s.stale_images_removed << " stale frames)";
     std::cout << "\n";
+    if (s.interrupted || interrupt_flag().load()) {
+      throw Interrupted("interrupted after " + std::to_string(s.frames) +
+                        " frames; the folder holds them with their ground truth, truth.csv and scene.json");
+    }
   });
 }
 

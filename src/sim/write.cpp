@@ -139,6 +139,10 @@ WriteSummary write_scene(const Scene& scene, const fs::path& out_dir, const Writ
   csv << "frame,cx,cy,angle_deg,scale,visible_fraction,illumination,blur_px,distance_m\n";
   std::vector<uchar> bytes;
   for (int f = 1; f <= so.frames; ++f) {
+    if (options.stop && options.stop->load()) {
+      summary.interrupted = true;
+      break;
+    }
     const cv::Mat image = scene.render(f);
     if (!cv::imencode(ext, image, bytes, encode_params)) {
       throw Error("cannot encode frame " + std::to_string(f) + " as " + ext);
@@ -157,8 +161,11 @@ WriteSummary write_scene(const Scene& scene, const fs::path& out_dir, const Writ
     csv << t.frame << ',' << number(c.x) << ',' << number(c.y) << ',' << number(t.angle_rad * 180.0 / kPi) << ','
         << number(t.scale) << ',' << number(t.visible_fraction) << ',' << number(t.illumination) << ','
         << number(t.blur_px) << ',' << number(t.distance_m) << '\n';
+    if (options.on_frame) options.on_frame(f);
   }
-  summary.stale_images_removed = remove_stale_images(img_dir, so.frames, digits, ext);
+  // A stop during the last frame: every frame is written, but the writing was still interrupted.
+  if (options.stop && options.stop->load()) summary.interrupted = true;
+  summary.stale_images_removed = remove_stale_images(img_dir, summary.frames, digits, ext);
   write_text(out_dir / "groundtruth_rect.txt", gt.str());
   write_text(out_dir / "truth.csv", csv.str());
 
@@ -169,7 +176,8 @@ WriteSummary write_scene(const Scene& scene, const fs::path& out_dir, const Writ
        << "  \"seed\": " << so.seed << ",\n"
        << "  \"width\": " << so.size.width << ",\n"
        << "  \"height\": " << so.size.height << ",\n"
-       << "  \"frames\": " << so.frames << ",\n"
+       << "  \"frames\": " << summary.frames << ",\n"
+       << "  \"interrupted\": " << (summary.interrupted ? "true" : "false") << ",\n"
        << "  \"images\": " << json_string("img/%0" + std::to_string(digits) + "d" + ext) << ",\n"
        << "  \"image_format\": " << json_string(enum_names<ImageFormat>()[static_cast<std::size_t>(options.format)])
        << ",\n";

@@ -167,5 +167,27 @@ TEST(CliInterrupt, DetectSignalDuringAFrameStopsAtTheNextBoundary) {
   fs::remove_all(dir);
 }
 
+// synth had no handler: a signal killed it mid-folder, images without their ground truth. It stops after the
+// current frame with a folder that is a sequence of its own, the truth files covering exactly the frames written.
+TEST(CliInterrupt, SynthStopsWithTheTruthOfEveryFrameWritten) {
+  const fs::path dir = fresh_dir("interrupt_synth");
+  for (const std::size_t at : {3u, 6u}) {  // mid-run, and the last frame
+    const SignalAtFrame hook(at);
+    const CliResult r = run_cli("synth satellite " + (dir / "seq").string() + " --frames 6 --size 160x120");
+    EXPECT_EQ(r.exit_code, 3) << at << ": " << r.output;
+    EXPECT_NE(r.output.find("interrupted after " + std::to_string(at) + " frames"), std::string::npos) << r.output;
+    EXPECT_EQ(lines_of(dir / "seq" / "groundtruth_rect.txt").size(), at) << at;
+    EXPECT_EQ(lines_of(dir / "seq" / "truth.csv").size(), at + 1) << at;
+    std::size_t images = 0;
+    for (const auto& e : fs::directory_iterator(dir / "seq" / "img")) images += e.path().extension() == ".jpg";
+    EXPECT_EQ(images, at) << at;
+    const auto scene = nlohmann::json::parse(std::ifstream(dir / "seq" / "scene.json"));
+    EXPECT_EQ(scene["frames"], at);
+    EXPECT_TRUE(scene["interrupted"].get<bool>());
+    fs::remove_all(dir / "seq");
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace tmtrack::test

@@ -86,6 +86,18 @@ TEST(Tracker, InitRejectsBadBoxes) {
   EXPECT_NE(error_of([&] { t->update(frame); }).find("not initialised"), std::string::npos);
 }
 
+// A box in fractions of the frame (0.5,0.5,0.2,0.2) is inside the frame: the message says the real rule.
+TEST(Tracker, InitSaysASubPixelBoxIsNotInPixels) {
+  const cv::Mat frame = scene({50, 40});
+  auto t = create_tracker("tm");
+  const std::string e = error_of([&] { t->init(frame, {0.5, 0.5, 0.2, 0.2}); });
+  EXPECT_NE(e.find("is smaller than one pixel: x,y,w,h are in pixels (0-based, not fractions of the frame) and the "
+                   "width and height must be at least 1"),
+            std::string::npos)
+      << e;
+  EXPECT_EQ(e.find("outside"), std::string::npos) << e;
+}
+
 TEST(Tracker, TmFindsATranslatedTargetExactly) {
   auto t = create_tracker("tm");
   t->init(scene({50, 40}), {50, 40, 24, 24});

@@ -13,8 +13,10 @@
 /// During a complete occlusion the OTB box still gives the true (hidden) target box; `visible_fraction` in
 /// truth.csv says how much of it can be seen. Formats in docs/scenes.md.
 
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <span>
@@ -142,6 +144,10 @@ std::span<const std::string_view> enum_names<ImageFormat>();
 struct WriteOptions {
   ImageFormat format = ImageFormat::jpeg;  ///< image format
   int jpeg_quality = 95;                   ///< JPEG quality, [1, 100]. Typical 95.
+  /// When set and true (e.g. from a SIGINT handler), writing stops after the current frame: the truth files and
+  /// scene.json then describe the frames written, and the folder is a shorter sequence of its own.
+  const std::atomic<bool>* stop = nullptr;
+  std::function<void(int)> on_frame;       ///< optional: called with each frame number (1-based) once it is written
 
   void validate() const;
 };
@@ -153,6 +159,7 @@ struct WriteSummary {
   std::filesystem::path first_image;    ///< e.g. OUT_DIR/img/0001.jpg
   std::filesystem::path last_image;     ///< e.g. OUT_DIR/img/0300.jpg
   int stale_images_removed = 0;         ///< numbered frames beyond `frames` left by an earlier, longer run
+  bool interrupted = false;             ///< `WriteOptions::stop` was set while writing (`frames` may be short)
 };
 
 /// Writes every frame of `scene` and its truth to `out_dir` (created with its parents if missing). Each file is
