@@ -48,6 +48,9 @@ RtmParams ground_params(const Scene& scene, bool resize, bool colour) {
   p.recovery_window_scale = 0.0;
   p.reacquire_whole_frame = false;
   p.scale_estimation = false;  // the paper's resizing alone, against none (scale from the image: RtmScale tests)
+  p.max_template = 0;            // the paper matches at full resolution
+  p.claim_evidence = false;      // and has no notion of loss but the score
+  p.lost_without_evidence = false;
   p.camera_height_m = camera.height_m;
   p.camera_tilt_rad = camera.tilt_rad;
   p.focal_px = camera.focal_px;

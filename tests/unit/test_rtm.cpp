@@ -1,8 +1,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
+#include <utility>
+#include <vector>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -118,9 +121,11 @@ struct FlatScene {
 };
 
 TEST(Rtm, TracksTranslatingObjectInGreyAndColour) {
-  for (int channels : {1, 3}) {
+  for (const auto& [channels, claim] : {std::pair{1, true}, {3, true}, {1, false}, {3, false}}) {
     const FlatScene scene(channels);
-    auto tracker = create_rtm_tracker();
+    RtmParams p;
+    p.claim_evidence = claim;  // on: the score is the claim's evidence, off: the match's peak
+    auto tracker = create_rtm_tracker(p);
     tracker->init(scene.frame(0), scene.box(0));
     double worst_error = 0.0;
     int updates = 0;
@@ -140,7 +145,108 @@ TEST(Rtm, TracksTranslatingObjectInGreyAndColour) {
     EXPECT_NEAR(last.velocity.y, scene.step.y, 0.3);
     EXPECT_TRUE(is_finite(last.predicted));
     EXPECT_LT(distance(last.measured, scene.box(30).centre()), 1.0);
-    EXPECT_NEAR(last.cost, channels == 3 ? std::pow(last.score, 3.0) : last.score, 1e-9);
+    if (!claim) {
+      EXPECT_NEAR(last.cost, channels == 3 ? std::pow(last.score, 3.0) : last.score, 1e-9);
+    }
+  }
+}
+
+TEST(Rtm, ACoastingBoxStaysInsideTheFrame) {
+  // The object runs right at 8 px/frame and vanishes at frame 10, 10 px from the right border: the prediction
+  // runs on out of the frame; the coasting box is clipped to it (its centre inside).
+  FlatScene scene(3);
+  scene.start = {200.0, 100.0};
+  scene.step = {8.0, 0.0};
+  scene.switch_at = 10;
+  scene.visible_after_switch = false;
+  RtmParams p;
+  p.correction = false;
+  auto tracker = create_rtm_tracker(p);
+  tracker->init(scene.frame(0), scene.box(0));
+  int coasting = 0;
+  double furthest_prediction = 0.0;
+  for (int k = 1; k <= 20; ++k) {
+    const TrackResult r = tracker->update(scene.frame(k));
+    furthest_prediction = std::max(furthest_prediction, r.predicted.x);
+    if (r.status != Status::coasting) continue;
+    ++coasting;
+    ASSERT_TRUE(r.box.has_value());
+    EXPECT_LE(r.centre().x, 320.0) << "frame " << k;
+  }
+  EXPECT_GE(coasting, 5);
+  EXPECT_GT(furthest_prediction, 340.0);  // the prediction itself did leave the frame
+}
+
+TEST(Rtm, AMatchAlongAnEdgeIsNotClaimed) {
+  // A static, noisy frame: dark above row 120, bright below, a faint texture on both. The box straddles the edge:
+  // the template matches nearly as well anywhere along it (the aperture problem), so the match says nothing about
+  // where the target is along the edge. Not claimed with claim_evidence; claimed (tracking) without it.
+  cv::Mat base = test::texture({320, 240}, 3, 41, 2.0, 0, 12);
+  base(cv::Rect(0, 120, 320, 120)) += cv::Scalar(180, 180, 180);
+  cv::RNG rng(42);
+  const auto frame = [&] {
+    cv::Mat noise(base.size(), CV_16SC3), f;
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, 3.0);
+    base.convertTo(f, CV_16SC3);
+    f += noise;
+    f.convertTo(f, CV_8UC3);
+    return f;
+  };
+  for (const bool claim : {true, false}) {
+    RtmParams p;
+    p.claim_evidence = claim;
+    p.correction = false;
+    auto tracker = create_rtm_tracker(p);
+    tracker->init(frame(), {140, 105, 30, 30});
+    int claimed = 0;
+    for (int k = 1; k <= 20; ++k) {
+      const TrackResult r = tracker->update(frame());
+      claimed += r.status == Status::tracking || r.status == Status::reacquired;
+    }
+    if (claim) {
+      EXPECT_EQ(claimed, 0);
+    } else {
+      EXPECT_EQ(claimed, 20);
+    }
+  }
+}
+
+TEST(Rtm, AnOccludedTargetIsNotClaimedWhereTheBackgroundStillMatches) {
+  // The object sits on a background holding a look-alike (the object's texture blended half and half with the
+  // background) 40 px to its right, inside the widest search window. From frame 10 the object is covered by plain
+  // background: the wider search and the whole-frame search find the look-alike, which scores far above
+  // coast_below but no better than it did as the background of the first frame (the template's distractor level),
+  // so the track that follows it is not claimed.
+  FlatScene scene(3);
+  scene.start = {60.0, 100.0};
+  scene.step = {0.0, 0.0};
+  const cv::Rect alike(100, 100, 30, 30);
+  cv::Mat faded;
+  cv::addWeighted(scene.first, 0.5, scene.background(alike), 0.5, 0.0, faded);
+  faded.copyTo(scene.background(alike));
+  scene.switch_at = 10;
+  scene.visible_after_switch = false;
+  for (const bool claim : {true, false}) {
+    RtmParams p;
+    p.claim_evidence = claim;
+    p.lost_without_evidence = claim;
+    p.correction = false;
+    auto tracker = create_rtm_tracker(p);
+    tracker->init(scene.frame(0), scene.box(0));
+    int claimed_after = 0;
+    for (int k = 1; k <= 30; ++k) {
+      const TrackResult r = tracker->update(scene.frame(k));
+      if (k < 10) {
+        EXPECT_EQ(r.status, Status::tracking) << "frame " << k;
+      }
+      if (k >= 10) claimed_after += r.status == Status::tracking || r.status == Status::reacquired;
+    }
+    RecordProperty(claim ? "claimed_after_with" : "claimed_after_without", claimed_after);
+    if (claim) {
+      EXPECT_EQ(claimed_after, 0);
+    } else {
+      EXPECT_GT(claimed_after, 5);
+    }
   }
 }
 
@@ -515,6 +621,183 @@ TEST(RtmScale, CorrectionAfterAScaleChangeCapturesTheObjectNotTheBackground) {
   EXPECT_LT(with.final_centre_error, 2.5);
   EXPECT_LT(with.final_size_error, 0.1);
   EXPECT_GT(without.final_centre_error, 10.0);  // a template of the old size: mostly background
+}
+
+TEST(RtmScale, NoDriftOnANoisyObjectOfConstantSize) {
+  // A fixed-size object under heavy pixel noise, 150 frames: the score of neighbouring scales differs by noise
+  // alone. With a margin measured in the sequence and the first template's confirmation, the box keeps its size;
+  // following every gain (no margin at all) lets it wander.
+  ScalingScene scene(3);
+  scene.side0 = scene.side1 = 40.0;
+  scene.step = {0.3, 0.2};
+  cv::RNG rng(5);
+  const auto noisy = [&](int k) {
+    cv::Mat noise(scene.background.size(), CV_16SC3), f;
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, 30.0);
+    scene.frame(k).convertTo(f, CV_16SC3);
+    f += noise;
+    f.convertTo(f, CV_8UC3);
+    return f;
+  };
+  std::vector<cv::Mat> frames;
+  for (int k = 0; k <= 150; ++k) frames.push_back(noisy(k));
+  double worst_on = 0.0, worst_off = 0.0;
+  int changes_on = 0, changes_off = 0;
+  for (const bool margin : {true, false}) {
+    RtmParams p;
+    p.correction = false;
+    if (!margin) {
+      p.scale_min_gain = 0.0;
+      p.scale_margin_spread = 0.0;
+    }
+    auto tracker = create_rtm_tracker(p);
+    tracker->init(frames[0], test::to_box(scene.rect(0)));
+    double worst = 0.0, width = 40.0;
+    int changes = 0;
+    for (int k = 1; k <= 150; ++k) {
+      const TrackResult r = tracker->update(frames[k]);
+      ASSERT_TRUE(r.box.has_value()) << "frame " << k;
+      worst = std::max(worst, std::abs(r.box->width / 40.0 - 1.0));
+      changes += r.box->width != width;
+      width = r.box->width;
+    }
+    (margin ? worst_on : worst_off) = worst;
+    (margin ? changes_on : changes_off) = changes;
+  }
+  RecordProperty("worst_size_error_on", std::to_string(worst_on));
+  RecordProperty("worst_size_error_off", std::to_string(worst_off));
+  RecordProperty("scale_changes_on", changes_on);
+  RecordProperty("scale_changes_off", changes_off);
+  EXPECT_LE(worst_on, 0.06);  // at most one step of 4 % (the template rounded to whole pixels)
+  EXPECT_LE(changes_on, 2);
+  EXPECT_GE(changes_off, 10);  // without a margin the scale follows the noise
+}
+
+TEST(RtmScale, ThePositionIsReestimatedAtTheAcceptedScale) {
+  // An object growing 40 → 60 px about its top-left corner (its centre moves by half the growth): the box's centre
+  // follows within 2 px, the match of the accepted scale's template placing it.
+  ScalingScene scene(3);
+  scene.side0 = 40.0;
+  scene.side1 = 60.0;
+  scene.frames = 40;
+  scene.step = {0.0, 0.0};
+  const auto rect = [&](int k) {
+    const int s = static_cast<int>(std::lround(scene.side(k)));
+    return cv::Rect(100, 80, s, s);
+  };
+  RtmParams p;
+  p.correction = false;
+  auto tracker = create_rtm_tracker(p);
+  const auto frame = [&](int k) {
+    cv::Mat f = scene.background.clone();
+    test::paste(f, scene.first, rect(k));
+    return f;
+  };
+  tracker->init(frame(0), test::to_box(rect(0)));
+  double worst = 0.0;
+  TrackResult r;
+  for (int k = 1; k <= 50; ++k) {
+    r = tracker->update(frame(k));
+    ASSERT_TRUE(r.box.has_value()) << "frame " << k;
+    worst = std::max(worst, distance(r.centre(), test::to_box(rect(k)).centre()));
+  }
+  EXPECT_LT(worst, 2.5);
+  EXPECT_LT(std::abs(r.box->width / 60.0 - 1.0), 0.06);
+}
+
+TEST(RtmWorkingResolution, ALargeNoisyObjectIsTrackedAtTheWorkingResolutionWithItsFullSize) {
+  // A 120 px object (smooth texture) translating under pixel noise on a 480×360 frame. max_template = 48 matches
+  // at 0.4× resolution: the box is the same within a pixel, keeps the full-resolution size, and the score is
+  // higher (area averaging over 2.5×2.5 pixels lowers the noise).
+  const cv::Mat background = test::texture({480, 360}, 3, 51, 6.0, 40, 200);
+  const cv::Mat object = test::texture({120, 120}, 3, 52, 6.0, 0, 255);
+  cv::RNG rng(53);
+  std::vector<cv::Mat> frames;
+  const auto rect = [](int k) { return cv::Rect(100 + 3 * k, 80 + 2 * k, 120, 120); };
+  for (int k = 0; k <= 20; ++k) {
+    cv::Mat f = background.clone();
+    object.copyTo(f(rect(k)));
+    cv::Mat noise(f.size(), CV_16SC3), g;
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, 40.0);
+    f.convertTo(g, CV_16SC3);
+    g += noise;
+    g.convertTo(f, CV_8UC3);
+    frames.push_back(f);
+  }
+  std::array<double, 2> score{}, worst{};
+  for (const int max_template : {48, 0}) {
+    RtmParams p;
+    p.max_template = max_template;
+    p.correction = false;
+    p.claim_evidence = false;  // the score is the match's peak
+    auto tracker = create_rtm_tracker(p);
+    tracker->init(frames[0], test::to_box(rect(0)));
+    const std::size_t i = max_template > 0 ? 0 : 1;
+    for (int k = 1; k <= 20; ++k) {
+      const TrackResult r = tracker->update(frames[k]);
+      ASSERT_TRUE(r.box.has_value());
+      ASSERT_EQ(r.status, Status::tracking);
+      worst[i] = std::max(worst[i], distance(r.centre(), test::to_box(rect(k)).centre()));
+      EXPECT_NEAR(r.box->width, 120.0, 120.0 * 0.05);
+      score[i] += r.score / 20.0;
+    }
+  }
+  RecordProperty("score_working", std::to_string(score[0]));
+  RecordProperty("score_full", std::to_string(score[1]));
+  EXPECT_LT(worst[0], 1.5);
+  EXPECT_LT(worst[1], 1.5);
+  EXPECT_GT(score[0], score[1] + 0.05);
+}
+
+TEST(RtmParams, PaperPresetIsThePapersConfiguration) {
+  RtmParams paper;
+  paper.preset = RtmPreset::paper;
+  const RtmParams e = paper.effective();
+  EXPECT_TRUE(e.resize);
+  EXPECT_TRUE(e.colour);
+  EXPECT_TRUE(e.correction);
+  EXPECT_FALSE(e.scale_estimation);
+  EXPECT_FALSE(e.scale_with_geometry);
+  EXPECT_FALSE(e.correction_on_decay);
+  EXPECT_FALSE(e.reacquire_whole_frame);
+  EXPECT_FALSE(e.claim_evidence);
+  EXPECT_FALSE(e.lost_without_evidence);
+  EXPECT_EQ(e.max_template, 0);
+  EXPECT_EQ(e.recovery_window_scale, 0.0);
+  EXPECT_EQ(e.window_scale, 2.0);
+  EXPECT_EQ(e.resize_every_rows, 10);
+  EXPECT_TRUE(RtmParams{}.effective().scale_estimation);  // the default preset changes nothing
+  // The preset overrides the fields it names, whatever they were set to.
+  paper.scale_estimation = true;
+  paper.max_template = 32;
+  EXPECT_FALSE(paper.effective().scale_estimation);
+  EXPECT_EQ(paper.effective().max_template, 0);
+  // The tracker runs with the preset applied: the same boxes as the paper's fields set by hand, on the receding
+  // object of the resizing test (the camera geometry the same in both).
+  const RecedingScene scene;
+  const GroundCamera& c = scene.camera;
+  RtmParams by_hand = e;
+  by_hand.preset = RtmPreset::tmtrack;
+  for (RtmParams* q : {&paper, &by_hand}) {
+    q->camera_height_m = c.height_m;
+    q->camera_tilt_rad = c.tilt_rad;
+    q->focal_px = c.focal_px;
+    q->cx = c.cx;
+    q->cy = c.cy;
+  }
+  auto a = create_rtm_tracker(paper);
+  auto b = create_rtm_tracker(by_hand);
+  a->init(scene.frame(0), test::to_box(scene.rect(0)));
+  b->init(scene.frame(0), test::to_box(scene.rect(0)));
+  for (int k = 1; k <= RecedingScene::kFrames; ++k) {
+    const TrackResult ra = a->update(scene.frame(k));
+    const TrackResult rb = b->update(scene.frame(k));
+    ASSERT_EQ(ra.box.has_value(), rb.box.has_value());
+    if (ra.box) {
+      EXPECT_EQ(ra.box->x, rb.box->x) << "frame " << k;
+      EXPECT_EQ(ra.box->width, rb.box->width) << "frame " << k;
+    }
+  }
 }
 
 TEST(RtmScale, ImageCorrectsAWrongGeometry) {

@@ -48,10 +48,20 @@
 
 namespace tmtrack {
 
+/// Which defaults `rtm` starts from.
+enum class RtmPreset {
+  tmtrack,  ///< tmtrack's defaults: the extensions on
+  paper,    ///< Mishra et al. 2013 as printed: see RtmParams::effective
+};
+template <>
+std::span<const std::string_view> enum_names<RtmPreset>();
+
 /// Each field's meaning, unit and valid range are in `visit` (`tmtrack params rtm` prints them).
 struct RtmParams {
+  RtmPreset preset = RtmPreset::tmtrack;
   bool colour = true;
   double window_scale = 2.0;
+  int max_template = 48;
 
   bool resize = false;
   int resize_every_rows = 10;
@@ -65,6 +75,7 @@ struct RtmParams {
   double scale_step = 0.04;
   double scale_anchor_weight = 0.5;
   double scale_min_gain = 0.02;
+  double scale_margin_spread = 1.0;
   bool scale_with_geometry = false;
 
   bool correction = true;
@@ -79,7 +90,10 @@ struct RtmParams {
   double recovery_window_scale = 4.0;
   double recovery_below = 0.7;
   bool reacquire_whole_frame = true;
+  bool reacquire_coarse = true;
   double reacquire_above = 0.7;
+  bool claim_evidence = true;
+  bool lost_without_evidence = false;
 
   /// The Kalman filter (fields prefixed `kalman_`).
   KalmanParams kalman;
@@ -91,6 +105,13 @@ struct RtmParams {
 
   /// Lists the fields; nested `kalman` and `detector` fields are named `kalman_<field>` and `detector_<field>`.
   void visit(FieldVisitor& v) {
+    v.field("preset", preset,
+            {"tmtrack (the defaults below) or paper: the paper's configuration (Mishra et al. 2013) — ground-plane "
+             "resizing on (III-A; the camera geometry below must describe the video), colour correlation, template "
+             "correction by Eq. (8), a 2× window, and every extension beyond the paper off: scale_estimation, "
+             "scale_with_geometry, max_template, recovery_window_scale, reacquire_whole_frame, correction_on_decay, "
+             "claim_evidence. `paper` overrides those fields. Default tmtrack.",
+             "", ""});
     v.field("colour", colour,
             {"Three-channel colour correlation on BGR frames (Mishra et al. 2013, III-C). Grey frames always use grey "
              "NCC: one-channel frames, and BGR frames whose three channels are equal (grey frames read from a folder). "
@@ -99,6 +120,13 @@ struct RtmParams {
     v.field("window_scale", window_scale,
             {"Side of the search window as a multiple of the object's size, in [1, 10]. Paper: 2 (Section III).", "",
              "in [1, 10]"});
+    v.field("max_template", max_template,
+            {"Not in the paper. The working resolution: a template whose larger side exceeds this many pixels is "
+             "matched at a resolution where it has this side — the template and every search region resampled (area "
+             "averaging) by max_template / side, the box kept at full resolution — so the cost of a frame is bounded "
+             "whatever the target's size. Chosen again at every captured template (init, correction). 0 (off) or >= "
+             "8. Default 48 (as dtm's `max_template`; measured on and off in docs/rtm.md, \"Working resolution\").",
+             "px", "0 (off) or >= 8"});
     v.field("resize", resize,
             {"Row-wise template resizing (III-A). Needs the camera geometry below to describe the video: a camera at a "
              "known height and tilt over a flat ground on which the object stands. Default off, because on video that "
@@ -144,6 +172,12 @@ struct RtmParams {
              "following its noise lets the scale drift (mostly shrink). Default 0.02 (chosen on the dev subset of "
              "docs/rtm.md: 0.01, 0.02, 0.03, 0.05 gave AUC 0.303, 0.335, 0.310, 0.299 there; 0 gave 0.261).",
              "", "in [0, 1]"});
+    v.field("scale_margin_spread", scale_margin_spread,
+            {"Not in the paper. A scale step must beat the current scale by this many times the spread of the score "
+             "measured in the sequence (σ of the frame-to-frame changes of the score over the last 30 tracking "
+             "frames, from their median absolute value), and at least by scale_min_gain; ≥ 0, 0 = scale_min_gain "
+             "alone. Default 1: a neighbouring scale must win by more than the score's own noise.",
+             "", ">= 0"});
     v.field(
         "scale_with_geometry", scale_with_geometry,
         {"With `resize` active, let the image correct the geometry's size (by one scale step a frame, within 30 % of "
@@ -209,6 +243,27 @@ struct RtmParams {
             {"Not in the paper. While lost, search the whole frame (as `tm` does); off: keep searching the window "
              "around the last position. Default on.",
              "", ""});
+    v.field("reacquire_coarse", reacquire_coarse,
+            {"Not in the paper. The whole-frame search while lost runs first at a coarse resolution (the template's "
+             "larger side 16 pixels), then at the working resolution in the search window around the coarse match; "
+             "off: the whole frame at the working resolution. Default on (measured in docs/rtm.md).",
+             "", ""});
+    v.field("claim_evidence", claim_evidence,
+            {"Not in the paper. Report `tracking` (or `reacquired`) only when the evidence says the target is there: "
+             "the current template scores at least its distractor level around the box — the best score it had off "
+             "the target in the widest search window of the frame it was captured in — and, once a correction has "
+             "replaced the first template, the first template does too. Otherwise the frame is reported `lost` (with "
+             "the box the tracker follows); a lost track is reacquired only with the evidence, and the fallback "
+             "re-cut of template correction needs it. The score is then that evidence (the lower of the two scores). "
+             "Off: every accepted match is claimed and the score is the match's. Default on.",
+             "", ""});
+    v.field("lost_without_evidence", lost_without_evidence,
+            {"Not in the paper; with claim_evidence. A track that has followed its match for more than "
+             "lost_after_frames frames in a row without the evidence is lost (the whole-frame search, "
+             "reacquire_whole_frame, takes over, and only the evidence reacquires). Off: it follows the match as "
+             "long as the match scores coast_below. Default off: on the dev half (docs/rtm.md) it lowered the success "
+             "AUC from 0.368 to 0.345 and raised the false-claim rate from 10.6 % to 19.2 %.",
+             "", ""});
     v.field("reacquire_above", reacquire_above,
             {"A lost track is reacquired by a score of at least this, in [0, 1]. Default 0.7: the best chance match of "
              "a 30×30 template over a textured 320×240 frame scores about 0.5–0.6 in grey.",
@@ -220,6 +275,10 @@ struct RtmParams {
   }
   /// Throws `Error` naming the field (`rtm.<field>`), its value and the rule.
   void validate() const;
+  /// These parameters with the preset applied. `paper`: resize and colour on, window_scale 2, resize_every_rows 10,
+  /// scale_estimation, scale_with_geometry, correction_on_decay, reacquire_whole_frame and claim_evidence off,
+  /// max_template and recovery_window_scale 0.
+  [[nodiscard]] RtmParams effective() const;
 };
 
 /// Creates the `rtm` tracker (validates `params`; throws `Error`).
