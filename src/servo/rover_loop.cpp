@@ -133,12 +133,16 @@ class TruthPerception final : public Perception {
 };
 
 // The tracker's overrides: for rtm, ground-plane resizing with the rover camera's geometry and template correction
-// on a slow score decay (the crate's faces darken as it turns from the sun: docs/servo.md), then the user's.
+// on a slow score decay (the crate's faces darken as it turns from the sun: docs/servo.md), then the user's. rtm's
+// claims from evidence are off: a template re-cut on the slow decay is claimed only while the first template still
+// confirms it, and the turned crate's first (front) face no longer does, so the loop, which uses claimed frames
+// only, would lose the crate (seed 1: 302 band violations with them, 0 without; docs/rtm.md).
 ParamMap tracker_overrides_for(const RoverLoopParams& p, const GroundCamera& camera, const ParamMap& user) {
   ParamMap map;
   if (p.tracker == "rtm") {
     map = {{"resize", "true"},
            {"correction_on_decay", "true"},
+           {"claim_evidence", "false"},
            {"camera_height_m", text(camera.height_m)},
            {"camera_tilt_rad", text(camera.tilt_rad)},
            {"focal_px", text(camera.focal_px)},
