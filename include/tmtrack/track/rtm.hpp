@@ -148,8 +148,10 @@ struct RtmParams {
     v.field("scale_estimation", scale_estimation,
             {"Not in the paper. Estimate the object's scale from the image every frame (a 1-D scale search as in DSST, "
              "Danelljan et al. 2014): after the position match, the template resampled to (1 − scale_step), 1 and (1 + "
-             "scale_step) times the matched size is matched around the match, a parabola through the three scores "
-             "gives the scale, and the box takes that size. The template is resampled from the pixels it was captured "
+             "scale_step) times the matched size is matched around the match; the scale moves by whole steps to a "
+             "neighbour that beats the current scale by the measured margin (scale_margin_spread), away from the "
+             "first frame's size only when the first template confirms it; the box takes that size and the position "
+             "the new scale's best placement. The template is resampled from the pixels it was captured "
              "with, never re-cut (only correction re-cuts it), and correction re-cuts it at the estimated size. With "
              "`resize` active the geometry predicts the size, and this corrects it only with `scale_with_geometry`. Up "
              "to 3 steps a frame without geometry. Default on; off: the box keeps the template's size (or the "
