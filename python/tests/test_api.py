@@ -91,7 +91,7 @@ def test_params_override_and_read_back():
 def test_unknown_tracker_and_field_raise_key_error_with_the_library_message():
     with pytest.raises(KeyError, match="unknown tracker 'nope'; available trackers: dtm, tm, rtm"):
         tmtrack.create("nope")
-    with pytest.raises(KeyError, match=r"unknown parameter 'rtm.nosuch'; known parameters of rtm: colour"):
+    with pytest.raises(KeyError, match=r"unknown parameter 'rtm.nosuch'; known parameters of rtm: preset colour"):
         tmtrack.create("rtm", params={"nosuch": 1})
     with pytest.raises(KeyError, match="unknown parameter section"):
         tmtrack.params("nosuch")
