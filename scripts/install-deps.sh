@@ -18,6 +18,13 @@ packages=(
   pybind11-dev python3-dev              # the Python module tmtrack (built for /usr/bin/python3)
   python3-numpy python3-pytest python3-opencv  # its tests, examples/python and bench/python_overhead.py
   python3-dask python3-distributed      # tmtrack eval --scheduler (dask-scheduler, dask-worker) and its test
+  libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev  # the GStreamer element tmtrack (gst/; GstHarness from gstcheck)
+  gstreamer1.0-tools                    # gst-launch-1.0, gst-inspect-1.0: the element's tests and docs/gstreamer.md
+  gstreamer1.0-plugins-good gstreamer1.0-plugins-ugly  # qtmux/mp4mux, jpegenc, avimux; x264enc (the test videos)
+  gstreamer1.0-libav                    # avdec_h264: decodebin decodes the test videos
+  gstreamer1.0-opencv                   # cvtracker, the peer element of scripts/gst-peers.sh
+  ffmpeg                                # ffprobe counts the frames of the element's recorded video
+  xvfb xauth                            # a virtual display for the test of tmtrack track --show
 )
 if [[ "${TMTRACK_EXTRA_PACKAGES:-}" != "" ]]; then
   # shellcheck disable=SC2206
