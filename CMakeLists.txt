@@ -13,6 +13,10 @@ option(TMTRACK_BUILD_TESTS "Build the tests" ON)
 option(TMTRACK_BUILD_BENCH "Build the benchmarks" ON)
 option(TMTRACK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TMTRACK_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+# The GStreamer element `tmtrack` (gst/): AUTO builds it when pkg-config finds GStreamer 1.22's development packages
+# (make deps installs them), ON requires them, OFF skips it.
+set(TMTRACK_BUILD_GST AUTO CACHE STRING "Build the GStreamer plugin in gst/ (AUTO, ON or OFF)")
+set_property(CACHE TMTRACK_BUILD_GST PROPERTY STRINGS AUTO ON OFF)
 # Off by default in sanitizer and fuzzing builds: an instrumented module loads only into an interpreter started with
 # the sanitizer runtime preloaded.
 if(TMTRACK_SANITIZE OR TMTRACK_FUZZ)
@@ -32,6 +36,23 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
+
+set(TMTRACK_HAVE_GST OFF)
+if(NOT TMTRACK_BUILD_GST STREQUAL "OFF")
+  find_package(PkgConfig)
+  if(PkgConfig_FOUND)
+    pkg_check_modules(GST IMPORTED_TARGET gstreamer-1.0>=1.22 gstreamer-base-1.0>=1.22 gstreamer-video-1.0>=1.22)
+    pkg_check_modules(GST_CHECK IMPORTED_TARGET gstreamer-check-1.0>=1.22)
+  endif()
+  if(GST_FOUND)
+    set(TMTRACK_HAVE_GST ON)
+  elseif(TMTRACK_BUILD_GST STREQUAL "ON")
+    message(FATAL_ERROR "TMTRACK_BUILD_GST=ON but GStreamer 1.22 was not found: run make deps (libgstreamer1.0-dev, "
+                        "libgstreamer-plugins-base1.0-dev)")
+  else()
+    message(STATUS "GStreamer 1.22 development packages not found: the element tmtrack (gst/) is not built")
+  endif()
+endif()
 
 add_library(tmtrack_warnings INTERFACE)
 target_compile_options(tmtrack_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
@@ -55,11 +76,14 @@ target_include_directories(tmtrack PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR
 target_link_libraries(tmtrack PUBLIC ${OpenCV_LIBS} PRIVATE yaml-cpp nlohmann_json::nlohmann_json $<BUILD_INTERFACE:tmtrack_warnings>)
 target_compile_options(tmtrack PRIVATE $<$<CONFIG:Release>:-O3>)
 # Position-independent when the Python module (a shared object) links the static library.
-if(TMTRACK_BUILD_PYTHON)
+if(TMTRACK_BUILD_PYTHON OR TMTRACK_HAVE_GST)  # or the GStreamer plugin
   set_target_properties(tmtrack PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endif()
 
 add_subdirectory(apps/tmtrack)
+if(TMTRACK_HAVE_GST)
+  add_subdirectory(gst)
+endif()
 if(TMTRACK_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -292,6 +292,7 @@ std::string_view kind_name(SourceKind k) {
     case SourceKind::video_file: return "video";
     case SourceKind::camera: return "camera";
     case SourceKind::synthetic: return "synthetic";
+    case SourceKind::stream: return "stream";
   }
   return "unknown";
 }

@@ -54,6 +54,7 @@ std::string_view kind_name(SourceKind k) {
     case SourceKind::video_file: return "video";
     case SourceKind::camera: return "camera";
     case SourceKind::synthetic: return "synthetic scene";
+    case SourceKind::stream: return "live stream";
   }
   return "source";
 }

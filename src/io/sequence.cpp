@@ -212,8 +212,63 @@ std::optional<double> reported_fps(const cv::VideoCapture& capture) {
 
 }  // namespace
 
+namespace {
+
+/// A network URL OpenCV's GStreamer back end opens (uridecodebin): rtsp, rtsps, http, https.
+bool is_stream_url(const std::string& source) {
+  for (std::string_view scheme : {"rtsp://", "rtsps://", "http://", "https://"}) {
+    if (source.size() > scheme.size() && source.compare(0, scheme.size(), scheme) == 0) return true;
+  }
+  return false;
+}
+
+/// A GStreamer pipeline description ("videotestsrc ! videoconvert ! appsink"): elements joined by '!'.
+bool is_gstreamer_pipeline(const std::string& source) { return source.find('!') != std::string::npos; }
+
+/// Opens a live source through OpenCV's GStreamer back end: a pipeline ending in appsink, or a network URL.
+Sequence open_gstreamer_source(const std::string& source) {
+  const bool url = is_stream_url(source);
+  if (!url && source.find("appsink") == std::string::npos) {
+    throw Error("GStreamer pipeline '" + source + "' does not end in appsink; end it with '! videoconvert ! appsink' "
+                "so that tmtrack receives its frames");
+  }
+  if (cv::getBuildInformation().find("GStreamer:                   YES") == std::string::npos) {
+    throw Error("cannot open '" + source + "': this OpenCV is built without GStreamer; live pipelines and URLs need "
+                "OpenCV's GStreamer back end (Debian's libopencv-videoio has it)");
+  }
+  cv::VideoCapture capture;
+  try {
+    capture.open(source, cv::CAP_GSTREAMER);
+  } catch (const cv::Exception& e) {
+    throw Error("cannot open '" + source + "' with GStreamer: " + e.what());
+  }
+  if (!capture.isOpened()) {
+    throw Error(url ? "cannot open the stream '" + source + "': nothing answered there or it sends no video (check "
+                      "the address, the port and that the server is running)"
+                    : "cannot start the GStreamer pipeline '" + source + "': it does not parse, names an element "
+                      "that is not installed (gst-inspect-1.0 NAME), or produced no frame; check it with "
+                      "gst-launch-1.0 (with fakesink in place of appsink)");
+  }
+  Sequence seq;
+  seq.kind = SourceKind::stream;
+  seq.name = url ? source.substr(source.find("://") + 3) : "pipeline";
+  if (url) {
+    const std::size_t slash = seq.name.find('/');
+    if (slash != std::string::npos) seq.name = seq.name.substr(0, slash);  // the host
+  }
+  seq.fps = reported_fps(capture);
+  seq.frames = std::make_unique<VideoSource>(std::move(capture), std::nullopt);  // live: length unknown
+  return seq;
+}
+
+}  // namespace
+
 Sequence open_sequence(const std::string& source) {
   Sequence seq;
+  std::error_code exists_ec;  // a file whose name holds a '!' is still a file
+  if (is_stream_url(source) || (is_gstreamer_pipeline(source) && !fs::exists(source, exists_ec))) {
+    return open_gstreamer_source(source);
+  }
   const bool all_digits = !source.empty() && source.size() < 4 &&
                           std::all_of(source.begin(), source.end(), [](unsigned char c) { return std::isdigit(c); });
   std::error_code ec;

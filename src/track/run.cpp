@@ -23,17 +23,52 @@ std::string size_change(const Frame& frame, cv::Size first) {
 
 }  // namespace
 
+FrameStepper::FrameStepper(Tracker& tracker, Initialiser initialiser)
+    : tracker_(&tracker), initialiser_(std::move(initialiser)) {}
+
+FrameRecord FrameStepper::step(const Frame& frame) {
+  if (!frame.image.empty()) {
+    if (!frame_size_) frame_size_ = frame.image.size();
+    if (frame.image.size() != *frame_size_) throw Error(size_change(frame, *frame_size_));
+  }
+  FrameRecord record;
+  record.index = frame.index;
+  record.name = frame.name;
+  record.decode_ms = frame.decode_ms;
+  if (!initialised_) {
+    const std::optional<Box> box = initialiser_(frame);  // may throw: no track can start
+    if (box) {
+      const auto start = std::chrono::steady_clock::now();
+      tracker_->init(frame.image, *box);
+      record.result.update_ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+      record.result.box = clip(*box, frame.image.size());
+      record.result.status = Status::tracking;
+      record.result.score = 1.0;
+      initialised_ = true;
+    } else if (frame.image.empty()) {
+      record.error = frame.error;
+    }
+  } else if (frame.image.empty()) {
+    record.error = frame.error;
+  } else {
+    try {
+      record.result = tracker_->update(frame.image);
+    } catch (const cv::Exception& e) {
+      record.result = TrackResult{};
+      record.error = "the tracker failed on this frame: " + std::string(e.what());
+    } catch (const Error& e) {
+      record.result = TrackResult{};
+      record.error = e.what();
+    }
+  }
+  return record;
+}
+
 RunResult run_tracker(Tracker& tracker, FrameSource& frames, const Initialiser& initialiser,
                       const RunOptions& options) {
   RunResult run;
-  bool initialised = false;
-  auto publish = [&](FrameRecord&& record, const Frame& frame) {
-    if (!record.error.empty()) ++run.failed_frames;
-    ++run.frame_count;
-    if (options.on_frame) options.on_frame(record, frame);
-    if (options.keep_frames) run.frames.push_back(std::move(record));
-  };
-  std::optional<cv::Size> frame_size;  // of the first readable frame; every later frame must have it
+  FrameStepper stepper(tracker, initialiser);
   while (options.max_frames == 0 || run.frame_count < options.max_frames) {
     if (options.stop && options.stop->load()) {
       run.interrupted = true;
@@ -41,45 +76,14 @@ RunResult run_tracker(Tracker& tracker, FrameSource& frames, const Initialiser& 
     }
     std::optional<Frame> frame = frames.next();
     if (!frame) break;
-    if (!frame->image.empty()) {
-      if (!frame_size) frame_size = frame->image.size();
-      if (frame->image.size() != *frame_size) throw Error(size_change(*frame, *frame_size));
-    }
-    FrameRecord record;
-    record.index = frame->index;
-    record.name = frame->name;
-    record.decode_ms = frame->decode_ms;
-    if (!initialised) {
-      const std::optional<Box> box = initialiser(*frame);  // may throw: no track can start
-      if (box) {
-        const auto start = std::chrono::steady_clock::now();
-        tracker.init(frame->image, *box);
-        record.result.update_ms =
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-        record.result.box = clip(*box, frame->image.size());
-        record.result.status = Status::tracking;
-        record.result.score = 1.0;
-        initialised = true;
-      } else if (frame->image.empty()) {
-        record.error = frame->error;
-      }
-    } else if (frame->image.empty()) {
-      record.error = frame->error;
-    } else {
-      try {
-        record.result = tracker.update(frame->image);
-      } catch (const cv::Exception& e) {
-        record.result = TrackResult{};
-        record.error = "the tracker failed on this frame: " + std::string(e.what());
-      } catch (const Error& e) {
-        record.result = TrackResult{};
-        record.error = e.what();
-      }
-    }
-    publish(std::move(record), *frame);
+    FrameRecord record = stepper.step(*frame);
+    if (!record.error.empty()) ++run.failed_frames;
+    ++run.frame_count;
+    if (options.on_frame) options.on_frame(record, *frame);
+    if (options.keep_frames) run.frames.push_back(std::move(record));
   }
   if (run.frame_count == 0 && !run.interrupted) throw Error("the sequence has no frames");
-  run.initialised = initialised;
+  run.initialised = stepper.initialised();
   return run;
 }
 

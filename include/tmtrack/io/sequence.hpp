@@ -36,7 +36,14 @@ class FrameSource {
 };
 
 /// What kind of source a path is.
-enum class SourceKind { otb_folder, image_folder, video_file, camera, synthetic };
+enum class SourceKind {
+  otb_folder,
+  image_folder,
+  video_file,
+  camera,
+  synthetic,
+  stream,  ///< a GStreamer pipeline ending in appsink, or a network URL (rtsp://, http://): length unknown
+};
 
 /// An opened sequence: its frames and, for OTB folders, the ground truth.
 struct Sequence {
@@ -54,7 +61,11 @@ struct Sequence {
 /// - a folder with `img/` and `groundtruth_rect.txt` (OTB layout; `frames.txt`, when present, gives the frame order);
 /// - a folder of images (`.jpg .jpeg .png .bmp .tif .tiff .ppm .pgm .webp`, natural sort order: 2 before 10);
 /// - a video file (anything OpenCV's FFmpeg back end reads);
-/// - a camera index ("0", "1", ...).
+/// - a camera index ("0", "1", ...);
+/// - a GStreamer pipeline ending in `appsink` ("videotestsrc ! videoconvert ! appsink": any text with a '!') or a
+///   network URL (`rtsp://`, `rtsps://`, `http://`, `https://`), through OpenCV's GStreamer back end; the frame
+///   count is unknown. Throws `Error` when the pipeline does not parse or end in appsink, or the URL cannot be
+///   opened.
 /// Throws `Error` naming the path when it does not exist, holds no frames, or cannot be opened.
 Sequence open_sequence(const std::string& source);
 

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cstddef>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,26 @@ struct RunResult {
 /// initialised (e.g. the first frame with a fixed box, or the first frame where a detector finds an object).
 /// Frames before that are recorded without a box. Throws `Error` when no track can start.
 using Initialiser = std::function<std::optional<Box>(const Frame&)>;
+
+/// The body of `run_tracker` for frames that arrive one at a time (a GStreamer element, a callback): each `step`
+/// does what `run_tracker` does with one frame, with the same rules — frames before the initialiser's box get no
+/// box, the first frame with a box initialises `tracker` (record: the clipped box, `tracking`, score 1, `init()`'s
+/// time), later frames update it, unreadable frames and tracker failures are recorded in `FrameRecord::error`.
+/// `step` throws `Error` when the initialiser throws, `init` rejects the box, or a frame's size differs from the
+/// first readable frame's (re-create the stepper and the tracker to start afresh). `tracker` must outlive it.
+class FrameStepper {
+ public:
+  FrameStepper(Tracker& tracker, Initialiser initialiser);
+  FrameRecord step(const Frame& frame);
+  /// True once a frame has initialised the tracker.
+  [[nodiscard]] bool initialised() const { return initialised_; }
+
+ private:
+  Tracker* tracker_;
+  Initialiser initialiser_;
+  bool initialised_ = false;
+  std::optional<cv::Size> frame_size_;  ///< of the first readable frame; every later frame must have it
+};
 
 /// Runs `tracker` over `frames`, starting where `initialiser` says, updating on every following frame.
 /// Unreadable frames and tracker failures after the start are recorded (`FrameRecord::error`) and the run goes on.
