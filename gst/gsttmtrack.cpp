@@ -261,6 +261,9 @@ GstFlowReturn gst_tmtrack_transform_frame_ip(GstVideoFilter* filter, GstVideoFra
   } catch (const cv::Exception& e) {
     GST_ELEMENT_ERROR(self, LIBRARY, FAILED, ("tmtrack: OpenCV failed: %s", e.what()), (nullptr));
     return GST_FLOW_ERROR;
+  } catch (const std::exception& e) {  // no exception crosses into GStreamer's C
+    GST_ELEMENT_ERROR(self, LIBRARY, FAILED, ("tmtrack: %s", e.what()), (nullptr));
+    return GST_FLOW_ERROR;
   }
   const bool draw = s.draw;
   lock.unlock();
