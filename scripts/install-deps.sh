@@ -24,7 +24,7 @@ packages=(
   gstreamer1.0-libav                    # avdec_h264: decodebin decodes the test videos
   gstreamer1.0-opencv                   # cvtracker, the peer element of scripts/gst-peers.sh
   ffmpeg                                # ffprobe counts the frames of the element's recorded video
-  xvfb xauth                            # a virtual display for the test of tmtrack track --show
+  xvfb xauth xdotool                    # a virtual display and a key press for the test of tmtrack track --show
 )
 if [[ "${TMTRACK_EXTRA_PACKAGES:-}" != "" ]]; then
   # shellcheck disable=SC2206

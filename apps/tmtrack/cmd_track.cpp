@@ -1,4 +1,5 @@
 // `tmtrack track SOURCE`: run one tracker over a sequence and write what it saw.
+#include <atomic>
 #include <iostream>
 #include <memory>
 #include <numbers>
@@ -8,6 +9,7 @@
 
 #include "cli_util.hpp"
 #include "commands.hpp"
+#include "live_view.hpp"
 #include "tmtrack/camera/angles.hpp"
 #include "tmtrack/core/error.hpp"
 #include "tmtrack/detect/detector.hpp"
@@ -45,6 +47,7 @@ struct TrackOptions {
   std::optional<double> video_fps;
   std::size_t max_frames = 0;
   bool quiet = false;
+  bool show = false;
 };
 
 std::string_view kind_name(SourceKind k) {
@@ -130,13 +133,18 @@ void run_track(const TrackOptions& o) {
     video = std::make_unique<AnnotatedVideo>(o.video, o.video_fps.value_or(seq.fps.value_or(kDefaultVideoFps)));
   }
 
+  // --show: a window; q/Esc (or closing it) stops the run as SIGINT does.
+  std::unique_ptr<LiveView> view;
+  if (o.show) view = std::make_unique<LiveView>("tmtrack " + tracker_name + ": " + seq.name);
+  std::atomic<bool> stop_requested{false};
+
   install_interrupt_handler();
   std::optional<std::size_t> total = seq.frames->frame_count();
   if (total && o.max_frames > 0) total = std::min(*total, o.max_frames);
   Progress progress(tracker_name, total);
   RunOptions run_options;
   run_options.max_frames = o.max_frames;
-  run_options.stop = &interrupt_flag();
+  run_options.stop = view ? &stop_requested : &interrupt_flag();
   run_options.keep_frames = false;  // constant memory on streams of any length
   RunStats stats;
   OnePassAccumulator accuracy;
@@ -188,6 +196,10 @@ void run_track(const TrackOptions& o) {
       video->write(frame.image, record.index, record.result, truth);
     }
     progress.update(record.index + 1);
+    if (view) {
+      if (!frame.image.empty() && !view->show(frame.image, record.index, record.result)) stop_requested = true;
+      if (interrupt_flag()) stop_requested = true;
+    }
   };
   const double rss_start = resident_mib();
   const RunResult run = from_detector ? run_tracker(*tracker, *seq.frames, detector_initialiser(detector_params), run_options)
@@ -287,8 +299,10 @@ void add_track_command(CLI::App& app) {
   auto o = std::make_shared<TrackOptions>();
   auto* cmd = app.add_subcommand("track", "Track one target through a sequence and write the results");
   cmd->add_option("SOURCE", o->source,
-                  "OTB folder (img/ + groundtruth_rect.txt), image folder, video file, camera index, or a synthetic "
-                  "scene rendered on the fly: synth:SCENE[?frames=N&seed=S&size=WxH&condition=C&PARAM=VALUE]")
+                  "OTB folder (img/ + groundtruth_rect.txt), image folder, video file, camera index, a synthetic "
+                  "scene rendered on the fly: synth:SCENE[?frames=N&seed=S&size=WxH&condition=C&PARAM=VALUE], a "
+                  "GStreamer pipeline ending in appsink (\"videotestsrc ! videoconvert ! appsink\"), or an "
+                  "rtsp:// or http(s):// URL (through OpenCV's GStreamer back end)")
       ->required();
   cmd->add_option("-t,--tracker", o->tracker,
                   std::string("Tracker name (see `tmtrack trackers`); default: the config's `tracker:` or ") +
@@ -320,6 +334,9 @@ void add_track_command(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("-n,--max-frames", o->max_frames, "Stop after this many frames (0 = all)");
   cmd->add_flag("-q,--quiet", o->quiet, "Do not print the summary");
+  cmd->add_flag("--show", o->show,
+                "Show the frames with box, status and score in a window while tracking; q or Esc stops the run as "
+                "Ctrl-C does (outputs whole, exit code 3)");
   cmd->callback([o] { run_track(*o); });
 }
 

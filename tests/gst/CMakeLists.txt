@@ -9,3 +9,8 @@ target_include_directories(tmtrack_gst_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests
 target_compile_definitions(tmtrack_gst_tests PRIVATE TMTRACK_DATASETS_DIR="${PROJECT_SOURCE_DIR}/../shared/datasets"
                                                      TMTRACK_CLI="$<TARGET_FILE:tmtrack_cli>")
 gtest_discover_tests(tmtrack_gst_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# The live view under Xvfb (skipped, exit 77, where Xvfb, xdotool or ffmpeg is missing).
+add_test(NAME GstCli.ShowUnderXvfb COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_show_xvfb.sh
+                                           $<TARGET_FILE:tmtrack_cli> ${PROJECT_SOURCE_DIR}/../shared/datasets)
+set_tests_properties(GstCli.ShowUnderXvfb PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
