@@ -12,3 +12,7 @@ target_compile_definitions(gsttmtrack PRIVATE TMTRACK_GST_VERSION="${PROJECT_VER
 # In build/gst/: GST_PLUGIN_PATH=build/gst gst-inspect-1.0 tmtrack
 set_target_properties(gsttmtrack PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 install(TARGETS gsttmtrack LIBRARY DESTINATION lib/${CMAKE_LIBRARY_ARCHITECTURE}/gstreamer-1.0)
+
+# tmtrack beside cvtracker (scripts/gst-peers.sh, docs/gstreamer.md).
+add_executable(tmtrack_gst_peers tools/gst_peers.cpp)
+target_link_libraries(tmtrack_gst_peers PRIVATE tmtrack_gst_element nlohmann_json::nlohmann_json tmtrack_warnings)
