@@ -5,7 +5,10 @@
 #include <gst/video/gstvideometa.h>
 #include <gst/video/video.h>
 
+#include <atomic>
+#include <chrono>
 #include <cstdlib>
+#include <thread>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -46,9 +49,18 @@ std::string decode(const fs::path& mp4) {
 
 /// The test video of a sequence, encoded once per test process.
 fs::path video_of(const std::string& sequence) {
-  static std::map<std::string, fs::path> made;
+  struct Videos {
+    fs::path dir = fs::temp_directory_path() / ("tmtrack_gst_" + std::to_string(::getpid()));
+    std::map<std::string, fs::path> made;
+    ~Videos() {
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+    }
+  };
+  static Videos videos;
+  auto& made = videos.made;
   if (auto it = made.find(sequence); it != made.end()) return it->second;
-  const fs::path dir = fs::temp_directory_path() / ("tmtrack_gst_" + std::to_string(::getpid()));
+  const fs::path dir = videos.dir;
   fs::create_directories(dir);
   const fs::path mp4 = dir / (sequence + ".mp4");
   const std::string error = encode_sequence(datasets() / sequence, 1000, mp4);
@@ -499,6 +511,56 @@ TEST(GstElement, EveryPropertyDocumented) {
   const std::string trackers = g_param_spec_get_blurb(g_object_class_find_property(G_OBJECT_GET_CLASS(e), "tracker"));
   for (const char* t : {"dtm", "rtm", "kcf", "csrt", "medianflow"}) EXPECT_NE(trackers.find(t), std::string::npos);
   gst_object_unref(e);
+}
+
+// Properties written from another thread while the pipeline plays (new boxes, trackers, draw, overrides) never
+// race the streaming thread: the run reaches EOS without an error and every buffer gets its message.
+TEST(GstElement, PropertyChangesWhilePlayingAreThreadSafe) {
+  ensure_gst();
+  GstElement* pipeline = gst_parse_launch(
+      "videotestsrc num-buffers=300 pattern=ball ! video/x-raw,width=160,height=120 ! videoconvert ! "
+      "tmtrack name=t tracker=dtm box=60,40,40,40 ! fakesink", nullptr);
+  ASSERT_NE(pipeline, nullptr);
+  GstElement* element = gst_bin_get_by_name(GST_BIN(pipeline), "t");
+  GstBus* bus = gst_element_get_bus(pipeline);
+  std::atomic<bool> done{false};
+  std::thread writer([&] {
+    const char* trackers[] = {"dtm", "rtm", "tm", "kcf"};
+    for (int i = 0; !done; ++i) {
+      const std::string box = std::to_string(10 + i % 50) + "," + std::to_string(10 + i % 30) + ",30,30";
+      g_object_set(element, "box", box.c_str(), "tracker", trackers[i % 4], "draw", static_cast<gboolean>(i % 2),
+                   "set", i % 3 == 0 ? "dtm.w1=0.5" : "", nullptr);
+      gchar* read_back = nullptr;
+      g_object_get(element, "box", &read_back, nullptr);
+      g_free(read_back);
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  });
+  gst_element_set_state(pipeline, GST_STATE_PLAYING);
+  std::size_t messages = 0;
+  std::string error;
+  for (;;) {
+    GstMessage* msg = gst_bus_timed_pop_filtered(
+        bus, 300 * GST_SECOND,
+        static_cast<GstMessageType>(GST_MESSAGE_ERROR | GST_MESSAGE_EOS | GST_MESSAGE_ELEMENT));
+    if (!msg) {
+      error = "timeout";
+      break;
+    }
+    const GstMessageType type = GST_MESSAGE_TYPE(msg);
+    if (type == GST_MESSAGE_ERROR) error = "error";
+    if (type == GST_MESSAGE_ELEMENT) ++messages;
+    gst_message_unref(msg);
+    if (type != GST_MESSAGE_ELEMENT) break;
+  }
+  done = true;
+  writer.join();
+  gst_element_set_state(pipeline, GST_STATE_NULL);
+  gst_object_unref(bus);
+  gst_object_unref(element);
+  gst_object_unref(pipeline);
+  EXPECT_EQ(error, "");
+  EXPECT_EQ(messages, 300u);
 }
 
 // A soak of what a live pipeline can throw at the element: random formats and sizes (caps changes), random and
