@@ -324,7 +324,7 @@ static void gst_tmtrack_class_init(GstTmtrackClass* klass) {
       gobject_class, PROP_SET,
       g_param_spec_string("set", "Parameter overrides",
                           "Overrides section.field=value, as `tmtrack track --set`, several separated by ';' or "
-                          "spaces, e.g. \"dtm.w1=0.6;detector.min_area=40\". Applied after the config file",
+                          "spaces, e.g. \"dtm.blend_weight=0.9;detector.min_area=40\". Applied after the config file",
                           "", flags));
   g_object_class_install_property(
       gobject_class, PROP_DRAW,

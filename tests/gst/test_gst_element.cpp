@@ -529,7 +529,7 @@ TEST(GstElement, PropertyChangesWhilePlayingAreThreadSafe) {
     for (int i = 0; !done; ++i) {
       const std::string box = std::to_string(10 + i % 50) + "," + std::to_string(10 + i % 30) + ",30,30";
       g_object_set(element, "box", box.c_str(), "tracker", trackers[i % 4], "draw", static_cast<gboolean>(i % 2),
-                   "set", i % 3 == 0 ? "dtm.w1=0.5" : "", nullptr);
+                   "set", i % 3 == 0 ? "dtm.blend_weight=0.9;detector.min_area=40" : "", nullptr);
       gchar* read_back = nullptr;
       g_object_get(element, "box", &read_back, nullptr);
       g_free(read_back);
@@ -548,7 +548,12 @@ TEST(GstElement, PropertyChangesWhilePlayingAreThreadSafe) {
       break;
     }
     const GstMessageType type = GST_MESSAGE_TYPE(msg);
-    if (type == GST_MESSAGE_ERROR) error = "error";
+    if (type == GST_MESSAGE_ERROR) {
+      GError* err = nullptr;
+      gst_message_parse_error(msg, &err, nullptr);
+      error = err ? err->message : "error";
+      if (err) g_error_free(err);
+    }
     if (type == GST_MESSAGE_ELEMENT) ++messages;
     gst_message_unref(msg);
     if (type != GST_MESSAGE_ELEMENT) break;
