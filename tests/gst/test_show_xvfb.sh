@@ -30,6 +30,9 @@ cleanup() {
 trap cleanup EXIT
 for _ in $(seq 100); do [[ -e /tmp/.X11-unix/X$display ]] && break; sleep 0.1; done
 export DISPLAY=":$display"
+# Under make test-sanitize the CLI is instrumented: Qt, fontconfig and the X libraries keep allocations until exit,
+# which LeakSanitizer would report as the exit code; leaks of tmtrack's own code are checked by the other tests.
+export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
 
 # A real frame held still, live at 30 fps for up to 100 s: the box stays where it starts, so every frame shown is
 # that frame with that box.
