@@ -16,7 +16,7 @@
 #include <spdlog/spdlog.h>
 
 #include "tmtrack/core/error.hpp"
-#include "tmtrack/core/sections.hpp"
+#include "tmtrack/sections.hpp"
 #include "tmtrack/track/tracker.hpp"
 
 namespace tmtrack::cli {

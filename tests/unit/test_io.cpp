@@ -9,7 +9,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "tmtrack/core/error.hpp"
-#include "tmtrack/core/sections.hpp"
+#include "tmtrack/sections.hpp"
 #include "tmtrack/io/config.hpp"
 #include "tmtrack/io/files.hpp"
 #include "tmtrack/io/otb.hpp"
