@@ -49,13 +49,14 @@ eval: build
 # the same loop runs sanitized through CliServo), and the four rtm rover loops of tests/synthetic/test_rover_loop.cpp
 # (RoverLoopSeed, 300–800 rendered steps each; the loop code runs sanitized through RoverFollow/RoverAvoid and
 # CliRover with truth perception). -O2 -g1: sanitizer reports keep file:line, and the build is far cheaper than
-# with -g.
+# with -g. The GStreamer element (gst/) is left out of this build (TMTRACK_BUILD_GST=OFF) until its tests have run
+# clean under ASan once (issue 33 item 7 is open); `make test` builds and runs them.
 .PHONY: test-sanitize
 SANITIZE_DIR ?= build-sanitize
 SANITIZE_EXCLUDE ?= FiveThousand|TsrServo\.ControllerOn|TsrServo\.ControllerOff|TsrServo\.DeadZone|RoverLoopSeed
 test-sanitize: deps
 	@cmake -S . -B $(SANITIZE_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DTMTRACK_SANITIZE=ON -DTMTRACK_BUILD_BENCH=OFF >/dev/null
+	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DTMTRACK_SANITIZE=ON -DTMTRACK_BUILD_BENCH=OFF -DTMTRACK_BUILD_GST=OFF >/dev/null
 	@cmake --build $(SANITIZE_DIR) -j $(JOBS)
 	@ASAN_OPTIONS=detect_leaks=1 LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --test-dir $(SANITIZE_DIR) --output-on-failure -j $(JOBS) \
@@ -69,6 +70,6 @@ FUZZ_SECONDS ?= 60
 fuzz: deps
 	@CXX=clang++ cmake -S . -B $(FUZZ_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only -DNDEBUG" -DTMTRACK_SANITIZE=ON -DTMTRACK_FUZZ=ON \
-	  -DTMTRACK_BUILD_TESTS=OFF -DTMTRACK_BUILD_BENCH=OFF >/dev/null
+	  -DTMTRACK_BUILD_TESTS=OFF -DTMTRACK_BUILD_BENCH=OFF -DTMTRACK_BUILD_GST=OFF >/dev/null
 	@cmake --build $(FUZZ_DIR) -j $(JOBS) --target fuzz_otb fuzz_config fuzz_update
 	@bash scripts/fuzz.sh $(FUZZ_DIR) $(FUZZ_SECONDS)
