@@ -70,6 +70,8 @@ constexpr int kDistinctRivals = 3;
 // `target_model`: a box is claimed (tracking) when the target model's confidence, a probability, is at least one
 // half: the box is then more likely on the target than not.
 constexpr double kClaimConfidence = 0.5;
+// `target_model`: the box is judged turned back by dtm's angle when that is more than this (degrees). Set by hand.
+constexpr double kModelTurnDeg = 10.0;
 // `redetect`: the whole-frame detection looks for the target at its current size and this factor either side.
 constexpr double kRedetectStep = 1.25;
 // `redetect`: while the decision layer still follows a box, the target model searches the whole frame once its
@@ -216,7 +218,11 @@ class Dtm final : public DtmTracker {
       if (!r.box) r.score = 0.0;
       return r;
     }
-    const TargetEvidence e = model_.judge(frame, *r.box, last_angle_);
+    // Turned back only when the target has turned by more than kModelTurnDeg: the coefficients were fitted on
+    // unturned boxes, and below it dtm's angle is mostly its noise (turned at every angle, the false-claim rate on
+    // the 19 sequences was 10.0 % against 4.8 %; unturned, a spinning satellite is not claimed).
+    const double turn = std::remainder(last_angle_, 360.0);  // in [−180, 180]
+    const TargetEvidence e = model_.judge(frame, *r.box, std::abs(turn) > kModelTurnDeg ? turn : 0.0);
     r.score = e.confidence;
     if (e.confidence < kClaimConfidence) {
       r.status = Status::lost;  // the box is kept: the tracker follows it, but does not vouch for it

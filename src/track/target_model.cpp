@@ -131,6 +131,19 @@ double sum_likelihood(const cv::Mat& bgr, const cv::Rect& rect, const std::vecto
   return sum;
 }
 
+/// True when the box and its surroundings have B = G = R everywhere: a grey image stored as BGR, with no colour to
+/// learn (the model then judges it as the grey frame it is, and gives the same confidence as on that frame).
+bool grey_in_colour(const cv::Mat& bgr, const Box& box) {
+  const cv::Rect outer = extent(box, surround_margin(box), bgr.size());
+  for (int y = outer.y; y < outer.y + outer.height; ++y) {
+    const auto* row = bgr.ptr<cv::Vec3b>(y);
+    for (int x = outer.x; x < outer.x + outer.width; ++x) {
+      if (row[x][0] != row[x][1] || row[x][1] != row[x][2]) return false;
+    }
+  }
+  return true;
+}
+
 cv::Mat to_grey(const cv::Mat& frame) {
   if (frame.channels() == 1) return frame;
   cv::Mat grey;
@@ -153,7 +166,7 @@ void TargetModel::init(const cv::Mat& frame, const Box& box) {
   const cv::Size size(std::clamp(round_half_up(box.width), kMinPatch, kMaxPatch),
                       std::clamp(round_half_up(box.height), kMinPatch, kMaxPatch));
   first_ = appearance_patch(to_grey(frame), box, size);
-  colour_ = params_.colour && frame.channels() == 3;
+  colour_ = params_.colour && frame.channels() == 3 && !grey_in_colour(frame, box);
   likelihood_.clear();
   if (colour_) {
     std::vector<double> object(kBins, 0.0), around(kBins, 0.0);

@@ -221,7 +221,7 @@ TEST(CliBadInput, IntegerOutOfRangeSaysTheRange) {
   const fs::path dir = make_otb("int_range");
   const CliResult r = run_cli("track " + dir.string() + " -t dtm -q --set dtm.max_coasting_frames=99999999999");
   EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_NE(r.output.find("parameter dtm.max_coasting_frames must be an integer >= 1, got '99999999999'"),
+  EXPECT_NE(r.output.find("parameter dtm.max_coasting_frames must be an integer >= 0 (0 = no limit), got '99999999999'"),
             std::string::npos)
       << r.output;
 }

@@ -306,6 +306,7 @@ TEST(Dtm, WithoutVerificationASuddenJumpCoastsOnThePredictionThenRelocks) {
   const DiscSequence seq({}, 25, {14.0, 0.0});
   DtmParams p;
   p.verify = false;
+  p.target_model = false;  // the paper's rules decide the status here
   auto tracker = create_dtm(p);
   tracker->init(seq.frame(0).image, seq.initial_box());
   int relocked_at = -1;
@@ -1044,6 +1045,9 @@ TEST(Dtm, ABackgroundChangingBehindTheTargetDoesNotEndTheTrack) {
   };
   DtmParams hold, no_hold;
   no_hold.hold_distinct = false;
+  // The decision layer's own status (the target model would keep following the box without hold_distinct and say
+  // `lost` or `reacquired` by its own evidence: tests/dataset/test_dtm_target_model.cpp).
+  hold.target_model = no_hold.target_model = false;
   // Measured: the evidence rises from 0.005 to 0.25 against a target threshold of 0.15, while the best rival in the
   // window stays at 0.55-0.63. Held on all 40 frames; without `hold_distinct`, lost from frame 9 on (8 of 40 held).
   EXPECT_EQ(frames_held(hold, frame, centre, kSize, 40), 40);

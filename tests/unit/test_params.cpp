@@ -163,7 +163,7 @@ TEST(FieldList, IntegerOutOfRangeSaysTheFieldsRange) {
             }),
             "parameter example.count must be an integer in [-2147483648, 2147483647], got '99999999999'");
   EXPECT_EQ(message([] { (void)section_params("dtm", {{"max_coasting_frames", "-99999999999"}}); }),
-            "parameter dtm.max_coasting_frames must be an integer >= 1, got '-99999999999'");
+            "parameter dtm.max_coasting_frames must be an integer >= 0 (0 = no limit), got '-99999999999'");
   // Not a whole number at all: still "an integer".
   EXPECT_EQ(message([] { (void)section_params("dtm", {{"max_coasting_frames", "2.5"}}); }),
             "parameter dtm.max_coasting_frames must be an integer, got '2.5'");
