@@ -28,7 +28,7 @@ namespace {
 
 /// The tracker used when neither --tracker nor the config file names one.
 /// The tracker with the best measured success AUC on the real sequences among tmtrack's own (README, "Which tracker").
-constexpr const char* kDefaultTracker = "rtm";
+constexpr const char* kDefaultTracker = "dtm";
 /// The annotated video's frame rate for sources without one (image and OTB folders, synthetic scenes).
 constexpr double kDefaultVideoFps = 25.0;
 
