@@ -121,9 +121,12 @@ TEST(GstElement, SameBoxesAsCliOnTheSameFrames) {
   const auto rows = read_csv(dir / "cli.csv");
   ASSERT_EQ(rows.size(), messages.size());
   for (std::size_t i = 0; i < rows.size(); ++i) {
-    ASSERT_TRUE(messages[i].has_box) << "frame " << i;
+    // A frame without a box (dtm lost the target) is one in both; x264's output, and so where dtm loses the
+    // target, may differ between two encodings of the same frames.
+    ASSERT_EQ(messages[i].has_box, !std::isnan(rows[i].x)) << "frame " << i;
     EXPECT_EQ(messages[i].frame, i);
     EXPECT_EQ(messages[i].status, rows[i].status) << "frame " << i;
+    if (!messages[i].has_box) continue;
     EXPECT_NEAR(messages[i].x, rows[i].x, 0.01) << "frame " << i;
     EXPECT_NEAR(messages[i].y, rows[i].y, 0.01) << "frame " << i;
     EXPECT_NEAR(messages[i].width, rows[i].w, 0.01) << "frame " << i;
