@@ -19,6 +19,20 @@ static_assert((256 >> kShift) == TargetModel::kLevels);
 
 int round_half_up(double v) { return static_cast<int>(std::floor(v + 0.5)); }
 
+/// An 8-bit patch as CV_32F with zero mean and unit norm (all zero when flat): its dot product with another is ZNCC.
+cv::Mat zero_mean_unit_norm(const cv::Mat& pixels) {
+  cv::Mat patch;
+  pixels.convertTo(patch, CV_32F);
+  patch -= cv::mean(patch)[0];
+  const double norm = cv::norm(patch);
+  if (norm > 1e-6) {
+    patch /= norm;
+  } else {
+    patch.setTo(0.0f);
+  }
+  return patch;
+}
+
 /// The box's pixels (rounded to whole pixels, at least one), with the frame's edge replicated where the box
 /// leaves it, resampled to `size` by area averaging; CV_32F, zero mean and unit norm (all zero when flat).
 cv::Mat appearance_patch(const cv::Mat& grey, const Box& box, cv::Size size) {
@@ -37,17 +51,9 @@ cv::Mat appearance_patch(const cv::Mat& grey, const Box& box, cv::Size size) {
     cv::copyMakeBorder(grey(inside), pixels, inside.y - y, y + h - inside.br().y, inside.x - x, x + w - inside.br().x,
                        cv::BORDER_REPLICATE);
   }
-  cv::Mat resized, patch;
+  cv::Mat resized;
   cv::resize(pixels, resized, size, 0.0, 0.0, cv::INTER_AREA);
-  resized.convertTo(patch, CV_32F);
-  patch -= cv::mean(patch)[0];
-  const double norm = cv::norm(patch);
-  if (norm > 1e-6) {
-    patch /= norm;
-  } else {
-    patch.setTo(0.0f);
-  }
-  return patch;
+  return zero_mean_unit_norm(resized);
 }
 
 /// As appearance_patch, the box turned back by `angle` degrees about its centre (dtm's convention: the frame point of
@@ -83,17 +89,9 @@ cv::Mat turned_patch(const cv::Mat& grey, const Box& box, cv::Size size, double 
   const double ccx = (c.x - wanted.x) * fx, ccy = (c.y - wanted.y) * fy;
   const double ox = 0.5 - size.width / 2.0, oy = 0.5 - size.height / 2.0;
   const cv::Matx23d m(a11, a12, ccx - 0.5 + a11 * ox + a12 * oy, a21, a22, ccy - 0.5 + a21 * ox + a22 * oy);
-  cv::Mat sampled, patch;
+  cv::Mat sampled;
   cv::warpAffine(reduced, sampled, m, size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
-  sampled.convertTo(patch, CV_32F);
-  patch -= cv::mean(patch)[0];
-  const double norm = cv::norm(patch);
-  if (norm > 1e-6) {
-    patch /= norm;
-  } else {
-    patch.setTo(0.0f);
-  }
-  return patch;
+  return zero_mean_unit_norm(sampled);
 }
 
 int quantised(const cv::Vec3b& c) {
